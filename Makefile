@@ -1,0 +1,28 @@
+# The two commands of the README: `make run` and `make test`. Both create .venv on first use.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+JAWPORT := $(VENV)/bin/jawport
+OUT ?= out
+
+.PHONY: run test test-slow results-table clean
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $@
+
+run: $(VENV)/.installed
+	$(JAWPORT) convert -o $(OUT)
+	$(JAWPORT) fmu build -o $(OUT)/hannam2008.fmu
+	$(JAWPORT) report -o $(OUT)/report
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not slow"
+
+test-slow: $(VENV)/.installed
+	$(PY) -m pytest -q -m slow
+
+clean:
+	rm -rf $(OUT) build *.egg-info

@@ -1,0 +1,62 @@
+"""The ported model: the neutral jaw model plus Millard muscle parameters and a TMJ choice.
+
+Lengths in mm, forces in N, times in s, as in :mod:`jawport.models.types`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from jawport.models.types import JawModel, Muscle
+
+
+@dataclass(frozen=True)
+class MillardParameters:
+    """A rigid-tendon ``Millard2012EquilibriumMuscle`` as jawport writes it to every engine.
+
+    ``passive_strain_at_one_norm_force`` is the ``FiberForceLengthCurve`` parameter of OpenSim
+    (its default 0.7); the time constants are those of OpenSim's first-order activation model.
+    """
+
+    max_isometric_force_n: float
+    optimal_fiber_length_mm: float
+    tendon_slack_length_mm: float
+    pennation_deg: float
+    max_contraction_velocity: float = 10.0
+    passive_strain_at_one_norm_force: float = 0.7
+    passive_strain_at_zero_force: float = 0.0
+    activation_time_constant_s: float = 0.01
+    deactivation_time_constant_s: float = 0.04
+    minimum_activation: float = 0.0
+
+
+@dataclass(frozen=True)
+class PortedMuscle:
+    muscle: Muscle
+    millard: MillardParameters
+    passive_opening_length_mm: float
+
+    @property
+    def name(self) -> str:
+        return self.muscle.name
+
+
+@dataclass(frozen=True)
+class PortedModel:
+    """What the OpenSim writer, the DART builder and the FMU generator read.
+
+    ``porting_method`` names how the Millard parameters were found; ``notes`` lists what the
+    porting approximated, for the conversion manifest.
+    """
+
+    source: JawModel
+    muscles: tuple[PortedMuscle, ...]
+    porting_method: str
+    tmj: str = "two-dof"
+    notes: tuple[str, ...] = field(default=())
+
+    def muscle(self, name: str) -> PortedMuscle:
+        for item in self.muscles:
+            if item.name == name:
+                return item
+        raise KeyError(f"no muscle named {name!r}")

@@ -1,0 +1,10 @@
+"""Where the models shipped with jawport live."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def hannam2008_folder() -> Path:
+    """The embedded ArtiSynth dynjaw data of Hannam et al. 2008 (with its LICENSE)."""
+    return Path(__file__).resolve().parent / "hannam2008"

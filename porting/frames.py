@@ -1,0 +1,35 @@
+"""The one conversion between ArtiSynth's frame and units and the SI engines' frame.
+
+ArtiSynth: x to the subject's left, y posterior, z up, millimetres.
+OpenSim and DART (as jawport builds them): x anterior, y up, z to the subject's right, metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MM_TO_M = 1e-3
+KG_MM2_TO_KG_M2 = 1e-6
+# Rows are the SI axes written in ArtiSynth axes: x_si = -y_a, y_si = z_a, z_si = -x_a.
+ARTISYNTH_TO_SI_ROTATION = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
+
+
+def point_to_si(point_mm) -> np.ndarray:
+    """A position in ArtiSynth mm to the SI frame in m (works on (..., 3) arrays)."""
+    return np.asarray(point_mm, dtype=float) @ ARTISYNTH_TO_SI_ROTATION.T * MM_TO_M
+
+
+def vector_to_si(vector) -> np.ndarray:
+    """A direction (unitless) from ArtiSynth axes to SI axes."""
+    return np.asarray(vector, dtype=float) @ ARTISYNTH_TO_SI_ROTATION.T
+
+
+def inertia_to_si(inertia_kg_mm2) -> np.ndarray:
+    """An inertia tensor in kg*mm^2 (ArtiSynth axes) to kg*m^2 (SI axes)."""
+    rotation = ARTISYNTH_TO_SI_ROTATION
+    return rotation @ np.asarray(inertia_kg_mm2, dtype=float) @ rotation.T * KG_MM2_TO_KG_M2
+
+
+def point_from_si(point_m) -> np.ndarray:
+    """Inverse of :func:`point_to_si`: SI metres back to ArtiSynth millimetres."""
+    return np.asarray(point_m, dtype=float) @ ARTISYNTH_TO_SI_ROTATION / MM_TO_M
