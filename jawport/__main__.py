@@ -1,0 +1,5 @@
+import sys
+
+from jawport.cli import main
+
+sys.exit(main())
