@@ -52,19 +52,26 @@ class CubicPath:
 
 
 @dataclass(frozen=True)
-class CoordinateLimit:
-    """A soft limit with OpenSim ``CoordinateLimitForce`` semantics, in the coordinate's units.
+class CoordinateForceLaw:
+    """Generalized force on one coordinate: quadratic soft limits plus linear damping.
 
-    Stiffness and damping are per unit of the coordinate (N*m/rad or N/mm ...), ``transition``
-    is the width over which the stiffness ramps up (OpenSim's ``transition``).
+    Q(q, qdot) = k * max(lower - q, 0)^2 - k * max(q - upper, 0)^2 - damping * qdot
+
+    Units follow the coordinate (rad or mm): ``stiffness`` in N*m/rad^2 or N/mm^2, ``damping``
+    in N*m*s/rad or N*s/mm. Every engine realises exactly this law (OpenSim as an
+    ``ExpressionBasedCoordinateForce``), so the ports agree.
     """
 
     lower: float
     upper: float
-    lower_stiffness: float
-    upper_stiffness: float
+    stiffness: float
     damping: float
-    transition: float
+
+    def generalized_force(self, q, qdot):
+        q = np.asarray(q, dtype=float)
+        below = np.maximum(self.lower - q, 0.0)
+        above = np.maximum(q - self.upper, 0.0)
+        return self.stiffness * (below**2 - above**2) - self.damping * np.asarray(qdot, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -75,6 +82,8 @@ class TwoDofTmj:
     path: CubicPath = CubicPath()
     opening_range_rad: tuple[float, float] = (math.radians(-5.0), math.radians(40.0))
     protrusion_range_mm: tuple[float, float] = (0.0, 12.0)
+    opening_law: CoordinateForceLaw = CoordinateForceLaw(math.radians(-5.0), math.radians(40.0), 2000.0, 2.5)
+    protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, 12.0, 50.0, 0.403)
 
     def jaw_transform(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
         """4x4 pose of the jaw (ArtiSynth world, mm) relative to ICP for the two coordinates."""
