@@ -16,6 +16,8 @@ class MillardParameters:
 
     ``passive_strain_at_one_norm_force`` is the ``FiberForceLengthCurve`` parameter of OpenSim
     (its default 0.7); the time constants are those of OpenSim's first-order activation model.
+    The three ``passive_stiffness_*`` / ``passive_curviness`` fields are that curve's optional
+    properties: all None (OpenSim then derives them from the strains) or all set.
     """
 
     max_isometric_force_n: float
@@ -28,6 +30,9 @@ class MillardParameters:
     activation_time_constant_s: float = 0.01
     deactivation_time_constant_s: float = 0.04
     minimum_activation: float = 0.0
+    passive_stiffness_at_low_force: float | None = None
+    passive_stiffness_at_one_norm_force: float | None = None
+    passive_curviness: float | None = None
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ def read_artisynth_model(folder: Path, body_list: Path | None = None, name: str 
     peck = _peck_by_abbrev(files.peck_table)
     pennation = _pennation_by_abbrev(files.pennation_table)
     body_names = _bodies_used(listed, info)
-    bodies = _read_bodies(files.body_list, body_names, used)
+    bodies = _read_bodies(files.body_list, files.folder, body_names, used)
     muscles = []
     for abbrev, list_line in listed:
         row = info[abbrev]
@@ -128,27 +128,29 @@ def _listed_abbrevs(path: Path, info: dict[str, readers.MuscleInfoRow]):
     return listed
 
 
-def _bodies_used(listed, info) -> list[str]:
-    names = ["jaw"]
+def _bodies_used(listed, info) -> dict[str, readers.MuscleInfoRow | None]:
+    """Body names in first-use order, each with the first muscleInfo.txt row naming it."""
+    names: dict[str, readers.MuscleInfoRow | None] = {"jaw": None}
     for abbrev, _ in listed:
         for body in (info[abbrev].origin_body, info[abbrev].insertion_body):
-            if body not in names:
-                names.append(body)
+            names.setdefault(body, info[abbrev])
     return names
 
 
-def _read_bodies(path: Path, names: list[str], used: list[Path]) -> list[Body]:
+def _read_bodies(path: Path, mesh_folder: Path, names: dict, used: list[Path]) -> list[Body]:
+    """The bodies muscles use; mesh files are named relative to the model folder."""
     rows = {row.name: row for row in readers.read_body_list(path)}
     bodies = []
-    for name in names:
+    for name, user in names.items():
         if name not in rows:
-            raise ConversionError(
-                f"body {name!r} is used by a muscle but is not listed (listed: {', '.join(rows)})", path
-            )
+            listed = f"{path.name} lists {', '.join(rows)}"
+            if user is None:
+                raise ConversionError(f"no body {name!r}: {listed}", path)
+            raise user.line.error(f"muscle {user.abbrev!r} names unknown body {name!r} ({listed})")
         row = rows[name]
-        mesh_path = path.parent / row.mesh_file
+        mesh_path = mesh_folder / row.mesh_file
         if not mesh_path.is_file():
-            raise row.line.error(f"mesh file {row.mesh_file!r} of body {name!r} not found in {path.parent}")
+            raise row.line.error(f"mesh file {row.mesh_file!r} of body {name!r} not found in {mesh_folder}")
         used.append(mesh_path)
         bodies.append(_body(name, readers.read_obj(mesh_path)))
     return bodies
@@ -182,10 +184,7 @@ def _mirror(point: Vec3) -> Vec3:
 
 
 def _paired_muscles(row, landmark_file, peck, pennation, list_line) -> list[Muscle]:
-    points = readers.read_landmarks(landmark_file)
-    if len(points) != 2:
-        raise ConversionError(f"expected 2 points (origin, insertion), found {len(points)}", landmark_file)
-    origin, insertion = points
+    origin, insertion = readers.read_landmarks(landmark_file, expected_points=2)
     if origin[2] < insertion[2]:
         origin, insertion = insertion, origin
     if row.abbrev not in peck:

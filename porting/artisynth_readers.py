@@ -96,8 +96,12 @@ def read_body_list(path: Path) -> list[BodyRow]:
     return rows
 
 
-def read_landmarks(path: Path) -> list[Vec3]:
-    """An Amira ASCII landmark file; coordinates are converted from cm to mm."""
+def read_landmarks(path: Path, expected_points: int | None = None) -> list[Vec3]:
+    """An Amira ASCII landmark file; coordinates are converted from cm to mm.
+
+    With ``expected_points`` a file declaring (and holding) another number of points is
+    refused at its ``define Markers`` line.
+    """
     path = Path(path)
     lines = read_text(path).splitlines()
     if not lines or not lines[0].startswith("# AmiraMesh") or "ASCII" not in lines[0]:
@@ -121,6 +125,10 @@ def read_landmarks(path: Path) -> list[Vec3]:
             f"'define Markers {declared}' but the data section holds {len(points)} points",
             path,
             define_line,
+        )
+    if expected_points is not None and declared != expected_points:
+        raise ConversionError(
+            f"expected {expected_points} points, found 'define Markers {declared}'", path, define_line
         )
     return points
 

@@ -1,0 +1,125 @@
+"""Forward simulation of an OpenSim jaw model under constant muscle excitations.
+
+Usage::
+
+    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    run = simulate_constant_excitations("out/hannam2008.osim", {"lip": 1.0, "rip": 1.0}, 0.5)
+    run.times_s                      # (n,) s, from 0 to the duration
+    run.markers_m["lowerincisor"]    # (n, 3) m, ground frame (x anterior, y up, z right)
+    run.coordinates["tmj_opening"]   # (n,) rad; translational coordinates in m
+
+Every muscle of the model is driven by one ``PrescribedController`` with a constant
+excitation: the value given for its name, 0 for the muscles not named. The model starts at
+its default pose (ICP for jawport's models) with muscle activations at their defaults and
+is integrated by OpenSim's default error-controlled integrator (Runge-Kutta-Merson) to the
+stated accuracy; states are sampled every ``report_step_s``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jawport.errors import ModelError, SolverError
+
+DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
+DEFAULT_ACCURACY = 1e-6
+DEFAULT_REPORT_STEP_S = 0.005
+
+
+@dataclass(frozen=True)
+class ForwardRun:
+    """Sampled results of one forward simulation, SI units, OpenSim ground frame."""
+
+    times_s: np.ndarray
+    markers_m: Mapping[str, np.ndarray]
+    coordinates: Mapping[str, np.ndarray]
+    accuracy: float
+
+    def marker_displacement_m(self, name: str) -> np.ndarray:
+        """(n, 3) displacement of a marker from its position at t = 0."""
+        track = self.markers_m[name]
+        return track - track[0]
+
+
+def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, float], duration_s: float,
+                                  accuracy: float = DEFAULT_ACCURACY,
+                                  report_step_s: float = DEFAULT_REPORT_STEP_S,
+                                  markers: Sequence[str] = DEFAULT_MARKERS) -> ForwardRun:
+    """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring."""
+    import opensim
+
+    _check_request(duration_s, accuracy, report_step_s)
+    model = opensim.Model(str(osim_path))
+    _add_constant_controller(opensim, model, excitations)
+    state = model.initSystem()
+    marker_objects = _markers(model, markers)
+    coordinates = [model.getCoordinateSet().get(k) for k in range(model.getCoordinateSet().getSize())]
+    manager = opensim.Manager(model)
+    manager.setIntegratorAccuracy(accuracy)
+    state.setTime(0.0)
+    manager.initialize(state)
+    times = _report_times(duration_s, report_step_s)
+    samples = [_sample(model, state, marker_objects, coordinates)]
+    for time in times[1:]:
+        try:
+            state = manager.integrate(float(time))
+        except RuntimeError as error:
+            raise SolverError(f"OpenSim integration failed at t = {time:g} s: {error}") from None
+        samples.append(_sample(model, state, marker_objects, coordinates))
+    return _forward_run(times, samples, markers, [c.getName() for c in coordinates], accuracy)
+
+
+def _check_request(duration_s: float, accuracy: float, report_step_s: float) -> None:
+    if not duration_s > 0:
+        raise ModelError(f"simulation duration must be positive, got {duration_s}")
+    if not 0 < accuracy < 1:
+        raise ModelError(f"integrator accuracy must be in (0, 1), got {accuracy}")
+    if not 0 < report_step_s <= duration_s:
+        raise ModelError(f"report step must be in (0, duration], got {report_step_s}")
+
+
+def _add_constant_controller(opensim, model, excitations: Mapping[str, float]) -> None:
+    muscles = model.getMuscles()
+    names = [muscles.get(k).getName() for k in range(muscles.getSize())]
+    unknown = sorted(set(excitations) - set(names))
+    if unknown:
+        raise ModelError(f"no muscle named {', '.join(unknown)} in the model (muscles: {', '.join(names)})")
+    controller = opensim.PrescribedController()
+    controller.setName("constant_excitations")
+    for name in names:
+        value = float(excitations.get(name, 0.0))
+        if not 0 <= value <= 1:
+            raise ModelError(f"excitation of {name!r} must be in [0, 1], got {value}")
+        controller.addActuator(muscles.get(name))
+        controller.prescribeControlForActuator(name, opensim.Constant(value))
+    model.addController(controller)
+
+
+def _markers(model, names: Sequence[str]) -> list:
+    marker_set = model.getMarkerSet()
+    missing = [name for name in names if not marker_set.contains(name)]
+    if missing:
+        raise ModelError(f"no marker named {', '.join(missing)} in the model")
+    return [marker_set.get(name) for name in names]
+
+
+def _report_times(duration_s: float, report_step_s: float) -> np.ndarray:
+    count = int(np.ceil(duration_s / report_step_s - 1e-9))
+    return np.linspace(0.0, count * report_step_s, count + 1).clip(max=duration_s)
+
+
+def _sample(model, state, marker_objects, coordinates) -> tuple[list, list]:
+    model.realizePosition(state)
+    points = [np.array(m.getLocationInGround(state).to_numpy()) for m in marker_objects]
+    values = [c.getValue(state) for c in coordinates]
+    return points, values
+
+
+def _forward_run(times, samples, marker_names, coordinate_names, accuracy) -> ForwardRun:
+    markers = {name: np.array([s[0][k] for s in samples]) for k, name in enumerate(marker_names)}
+    coordinates = {name: np.array([s[1][k] for s in samples]) for k, name in enumerate(coordinate_names)}
+    return ForwardRun(np.asarray(times, dtype=float), markers, coordinates, accuracy)
