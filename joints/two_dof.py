@@ -3,8 +3,8 @@
 Coordinates: ``tmj_opening`` (rad), a rotation about the intercondylar axis (ArtiSynth +x,
 to the left) that opens the mouth when positive; ``tmj_protrusion`` (mm), the forward
 travel of the joint centre, which at the same time moves down along the articular path
-(the fact sheet's cubic: from (0, 0) to 12 mm forward and 5 mm down, slope -40 degrees at
-the start and -10 degrees at the end). The default pose (0, 0) is ICP.
+(ArtiSynth's articular cubic: from (0, 0) to 12 mm forward and 5 mm down, slope parameters
+-40 and -10 degrees at the start and the end). The default pose (0, 0) is ICP.
 
 Limits are soft, as OpenSim's ``CoordinateLimitForce`` makes them, so that every engine
 realises the same law.
@@ -20,7 +20,11 @@ import numpy as np
 
 @dataclass(frozen=True)
 class CubicPath:
-    """Downward drop (mm, negative down) as a cubic of forward travel s (mm): a s^3 + b s^2 + c s."""
+    """Downward drop (mm, negative down) as a cubic of forward travel s (mm): a s^3 + b s^2 + c s.
+
+    As in ArtiSynth's ``JawModel.getCubicParams``, the end slopes dz/ds are the slope angles
+    converted to radians (-40 deg gives dz/ds = -0.698), not their tangents.
+    """
 
     length_mm: float = 12.0
     drop_mm: float = 5.0
@@ -29,8 +33,8 @@ class CubicPath:
 
     @property
     def coefficients(self) -> tuple[float, float, float]:
-        length, c = self.length_mm, math.tan(math.radians(self.start_slope_deg))
-        end_slope = math.tan(math.radians(self.end_slope_deg))
+        length, c = self.length_mm, math.radians(self.start_slope_deg)
+        end_slope = math.radians(self.end_slope_deg)
         matrix = np.array([[length**3, length**2], [3 * length**2, 2 * length]])
         rhs = np.array([-self.drop_mm - c * length, end_slope - c])
         a, b = np.linalg.solve(matrix, rhs)

@@ -1,0 +1,225 @@
+"""ArtiSynth's TMJ of the default jaw-only model, as engine-neutral unilateral surfaces.
+
+Every surface is fixed to ground and holds one point of the jaw (``ltmj``, ``rtmj``, or the
+bite points ``lbite``/``rbite``) on its positive side: the signed distance of the point is
+>= 0 and the surface may only push the point along its unit normal. Frame and units are
+ArtiSynth's (x left, y posterior, z up, mm), with the surfaces placed at the ICP positions
+of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updatePostWallPose``,
+``updateLtrlWallPose``, ``updateBitePose``, ``addCurvConstraint``/``getCurvPts``) and
+``SegmentedPlanarCoupling``:
+
+- Articular surface: a cubic z(s) of forward travel s (0..12 mm; y = y0 - s) with z(0) = 0,
+  z(12) = -5 mm and end slopes given as -40 and -10 *degrees converted to radians* (ArtiSynth
+  passes ``Math.toRadians`` of the angles as the slopes dz/ds: -0.698 and -0.175). ArtiSynth
+  samples it at 21 points into 20 planar segments; the first and last planes extend to
+  infinity; the active plane is the nearest segment (plane distance plus the distance beyond
+  the segment ends). That piecewise surface is modelled here, not the smooth cubic, because
+  the replica must reproduce ArtiSynth: the chord of a 0.6 mm segment departs from the cubic
+  by under 0.01 mm, but the constraint normal is the segment's, which is what ArtiSynth
+  applies. The normal points down and back: the condyle stays below the eminence.
+- Posterior wall: through the ICP condyle point, normal = z axis of Rx(220 deg)*Rx(180 deg)*
+  Rx(90 deg) = Rx(130 deg), i.e. (0, -sin 130, cos 130): forward and down (offset 0).
+- Lateral walls: through the condyle point moved 0.1 mm laterally (offset -0.1 mm, negative
+  meaning outward), normal = z axis of Rx(220)*Rz(-1/+1)*Rz(180)*Ry(+90/-90) (left/right):
+  medial, tilted by the 1 degree wall angle and the 40 degree condylar angle.
+- Medial walls: present in ArtiSynth but disabled in the default model: not modelled.
+- Bite planes: through the ICP bite points, normal = z axis of Rx(190 deg): down (and a
+  little back); the bite point stays below. They do not engage in opening.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+CONDYLAR_ANGLE_DEG = 40.0
+LATERAL_WALL_ANGLE_DEG = {"left": -1.0, "right": 1.0}
+LATERAL_WALL_OFFSET_MM = -0.1
+POSTERIOR_WALL_OFFSET_MM = 0.0
+BITE_ANGLE_DEG = 10.0
+ARTICULAR_LENGTH_MM = 12.0
+ARTICULAR_DROP_MM = 5.0
+ARTICULAR_START_SLOPE_DEG = -40.0
+ARTICULAR_END_SLOPE_DEG = -10.0
+ARTICULAR_SEGMENTS = 20
+
+
+@dataclass(frozen=True)
+class PlanarSurface:
+    """A unilateral plane fixed to ground: the point stays where normal . (p - origin) >= 0."""
+
+    name: str
+    marker: str
+    origin_mm: tuple[float, float, float]
+    normal: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class SegmentedSurface:
+    """A unilateral piecewise-planar curve in a sagittal plane, extruded along x.
+
+    ``points_mm`` are the (y, z) vertices in world mm; segment i joins points i and i+1 and has
+    the unit normal ``normals[i]`` (y, z components); the end segments extend to infinity.
+    """
+
+    name: str
+    marker: str
+    points_yz_mm: tuple[tuple[float, float], ...]
+    normals_yz: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class ArtisynthTmj:
+    """All unilateral surfaces of the default model (medial walls disabled, bite planes optional)."""
+
+    surfaces: tuple[PlanarSurface | SegmentedSurface, ...]
+
+    def surface(self, name: str):
+        for item in self.surfaces:
+            if item.name == name:
+                return item
+        raise KeyError(f"no TMJ surface named {name!r}")
+
+    @property
+    def markers(self) -> tuple[str, ...]:
+        return tuple(s.marker for s in self.surfaces)
+
+
+def _rx(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _ry(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rz(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def articular_cubic_coefficients() -> tuple[float, float, float, float]:
+    """(a0, a1, a2, a3) of z(s) = a0 + a1 s + a2 s^2 + a3 s^3, slopes in radians as ArtiSynth."""
+    length = ARTICULAR_LENGTH_MM
+    matrix = np.array([[0, 0, 0, 1], [length**3, length**2, length, 1],
+                       [0, 0, 1, 0], [3 * length**2, 2 * length, 1, 0]], dtype=float)
+    rhs = np.array([0.0, -ARTICULAR_DROP_MM, math.radians(ARTICULAR_START_SLOPE_DEG),
+                    math.radians(ARTICULAR_END_SLOPE_DEG)])
+    a3, a2, a1, a0 = np.linalg.solve(matrix, rhs)
+    return float(a0), float(a1), float(a2), float(a3)
+
+
+def articular_surface(name: str, marker: str, condyle_mm) -> SegmentedSurface:
+    a0, a1, a2, a3 = articular_cubic_coefficients()
+    s = np.linspace(0.0, ARTICULAR_LENGTH_MM, ARTICULAR_SEGMENTS + 1)
+    y = condyle_mm[1] - s
+    z = condyle_mm[2] + a0 + a1 * s + a2 * s**2 + a3 * s**3
+    points = np.column_stack([y, z])
+    chords = np.diff(points, axis=0)
+    # ArtiSynth: normal = u x (D-frame y axis = world -x): (0, -u_z, u_y) in world.
+    normals = np.column_stack([-chords[:, 1], chords[:, 0]])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return SegmentedSurface(name, marker, tuple(map(tuple, points.tolist())),
+                            tuple(map(tuple, normals.tolist())))
+
+
+def posterior_wall(name: str, marker: str, condyle_mm) -> PlanarSurface:
+    rotation = _rx(180 + CONDYLAR_ANGLE_DEG) @ _rx(180) @ _rz(0.0) @ _rx(90)
+    origin = np.array(condyle_mm, dtype=float) - np.array([0.0, POSTERIOR_WALL_OFFSET_MM, 0.0])
+    return PlanarSurface(name, marker, tuple(origin.tolist()), tuple(rotation[:, 2].tolist()))
+
+
+def lateral_wall(name: str, marker: str, condyle_mm, side: str) -> PlanarSurface:
+    flip = 90.0 if side == "left" else -90.0
+    rotation = (_rx(180 + CONDYLAR_ANGLE_DEG) @ _rz(LATERAL_WALL_ANGLE_DEG[side]) @ _rz(180)
+                @ _ry(flip))
+    shift = -LATERAL_WALL_OFFSET_MM if side == "left" else LATERAL_WALL_OFFSET_MM
+    origin = np.array(condyle_mm, dtype=float) + np.array([shift, 0.0, 0.0])
+    return PlanarSurface(name, marker, tuple(origin.tolist()), tuple(rotation[:, 2].tolist()))
+
+
+def bite_plane(name: str, marker: str, bite_mm) -> PlanarSurface:
+    rotation = _rx(180 + BITE_ANGLE_DEG)
+    return PlanarSurface(name, marker, tuple(float(v) for v in bite_mm), tuple(rotation[:, 2].tolist()))
+
+
+def artisynth_tmj_for(model, include_bite_planes: bool = True) -> ArtisynthTmj:
+    """The default model's surfaces at the ICP marker positions of ``model`` (a JawModel)."""
+    surfaces = []
+    for side, marker in (("left", "ltmj"), ("right", "rtmj")):
+        condyle = model.marker(marker).position_mm
+        tag = "L" if side == "left" else "R"
+        surfaces.append(articular_surface(f"{tag}TMJ", marker, condyle))
+        surfaces.append(posterior_wall(f"{tag}POST", marker, condyle))
+        surfaces.append(lateral_wall(f"{tag}LTRL", marker, condyle, side))
+    if include_bite_planes:
+        surfaces.append(bite_plane("LBITE", "lbite", model.marker("lbite").position_mm))
+        surfaces.append(bite_plane("RBITE", "rbite", model.marker("rbite").position_mm))
+    return ArtisynthTmj(tuple(surfaces))
+
+
+def planar_distance_mm(surface: PlanarSurface, points_mm) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distance (mm, >= 0 allowed) of (..., 3) points and the unit normal (3,)."""
+    normal = np.asarray(surface.normal)
+    offset = np.asarray(points_mm, dtype=float) - np.asarray(surface.origin_mm)
+    return offset @ normal, normal
+
+
+@dataclass(frozen=True)
+class SegmentArrays:
+    """A :class:`SegmentedSurface` as arrays: segment starts, unit normals, unit directions and
+    lengths (y, z components, mm)."""
+
+    starts: np.ndarray
+    normals: np.ndarray
+    directions: np.ndarray
+    lengths: np.ndarray
+
+
+def segment_arrays(surface: SegmentedSurface) -> SegmentArrays:
+    points = np.asarray(surface.points_yz_mm)
+    chords = np.diff(points, axis=0)
+    lengths = np.linalg.norm(chords, axis=1)
+    return SegmentArrays(points[:-1], np.asarray(surface.normals_yz), chords / lengths[:, None], lengths)
+
+
+def _nearest_segment(arrays: SegmentArrays, yz: np.ndarray) -> np.ndarray:
+    """Index of ArtiSynth's closest plane for each (..., 2) point."""
+    offset = yz[..., None, :] - arrays.starts
+    along = -(offset * arrays.directions).sum(-1)
+    plane = (offset * arrays.normals).sum(-1)
+    before = np.where(along > 0, along, 0.0)
+    before[..., 0] = 0.0
+    beyond = np.where(along < -arrays.lengths, along + arrays.lengths, 0.0)
+    beyond[..., -1] = 0.0
+    return np.argmin(plane**2 + before**2 + beyond**2, axis=-1)
+
+
+def segmented_distance_mm(surface: SegmentedSurface | SegmentArrays,
+                          points_mm) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distance (mm) to ArtiSynth's closest segment plane, and that plane's (..., 3) normal."""
+    arrays = surface if isinstance(surface, SegmentArrays) else segment_arrays(surface)
+    yz = np.asarray(points_mm, dtype=float)[..., 1:]
+    index = _nearest_segment(arrays, yz)
+    normals = arrays.normals[index]
+    distance = ((yz - arrays.starts[index]) * normals).sum(-1)
+    normal3 = np.concatenate([np.zeros(normals.shape[:-1] + (1,)), normals], axis=-1)
+    return distance, normal3
+
+
+def signed_distance_mm(surface, points_mm) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distance (mm; negative = penetration) and unit normal of a surface at points."""
+    if isinstance(surface, (SegmentedSurface, SegmentArrays)):
+        return segmented_distance_mm(surface, points_mm)
+    return planar_distance_mm(surface, points_mm)
+
+
+def smooth_articular_height_mm(s_mm) -> np.ndarray:
+    """The smooth cubic z(s) the segments sample (for comparison; not used by the replica)."""
+    a0, a1, a2, a3 = articular_cubic_coefficients()
+    s = np.asarray(s_mm, dtype=float)
+    return a0 + a1 * s + a2 * s**2 + a3 * s**3
