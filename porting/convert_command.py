@@ -19,6 +19,7 @@ from jawport.models.shipped import hannam2008_folder
 from jawport.models.types import JawModel
 from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.porting.manifest import manifest, manifest_bytes
+from jawport.porting.muscle_fit import port_fit
 from jawport.porting.muscle_porting import port_thesis_workflow
 from jawport.porting.muscle_table import muscle_properties_csv
 from jawport.porting.opensim_writer import write_opensim_model
@@ -29,13 +30,11 @@ MUSCLE_TABLE = "muscle_properties.csv"
 MANIFEST = "manifest.json"
 
 
-def passive_opening_lengths(model: JawModel) -> Mapping[str, float] | None:
-    """Muscle lengths (mm) after a passive opening of the original model.
+def passive_opening_lengths(model: JawModel) -> Mapping[str, float]:
+    """Muscle lengths (mm) after a passive opening of the original model (the DART replica)."""
+    from jawport.porting.passive_opening import passive_opening_lengths as simulate_passive_opening
 
-    None until that simulation is available: the porting then uses the rest lengths, and
-    says so in its notes.
-    """
-    return None
+    return simulate_passive_opening(model)
 
 
 def port_thesis(model: JawModel) -> PortedModel:
@@ -43,8 +42,14 @@ def port_thesis(model: JawModel) -> PortedModel:
     return port_thesis_workflow(model, passive_opening_lengths(model))
 
 
+def port_by_fit(model: JawModel) -> PortedModel:
+    """Millard parameters fitted to the Peck force-length curves over the TMJ range."""
+    return port_fit(model, passive_opening_lengths(model))
+
+
 PORTING_METHODS: Mapping[str, Callable[[JawModel], PortedModel]] = MappingProxyType({
     "passive-opening": port_thesis,
+    "fit": port_by_fit,
 })
 
 

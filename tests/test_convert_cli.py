@@ -95,7 +95,7 @@ def test_muscle_table_has_every_muscle_beside_appendix_a(converted):
     assert float(lat["rest_length_mm"]) == pytest.approx(90.355, abs=1e-3)
     assert float(lat["tendon_slack_length_mm"]) == pytest.approx(float(lat["thesis_tendon_slack_length_mm"]), abs=1e-3)
     assert float(lat["thesis_optimal_fiber_length_mm"]) == 86.941947
-    assert float(lat["passive_opening_length_mm"]) == float(lat["rest_length_mm"])
+    assert float(lat["passive_opening_length_mm"]) > float(lat["rest_length_mm"]) + 1.0
 
 
 def test_manifest_lists_inputs_tools_and_what_was_approximated(converted):
@@ -105,8 +105,8 @@ def test_manifest_lists_inputs_tools_and_what_was_approximated(converted):
     assert all(re.fullmatch(r"[0-9a-f]{64}", digest) for digest in inputs.values())
     assert "opensim" in manifest["tools"] and "lxml" in manifest["tools"]
     assert any("unilateral" in note and "posterior wall" in note for note in manifest["approximations"])
-    assert manifest["passive_opening_lengths"].startswith("rest lengths")
-    assert any("rest (ICP) lengths used" in note for note in manifest["porting_notes"])
+    assert manifest["passive_opening_lengths"] == "from a passive-opening simulation"
+    assert not any("rest (ICP) lengths used" in note for note in manifest["porting_notes"])
     assert {item["path"] for item in manifest["outputs"]} >= {"hannam2008.osim", "Geometry/jaw_smooth.obj"}
 
 
