@@ -16,6 +16,7 @@ from jawport.errors import JawportError
 
 COMMAND_MODULES = (
     "jawport.porting.convert_command",
+    "jawport.porting.simulate_command",
 )
 
 

@@ -18,6 +18,7 @@ from jawport.models.ported import PortedModel
 from jawport.models.shipped import hannam2008_folder
 from jawport.models.types import JawModel
 from jawport.porting.artisynth_model import read_artisynth_model
+from jawport.porting.dart_skel_writer import write_skel
 from jawport.porting.manifest import manifest, manifest_bytes
 from jawport.porting.muscle_fit import port_fit
 from jawport.porting.muscle_porting import port_thesis_workflow
@@ -92,9 +93,10 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
     """Write every output of one conversion into ``output``, whole or not at all."""
     with staged_directory(output) as stage:
         model_files = write_opensim_model(ported, stage)
+        skel = write_skel(ported, stage / f"{model_files.osim.stem}.skel")
         table = stage / MUSCLE_TABLE
         write_bytes_atomically(table, muscle_properties_csv(ported).encode())
-        outputs = [model_files.osim, *model_files.meshes, table]
+        outputs = [model_files.osim, skel, *model_files.meshes, table]
         document = manifest(ported, model_folder, stage, outputs, options)
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
     return Path(model_files.osim.name)
