@@ -17,6 +17,7 @@ from jawport.errors import JawportError
 COMMAND_MODULES = (
     "jawport.porting.convert_command",
     "jawport.porting.simulate_command",
+    "jawport.inverse.command",
 )
 
 

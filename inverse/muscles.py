@@ -1,0 +1,95 @@
+"""Straight-line muscles acting on the body: active columns, passive force and damping.
+
+For one pose, each muscle's tension is affine in its activation, T = a*F_act(l) + F_pas(l)
++ d*ldot, and acts along the unit vector from the insertion to the origin. The generalized
+force is J^T * direction * T. Damping enters the step implicitly as the matrix
+sum d * J^T n n^T J.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.inverse.plant import RigidBodyPlant
+from jawport.inverse.scenario import LinearMuscleLaw, MuscleSpec
+from jawport.models.types import PeckParameters
+
+M_TO_MM = 1e3
+
+
+@dataclass(frozen=True)
+class MuscleFrame:
+    """The muscles at one pose: generalized forces per unit activation, passive, damping."""
+
+    active_columns: np.ndarray
+    passive_forces: np.ndarray
+    damping_matrix: np.ndarray
+    lengths_m: np.ndarray
+    active_force_n: np.ndarray
+
+
+class MuscleSet:
+    """The muscles of a scenario bound to a plant (all linear or all Peck laws)."""
+
+    def __init__(self, muscles: tuple[MuscleSpec, ...], plant: RigidBodyPlant):
+        self.plant = plant
+        self.origins = np.array([m.origin_m for m in muscles], dtype=float)
+        self.offsets = np.array([plant.offset(m.insertion_m) for m in muscles])
+        self.rest_lengths_m = np.linalg.norm(
+            self.origins - np.array([m.insertion_m for m in muscles], dtype=float), axis=1)
+        self.law = _law_arrays(tuple(m.law for m in muscles))
+
+    def frame(self, velocities: np.ndarray) -> MuscleFrame:
+        jacobians = self.plant.point_jacobians(self.offsets)
+        chords = self.origins - self.plant.point_positions(self.offsets)
+        lengths = np.linalg.norm(chords, axis=1)
+        directions = chords / lengths[:, None]
+        # generalized force of a unit tension along each muscle: J^T n
+        unit = np.einsum("kij,ki->kj", jacobians, directions)
+        active, passive, damping = self.law.terms(lengths, self.rest_lengths_m)
+        return MuscleFrame(
+            active_columns=(unit * active[:, None]).T,
+            passive_forces=unit.T @ passive,
+            damping_matrix=(unit * damping[:, None]).T @ unit,
+            lengths_m=lengths,
+            active_force_n=active,
+        )
+
+
+@dataclass(frozen=True)
+class LinearLawArrays:
+    max_force_n: np.ndarray
+    stiffness_n_per_m: np.ndarray
+    damping_n_s_per_m: np.ndarray
+
+    def terms(self, lengths_m: np.ndarray, rest_lengths_m: np.ndarray):
+        """(active force at full activation, passive force, damping N*s/m) per muscle."""
+        return self.max_force_n, self.stiffness_n_per_m * (lengths_m - rest_lengths_m), self.damping_n_s_per_m
+
+
+@dataclass(frozen=True)
+class PeckLawArrays:
+    parameters: object
+
+    def terms(self, lengths_m: np.ndarray, rest_lengths_m: np.ndarray):
+        from jawport.models.peck import peck_active_factor, peck_passive_factor
+
+        p = self.parameters
+        length_mm = lengths_m * M_TO_MM
+        active = p.max_force_n * peck_active_factor(length_mm, p)
+        passive = p.max_force_n * p.passive_fraction * peck_passive_factor(length_mm, p)
+        return active, passive, p.damping_n_s_per_mm * M_TO_MM
+
+
+def _law_arrays(laws: tuple):
+    if all(isinstance(law, LinearMuscleLaw) for law in laws):
+        def column(name):
+            return np.array([getattr(law, name) for law in laws], dtype=float)
+        return LinearLawArrays(column("max_force_n"), column("stiffness_n_per_m"), column("damping_n_s_per_m"))
+    if all(isinstance(law, PeckParameters) for law in laws):
+        from jawport.models.peck import PeckArrays
+
+        return PeckLawArrays(PeckArrays.from_parameters(laws))
+    raise TypeError("a scenario's muscles must all use LinearMuscleLaw or all PeckParameters")

@@ -1,0 +1,141 @@
+"""The per-step quadratic program, built once as a DPP cvxpy problem.
+
+    minimise  ||P_m a + c_m||^2 + ||P_f a + c_f||^2 + ||w2 o a||^2 + w1^T a + k * sum(s)
+    s.t.      0 <= a <= 1,  C a = 0 (preconditions),
+              P_lo a + c_lo >= -s,  P_hi a + c_hi <= s,  s >= 0 (force bounds)
+
+The movement and force rows are stacked into one parameter and one sum of squares.
+The term weights are folded into the parameter values (sqrt(weight) times the rows), so
+changing a weight never recompiles. Force bounds carry slack with a large exact penalty: an
+unreachable bound gives the best activation with a nonzero slack instead of an infeasible
+problem. Each step only assigns ``Parameter.value`` and re-solves with a warm start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+BOUND_SLACK_PENALTY = 1e4
+
+
+@dataclass(frozen=True)
+class QpSizes:
+    muscles: int
+    movement_rows: int
+    force_rows: int
+    lower_rows: int
+    upper_rows: int
+
+
+@dataclass(frozen=True)
+class QpValues:
+    """Numbers for one step (weights already folded in)."""
+
+    movement_matrix: np.ndarray
+    movement_offset: np.ndarray
+    force_matrix: np.ndarray
+    force_offset: np.ndarray
+    l2_sqrt_weights: np.ndarray
+    l1_weights: np.ndarray
+    lower_matrix: np.ndarray
+    lower_offset: np.ndarray
+    upper_matrix: np.ndarray
+    upper_offset: np.ndarray
+
+
+@dataclass(frozen=True)
+class QpSolution:
+    activations: np.ndarray
+    status: str
+    bound_slack: float
+    solve_time_s: float
+
+
+class ActivationQp:
+    """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
+
+    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "CLARABEL"):
+        import cvxpy as cp
+
+        self._cp = cp
+        self.sizes = sizes
+        self.solver = solver
+        n = sizes.muscles
+        self.activations = cp.Variable(n, name="activations")
+        self.slack = cp.Variable(sizes.lower_rows + sizes.upper_rows, name="slack")
+        self.parameters = self._make_parameters(cp, sizes)
+        self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
+        self.previous = np.zeros(n)
+
+    @staticmethod
+    def _make_parameters(cp, sizes: QpSizes) -> dict:
+        n = sizes.muscles
+        rows = sizes.movement_rows + sizes.force_rows
+        shapes = {
+            "tracking_matrix": (rows, n), "tracking_offset": (rows,),
+            "lower_matrix": (sizes.lower_rows, n), "lower_offset": (sizes.lower_rows,),
+            "upper_matrix": (sizes.upper_rows, n), "upper_offset": (sizes.upper_rows,),
+        }
+        parameters = {k: cp.Parameter(s, name=k) for k, s in shapes.items() if 0 not in s}
+        parameters["l2_sqrt_weights"] = cp.Parameter(n, nonneg=True, name="l2_sqrt_weights")
+        parameters["l1_weights"] = cp.Parameter(n, nonneg=True, name="l1_weights")
+        return parameters
+
+    def _objective(self, cp):
+        p, a = self.parameters, self.activations
+        terms = [cp.sum_squares(cp.multiply(p["l2_sqrt_weights"], a)), p["l1_weights"] @ a]
+        if "tracking_matrix" in p:
+            terms.append(cp.sum_squares(p["tracking_matrix"] @ a + p["tracking_offset"]))
+        if self.slack.size:
+            terms.append(BOUND_SLACK_PENALTY * cp.sum(self.slack))
+        return cp.sum(cp.hstack(terms))
+
+    def _constraints(self, cp, precondition_matrix: np.ndarray) -> list:
+        p, a = self.parameters, self.activations
+        constraints = [a >= 0.0, a <= 1.0]
+        if precondition_matrix.size:
+            constraints.append(precondition_matrix @ a == 0.0)
+        lower, upper = self.sizes.lower_rows, self.sizes.upper_rows
+        if self.slack.size:
+            constraints.append(self.slack >= 0.0)
+        if lower:
+            constraints.append(p["lower_matrix"] @ a + p["lower_offset"] >= -self.slack[:lower])
+        if upper:
+            constraints.append(p["upper_matrix"] @ a + p["upper_offset"] <= self.slack[lower:])
+        return constraints
+
+    def is_dpp(self) -> bool:
+        return self.problem.is_dpp()
+
+    def solve(self, values: QpValues) -> QpSolution:
+        for name, value in _parameter_values(values).items():
+            if name in self.parameters:
+                self.parameters[name].value = value
+        self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
+        status = str(self.problem.status)
+        value = self.activations.value
+        if value is None:
+            return QpSolution(self.previous.copy(), status, float("nan"), self._solve_time())
+        self.previous = np.clip(np.asarray(value, dtype=float), 0.0, 1.0)
+        slack = float(np.sum(self.slack.value)) if self.slack.size else 0.0
+        return QpSolution(self.previous.copy(), status, slack, self._solve_time())
+
+    def _options(self) -> dict:
+        if self.solver == "OSQP":
+            return {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polishing": True}
+        return {}
+
+    def _solve_time(self) -> float:
+        stats = self.problem.solver_stats
+        return float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
+
+
+def _parameter_values(values: QpValues) -> dict[str, np.ndarray]:
+    """Parameter values by name; movement and force rows form one stacked least-squares term."""
+    named = {name: getattr(values, name) for name in (
+        "l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix", "upper_offset")}
+    named["tracking_matrix"] = np.vstack([values.movement_matrix, values.force_matrix])
+    named["tracking_offset"] = np.concatenate([values.movement_offset, values.force_offset])
+    return named

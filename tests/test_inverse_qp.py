@@ -1,0 +1,148 @@
+"""The per-step QP: DPP, one compilation per run, bounds, preconditions, bad targets."""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cvxpy")
+pytest.importorskip("dartpy")
+
+from cvxpy.reductions.solvers.solving_chain import SolvingChain  # noqa: E402
+
+from jawport.errors import ModelError  # noqa: E402
+from jawport.inverse.controller import InverseRun, InverseWarning, run_inverse  # noqa: E402
+from jawport.inverse.scenario import (  # noqa: E402
+    ForceBound, ForceTarget, LinearPrecondition, MovementTarget,
+)
+from jawport.models.toy import toy_scenario  # noqa: E402
+
+
+def short_toy(**changes):
+    return dataclasses.replace(toy_scenario(step_s=0.01), duration_s=0.5, **changes)
+
+
+def test_problem_is_dpp():
+    assert InverseRun(short_toy()).qp.is_dpp()
+
+
+def test_problem_is_compiled_once_per_run(monkeypatch):
+    calls = []
+    original = SolvingChain.apply
+
+    def counting(self, problem, verbose=False):
+        calls.append(problem)
+        return original(self, problem, verbose)
+
+    monkeypatch.setattr(SolvingChain, "apply", counting)
+    result = run_inverse(short_toy())
+    assert len(result.times_s) == 50
+    assert len(calls) == 1
+
+
+def test_clarabel_gives_the_same_activations_as_osqp():
+    osqp = run_inverse(short_toy(), solver="OSQP")
+    clarabel = run_inverse(short_toy(), solver="CLARABEL")
+    np.testing.assert_allclose(osqp.activations, clarabel.activations, atol=2e-3)
+
+
+def test_unreachable_force_returns_best_solution_with_warning():
+    scenario = short_toy(forces=(ForceTarget("plane", lambda t: 500.0, weight=100.0),))
+    with pytest.warns(InverseWarning, match="not reached"):
+        result = run_inverse(scenario)
+    assert set(result.statuses) <= {"optimal", "optimal_inaccurate"}
+    # the best the muscles can do: both pushing muscles saturated
+    assert result.activation("muscle3")[-1] == pytest.approx(1.0, abs=1e-3)
+    assert result.activation("muscle6")[-1] == pytest.approx(1.0, abs=1e-3)
+    assert 50.0 < result.force("plane")[-1] < 500.0
+
+
+def test_upper_force_bound_caps_the_reaction_force():
+    scenario = dataclasses.replace(toy_scenario(step_s=0.01), bounds=(ForceBound("plane", 0.0, 30.0),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InverseWarning)
+        result = run_inverse(scenario)
+    force = result.force("plane")
+    assert force.max() <= 30.0 + 1e-3
+    assert force.max() > 29.0
+    assert force.min() >= -1e-3
+
+
+def test_compressive_bound_keeps_a_pulling_goal_at_zero():
+    scenario = short_toy(forces=(ForceTarget("plane", lambda t: -20.0, weight=100.0),),
+                         bounds=(ForceBound("plane", lower_n=0.0),))
+    with pytest.warns(InverseWarning, match="not reached"):
+        result = run_inverse(scenario)
+    assert result.force("plane").min() >= -1e-3
+
+
+def test_unreachable_bound_gives_best_solution_and_warning():
+    scenario = short_toy(forces=(), bounds=(ForceBound("plane", lower_n=500.0),))
+    with pytest.warns(InverseWarning, match="bound"):
+        result = run_inverse(scenario)
+    assert result.activation("muscle3")[-1] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_precondition_ties_activations_exactly():
+    scenario = short_toy(preconditions=(LinearPrecondition((("muscle3", 1.0), ("muscle6", -2.0))),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InverseWarning)
+        result = run_inverse(scenario)
+    np.testing.assert_allclose(result.activation("muscle3"), 2.0 * result.activation("muscle6"), atol=1e-6)
+    assert result.activation("muscle3")[-1] > 0.05
+
+
+def test_nan_movement_target_is_a_model_error():
+    scenario = short_toy(movement=MovementTarget((0.0, 0.0, 0.0), lambda t: np.array([0.0, np.nan, 0.0])))
+    with pytest.raises(ModelError, match="not finite"):
+        run_inverse(scenario)
+
+
+def test_movement_target_with_two_coordinates_is_a_model_error():
+    scenario = short_toy(movement=MovementTarget((0.0, 0.0, 0.0), lambda t: np.zeros(2)))
+    with pytest.raises(ModelError, match="3 coordinates"):
+        run_inverse(scenario)
+
+
+def test_force_target_with_a_vector_goal_is_a_model_error():
+    scenario = short_toy(forces=(ForceTarget("plane", lambda t: np.array([1.0, 2.0])),))
+    with pytest.raises(ModelError, match="one value"):
+        run_inverse(scenario)
+
+
+def test_nan_force_target_is_a_model_error():
+    scenario = short_toy(forces=(ForceTarget("plane", lambda t: float("nan")),))
+    with pytest.raises(ModelError, match="not finite"):
+        run_inverse(scenario)
+
+
+def test_force_target_on_unknown_constraint_is_a_model_error():
+    scenario = short_toy(forces=(ForceTarget("floor", lambda t: 1.0),))
+    with pytest.raises(ModelError, match="unknown constraint 'floor'"):
+        run_inverse(scenario)
+
+
+def pull_off_the_plane(unilateral: bool):
+    """Forward steps with muscles 4 (-y) and 5 (+z) fully on: they pull along the normal."""
+    base = short_toy()
+    plane = dataclasses.replace(base.constraints[0], unilateral=unilateral)
+    run = InverseRun(dataclasses.replace(base, constraints=(plane,)))
+    activations = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 0.0])
+    forces = [run.advance(run.assemble(), activations)[0] for _ in range(10)]
+    normal = np.array([0.0, -1.0, 1.0]) / np.sqrt(2.0)
+    return np.array(forces), run.plant.point_position(np.zeros(3)) @ normal
+
+
+def test_unilateral_plane_lets_the_body_leave_and_never_pulls():
+    forces, distance = pull_off_the_plane(unilateral=True)
+    assert np.all(forces == 0.0)
+    assert distance > 0.01
+
+
+def test_bilateral_plane_holds_the_body_by_pulling():
+    forces, distance = pull_off_the_plane(unilateral=False)
+    assert forces.max() < -50.0
+    assert abs(distance) < 1e-6
