@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "jawport.porting.convert_command",
     "jawport.porting.simulate_command",
     "jawport.inverse.command",
+    "jawport.fmu.command",
 )
 
 

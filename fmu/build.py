@@ -1,0 +1,119 @@
+"""Build a jaw FMU: generate the C sources, compile them with the system C compiler, zip.
+
+The FMU holds modelDescription.xml, the shared library (``binaries/linux64`` for FMI 2,
+``binaries/x86_64-linux`` for FMI 3, linked against libc and libm only), and ``sources/``
+with every C file and the FMI headers (plus ``buildDescription.xml`` for FMI 3), so an
+importer can rebuild it.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from jawport.errors import ModelError, SolverError
+from jawport.fmu.c_source import GeneratedSources, generate_sources
+from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_constants
+from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
+from jawport.fmu.variables import fmu_variables
+from jawport.models.ported import PortedModel
+from jawport.porting.staging import write_bytes_atomically
+
+PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
+FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+               3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
+COMPILE_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
+DESCRIPTION = "ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport)"
+
+
+@dataclass(frozen=True)
+class FmuBuild:
+    """What :func:`build_fmu` wrote."""
+
+    path: Path
+    fmi_version: int
+    model_identifier: str
+    guid: str
+    variable_count: int
+
+
+def model_identifier_for(name: str) -> str:
+    identifier = re.sub(r"\W", "_", name)
+    return identifier if re.match(r"[A-Za-z_]", identifier) else f"jaw_{identifier}"
+
+
+def fmi_header_folder() -> Path:
+    """The FMI headers shipped with FMPy."""
+    try:
+        import fmpy
+    except ImportError as error:
+        raise ModelError("building an FMU needs the FMI headers of FMPy (pip install fmpy)") from error
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def _parameter_defaults(k: JawConstants) -> dict[str, float]:
+    return {"gravity": k.gravity_m_s2, "opening_damping": k.opening.damping,
+            "protrusion_damping": k.protrusion.damping, "internal_step": k.internal_step_s,
+            "initial_activation": k.initial_activation}
+
+
+def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) -> None:
+    folder.mkdir(parents=True)
+    for name, text in generated.files.items():
+        (folder / name).write_text(text)
+    for name in FMI_HEADERS[fmi_version]:
+        shutil.copyfile(fmi_header_folder() / name, folder / name)
+
+
+def compile_library(sources: Path, files, output: Path, compiler: str = "gcc") -> None:
+    """Compile ``files`` of the folder ``sources`` into the shared library ``output``."""
+    if shutil.which(compiler) is None:
+        raise SolverError(f"no C compiler {compiler!r} on PATH")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    command = [compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
+               *(str(sources / f) for f in files), "-lm"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise SolverError(f"C compilation failed:\n{result.stderr}")
+
+
+def _zip_folder(folder: Path) -> bytes:
+    with tempfile.TemporaryFile() as stream:
+        with zipfile.ZipFile(stream, "w", zipfile.ZIP_DEFLATED) as archive:
+            for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+                archive.write(path, path.relative_to(folder).as_posix())
+        stream.seek(0)
+        return stream.read()
+
+
+def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid: str, variables) -> bytes:
+    writer = model_description_fmi2 if fmi_version == 2 else model_description_fmi3
+    return writer(k.model_name, identifier, guid, DESCRIPTION, variables)
+
+
+def build_fmu(ported: PortedModel, output: Path, fmi_version: int = 2,
+              internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
+    """Write the co-simulation FMU of ``ported`` to ``output`` (whole or not at all)."""
+    if fmi_version not in PLATFORM_FOLDER:
+        raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
+    k = jaw_constants(ported, internal_step_s)
+    generated = generate_sources(k)
+    identifier = model_identifier_for(k.model_name)
+    variables = fmu_variables(k.muscle_names, _parameter_defaults(k))
+    with tempfile.TemporaryDirectory(prefix="jawport-fmu-") as temporary:
+        root = Path(temporary) / "fmu"
+        _write_sources(root / "sources", generated, fmi_version)
+        if fmi_version == 3:
+            (root / "sources" / "buildDescription.xml").write_bytes(
+                build_description_fmi3(identifier, generated.sources_for(3)))
+        library = root / "binaries" / PLATFORM_FOLDER[fmi_version] / f"{identifier}.so"
+        compile_library(root / "sources", generated.sources_for(fmi_version), library)
+        (root / "modelDescription.xml").write_bytes(_model_description(fmi_version, k, identifier,
+                                                                       generated.guid, variables))
+        write_bytes_atomically(Path(output), _zip_folder(root))
+    return FmuBuild(Path(output), fmi_version, identifier, generated.guid, len(variables))

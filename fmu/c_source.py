@@ -1,0 +1,111 @@
+"""C99 source of a jaw FMU: the generated files plus the fixed model and FMI layers.
+
+The generator writes ``jaw_generated.h`` (sizes, value references, instantiation token) and
+``jaw_constants.c`` (every number of the model as one constant structure); the physics, the
+integrator and the FMI 2 / FMI 3 layers are the fixed files of ``jawport/fmu/c``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import uuid
+from dataclasses import dataclass
+from importlib import resources
+
+from jawport.fmu.constants import U_SAMPLES, CurveConstants, CurveSegment, JawConstants, LawConstants, MuscleConstants
+from jawport.fmu.variables import reference_macros
+
+MODEL_SOURCES = ("jaw_model.c", "jaw_curves.c", "jaw_variables.c", "jaw_constants.c")
+FIXED_FILES = ("jaw_model.h", "jaw_model.c", "jaw_curves.c", "jaw_variables.h", "jaw_variables.c",
+               "fmi2_layer.c", "fmi3_layer.c")
+LAYER_SOURCE = {2: "fmi2_layer.c", 3: "fmi3_layer.c"}
+
+
+@dataclass(frozen=True)
+class GeneratedSources:
+    """File name -> text of every C file of one model, and the model's instantiation token."""
+
+    files: dict[str, str]
+    guid: str
+
+    def sources_for(self, fmi_version: int) -> tuple[str, ...]:
+        return (*MODEL_SOURCES, LAYER_SOURCE[fmi_version])
+
+
+def _number(value: float) -> str:
+    return f"{float(value):.17g}"
+
+
+def _array(values) -> str:
+    return "{" + ", ".join(_number(v) for v in values) + "}"
+
+
+def _segment(segment: CurveSegment) -> str:
+    return (f"{{{_array(segment.power_x)}, {_array(segment.power_y)}, {_number(segment.x_start)}, "
+            f"{_number(segment.x_end)}, {_array(segment.u_at)}, {_array(segment.du_dx_at)}}}")
+
+
+def _curve(curve: CurveConstants) -> str:
+    segments = ",\n        ".join(_segment(s) for s in curve.segments)
+    ends = ", ".join(_number(v) for v in (curve.x0, curve.x1, curve.y0, curve.y1, curve.dydx0, curve.dydx1))
+    return f"{{{len(curve.segments)}, {{\n        {segments}}},\n      {ends}}}"
+
+
+def _muscle(m: MuscleConstants) -> str:
+    numbers = ", ".join(_number(v) for v in (
+        m.max_isometric_force_n, m.optimal_fiber_length_m, m.tendon_slack_length_m, m.parallelogram_height_m,
+        m.minimum_fiber_length_m, m.minimum_fiber_length_along_tendon_m, m.max_contraction_velocity,
+        m.fiber_damping, m.activation_time_constant_s, m.deactivation_time_constant_s, m.minimum_activation))
+    return (f'{{"{m.name}", {_array(m.jaw_point_m)}, {_array(m.fixed_point_m)}, {numbers}, '
+            f"{m.active_curve}, {m.passive_curve}, {m.velocity_curve}}}")
+
+
+def _law(law: LawConstants) -> str:
+    return _array((law.lower, law.upper, law.stiffness, law.damping))
+
+
+def constants_source(k: JawConstants) -> str:
+    """jaw_constants.c: the model's numbers."""
+    muscles = ",\n    ".join(_muscle(m) for m in k.muscles)
+    curves = ",\n    ".join(_curve(c) for c in k.curves)
+    head = ", ".join([_number(k.mass_kg), _array(k.com_m), _number(k.inertia_zz_kg_m2), _number(k.inertia_xz_kg_m2),
+                      _number(k.inertia_yz_kg_m2), _array(k.centre_m), _array(k.path_si), _array(k.left_condyle_m),
+                      _array(k.right_condyle_m), _array(k.incisor_m), _array(k.gravity_direction),
+                      _number(k.gravity_m_s2), _number(k.internal_step_s), _number(k.initial_activation),
+                      _law(k.opening), _law(k.protrusion)])
+    return (f"/* Constants of the jaw model {k.model_name!r}, written by jawport (SI units). */\n"
+            '#include "jaw_model.h"\n\n'
+            f"const jm_constants JM_CONSTANTS = {{\n    {head},\n"
+            f"    {{\n    {muscles}\n    }},\n    {{\n    {curves}\n    }}\n}};\n")
+
+
+def model_guid(constants_text: str) -> str:
+    digest = hashlib.sha256(constants_text.encode()).digest()
+    return "{" + str(uuid.UUID(bytes=digest[:16], version=4)) + "}"
+
+
+def generated_header(k: JawConstants, guid: str) -> str:
+    """jaw_generated.h: sizes, value references and the instantiation token."""
+    macros = {"JM_MUSCLE_COUNT": len(k.muscles), "JM_CURVE_COUNT": len(k.curves),
+              "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves), "JM_U_SAMPLES": U_SAMPLES,
+              **reference_macros()}
+    lines = [f"#define {name} {value}" for name, value in macros.items()]
+    return ("/* Sizes and value references of the jaw FMU, written by jawport. */\n"
+            "#ifndef JAW_GENERATED_H\n#define JAW_GENERATED_H\n\n" + "\n".join(lines)
+            + f'\n#define JM_GUID "{guid}"\n\n#endif\n')
+
+
+def fixed_file(name: str) -> str:
+    return resources.files("jawport.fmu").joinpath("c", name).read_text()
+
+
+def generate_sources(k: JawConstants) -> GeneratedSources:
+    """All C files of the FMU of ``k``."""
+    if not k.muscles:
+        raise ValueError("a jaw FMU needs at least one muscle")
+    constants = constants_source(k)
+    guid = model_guid(constants)
+    files = {name: fixed_file(name) for name in FIXED_FILES}
+    files["jaw_constants.c"] = constants
+    files["jaw_generated.h"] = generated_header(k, guid)
+    return GeneratedSources(files, guid)

@@ -1,0 +1,185 @@
+"""The numbers the jaw FMU is built from, in SI, taken from a ported model.
+
+Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the curves are
+the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry per distinct
+curve).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.errors import ModelError
+from jawport.joints.two_dof import CoordinateForceLaw, two_dof_tmj_for
+from jawport.models.millard import SegmentedCurve, bezier_parameter, millard_muscle
+from jawport.models.ported import PortedModel, PortedMuscle
+from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
+
+JAW_BODY = "jaw"
+U_SAMPLES = 65
+DEFAULT_INTERNAL_STEP_S = 1e-3
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class CurveSegment:
+    power_x: tuple[float, ...]
+    power_y: tuple[float, ...]
+    x_start: float
+    x_end: float
+    u_at: tuple[float, ...]
+    du_dx_at: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class CurveConstants:
+    segments: tuple[CurveSegment, ...]
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    dydx0: float
+    dydx1: float
+
+
+@dataclass(frozen=True)
+class MuscleConstants:
+    name: str
+    jaw_point_m: Vec3
+    fixed_point_m: Vec3
+    max_isometric_force_n: float
+    optimal_fiber_length_m: float
+    tendon_slack_length_m: float
+    parallelogram_height_m: float
+    minimum_fiber_length_m: float
+    minimum_fiber_length_along_tendon_m: float
+    max_contraction_velocity: float
+    fiber_damping: float
+    activation_time_constant_s: float
+    deactivation_time_constant_s: float
+    minimum_activation: float
+    active_curve: int
+    passive_curve: int
+    velocity_curve: int
+
+
+@dataclass(frozen=True)
+class LawConstants:
+    """A CoordinateForceLaw in SI (rad or m)."""
+
+    lower: float
+    upper: float
+    stiffness: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class JawConstants:
+    model_name: str
+    mass_kg: float
+    com_m: Vec3
+    inertia_zz_kg_m2: float
+    inertia_xz_kg_m2: float
+    inertia_yz_kg_m2: float
+    centre_m: Vec3
+    path_si: Vec3
+    left_condyle_m: Vec3
+    right_condyle_m: Vec3
+    incisor_m: Vec3
+    gravity_direction: Vec3
+    gravity_m_s2: float
+    internal_step_s: float
+    initial_activation: float
+    opening: LawConstants
+    protrusion: LawConstants
+    muscles: tuple[MuscleConstants, ...]
+    curves: tuple[CurveConstants, ...]
+
+    @property
+    def muscle_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.muscles)
+
+
+def _vec(values) -> Vec3:
+    return tuple(float(v) for v in np.ravel(values))
+
+
+def _segment(power_x: np.ndarray, power_y: np.ndarray, x_start: float, x_end: float) -> CurveSegment:
+    x = np.linspace(x_start, x_end, U_SAMPLES)
+    u = bezier_parameter(x, np.broadcast_to(power_x, (U_SAMPLES, 6)))
+    slope = np.polynomial.polynomial.polyval(u, power_x[1:] * np.arange(1, 6))
+    du_dx = np.divide(1.0, slope, out=np.zeros_like(slope), where=slope != 0)
+    return CurveSegment(_vec(power_x), _vec(power_y), float(x_start), float(x_end), _vec(u), _vec(du_dx))
+
+
+def curve_constants(curve: SegmentedCurve) -> CurveConstants:
+    """The C data of one (unbatched) segmented curve."""
+    segments = tuple(_segment(curve.power_x[i], curve.power_y[i], curve.control_x[i, 0], curve.control_x[i, 5])
+                     for i in range(curve.control_x.shape[0]))
+    return CurveConstants(segments, float(curve.x_start), float(curve.x_end), float(curve.y_start),
+                          float(curve.y_end), float(curve.slope_start), float(curve.slope_end))
+
+
+def _law(law: CoordinateForceLaw, scale: float) -> LawConstants:
+    """A law written for a coordinate in units u, for the coordinate in u * scale (SI)."""
+    return LawConstants(law.lower * scale, law.upper * scale, law.stiffness / scale**2, law.damping / scale)
+
+
+def _attachments(ported: PortedMuscle) -> tuple[Vec3, Vec3]:
+    muscle = ported.muscle
+    if muscle.insertion_body == JAW_BODY:
+        return _vec(point_to_si(muscle.insertion_mm)), _vec(point_to_si(muscle.origin_mm))
+    if muscle.origin_body == JAW_BODY:
+        return _vec(point_to_si(muscle.origin_mm)), _vec(point_to_si(muscle.insertion_mm))
+    raise ModelError(f"muscle {muscle.name!r} does not attach to the jaw")
+
+
+def _curve_index(curve: SegmentedCurve, curves: list[CurveConstants]) -> int:
+    constants = curve_constants(curve)
+    if constants not in curves:
+        curves.append(constants)
+    return curves.index(constants)
+
+
+def _muscle(ported: PortedMuscle, curves: list[CurveConstants]) -> MuscleConstants:
+    millard = millard_muscle(ported.millard)
+    p = ported.millard
+    jaw_point, fixed_point = _attachments(ported)
+    pen_min_m = float(millard.pennation_min_fiber_length_mm) * MM_TO_M
+    return MuscleConstants(
+        ported.name, jaw_point, fixed_point, p.max_isometric_force_n, p.optimal_fiber_length_mm * MM_TO_M,
+        p.tendon_slack_length_mm * MM_TO_M, float(millard.fiber_width_mm) * MM_TO_M,
+        float(millard.min_fiber_length_mm) * MM_TO_M, pen_min_m * math.cos(float(millard.maximum_pennation_rad)),
+        p.max_contraction_velocity, float(millard.fiber_damping), p.activation_time_constant_s,
+        p.deactivation_time_constant_s, float(millard.minimum_activation),
+        _curve_index(millard.active_curve, curves), _curve_index(millard.passive_curve, curves),
+        _curve_index(millard.velocity_curve, curves))
+
+
+def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> JawConstants:
+    """The FMU constants of a ported model with the two-DOF TMJ."""
+    if ported.tmj != "two-dof":
+        raise ModelError(f"the FMU generator realises the two-DOF TMJ only, not {ported.tmj!r}")
+    model = ported.source
+    jaw = model.dynamic_body
+    if jaw.name != JAW_BODY:
+        raise ModelError(f"the dynamic body must be named {JAW_BODY!r}, not {jaw.name!r}")
+    tmj = two_dof_tmj_for(model)
+    inertia = inertia_to_si(jaw.inertia_kg_mm2)
+    a, b, c = tmj.path.coefficients
+    gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
+    magnitude = float(np.linalg.norm(gravity))
+    curves: list[CurveConstants] = []
+    muscles = tuple(_muscle(m, curves) for m in ported.muscles)
+    return JawConstants(
+        model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
+        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), (a / MM_TO_M**2, b / MM_TO_M, c),
+        _vec(point_to_si(model.marker("ltmj").position_mm)), _vec(point_to_si(model.marker("rtmj").position_mm)),
+        _vec(point_to_si(model.marker("lowerincisor").position_mm)),
+        _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), magnitude, internal_step_s,
+        muscles[0].minimum_activation if muscles else 0.0, _law(tmj.opening_law, 1.0),
+        _law(tmj.protrusion_law, MM_TO_M), muscles, tuple(curves))

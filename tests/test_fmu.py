@@ -1,0 +1,452 @@
+"""The jaw FMU, loaded by real importers: FMPy (FMI 2 and 3), a C host without Python, ecospy.
+
+Each FMU is built once per module. Tolerances: the incisor path of the opener run must match
+the DART port to RMSE < 0.2 mm (issue 6); importers of the same binary must agree to 1e-9 m.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import shutil
+import subprocess
+import zipfile
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+from lxml import etree
+
+from jawport.cli import main
+from jawport.fmu.build import PLATFORM_FOLDER, build_fmu, compile_library
+from jawport.models.shipped import hannam2008_folder
+from jawport.porting.artisynth_model import read_artisynth_model
+from jawport.porting.muscle_porting import port_thesis_workflow
+
+OPENERS = {name: 1.0 for name in ("lip", "rip", "lsp", "rsp", "lad", "rad", "lgh", "rgh")}
+INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
+STEP_S = 1e-3
+
+
+@pytest.fixture(scope="module")
+def ported():
+    return port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
+
+
+@pytest.fixture(scope="module")
+def fmus(ported, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fmu")
+    return {version: build_fmu(ported, folder / f"hannam2008_fmi{version}.fmu", version) for version in (2, 3)}
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmus, tmp_path_factory):
+    folders = {}
+    for version, build in fmus.items():
+        folders[version] = tmp_path_factory.mktemp(f"unzipped{version}")
+        with zipfile.ZipFile(build.path) as archive:
+            archive.extractall(folders[version])
+    return folders
+
+
+def _library(unzipped, fmus, version: int) -> Path:
+    return unzipped[version] / "binaries" / PLATFORM_FOLDER[version] / f"{fmus[version].model_identifier}.so"
+
+
+def _simulate(path, start_values=OPENERS, stop_time=1.0, step=STEP_S, outputs=INCISOR):
+    import fmpy
+
+    result = fmpy.simulate_fmu(str(path), stop_time=stop_time, step_size=step, output_interval=step,
+                               start_values=dict(start_values), output=list(outputs))
+    return result
+
+
+def _references(path, names) -> str:
+    """Comma-separated value references of ``names``, read from the FMU's modelDescription.xml."""
+    from fmpy import read_model_description
+
+    table = {v.name: v.valueReference for v in read_model_description(str(path)).modelVariables}
+    return ",".join(str(table[name]) for name in names)
+
+
+def _incisor(result) -> np.ndarray:
+    return np.column_stack([result[name] for name in INCISOR])
+
+
+@pytest.fixture(scope="module")
+def fmpy_runs(fmus):
+    return {version: _simulate(build.path) for version, build in fmus.items()}
+
+
+# ---------------------------------------------------------------- the package
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmpy_validate_reports_no_problem(fmus, version):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(fmus[version].path)) == []
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_shared_library_needs_only_libc_and_libm(unzipped, fmus, version):
+    dynamic = subprocess.run(["readelf", "-d", str(_library(unzipped, fmus, version))],
+                             capture_output=True, text=True, check=True).stdout
+    needed = {line.split("[")[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line}
+    assert needed == {"libc.so.6", "libm.so.6"}
+    resolved = subprocess.run(["ldd", str(_library(unzipped, fmus, version))], capture_output=True,
+                              text=True, check=True).stdout
+    assert "python" not in resolved.lower()
+
+
+def test_fmi3_sources_rebuild_from_build_description(unzipped, tmp_path):
+    sources = unzipped[3] / "sources"
+    description = etree.parse(str(sources / "buildDescription.xml"))
+    files = [element.get("name") for element in description.iter("SourceFile")]
+    assert "fmi3_layer.c" in files and "jaw_model.c" in files
+    rebuilt = tmp_path / "rebuilt.so"
+    compile_library(sources, files, rebuilt)
+    library = ctypes.CDLL(str(rebuilt))
+    library.fmi3GetVersion.restype = ctypes.c_char_p
+    assert library.fmi3GetVersion() == b"3.0"
+
+
+def test_model_description_declares_capabilities_and_muscle_inputs(unzipped, ported):
+    for version, getstate in ((2, "canGetAndSetFMUstate"), (3, "canGetAndSetFMUState")):
+        root = etree.parse(str(unzipped[version] / "modelDescription.xml")).getroot()
+        cosim = root.find("CoSimulation")
+        assert cosim.get("canHandleVariableCommunicationStepSize") == "true"
+        assert cosim.get(getstate) == "true"
+        assert cosim.get(getstate.replace("GetAndSet", "Serialize")) == "true"
+        tag = "ScalarVariable" if version == 2 else "Float64"
+        inputs = [v.get("name") for v in root.iter(tag) if v.get("causality") == "input"]
+        assert inputs == [m.name for m in ported.muscles]
+
+
+# ---------------------------------------------------------------- physics
+
+
+def test_opener_run_reproduces_the_dart_port_incisor_path(ported, fmpy_runs):
+    from jawport.porting.dart_port import DartPort, simulate_dart_port
+
+    dart = simulate_dart_port(DartPort.from_ported(ported), OPENERS, 1.0)
+    reference = dart.markers_m["lowerincisor"]
+    every = round(0.005 / STEP_S)
+    for version, result in fmpy_runs.items():
+        incisor = _incisor(result)[::every]
+        assert incisor.shape == reference.shape
+        error_mm = np.linalg.norm(incisor - reference, axis=1) * 1e3
+        rmse = float(np.sqrt(np.mean(error_mm**2)))
+        print(f"FMI {version}: incisor RMSE vs DART {rmse:.4f} mm, max {error_mm.max():.4f} mm")
+        assert rmse < 0.2
+    opening_mm = (reference[0, 1] - reference[-1, 1]) * 1e3
+    assert opening_mm > 5.0, "the openers must open the jaw for the comparison to mean something"
+
+
+def test_step_halving_shows_second_order_convergence(fmus):
+    runs = {h: _incisor(_simulate(fmus[2].path, {**OPENERS, "internal_step": h}, step=2e-3))
+            for h in (1e-3, 5e-4, 2.5e-4)}
+    coarse = np.max(np.linalg.norm(runs[1e-3] - runs[5e-4], axis=1)) * 1e3
+    fine = np.max(np.linalg.norm(runs[5e-4] - runs[2.5e-4], axis=1)) * 1e3
+    print(f"step halving: 1 ms -> 0.5 ms {coarse:.4f} mm, 0.5 ms -> 0.25 ms {fine:.4f} mm")
+    assert coarse < 0.1
+    assert coarse / fine > 3.0
+
+
+def test_fmi2_and_fmi3_give_the_same_outputs(fmpy_runs):
+    assert np.max(np.abs(_incisor(fmpy_runs[2]) - _incisor(fmpy_runs[3]))) < 1e-12
+
+
+def test_coarser_communication_steps_change_nothing_and_variable_steps_little(fmus, fmpy_runs):
+    coarse = _simulate(fmus[2].path, step=1e-2)
+    fine = _incisor(fmpy_runs[2])
+    assert np.max(np.abs(_incisor(coarse)[-1] - fine[-1])) < 1e-12
+    slave = _Slave(fmus, 2, OPENERS)
+    time, steps, count = 0.0, (0.0007, 0.0013, 0.0021, 0.0009), 0
+    while time < 1.0 - 1e-12:
+        step = min(steps[count % len(steps)], 1.0 - time)
+        slave.step(time, step)
+        time, count = time + step, count + 1
+    assert np.linalg.norm(slave.incisor() - fine[-1]) * 1e3 < 0.05
+    slave.free()
+
+
+def test_tmj_reaction_forces_balance_the_jaw_and_carry_the_protrusion_law_along_the_path(fmus, ported):
+    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.frames import point_to_si
+
+    muscles = [m.name for m in ported.muscles]
+    names = ["tmj_opening", "tmj_protrusion", "tmj_protrusion_speed", *(f"tmj_{side}_force_{axis}" for side in ("left", "right")
+                                                for axis in "xyz"), *(f"{m}_force" for m in muscles)]
+    result = _simulate(fmus[2].path, outputs=names, stop_time=0.4)
+    total = sum(np.column_stack([result[f"tmj_{side}_force_{a}"] for a in "xyz"]) for side in ("left", "right"))
+    tmj = two_dof_tmj_for(ported.source)
+    jaw = ported.source.dynamic_body
+    q = np.column_stack([result["tmj_opening"], result["tmj_protrusion"] * 1e3])
+
+    def jaw_points_si(points_mm):
+        return np.array([point_to_si(tmj.move_points(points_mm, *row)) for row in q])
+
+    com = jaw_points_si(np.array(jaw.com_mm))
+    acceleration = (com[2:] - 2 * com[1:-1] + com[:-2]) / STEP_S**2
+    pulls = np.zeros_like(com)
+    for m in ported.muscles:
+        jaw_mm, fixed_mm = ((m.muscle.insertion_mm, m.muscle.origin_mm) if m.muscle.insertion_body == "jaw"
+                            else (m.muscle.origin_mm, m.muscle.insertion_mm))
+        line = point_to_si(fixed_mm) - jaw_points_si(np.array(jaw_mm))
+        pulls += line / np.linalg.norm(line, axis=1)[:, None] * result[f"{m.name}_force"][:, None]
+    gravity = np.array([0.0, -9.8, 0.0]) * jaw.mass_kg
+    newton = jaw.mass_kg * acceleration - gravity - pulls[1:-1]
+    settled = slice(50, None)
+    scale = np.max(np.linalg.norm(total, axis=1))
+    assert scale > 1.0
+    assert np.max(np.linalg.norm(newton[settled] - total[1:-1][settled], axis=1)) < 0.01 * scale
+    along_path = total[:, 0] + tmj.path.slope(q[:, 1]) * total[:, 1]
+    law = tmj.protrusion_law.generalized_force(q[:, 1], result["tmj_protrusion_speed"] * 1e3)
+    assert np.max(np.abs(law)) > 1.0
+    assert np.max(np.abs(along_path - law)) < 1e-9 * scale
+
+
+def _jaw_and_fixed_mm(ported_muscle):
+    m = ported_muscle.muscle
+    return (m.insertion_mm, m.origin_mm) if m.insertion_body == "jaw" else (m.origin_mm, m.insertion_mm)
+
+
+def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(fmus, ported):
+    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.models.millard import millard_muscle, tendon_force_n
+    from jawport.porting.frames import point_to_si
+
+    muscles = [m.name for m in ported.muscles]
+    names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed", *INCISOR,
+             *(f"{m}_force" for m in muscles), *(f"{m}_activation" for m in muscles)]
+    result = _simulate(fmus[2].path, {**OPENERS, "lat": 0.3, "rmt": 0.6}, outputs=names, stop_time=0.3, step=1e-2)
+    tmj = two_dof_tmj_for(ported.source)
+    incisor_mm = ported.source.marker("lowerincisor").position_mm
+    worst_force = 0.0
+    for row in result:
+        q = np.array([row["tmj_opening"], row["tmj_protrusion"] * 1e3])
+        qdot = np.array([row["tmj_opening_speed"], row["tmj_protrusion_speed"] * 1e3])
+        expected = point_to_si(tmj.move_points(incisor_mm, *q))
+        assert np.max(np.abs(expected - np.array([row[n] for n in INCISOR]))) < 1e-12
+        for item in ported.muscles:
+            jaw_mm, fixed_mm = _jaw_and_fixed_mm(item)
+
+            def length(qq):
+                return np.linalg.norm(tmj.move_points(jaw_mm, *qq) - np.asarray(fixed_mm))
+
+            gradient = [(length(q + d) - length(q - d)) / 2e-6 for d in np.eye(2) * 1e-6]
+            force = tendon_force_n(millard_muscle(item.millard), length(q), float(np.dot(gradient, qdot)),
+                                   row[f"{item.name}_activation"])
+            worst_force = max(worst_force, abs(float(force) - row[f"{item.name}_force"]) / item.millard.max_isometric_force_n)
+    assert worst_force < 1e-6
+
+
+# ---------------------------------------------------------------- other importers
+
+
+def test_c_host_without_python_runs_one_second(unzipped, fmus, fmpy_runs, tmp_path):
+    host = tmp_path / "jaw_host"
+    source = resources.files("jawport.fmu").joinpath("c", "jaw_host.c")
+    subprocess.run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O2", "-I", str(unzipped[2] / "sources"),
+                    "-o", str(host), str(source), "-ldl"], check=True)
+    linked = subprocess.run(["ldd", str(host)], capture_output=True, text=True, check=True).stdout
+    assert "python" not in linked.lower()
+    inputs, outputs = _references(fmus[2].path, OPENERS), _references(fmus[2].path, INCISOR)
+    run = subprocess.run([str(host), str(_library(unzipped, fmus, 2)), fmus[2].guid, "1.0", str(STEP_S), "1",
+                          inputs, outputs], capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"}, check=True)
+    rows = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    assert rows.shape == (1000, 4)
+    assert rows[-1, 0] == pytest.approx(1.0)
+    np.testing.assert_allclose(rows[:, 1:], _incisor(fmpy_runs[2])[1:], rtol=0, atol=1e-12)
+
+
+def test_ecospy_importer_gets_the_same_outputs(fmus, fmpy_runs):
+    ecospy = pytest.importorskip("ecospy", reason="ecospy (pip) with Debian's libtbb12 is the second importer")
+    structure = ecospy.EcosSimulationStructure()
+    structure.add_model("jaw", str(fmus[2].path))
+    structure.add_parameter_set("openers", {f"jaw::{name}": value for name, value in OPENERS.items()})
+    with ecospy.EcosSimulation(structure=structure, step_size=STEP_S) as simulation:
+        simulation.init(parameter_set="openers")
+        trajectory = []
+        for _ in range(1000):
+            simulation.step()
+            trajectory.append([simulation.get_real(f"jaw::{name}") for name in INCISOR])
+        simulation.terminate()
+    np.testing.assert_allclose(np.array(trajectory), _incisor(fmpy_runs[2])[1:], rtol=0, atol=1e-9)
+
+
+# ---------------------------------------------------------------- abuse
+
+
+class _Slave:
+    """One FMU instance through FMPy's low-level API, recording log messages."""
+
+    def __init__(self, fmus, version, start_values, name="jaw"):
+        from fmpy import extract, read_model_description
+
+        self.version = version
+        self.messages = []
+        self.description = read_model_description(str(fmus[version].path))
+        self.references = {v.name: v.valueReference for v in self.description.modelVariables}
+        self.folder = extract(str(fmus[version].path))
+        self.fmu = self._instantiate(name)
+        self.set(start_values)
+        self._initialize()
+
+    def _log2(self, environment, instance, status, category, message):
+        self.messages.append((int(status), message.decode()))
+
+    def _log3(self, environment, status, category, message):
+        self.messages.append((int(status), message.decode()))
+
+    def _instantiate(self, name):
+        identifier = self.description.coSimulation.modelIdentifier
+        token = self.description.guid
+        if self.version == 2:
+            from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.logging import addLoggerProxy
+
+            self.callbacks = fmi2CallbackFunctions()
+            self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
+            self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            addLoggerProxy(ctypes.byref(self.callbacks))
+            fmu = FMU2Slave(guid=token, unzipDirectory=self.folder, modelIdentifier=identifier, instanceName=name)
+            fmu.instantiate(callbacks=self.callbacks)
+            return fmu
+        from fmpy.fmi3 import FMU3Slave
+
+        fmu = FMU3Slave(guid=token, unzipDirectory=self.folder, modelIdentifier=identifier, instanceName=name)
+        fmu.instantiate(logMessage=self._log3)
+        return fmu
+
+    def _initialize(self):
+        if self.version == 2:
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+        else:
+            self.fmu.enterInitializationMode(startTime=0.0)
+        self.fmu.exitInitializationMode()
+
+    def set(self, values):
+        setter = self.fmu.setReal if self.version == 2 else self.fmu.setFloat64
+        setter([self.references[n] for n in values], [float(v) for v in values.values()])
+
+    def get(self, names):
+        getter = self.fmu.getReal if self.version == 2 else self.fmu.getFloat64
+        return np.array(getter([self.references[n] for n in names]))
+
+    def incisor(self):
+        return self.get(INCISOR)
+
+    def step(self, time, step):
+        self.fmu.doStep(time, step)
+
+    def run(self, start, stop):
+        for k in range(round((stop - start) / STEP_S)):
+            self.step(start + k * STEP_S, STEP_S)
+        return self.incisor()
+
+    def free(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_non_finite_excitation_is_an_error_with_a_logged_message(fmus, version, bad):
+    from fmpy.fmi1 import FMICallException
+
+    slave = _Slave(fmus, version, {})
+    with pytest.raises(FMICallException) as caught:
+        slave.set({"lat": bad})
+    assert caught.value.status == 3
+    assert any(status == 3 and "excitation lat" in text and "non-finite" in text for status, text in slave.messages)
+    assert slave.get(["lat"])[0] == 0.0
+    slave.step(0.0, STEP_S)
+    assert np.all(np.isfinite(slave.incisor()))
+    slave.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_step_that_would_overflow_is_discarded_with_a_logged_message(fmus, version):
+    from fmpy.fmi1 import FMICallException
+
+    slave = _Slave(fmus, version, OPENERS)
+    slave.run(0.0, 0.01)
+    before = slave.get(["tmj_opening", "tmj_opening_speed"])
+    slave.set({"gravity": 1e308})
+    with pytest.raises(FMICallException) as caught:
+        slave.step(0.01, STEP_S)
+    assert caught.value.status == 2
+    assert any(status == 2 and "step discarded" in text for status, text in slave.messages)
+    assert np.array_equal(slave.get(["tmj_opening", "tmj_opening_speed"]), before)
+    slave.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_excitations_outside_unit_interval_are_clamped_with_a_warning(fmus, version):
+    slave = _Slave(fmus, version, {})
+    slave.set({"lip": 1.7, "rip": -0.3})
+    assert list(slave.get(["lip", "rip"])) == [1.0, 0.0]
+    warnings = [text for status, text in slave.messages if status == 1]
+    assert any("lip = 1.7" in text and "clamped" in text for text in warnings)
+    assert any("rip = -0.3" in text for text in warnings)
+    clamped = slave.run(0.0, 0.1)
+    reference = _Slave(fmus, version, {"lip": 1.0, "rip": 0.0})
+    assert np.array_equal(clamped, reference.run(0.0, 0.1))
+    slave.free()
+    reference.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_two_instances_in_one_process_are_identical(fmus, version):
+    first, second = _Slave(fmus, version, OPENERS, "first"), _Slave(fmus, version, OPENERS, "second")
+    other = _Slave(fmus, version, {"lat": 1.0, "rat": 1.0}, "other")
+    for k in range(300):
+        for slave in (first, other, second):
+            slave.step(k * STEP_S, STEP_S)
+        assert np.array_equal(first.incisor(), second.incisor())
+    assert not np.array_equal(first.incisor(), other.incisor())
+    for slave in (first, second, other):
+        slave.free()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_restored_state_reproduces_the_continuation_exactly(fmus, version):
+    slave = _Slave(fmus, version, OPENERS)
+    slave.run(0.0, 0.2)
+    state = slave.fmu.getFMUstate() if version == 2 else slave.fmu.getFMUState()
+    serialize = slave.fmu.serializeFMUstate if version == 2 else slave.fmu.serializeFMUState
+    blob = serialize(state)
+    slave.set({"lat": 0.5})
+    first = np.array([slave.run(0.2 + 0.05 * k, 0.25 + 0.05 * k) for k in range(4)])
+    if version == 2:
+        slave.fmu.setFMUstate(slave.fmu.deSerializeFMUstate(blob))
+    else:
+        slave.fmu.setFMUState(slave.fmu.deserializeFMUState(blob))
+    assert slave.get(["lat"])[0] == 0.0
+    slave.set({"lat": 0.5})
+    again = np.array([slave.run(0.2 + 0.05 * k, 0.25 + 0.05 * k) for k in range(4)])
+    assert np.array_equal(first, again)
+    slave.free()
+
+
+def test_fmu_build_command_writes_a_valid_fmi3_fmu(tmp_path, capsys):
+    from fmpy.validation import validate_fmu
+
+    output = tmp_path / "jaw.fmu"
+    assert main(["fmu", "build", "--fmi", "3", "-o", str(output)]) == 0
+    assert validate_fmu(str(output)) == []
+    assert "FMI 3.0" in capsys.readouterr().out
+
+
+def test_fmu_build_command_reports_a_missing_model_folder(tmp_path, capsys):
+    assert main(["fmu", "build", str(tmp_path / "absent"), "-o", str(tmp_path / "x.fmu")]) == 2
+    assert "expected an ArtiSynth model folder" in capsys.readouterr().err
+    assert not (tmp_path / "x.fmu").exists()

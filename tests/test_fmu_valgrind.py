@@ -1,0 +1,57 @@
+"""1000 instantiate/step/state/free cycles of the jaw FMUs (FMI 2 and 3) leak nothing (slow).
+
+Run with ``.venv/bin/python -m pytest -q -m slow tests/test_fmu_valgrind.py``.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import zipfile
+from importlib import resources
+
+import pytest
+
+from jawport.fmu.build import PLATFORM_FOLDER, build_fmu
+from jawport.models.shipped import hannam2008_folder
+from jawport.porting.artisynth_model import read_artisynth_model
+from jawport.porting.muscle_porting import port_thesis_workflow
+
+CYCLES = 1000
+
+
+def _driver(version: int, fmu_path) -> tuple[str, tuple[str, ...]]:
+    """C program and its arguments after LIBRARY TOKEN (FMI 2: excite lat, read the incisor x)."""
+    if version == 3:
+        return "jaw_cycles3.c", (str(CYCLES),)
+    from fmpy import read_model_description
+
+    table = {v.name: v.valueReference for v in read_model_description(str(fmu_path)).modelVariables}
+    return "jaw_host.c", ("0.002", "0.001", str(CYCLES), str(table["lat"]), str(table["lowerincisor_x"]), "quiet")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+@pytest.mark.parametrize("version", [2, 3])
+def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(tmp_path, version):
+    ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
+    build = build_fmu(ported, tmp_path / "jaw.fmu", version)
+    with zipfile.ZipFile(build.path) as archive:
+        archive.extractall(tmp_path / "fmu")
+    source_name, arguments = _driver(version, build.path)
+    driver = tmp_path / "driver"
+    source = resources.files("jawport.fmu").joinpath("c", source_name)
+    subprocess.run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O2", "-g", "-I",
+                    str(tmp_path / "fmu" / "sources"), "-o", str(driver), str(source), "-ldl"], check=True)
+    library = tmp_path / "fmu" / "binaries" / PLATFORM_FOLDER[version] / f"{build.model_identifier}.so"
+    run = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=all", "--error-exitcode=9",
+                          str(driver), str(library), build.guid, *arguments],
+                         capture_output=True, text=True, timeout=1200)
+    report = run.stderr
+    print(report[-900:])
+    assert run.returncode == 0, report[-3000:]
+    assert "ERROR SUMMARY: 0 errors" in report
+    allocations = int(re.search(r"total heap usage: ([\d,]+) allocs", report).group(1).replace(",", ""))
+    assert allocations >= 2 * CYCLES, "every cycle allocates an instance and an FMU state"
+    assert "All heap blocks were freed -- no leaks are possible" in report
