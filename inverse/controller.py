@@ -4,8 +4,10 @@ Per step: read M, c and point Jacobians from DART, build (u0, Hu, l0, Hl) with o
 factorisation, fill the QP parameters, solve, then advance DART with the chosen activations.
 Static friction (ch. 4), mu*|N| with N from the previous step against the current point
 velocity, is never an optimisation variable. By default it is a known external force of the
-step, so the QP accounts for it; with ``solver_sees_it=False`` only the forward step applies it
-(the QP's prediction then misses it and position feedback corrects the motion later).
+step, so the QP accounts for it (ArtiSynth's tracking controller likewise sees the external
+force left on the jaw by the previous step); with ``solver_sees_it=False`` only the forward
+step applies it (the QP's prediction then misses it and position feedback corrects the motion
+later).
 """
 
 from __future__ import annotations

@@ -111,7 +111,12 @@ class FrictionSpec:
 
     N is the previous step's normal force. With ``solver_sees_it`` the force enters the step's
     right-hand side before the QP (a known external force, never a variable); without it the
-    QP ignores it and only the forward step applies it (ArtiSynth's order in ch. 4).
+    QP ignores it and only the forward step applies it. Ch. 4 applies friction "after the
+    optimal muscle activation pattern for the next time step is computed", as an external
+    force on the jaw; ArtiSynth keeps a body's external force until it is set again and its
+    tracking controller builds the free response from all forces, external ones included, so
+    the next step's QP sees that friction. ``solver_sees_it=True`` is that order (with the
+    current rather than the previous step's sliding direction); ``False`` is a diagnostic.
     """
 
     constraint: str

@@ -16,6 +16,16 @@ movement. Bite goals: 200 N molar, 150 N canine. Static friction 0.3 at the bite
 masseter precondition ties all four heads: ldm = lsm = 2*rdm = 2*rsm. Movement-term
 velocities are in mm/s (ArtiSynth's mm model); force goals weigh 1e4 per (N*s)^2 of impulse
 error, L2 0.01.
+
+Friction is a known external force of each step, seen by the QP, as in ch. 4 (see
+:class:`jawport.inverse.scenario.FrictionSpec`). On the molar, outwards, its 60 N oppose the
+molar's leftward and forward slide: the right lateral pterygoid and posterior mylohyoid must
+turn the jaw harder (ch. 4 reports both strongly active, rpm up to 68 %), their forward pull
+unloads the left posterior wall, and holding the Table 1 posterior goal (30 N to 110 N) then
+takes the backward and upward pull of the left temporalis, which also carries bite force in
+place of the masseter (ch. 4: masseter 87 % falling to 65 %, anterior temporalis rising to
+80 %). Ch. 4's own run reached only 74 N on the posterior wall; goals met as Table 1 states
+leave the left anterior temporalis above the masseter on average in this case.
 """
 
 from __future__ import annotations

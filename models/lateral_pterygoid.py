@@ -3,8 +3,15 @@
 Compartments: inferior head (IHLP, neutral muscle ``rip``) superomedial, inferomedial,
 superolateral, inferolateral (``ripsm``, ``ripim``, ``ripsl``, ``ripil``), each with 1/4 of the
 head's maximum force; superior head (SHLP, ``rsp``) medial and lateral (``rspm``, ``rspl``),
-each with 1/2 of its force. Only these six muscles act; no gravity; jaw damping 0.01 N*s/m
-(translation) and 0.001 N*m*s (rotation), as stated in ch. 5.
+each with 1/2 of its force. Only these six muscles act; no gravity.
+
+Damping: ch. 5 gives "a frame damping of 0.01 Ns/m and a rotational damping of 0.001 Ns/m for
+the mandible". Those are the jaw body's ``frameDamping`` and ``rotaryDamping`` values of the
+ArtiSynth jaw, whose units are mm, kg, s (the unit written for the rotational value cannot be
+a rotational unit). Translational damping in kg/s is the same number in SI: 0.01 N*s/m.
+Rotational damping in kg*mm^2/s is 1e-6 times its SI value: 0.001 kg*mm^2/s = 1e-9 N*m*s,
+i.e. negligible beside the jaw's inertia (about 2e-4 kg*m^2 over a 0.01 s step). Reading
+0.001 as N*m*s instead would add a damping torque as large as the inertial one.
 
 Attachment points (ArtiSynth frame, mm) are offsets from the head's own landmark pair
 (``rip`` and ``rsp`` of the embedded Hannam data, i.e. ``lip``/``lsp`` mirrored), following the
@@ -23,6 +30,18 @@ across the medial and lateral parts of the condyle.
 
 Each compartment's Peck optimal length is reset to its own rest length (as ArtiSynth does for
 every muscle) and its maximum length scaled by the head's max/opt ratio.
+
+What the constraint layout lets a compartment do: ch. 5 holds the left condyle point with
+three planes and the right condyle on one, so the jaw keeps two degrees of freedom, the turn
+about the axis through the left condyle along the right articular plane's normal and the hinge
+about the intercondylar axis. A pull on the right condyle along that axis (medial or lateral)
+moves neither and is taken by the left lateral wall. At ICP the hinge/turn torque ratios are
+-0.0039 (IPSM), -0.0038 (IPSL), -0.050 (IPIM), -0.048 (IPIL), -0.0033 (SPM), -0.0031 (SPL):
+each medial/lateral pair acts in the same direction of the two-dimensional force space, to
+within 0.1 degree, so an L2 solution activates the two members of a pair in a nearly fixed
+ratio and they peak together. Only the superior/inferior placement (the hinge moment arm below the
+condyle) separates compartments; ch. 5 gives no coordinates that would separate the pairs
+(its discussion plans to have the attachments verified by an expert).
 
 Movement: the lower incisor follows an admissible path to 9 mm left (a turn about the left
 condyle point along the right articular plane's normal, see
@@ -43,7 +62,8 @@ from jawport.porting.frames import point_to_si
 
 EXCURSION_M = 9e-3
 MOVE_S = 1.0
-DAMPING = (0.01, 0.001)
+KG_MM2_TO_KG_M2 = 1e-6
+DAMPING = (0.01, 0.001 * KG_MM2_TO_KG_M2)  # (N*s/m, N*m*s) from ch. 5's ArtiSynth values
 COMPARTMENT_NAMES = ("ripsm", "ripim", "ripsl", "ripil", "rspm", "rspl")
 # (up, medial) offsets in mm of origin and insertion: +1 superior / medial, -1 inferior / lateral
 IHLP_PARTS = {"ripsm": (1, 1), "ripim": (-1, 1), "ripsl": (1, -1), "ripil": (-1, -1)}

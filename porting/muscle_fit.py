@@ -13,9 +13,14 @@ curviness); with ``fit_passive_stiffness=False`` only the two strains, and OpenS
 rest (stiffness 0.2 and 2 / (e1 - e0), curviness 0.75). The strains alone cannot follow Peck's
 soft 1.5 % ramp: that curve's stiffness after the toe is at least 0.2 F_max per unit strain.
 
-Residuals: active difference / F_max and passive difference / (passive_fraction * F_max)
-times ``PASSIVE_WEIGHT``, so that the small passive force is fitted too. The reported figure,
-the force-length RMS error / max force, is sqrt((rms_active^2 + rms_passive^2) / 2) / F_max.
+Residuals: active difference / F_max at every length, and passive difference /
+(passive_fraction * F_max) times ``PASSIVE_WEIGHT`` (so that the small passive force is fitted
+too) at the lengths up to Peck's max length only. Above it Peck's passive force stays constant,
+a shape no Millard passive curve (stiffening with length) can follow; fitting those lengths
+too pulled the fitted curve below Peck's linear ramp where the jaw works (passive opening and
+incisor loads: 30-40 % low for the masseter and medial pterygoid in the passive-stiffness run).
+The reported figure, the force-length RMS error / max force, is
+sqrt((rms_active^2 + rms_passive^2) / 2) / F_max over all lengths.
 """
 
 from __future__ import annotations
@@ -152,7 +157,8 @@ def _residuals(x: np.ndarray, muscle: Muscle, lengths_mm: np.ndarray,
     active, passive = millard_tension_n(_parameters_from(x, muscle), lengths_mm)
     force = muscle.peck.max_force_n
     passive_scale = force * max(muscle.peck.passive_fraction, 1e-6) / PASSIVE_WEIGHT
-    return np.concatenate([(active - peck[0]) / force, (passive - peck[1]) / passive_scale])
+    ramp = lengths_mm <= muscle.peck.max_length_mm
+    return np.concatenate([(active - peck[0]) / force, (passive[ramp] - peck[1][ramp]) / passive_scale])
 
 
 def _bounds(muscle: Muscle, fit_passive_stiffness: bool) -> tuple[np.ndarray, np.ndarray]:

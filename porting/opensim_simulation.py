@@ -8,11 +8,21 @@ Usage::
     run.markers_m["lowerincisor"]    # (n, 3) m, ground frame (x anterior, y up, z right)
     run.coordinates["tmj_opening"]   # (n,) rad; translational coordinates in m
 
+    load = MarkerLoad("lowerincisor", (0.0, 4.5, 10.0), ((0, 0, 0), (0, -5.0, 0), (0, 0, 0)))
+    run = simulate_constant_excitations(path, {}, 10.0, load=load)
+
 Every muscle of the model is driven by one ``PrescribedController`` with a constant
 excitation: the value given for its name, 0 for the muscles not named. The model starts at
 its default pose (ICP for jawport's models) with muscle activations at their defaults and
 is integrated by OpenSim's default error-controlled integrator (Runge-Kutta-Merson) to the
 stated accuracy; states are sampled every ``report_step_s``.
+
+An optional :class:`MarkerLoad` adds an external force at a marker's point: an OpenSim
+``PrescribedForce`` on the marker's parent frame with the point fixed in that frame
+(``pointIsGlobal`` false) and the force in ground (``forceIsGlobal`` true), each force
+component a ``PiecewiseLinearFunction`` of time through the load's samples. OpenSim's
+piecewise-linear function continues its end segments linearly, so a flat segment is appended
+after the last sample (and before the first): the load is held at its end values.
 """
 
 from __future__ import annotations
@@ -28,6 +38,37 @@ from jawport.errors import ModelError, SolverError
 DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_REPORT_STEP_S = 0.005
+LOAD_NAME = "marker_load"
+LOAD_HOLD_S = 1.0
+
+
+@dataclass(frozen=True)
+class MarkerLoad:
+    """A force on a marker's point, linear in time between samples, held after the last.
+
+    ``times_s`` strictly increasing; ``forces_n`` one (x, y, z) force per time, in N in the
+    OpenSim ground frame (x anterior, y up, z right).
+    """
+
+    marker: str
+    times_s: tuple[float, ...]
+    forces_n: tuple[tuple[float, float, float], ...]
+
+    def __post_init__(self) -> None:
+        times = np.asarray(self.times_s, dtype=float)
+        forces = np.asarray(self.forces_n, dtype=float)
+        if times.ndim != 1 or len(times) < 1 or forces.shape != (len(times), 3):
+            raise ModelError(f"a marker load needs one (x, y, z) force per time, got {len(times)} "
+                             f"times and forces of shape {forces.shape}")
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(forces))):
+            raise ModelError("marker load times and forces must be finite")
+        if np.any(np.diff(times) <= 0):
+            raise ModelError("marker load times must be strictly increasing")
+
+    def force_at_n(self, time_s: float) -> np.ndarray:
+        """The load at ``time_s`` (linear between samples, held outside them)."""
+        forces = np.asarray(self.forces_n, dtype=float)
+        return np.array([np.interp(time_s, self.times_s, forces[:, k]) for k in range(3)])
 
 
 @dataclass(frozen=True)
@@ -48,13 +89,16 @@ class ForwardRun:
 def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, float], duration_s: float,
                                   accuracy: float = DEFAULT_ACCURACY,
                                   report_step_s: float = DEFAULT_REPORT_STEP_S,
-                                  markers: Sequence[str] = DEFAULT_MARKERS) -> ForwardRun:
+                                  markers: Sequence[str] = DEFAULT_MARKERS,
+                                  load: MarkerLoad | None = None) -> ForwardRun:
     """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring."""
     import opensim
 
     _check_request(duration_s, accuracy, report_step_s)
     model = opensim.Model(str(osim_path))
     _add_constant_controller(opensim, model, excitations)
+    if load is not None:
+        model.addForce(marker_load_force(opensim, model, load))
     state = model.initSystem()
     marker_objects = _markers(model, markers)
     coordinates = [model.getCoordinateSet().get(k) for k in range(model.getCoordinateSet().getSize())]
@@ -97,6 +141,30 @@ def _add_constant_controller(opensim, model, excitations: Mapping[str, float]) -
         controller.addActuator(muscles.get(name))
         controller.prescribeControlForActuator(name, opensim.Constant(value))
     model.addController(controller)
+
+
+def marker_load_force(opensim, model, load: MarkerLoad):
+    """The ``PrescribedForce`` (not yet added to ``model``) that applies ``load``."""
+    marker_set = model.getMarkerSet()
+    if not marker_set.contains(load.marker):
+        raise ModelError(f"no marker named {load.marker} in the model to load")
+    marker = marker_set.get(load.marker)
+    force = opensim.PrescribedForce(LOAD_NAME, marker.getParentFrame())
+    force.set_pointIsGlobal(False)
+    force.set_forceIsGlobal(True)
+    location = marker.get_location()
+    force.setPointFunctions(*(opensim.Constant(location.get(k)) for k in range(3)))
+    force.setForceFunctions(*(_piecewise_linear(opensim, load, k) for k in range(3)))
+    return force
+
+
+def _piecewise_linear(opensim, load: MarkerLoad, component: int):
+    function = opensim.PiecewiseLinearFunction()
+    values = [float(f[component]) for f in load.forces_n]
+    times = [load.times_s[0] - LOAD_HOLD_S, *load.times_s, load.times_s[-1] + LOAD_HOLD_S]
+    for time, value in zip(times, values[:1] + values + values[-1:]):
+        function.addPoint(float(time), value)
+    return function
 
 
 def _markers(model, names: Sequence[str]) -> list:

@@ -56,16 +56,22 @@ def test_masseter_precondition_is_exact(runs, name):
     assert r.activation("lsm")[during_movement(r)].min() > 0.3
 
 
-@pytest.mark.parametrize("name", list(CASES))
+MOLAR_OUT_TEMPORALIS_LEADS = pytest.mark.xfail(strict=True, reason=(
+    "measured: in molar-out the left anterior temporalis (mean 0.820) leads the left masseter "
+    "(0.712): friction 0.3 x 200 N and the 110 N posterior goal of Table 1 together need it; "
+    "the thesis's own run reached only 74 N on the posterior wall (see models/bruxism.py)"))
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=MOLAR_OUT_TEMPORALIS_LEADS) if name == "bruxism-molar-out" else name
+    for name in CASES
+])
 def test_working_side_masseter_is_the_most_activated_closer(runs, name):
     r = runs[name]
     moving = during_movement(r)
     means = {m: float(r.activation(m)[moving].mean()) for m in CLOSERS}
     top = max(means, key=means.get)
-    if top not in ("lsm", "ldm"):
-        pytest.xfail(f"{name}: mean activation during the movement: {top} {means[top]:.3f} > "
-                     f"left masseter {means['lsm']:.3f}")
-    assert top in ("lsm", "ldm")
+    assert top in ("lsm", "ldm"), f"{name}: {top} {means[top]:.3f} > left masseter {means['lsm']:.3f}"
 
 
 def test_molar_inwards_right_temporalis_rises_while_left_falls(runs):

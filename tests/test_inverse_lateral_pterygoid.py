@@ -58,12 +58,14 @@ def test_incisor_target_is_9_mm_to_the_left(model):
     assert np.hypot(travel[0], travel[1]) < 5e-3  # forward and down along the right articular plane
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "measured peak times (s): ripsm 0.02, ripsl 0.02, ripim 0.73, ripil 0.73, rspm 0.72, rspl 0.69: "
+    "each medial/lateral pair pulls the same way within 0.1 deg, so IPSL peaks with IPSM "
+    "(see models/lateral_pterygoid.py)"))
 def test_initial_group_peaks_before_the_fine_control_group(l2_run):
     peaks = {m: float(l2_run.times_s[np.argmax(l2_run.activation(m))]) for m in COMPARTMENT_NAMES}
     early, late = max(peaks[m] for m in INITIAL), min(peaks[m] for m in FINE)
-    if not early < late:
-        pytest.xfail("measured peak times (s): " + ", ".join(f"{m} {t:.2f}" for m, t in peaks.items()))
-    assert early < late
+    assert early < late, "peak times (s): " + ", ".join(f"{m} {t:.2f}" for m, t in peaks.items())
 
 
 def test_l1_activates_fewer_compartments_than_l2(l2_run, l1_runs):
