@@ -6,9 +6,9 @@ The shipped Hannam 2008 model is ported (thesis workflow) and exported as an FMI
 opener muscles (bilateral ip, sp, ad, gh) are driven at excitation 1 for ``--duration``
 seconds from ICP at rest. Timed, each ``--repeats`` times (the fastest run counts):
 
-- native: the C host ``jawport/fmu/c/jaw_host.c`` (dlopen, no Python; mean of at least 10 runs,
-  wall-clock and CPU time), fmi2DoStep + fmi2GetReal
-  of the incisor every 1 ms;
+- native: the C host ``jawport/fmu/c/jaw_host.c`` (dlopen, no Python; at least 10 runs; the
+  fastest run's wall-clock time counts, as for the other engines; the mean wall-clock and CPU
+  times of all runs are printed too), fmi2DoStep + fmi2GetReal of the incisor every 1 ms;
 - fmpy: FMPy's ``FMU2Slave``, doStep + getReal of the incisor every 1 ms (instantiation
   excluded), and ``fmpy.simulate_fmu`` recording the incisor every 1 ms (everything included);
 - OpenSim: the OpenSim port of the same ported model, the same excitations and duration, with
@@ -26,6 +26,7 @@ import subprocess
 import tempfile
 import time
 import zipfile
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -50,7 +51,16 @@ def _references(build, names) -> str:
     return ",".join(str(table[name]) for name in names)
 
 
-def _native_seconds(build, scratch: Path, duration: float, repeats: int) -> float:
+@dataclass(frozen=True)
+class NativeTimes:
+    """Seconds of one stepping loop of the C host: fastest wall-clock, mean wall-clock, mean CPU."""
+
+    fastest_s: float
+    mean_s: float
+    mean_cpu_s: float
+
+
+def _native_seconds(build, scratch: Path, duration: float, repeats: int) -> NativeTimes:
     folder = scratch / "unzipped"
     with zipfile.ZipFile(build.path) as archive:
         archive.extractall(folder)
@@ -63,7 +73,7 @@ def _native_seconds(build, scratch: Path, duration: float, repeats: int) -> floa
     run = subprocess.run([str(host), str(library), build.guid, str(duration), str(STEP_S), str(repeats),
                           inputs, outputs, "quiet"], capture_output=True, text=True, check=True)
     words = run.stderr.split()
-    return float(words[-3]), float(words[-1])
+    return NativeTimes(float(words[-1]), float(words[-5]), float(words[-3]))
 
 
 def _fmpy_loop_seconds(build, duration: float, repeats: int) -> float:
@@ -127,9 +137,9 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as temporary:
         scratch = Path(temporary)
         build = build_fmu(ported, scratch / "hannam2008.fmu", 2)
-        native_wall, native_cpu = _native_seconds(build, scratch, args.duration, max(args.repeats, 10))
+        native = _native_seconds(build, scratch, args.duration, max(args.repeats, 10))
         seconds = {
-            "native C host": native_wall,
+            "native C host": native.fastest_s,
             "fmpy FMU2Slave loop": _fmpy_loop_seconds(build, args.duration, args.repeats),
             "fmpy.simulate_fmu": _simulate_fmu_seconds(build, args.duration, args.repeats),
             "OpenSim port": _opensim_seconds(ported, scratch, args.duration, args.repeats),
@@ -142,8 +152,9 @@ def main(argv=None) -> int:
         verdict = "" if goal is None else f"  goal >= {goal:g}x: {'met' if factor >= goal else 'NOT met'}"
         print(f"{name:22s} {wall * 1e3:10.2f} ms  real-time factor {factor:9.1f}x  "
               f"{opensim / wall:8.1f}x OpenSim{verdict}")
-    print(f"native C host CPU time {native_cpu * 1e3:.2f} ms (real-time factor on CPU time "
-          f"{args.duration / native_cpu:.1f}x); machine load affects the wall-clock figures")
+    print(f"native C host over all runs: mean wall-clock {native.mean_s * 1e3:.2f} ms (real-time factor "
+          f"{args.duration / native.mean_s:.1f}x), mean CPU time {native.mean_cpu_s * 1e3:.2f} ms (real-time factor "
+          f"{args.duration / native.mean_cpu_s:.1f}x); machine load affects the wall-clock figures")
     return 0
 
 

@@ -27,8 +27,10 @@ from jawport.porting.staging import write_bytes_atomically
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
-COMPILE_FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
-DESCRIPTION = "ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport)"
+COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
+DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport); integrator: "
+               "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
+               "substep internal_step, one model evaluation per substep")
 
 
 @dataclass(frozen=True)

@@ -12,11 +12,11 @@ import uuid
 from dataclasses import dataclass
 from importlib import resources
 
-from jawport.fmu.constants import U_SAMPLES, CurveConstants, CurveSegment, JawConstants, LawConstants, MuscleConstants
+from jawport.fmu.constants import CurveConstants, JawConstants, LawConstants, MuscleConstants
 from jawport.fmu.variables import reference_macros
 
-MODEL_SOURCES = ("jaw_model.c", "jaw_curves.c", "jaw_variables.c", "jaw_constants.c")
-FIXED_FILES = ("jaw_model.h", "jaw_model.c", "jaw_curves.c", "jaw_variables.h", "jaw_variables.c",
+MODEL_SOURCES = ("jaw_model.c", "jaw_variables.c", "jaw_constants.c")
+FIXED_FILES = ("jaw_model.h", "jaw_model.c", "jaw_curves.h", "jaw_variables.h", "jaw_variables.c",
                "fmi2_layer.c", "fmi3_layer.c")
 LAYER_SOURCE = {2: "fmi2_layer.c", 3: "fmi3_layer.c"}
 
@@ -40,15 +40,24 @@ def _array(values) -> str:
     return "{" + ", ".join(_number(v) for v in values) + "}"
 
 
-def _segment(segment: CurveSegment) -> str:
-    return (f"{{{_array(segment.power_x)}, {_array(segment.power_y)}, {_number(segment.x_start)}, "
-            f"{_number(segment.x_end)}, {_array(segment.u_at)}, {_array(segment.du_dx_at)}}}")
+def _pieces_name(index: int) -> str:
+    return f"JM_CURVE_PIECES_{index}"
 
 
-def _curve(curve: CurveConstants) -> str:
-    segments = ",\n        ".join(_segment(s) for s in curve.segments)
+def _pieces(curve: CurveConstants, index: int) -> str:
+    rows = ",\n    ".join(_array(row) for segment in curve.segments for row in segment.pieces)
+    return f"static const double {_pieces_name(index)}[][6] = {{\n    {rows}\n}};\n"
+
+
+def _curve(curve: CurveConstants, index: int) -> str:
+    segments, first = [], 0
+    for s in curve.segments:
+        count = len(s.pieces)
+        segments.append(f"{{{_number(s.x_start)}, {_number(s.x_end)}, {_number(count / (s.x_end - s.x_start))}, "
+                        f"{first}, {count}}}")
+        first += count
     ends = ", ".join(_number(v) for v in (curve.x0, curve.x1, curve.y0, curve.y1, curve.dydx0, curve.dydx1))
-    return f"{{{len(curve.segments)}, {{\n        {segments}}},\n      {ends}}}"
+    return f"{{{len(curve.segments)}, {{{', '.join(segments)}}}, {ends}, {_pieces_name(index)}}}"
 
 
 def _muscle(m: MuscleConstants) -> str:
@@ -57,7 +66,9 @@ def _muscle(m: MuscleConstants) -> str:
         m.minimum_fiber_length_m, m.minimum_fiber_length_along_tendon_m, m.max_contraction_velocity,
         m.fiber_damping, m.activation_time_constant_s, m.deactivation_time_constant_s, m.minimum_activation))
     return (f'{{"{m.name}", {_array(m.jaw_point_m)}, {_array(m.fixed_point_m)}, {numbers}, '
-            f"{m.active_curve}, {m.passive_curve}, {m.velocity_curve}}}")
+            f"{m.active_curve}, {m.passive_curve}, {m.velocity_curve}, {_number(1.0 / m.optimal_fiber_length_m)}, "
+            f"{_number(1.0 / (m.optimal_fiber_length_m * m.max_contraction_velocity))}, "
+            f"{_number(1.0 / m.activation_time_constant_s)}, {_number(1.0 / m.deactivation_time_constant_s)}}}")
 
 
 def _law(law: LawConstants) -> str:
@@ -67,7 +78,8 @@ def _law(law: LawConstants) -> str:
 def constants_source(k: JawConstants) -> str:
     """jaw_constants.c: the model's numbers."""
     muscles = ",\n    ".join(_muscle(m) for m in k.muscles)
-    curves = ",\n    ".join(_curve(c) for c in k.curves)
+    curves = ",\n    ".join(_curve(c, i) for i, c in enumerate(k.curves))
+    pieces = "\n".join(_pieces(c, i) for i, c in enumerate(k.curves))
     head = ", ".join([_number(k.mass_kg), _array(k.com_m), _number(k.inertia_zz_kg_m2), _number(k.inertia_xz_kg_m2),
                       _number(k.inertia_yz_kg_m2), _array(k.centre_m), _array(k.path_si), _array(k.left_condyle_m),
                       _array(k.right_condyle_m), _array(k.incisor_m), _array(k.gravity_direction),
@@ -75,6 +87,7 @@ def constants_source(k: JawConstants) -> str:
                       _law(k.opening), _law(k.protrusion)])
     return (f"/* Constants of the jaw model {k.model_name!r}, written by jawport (SI units). */\n"
             '#include "jaw_model.h"\n\n'
+            f"{pieces}\n"
             f"const jm_constants JM_CONSTANTS = {{\n    {head},\n"
             f"    {{\n    {muscles}\n    }},\n    {{\n    {curves}\n    }}\n}};\n")
 
@@ -87,7 +100,7 @@ def model_guid(constants_text: str) -> str:
 def generated_header(k: JawConstants, guid: str) -> str:
     """jaw_generated.h: sizes, value references and the instantiation token."""
     macros = {"JM_MUSCLE_COUNT": len(k.muscles), "JM_CURVE_COUNT": len(k.curves),
-              "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves), "JM_U_SAMPLES": U_SAMPLES,
+              "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves),
               **reference_macros()}
     lines = [f"#define {name} {value}" for name, value in macros.items()]
     return ("/* Sizes and value references of the jaw FMU, written by jawport. */\n"

@@ -2,7 +2,11 @@
 
 Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the curves are
 the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry per distinct
-curve).
+curve), tabulated for the C code: each quintic Bezier segment of a curve is split into
+equal pieces, and on each piece the quintic Hermite interpolant of millard.py's exact value,
+slope and curvature at its two ends stands in for the curve. A segment gets
+:data:`MIN_PIECES` pieces, doubled until the interpolant agrees with millard.py to
+:data:`PIECE_TOLERANCE` at the quarter, middle and three-quarter point of every piece.
 """
 
 from __future__ import annotations
@@ -14,12 +18,24 @@ import numpy as np
 
 from jawport.errors import ModelError
 from jawport.joints.two_dof import CoordinateForceLaw, two_dof_tmj_for
-from jawport.models.millard import SegmentedCurve, bezier_parameter, millard_muscle
+from jawport.models.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
 
 JAW_BODY = "jaw"
-U_SAMPLES = 65
+MIN_PIECES = 16
+MAX_PIECES = 4096
+PIECE_TOLERANCE = 1e-12
+# Coefficients c0..c5 in t of the quintic Hermite interpolant on [0, 1] from (y, h y', h^2 y'')
+# at t = 0 and t = 1; rows: y0, m0, a0, y1, m1, a1.
+_QUINTIC_HERMITE = np.array([
+    [1.0, 0.0, 0.0, -10.0, 15.0, -6.0],
+    [0.0, 1.0, 0.0, -6.0, 8.0, -3.0],
+    [0.0, 0.0, 0.5, -1.5, 1.5, -0.5],
+    [0.0, 0.0, 0.0, 10.0, -15.0, 6.0],
+    [0.0, 0.0, 0.0, -4.0, 7.0, -3.0],
+    [0.0, 0.0, 0.0, 0.5, -1.0, 0.5],
+])
 DEFAULT_INTERNAL_STEP_S = 1e-3
 
 Vec3 = tuple[float, float, float]
@@ -27,12 +43,11 @@ Vec3 = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class CurveSegment:
-    power_x: tuple[float, ...]
-    power_y: tuple[float, ...]
+    """One Bezier segment on [x_start, x_end] as equal pieces; coefficients c0..c5 in t per piece."""
+
     x_start: float
     x_end: float
-    u_at: tuple[float, ...]
-    du_dx_at: tuple[float, ...]
+    pieces: tuple[tuple[float, ...], ...]
 
 
 @dataclass(frozen=True)
@@ -108,18 +123,44 @@ def _vec(values) -> Vec3:
     return tuple(float(v) for v in np.ravel(values))
 
 
-def _segment(power_x: np.ndarray, power_y: np.ndarray, x_start: float, x_end: float) -> CurveSegment:
-    x = np.linspace(x_start, x_end, U_SAMPLES)
-    u = bezier_parameter(x, np.broadcast_to(power_x, (U_SAMPLES, 6)))
-    slope = np.polynomial.polynomial.polyval(u, power_x[1:] * np.arange(1, 6))
-    du_dx = np.divide(1.0, slope, out=np.zeros_like(slope), where=slope != 0)
-    return CurveSegment(_vec(power_x), _vec(power_y), float(x_start), float(x_end), _vec(u), _vec(du_dx))
+def _segment_derivatives(power_x: np.ndarray, power_y: np.ndarray, x: np.ndarray):
+    """y, dy/dx and d2y/dx2 of one Bezier segment (power coefficients) at x inside it."""
+    u = bezier_parameter(x, np.broadcast_to(power_x, x.shape + (6,)))
+    powers = np.polynomial.polynomial
+    xu, xuu = powers.polyval(u, powers.polyder(power_x)), powers.polyval(u, powers.polyder(power_x, 2))
+    yu, yuu = powers.polyval(u, powers.polyder(power_y)), powers.polyval(u, powers.polyder(power_y, 2))
+    return powers.polyval(u, power_y), yu / xu, (yuu * xu - yu * xuu) / xu**3
+
+
+def _pieces(power_x: np.ndarray, power_y: np.ndarray, x_start: float, x_end: float, count: int) -> np.ndarray:
+    """Quintic Hermite coefficients (count, 6) of the segment on ``count`` equal pieces."""
+    knots = np.linspace(x_start, x_end, count + 1)
+    h = (x_end - x_start) / count
+    y, slope, curvature = _segment_derivatives(power_x, power_y, knots)
+    ends = np.column_stack([y[:-1], h * slope[:-1], h * h * curvature[:-1], y[1:], h * slope[1:], h * h * curvature[1:]])
+    return ends @ _QUINTIC_HERMITE
+
+
+def _piece_error(curve: SegmentedCurve, pieces: np.ndarray, x_start: float, x_end: float) -> float:
+    t = np.array([0.25, 0.5, 0.75])
+    x = x_start + (np.arange(pieces.shape[0])[:, None] + t) * (x_end - x_start) / pieces.shape[0]
+    table = np.polynomial.polynomial.polyval(t, pieces.T, tensor=True)
+    return float(np.max(np.abs(table - curve_value(curve, x))))
+
+
+def _segment(curve: SegmentedCurve, index: int) -> CurveSegment:
+    x_start, x_end = float(curve.control_x[index, 0]), float(curve.control_x[index, 5])
+    count = MIN_PIECES
+    pieces = _pieces(curve.power_x[index], curve.power_y[index], x_start, x_end, count)
+    while _piece_error(curve, pieces, x_start, x_end) > PIECE_TOLERANCE and count < MAX_PIECES:
+        count *= 2
+        pieces = _pieces(curve.power_x[index], curve.power_y[index], x_start, x_end, count)
+    return CurveSegment(x_start, x_end, tuple(_vec(row) for row in pieces))
 
 
 def curve_constants(curve: SegmentedCurve) -> CurveConstants:
     """The C data of one (unbatched) segmented curve."""
-    segments = tuple(_segment(curve.power_x[i], curve.power_y[i], curve.control_x[i, 0], curve.control_x[i, 5])
-                     for i in range(curve.control_x.shape[0]))
+    segments = tuple(_segment(curve, i) for i in range(curve.control_x.shape[0]))
     return CurveConstants(segments, float(curve.x_start), float(curve.x_end), float(curve.y_start),
                           float(curve.y_end), float(curve.slope_start), float(curve.slope_end))
 
@@ -138,14 +179,20 @@ def _attachments(ported: PortedMuscle) -> tuple[Vec3, Vec3]:
     raise ModelError(f"muscle {muscle.name!r} does not attach to the jaw")
 
 
-def _curve_index(curve: SegmentedCurve, curves: list[CurveConstants]) -> int:
-    constants = curve_constants(curve)
-    if constants not in curves:
-        curves.append(constants)
-    return curves.index(constants)
+def _curve_key(curve: SegmentedCurve) -> tuple:
+    return tuple(np.asarray(getattr(curve, name), dtype=float).tobytes() for name in (
+        "control_x", "control_y", "x_start", "x_end", "y_start", "y_end", "slope_start", "slope_end"))
 
 
-def _muscle(ported: PortedMuscle, curves: list[CurveConstants]) -> MuscleConstants:
+def _curve_index(curve: SegmentedCurve, curves: dict[tuple, CurveConstants]) -> int:
+    """Index of the curve among the distinct curves so far (tabulated once per distinct curve)."""
+    key = _curve_key(curve)
+    if key not in curves:
+        curves[key] = curve_constants(curve)
+    return list(curves).index(key)
+
+
+def _muscle(ported: PortedMuscle, curves: dict[tuple, CurveConstants]) -> MuscleConstants:
     millard = millard_muscle(ported.millard)
     p = ported.millard
     jaw_point, fixed_point = _attachments(ported)
@@ -173,7 +220,7 @@ def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL
     a, b, c = tmj.path.coefficients
     gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
     magnitude = float(np.linalg.norm(gravity))
-    curves: list[CurveConstants] = []
+    curves: dict[tuple, CurveConstants] = {}
     muscles = tuple(_muscle(m, curves) for m in ported.muscles)
     return JawConstants(
         model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
@@ -182,4 +229,4 @@ def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL
         _vec(point_to_si(model.marker("lowerincisor").position_mm)),
         _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), magnitude, internal_step_s,
         muscles[0].minimum_activation if muscles else 0.0, _law(tmj.opening_law, 1.0),
-        _law(tmj.protrusion_law, MM_TO_M), muscles, tuple(curves))
+        _law(tmj.protrusion_law, MM_TO_M), muscles, tuple(curves.values()))

@@ -107,7 +107,7 @@ def build_description_fmi3(model_identifier: str, sources: Sequence[str]) -> byt
     """sources/buildDescription.xml: the C99 files an importer compiles (link with libm)."""
     root = _root("fmiBuildDescription", fmiVersion="3.0")
     configuration = _element(root, "BuildConfiguration", modelIdentifier=model_identifier,
-                             description="C99; link with the math library (-lm)")
+                             description="C99; link with the math library (-lm); compile optimised (-O3) for speed")
     file_set = _element(configuration, "SourceFileSet", language="C99")
     for name in sources:
         _element(file_set, "SourceFile", name=name)

@@ -241,7 +241,73 @@ def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(fmus, ported
             force = tendon_force_n(millard_muscle(item.millard), length(q), float(np.dot(gradient, qdot)),
                                    row[f"{item.name}_activation"])
             worst_force = max(worst_force, abs(float(force) - row[f"{item.name}_force"]) / item.millard.max_isometric_force_n)
+    print(f"muscle forces vs millard.py: worst {worst_force:.2e} of the maximum isometric force")
     assert worst_force < 1e-6
+
+
+CURVE_PROBE = r"""
+#include <stdio.h>
+#include "jaw_model.h"
+#include "jaw_curves.h"
+int main(void)
+{
+    int curve;
+    double x, value, slope;
+    while (scanf("%d %lf", &curve, &x) == 2) {
+        jm_curve_evaluate(&JM_CONSTANTS.curve[curve], x, &value, &slope);
+        printf("%.17g %.17g\n", value, slope);
+    }
+    return 0;
+}
+"""
+
+
+def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path):
+    from jawport.models.millard import curve_value_and_slope, millard_muscle
+
+    sources = unzipped[2] / "sources"
+    (tmp_path / "probe.c").write_text(CURVE_PROBE)
+    probe = tmp_path / "probe"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
+                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    muscle = millard_muscle(ported.muscles[0].millard)
+    curves = [muscle.active_curve, muscle.passive_curve, muscle.velocity_curve]
+    rng = np.random.default_rng(6)
+    rows, expected = [], []
+    for index, curve in enumerate(curves):
+        start, end = float(curve.x_start), float(curve.x_end)
+        x = np.concatenate([rng.uniform(start, end, 4000), curve.control_x[:, 0], [end, start - 0.1, end + 0.2]])
+        value, slope = curve_value_and_slope(curve, x)
+        rows += [f"{index} {float(v)!r}" for v in x]
+        expected.append(np.column_stack([value, slope]))
+    run = subprocess.run([str(probe)], input="\n".join(rows), capture_output=True, text=True, check=True)
+    table = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    exact = np.concatenate(expected)
+    value_error = np.max(np.abs(table[:, 0] - exact[:, 0]))
+    slope_error = np.max(np.abs(table[:, 1] - exact[:, 1]))
+    print(f"C curve tables vs millard.py: value {value_error:.2e}, slope {slope_error:.2e}")
+    assert value_error < 1e-10
+    assert slope_error < 1e-6
+
+
+def test_outputs_do_not_depend_on_reads_or_on_rewriting_unchanged_inputs(fmus):
+    every_step, rewriting, silent = (_Slave(fmus, 2, OPENERS, name) for name in ("every", "rewriting", "silent"))
+    all_inputs = {**{m: 0.0 for m in ("lat", "rat", "lmt", "rmt")}, **OPENERS}
+    for k in range(300):
+        if k == 100:
+            for slave in (every_step, rewriting, silent):
+                slave.set({"lat": 0.5})
+                all_inputs["lat"] = 0.5
+        rewriting.set(all_inputs)
+        for slave in (every_step, rewriting, silent):
+            slave.step(k * STEP_S, STEP_S)
+        every_step.get(["tmj_left_force_x", "lat_force", *INCISOR])
+        rewriting.get(["lat_activation"])
+    final = [slave.get(["tmj_opening", "tmj_protrusion_speed", "lat_force", *INCISOR]) for slave in
+             (every_step, rewriting, silent)]
+    assert np.array_equal(final[0], final[1]) and np.array_equal(final[0], final[2])
+    for slave in (every_step, rewriting, silent):
+        slave.free()
 
 
 # ---------------------------------------------------------------- other importers

@@ -2,7 +2,8 @@
  * sets the inputs INPUTS (comma-separated value references) to 1, and prints the time and
  * the outputs OUTPUTS (value references) after every communication step (first repeat only); each
  * repeat instantiates, steps, takes and frees an FMU state and frees the instance. The last
- * line on stderr gives the mean wall-clock and CPU seconds of one stepping loop.
+ * line on stderr gives the mean wall-clock and CPU seconds of one stepping loop and the
+ * wall-clock seconds of the fastest.
  *
  * usage: jaw_host LIBRARY GUID DURATION_S STEP_S REPEATS INPUTS OUTPUTS [quiet] */
 #include <dlfcn.h>
@@ -75,7 +76,7 @@ int main(int argc, char **argv)
 {
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     fmi2ValueReference inputs[JH_MAX_REFERENCES], outputs[JH_MAX_REFERENCES];
-    double ones[JH_MAX_REFERENCES], values[JH_MAX_REFERENCES], duration, step, seconds = 0.0, cpu = 0.0;
+    double ones[JH_MAX_REFERENCES], values[JH_MAX_REFERENCES], duration, step, seconds = 0.0, cpu = 0.0, fastest = -1.0;
     size_t input_count, output_count, i;
     int repeats, quiet, r;
     long steps, k;
@@ -104,6 +105,7 @@ int main(int argc, char **argv)
     }
     for (r = 0; r < repeats; r++) {
         struct timespec start, stop, cpu_start, cpu_stop;
+        double wall;
         fmi2FMUstate snapshot = NULL;
         fmi2Component c = f.instantiate("host", fmi2CoSimulation, argv[2], "", &callbacks, fmi2False, fmi2False);
         if (!c) return 1;
@@ -125,12 +127,14 @@ int main(int argc, char **argv)
         clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu_stop);
         clock_gettime(CLOCK_MONOTONIC, &stop);
         cpu += (cpu_stop.tv_sec - cpu_start.tv_sec) + 1e-9 * (cpu_stop.tv_nsec - cpu_start.tv_nsec);
-        seconds += (stop.tv_sec - start.tv_sec) + 1e-9 * (stop.tv_nsec - start.tv_nsec);
+        wall = (stop.tv_sec - start.tv_sec) + 1e-9 * (stop.tv_nsec - start.tv_nsec);
+        seconds += wall;
+        if (fastest < 0.0 || wall < fastest) fastest = wall;
         if (f.get_state(c, &snapshot) != fmi2OK || f.free_state(c, &snapshot) != fmi2OK) return 1;
         f.terminate(c);
         f.free_instance(c);
     }
-    fprintf(stderr, "seconds %.9f cpu %.9f\n", seconds / repeats, cpu / repeats);
+    fprintf(stderr, "seconds %.9f cpu %.9f fastest %.9f\n", seconds / repeats, cpu / repeats, fastest);
     dlclose(library);
     return 0;
 }

@@ -6,38 +6,32 @@
  * rigid-tendon Millard2012EquilibriumMuscle (fixed-width pennation), activations follow
  * OpenSim's first-order model.
  *
- * Integrator: ROS2, the two-stage second-order Rosenbrock(-W) method of Verwer et al.
- * (1999), gamma = 1 + 1/sqrt(2), L-stable; its matrix carries the muscle and law damping
- * and stiffness, which are what make the system stiff. It stays second order for any
- * approximation of the Jacobian. */
+ * Integrator (state y = (q, qd, activation), substep h no longer than internal_step):
+ * the linearly implicit two-step BDF2 of variable step (ratio w = h / previous h), one
+ * evaluation of the dynamics per substep, at the current state:
+ *   (a I - h A) dy = c (y_n - y_n-1) + h (f* - w A (y_n - y_n-1)),  y_n+1 = y_n + dy,
+ *   a = (1 + 2w) / (1 + w), c = w^2 / (1 + w),
+ * i.e. BDF2 with f(y_n+1) ~ f* + A (y_n+1 - y*) about the extrapolated state
+ * y* = y_n + w (y_n - y_n-1). For the motion f* = f(y_n) + w (f(y_n) - f(y_n-1)) (the last two
+ * evaluations), for the activations, which depend on the excitations only, f* = f(y*)
+ * evaluated directly. A is the analytic Jacobian: d qdd / d (q, qd) of the muscles
+ * (force-length and force-velocity slopes, the turning of the muscle lines), of the coordinate
+ * laws, of gravity and of the configuration-dependent mass matrix, d qdd / d activation, and
+ * d activation rate / d activation; only the velocity-product terms and the change of
+ * pennation with length are left out. Second order for any A (the error of f* and of A
+ * multiplies y_n+1 - y* = O(h^2)); A-stable and stiffly accurate like BDF2 as A approaches the
+ * exact Jacobian. The first substep (no history) and a substep more than twice as long as the
+ * one before are one step of ROS2, the two-stage second-order L-stable Rosenbrock-W method of
+ * Verwer et al. (1999) (gamma = 1 + 1/sqrt(2)) with the same A. The evaluation at the state
+ * after a communication step is kept and serves both the outputs and the next substep. */
 #include <math.h>
 #include <string.h>
 #include "jaw_model.h"
+#include "jaw_curves.h"
 
 #define JM_SIGNIFICANT_REAL 2.0097183471152322e-14
 #define JM_GAMMA 1.7071067811865475
-
-typedef struct {
-    double cos_q, sin_q, travel, drop, drop_slope, drop_curvature;
-} jm_pose;
-
-typedef struct {
-    double position[3];
-    double jacobian[2][2];  /* rows x, y; columns opening, protrusion */
-    double bias[2];         /* velocity-product acceleration in x, y */
-} jm_point;
-
-typedef struct {
-    double force, force_slope_length, force_slope_speed;
-    double direction[3];    /* unit vector from the jaw point to the fixed point */
-} jm_pull;
-
-typedef struct {
-    jm_pose pose;
-    jm_point com;
-    jm_point attachment[JM_MUSCLE_COUNT];
-    jm_pull pull[JM_MUSCLE_COUNT];
-} jm_detail;
+#define JM_MAX_STEP_RATIO 2.0
 
 static double clamp(double value, double low, double high)
 {
@@ -57,9 +51,8 @@ static jm_pose pose_of(const jm_constants *k, const double q[2])
     return pose;
 }
 
-/* Position, Jacobian and velocity-product acceleration of a jaw-fixed point (ICP p0). */
-static void point_motion(const jm_constants *k, const jm_pose *pose, const double p0[3],
-                         const double qd[2], jm_point *point)
+/* Position and Jacobian of a jaw-fixed point (ICP p0). */
+static void point_motion(const jm_constants *k, const jm_pose *pose, const double p0[3], jm_point *point)
 {
     double rx = p0[0] - k->centre[0], ry = p0[1] - k->centre[1];
     double turned_x = pose->cos_q * rx + pose->sin_q * ry;
@@ -71,55 +64,96 @@ static void point_motion(const jm_constants *k, const jm_pose *pose, const doubl
     point->jacobian[0][1] = 1.0;
     point->jacobian[1][0] = -turned_x;
     point->jacobian[1][1] = pose->drop_slope;
+}
+
+/* The velocity-product acceleration of a point whose motion is known. */
+static void velocity_bias(const jm_pose *pose, const double qd[2], jm_point *point)
+{
+    double turned_x = -point->jacobian[1][0], turned_y = point->jacobian[0][0];
     point->bias[0] = -turned_x * qd[0] * qd[0];
     point->bias[1] = -turned_y * qd[0] * qd[0] + pose->drop_curvature * qd[1] * qd[1];
 }
 
-static double fiber_length_of(const jm_muscle_constants *m, double length)
+/* Fibre length and cos(pennation) of the fixed-width model for a path length. */
+static double fiber_length_of(const jm_muscle_constants *m, double length, double *cos_p)
 {
     double along = length - m->tendon_slack_length;
-    double fiber = m->minimum_fiber_length;
+    double fiber = m->minimum_fiber_length, sin_p;
     if (along >= m->minimum_fiber_length_along_tendon) {
         fiber = sqrt(m->parallelogram_height * m->parallelogram_height + along * along);
+        if (fiber > m->minimum_fiber_length) {
+            *cos_p = along / fiber;
+            return fiber;
+        }
     }
-    return fiber > m->minimum_fiber_length ? fiber : m->minimum_fiber_length;
+    fiber = fiber > m->minimum_fiber_length ? fiber : m->minimum_fiber_length;
+    sin_p = m->parallelogram_height / fiber;
+    *cos_p = sqrt(1.0 - sin_p * sin_p);
+    return fiber;
 }
 
-/* Rigid-tendon Millard2012EquilibriumMuscle tension for a path length and lengthening speed. */
-static void tension(const jm_constants *k, const jm_muscle_constants *m, double activation,
-                    double length, double speed, jm_pull *pull)
-{
-    double fiber = fiber_length_of(m, length);
-    double sin_p = m->parallelogram_height / fiber, cos_p = sqrt(1.0 - sin_p * sin_p);
-    double norm_length = fiber / m->optimal_fiber_length, velocity_scale = m->optimal_fiber_length * m->max_contraction_velocity;
-    double a = clamp(activation, m->minimum_activation, 1.0);
-    double fal, fal_slope, fpe, fpe_slope, fv = 1.0, fv_slope = 0.0, norm_velocity = 0.0, fiber_force;
-    jm_curve_evaluate(&k->curve[m->active_curve], norm_length, &fal, &fal_slope);
-    jm_curve_evaluate(&k->curve[m->passive_curve], norm_length, &fpe, &fpe_slope);
-    if (length - fiber * cos_p >= m->tendon_slack_length - JM_SIGNIFICANT_REAL) {
-        norm_velocity = speed * cos_p / velocity_scale;
-        jm_curve_evaluate(&k->curve[m->velocity_curve], norm_velocity, &fv, &fv_slope);
-    }
-    pull->force = pull->force_slope_length = pull->force_slope_speed = 0.0;
-    if ((fiber <= m->minimum_fiber_length && norm_velocity <= 0.0) || fiber < m->minimum_fiber_length) return;
-    fiber_force = m->max_isometric_force * (a * fal * fv + fpe + m->fiber_damping * norm_velocity);
-    if (fiber_force <= 0.0) return;
-    pull->force = fiber_force * cos_p;
-    pull->force_slope_length = m->max_isometric_force * (a * fal_slope * fv + fpe_slope) / m->optimal_fiber_length * cos_p * cos_p;
-    pull->force_slope_speed = m->max_isometric_force * (a * fal * fv_slope + m->fiber_damping) / velocity_scale * cos_p * cos_p;
-}
+/* Per-muscle quantities of one evaluation. The muscles are visited in passes (lines, fibres,
+ * tensions, generalized forces) so that the long-latency square roots and divisions of
+ * different muscles overlap. */
+typedef struct {
+    double length[JM_MUSCLE_COUNT], inverse_length[JM_MUSCLE_COUNT], speed[JM_MUSCLE_COUNT], fiber[JM_MUSCLE_COUNT];
+    double cos_p[JM_MUSCLE_COUNT], norm_velocity[JM_MUSCLE_COUNT];
+    int moving[JM_MUSCLE_COUNT];
+} jm_lines;
 
-static void muscle_pull(const jm_constants *k, const jm_muscle_constants *m, double activation,
-                        const jm_point *point, const double qd[2], jm_pull *pull)
+/* Unit direction to the fixed point, arm g = d l / d q (negated), length and lengthening speed. */
+static void muscle_line(const jm_muscle_constants *m, const jm_point *point, const double qd[2], jm_pull *pull,
+                        double *length, double *inverse_length, double *speed)
 {
-    double d[3], length, speed;
+    double d[3];
     int i;
     for (i = 0; i < 3; i++) d[i] = m->fixed_point[i] - point->position[i];
-    length = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    for (i = 0; i < 3; i++) pull->direction[i] = d[i] / length;
-    speed = -(pull->direction[0] * (point->jacobian[0][0] * qd[0] + point->jacobian[0][1] * qd[1])
-              + pull->direction[1] * (point->jacobian[1][0] * qd[0] + point->jacobian[1][1] * qd[1]));
-    tension(k, m, activation, length, speed, pull);
+    *length = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    *inverse_length = 1.0 / *length;
+    for (i = 0; i < 3; i++) pull->direction[i] = d[i] * *inverse_length;
+    for (i = 0; i < 2; i++) {
+        pull->arm[i] = pull->direction[0] * point->jacobian[0][i] + pull->direction[1] * point->jacobian[1][i];
+    }
+    *speed = -(pull->arm[0] * qd[0] + pull->arm[1] * qd[1]);
+}
+
+/* Fibre length, pennation and normalized fibre speed (zero while the tendon is short). */
+static void fiber_kinematics(const jm_muscle_constants *m, double length, double speed, jm_lines *lines, int i)
+{
+    double cos_p;
+    double fiber = fiber_length_of(m, length, &cos_p);
+    lines->fiber[i] = fiber;
+    lines->cos_p[i] = cos_p;
+    lines->moving[i] = length - fiber * cos_p >= m->tendon_slack_length - JM_SIGNIFICANT_REAL;
+    lines->norm_velocity[i] = lines->moving[i] ? speed * cos_p * m->inverse_velocity_scale : 0.0;
+}
+
+/* Rigid-tendon Millard2012EquilibriumMuscle tension along the path, and its slopes.
+ * `excited`: the excitation is positive. With activation and excitation both zero the
+ * active force and its slopes are zero and stay zero over the step, so the active
+ * force-length and force-velocity curves are not read. */
+static void tension(const jm_constants *k, const jm_muscle_constants *m, double activation, int excited,
+                    const jm_lines *lines, int i, jm_pull *pull)
+{
+    double fiber = lines->fiber[i], cos_p = lines->cos_p[i], norm_velocity = lines->norm_velocity[i];
+    double norm_length = fiber * m->inverse_optimal_fiber_length;
+    double a = clamp(activation, m->minimum_activation, 1.0);
+    double fal = 0.0, fal_slope = 0.0, fpe, fpe_slope, fv = 1.0, fv_slope = 0.0, fiber_force, scale;
+    pull->force = pull->force_slope_length = pull->force_slope_speed = pull->force_slope_activation = 0.0;
+    if ((fiber <= m->minimum_fiber_length && norm_velocity <= 0.0) || fiber < m->minimum_fiber_length) return;
+    jm_curve_evaluate(&k->curve[m->passive_curve], norm_length, &fpe, &fpe_slope);
+    if (a > 0.0 || excited) {
+        jm_curve_evaluate(&k->curve[m->active_curve], norm_length, &fal, &fal_slope);
+        if (lines->moving[i]) jm_curve_evaluate(&k->curve[m->velocity_curve], norm_velocity, &fv, &fv_slope);
+    }
+    fiber_force = m->max_isometric_force * (a * fal * fv + fpe + m->fiber_damping * norm_velocity);
+    if (fiber_force <= 0.0) return;
+    scale = m->max_isometric_force * cos_p * cos_p;
+    pull->force = fiber_force * cos_p;
+    pull->force_slope_length = scale * (a * fal_slope * fv + fpe_slope) * m->inverse_optimal_fiber_length;
+    pull->force_slope_speed = scale * (a * fal * fv_slope + m->fiber_damping) * m->inverse_velocity_scale;
+    pull->force_slope_activation = activation >= m->minimum_activation && activation <= 1.0
+        ? m->max_isometric_force * fal * fv * cos_p : 0.0;
 }
 
 static double law_force(const jm_coordinate_law *law, double damping, double q, double qd, double *slope)
@@ -134,38 +168,86 @@ static void activation_rate(const jm_muscle_constants *m, double excitation, dou
                             double *rate, double *slope)
 {
     double a = clamp(activation, m->minimum_activation, 1.0);
-    double scale = 0.5 + 1.5 * a;
-    if (excitation > a) {
-        *rate = (excitation - a) / (m->activation_time_constant * scale);
-        *slope = (-scale - 1.5 * (excitation - a)) / (m->activation_time_constant * scale * scale);
+    double scale = 0.5 + 1.5 * a, d = excitation - a;
+    if (d > 0.0) {
+        double r = 1.0 / scale, rt = r * m->inverse_activation_time_constant;
+        *rate = d * rt;
+        *slope = (-scale - 1.5 * d) * rt * r;
     } else {
-        *rate = (excitation - a) * scale / m->deactivation_time_constant;
-        *slope = (-scale + 1.5 * (excitation - a)) / m->deactivation_time_constant;
+        *rate = d * scale * m->inverse_deactivation_time_constant;
+        *slope = (-scale + 1.5 * d) * m->inverse_deactivation_time_constant;
     }
 }
 
-/* Adds J^T u f and the approximate damping and stiffness J^T u u^T J (-df/dv, -df/dl). */
-static void add_pull(const jm_point *point, const jm_pull *pull, double Q[2], double C[2][2], double K[2][2])
+/* Sums over the muscles of the generalized force Q and its slopes C = dQ/dqd, K = dQ/dq. */
+typedef struct {
+    double q0, q1, c00, c01, c11, k00, k01, k10, k11;
+} jm_sums;
+
+/* Adds Q += g f, and to C and K the muscle's terms: g f_v dv/dqd and g (f_l dl/dq + f_v dv/dq)
+ * + f dg/dq, with g the arm, l the length (dl/dq = -g) and v = -g . qd the lengthening speed;
+ * dg/dq holds the turning of the line and of the arm (the point's Jacobian has column 1
+ * (1, drop slope)). */
+static void add_pull(const jm_point *point, const jm_pull *pull, double inverse_length, double drop_curvature,
+                     const double qd[2], jm_sums *sum)
 {
-    double g[2];
-    int i, j;
-    for (j = 0; j < 2; j++) {
-        g[j] = pull->direction[0] * point->jacobian[0][j] + pull->direction[1] * point->jacobian[1][j];
-        Q[j] += g[j] * pull->force;
-    }
-    for (i = 0; i < 2; i++) {
-        for (j = 0; j < 2; j++) {
-            C[i][j] -= g[i] * g[j] * pull->force_slope_speed;
-            K[i][j] -= g[i] * g[j] * pull->force_slope_length;
-        }
-    }
+    double g0 = pull->arm[0], g1 = pull->arm[1], f = pull->force, fl = pull->force_slope_length;
+    double j00 = point->jacobian[0][0], j10 = point->jacobian[1][0], j11 = point->jacobian[1][1];
+    double g00 = g0 * g0, g01 = g0 * g1, g11 = g1 * g1, t00, t01, t11, s0, s1, a0, a1;
+    sum->q0 += g0 * f;
+    sum->q1 += g1 * f;
+    if (f == 0.0) return;
+    t00 = (g00 - (j00 * j00 + j10 * j10)) * inverse_length + pull->direction[0] * j10 - pull->direction[1] * j00;
+    t01 = (g01 - (j00 + j10 * j11)) * inverse_length;
+    t11 = (g11 - (1.0 + j11 * j11)) * inverse_length + pull->direction[1] * drop_curvature;
+    s0 = -(t00 * qd[0] + t01 * qd[1]);
+    s1 = -(t01 * qd[0] + t11 * qd[1]);
+    a0 = g0 * pull->force_slope_speed;
+    a1 = g1 * pull->force_slope_speed;
+    sum->c00 -= g0 * a0;
+    sum->c01 -= g0 * a1;
+    sum->c11 -= g1 * a1;
+    sum->k00 += f * t00 - g00 * fl + a0 * s0;
+    sum->k01 += f * t01 - g01 * fl + a0 * s1;
+    sum->k10 += f * t01 - g01 * fl + a1 * s0;
+    sum->k11 += f * t11 - g11 * fl + a1 * s1;
 }
 
-static void solve2(double A[2][2], const double b[2], double x[2])
+static void add_sums(const jm_sums *sum, double Q[2], double C[2][2], double K[2][2])
 {
-    double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
-    x[0] = (A[1][1] * b[0] - A[0][1] * b[1]) / det;
-    x[1] = (A[0][0] * b[1] - A[1][0] * b[0]) / det;
+    Q[0] += sum->q0;
+    Q[1] += sum->q1;
+    C[0][0] += sum->c00;
+    C[0][1] += sum->c01;
+    C[1][0] += sum->c01;
+    C[1][1] += sum->c11;
+    K[0][0] += sum->k00;
+    K[0][1] += sum->k01;
+    K[1][0] += sum->k10;
+    K[1][1] += sum->k11;
+}
+
+/* 2 x 2 matrices as four doubles in row order (a pointer to the first element). */
+static void invert2(const double *A, double *inverse)
+{
+    double r = 1.0 / (A[0] * A[3] - A[1] * A[2]);
+    inverse[0] = A[3] * r;
+    inverse[1] = -A[1] * r;
+    inverse[2] = -A[2] * r;
+    inverse[3] = A[0] * r;
+}
+
+static void multiply2(const double *A, const double x[2], double y[2])
+{
+    y[0] = A[0] * x[0] + A[1] * x[1];
+    y[1] = A[2] * x[0] + A[3] * x[1];
+}
+
+static void solve2(const double *A, const double b[2], double x[2])
+{
+    double inverse[4];
+    invert2(A, inverse);
+    multiply2(inverse, b, x);
 }
 
 static void mass_matrix(const jm_constants *k, const jm_point *com, double M[2][2])
@@ -183,14 +265,12 @@ static void generalized_forces(const jm_constants *k, const jm_state *st, const 
                                const double q[2], const double qd[2], double Q[2], double C[2][2], double K[2][2])
 {
     double g = st->gravity, slope;
+    double gravity_x = k->mass * g * k->gravity_direction[0] - k->mass * com->bias[0];
+    double gravity_y = k->mass * g * k->gravity_direction[1] - k->mass * com->bias[1];
     int j;
     memset(C, 0, 4 * sizeof(double));
     memset(K, 0, 4 * sizeof(double));
-    for (j = 0; j < 2; j++) {
-        double gravity_x = k->mass * g * k->gravity_direction[0] - k->mass * com->bias[0];
-        double gravity_y = k->mass * g * k->gravity_direction[1] - k->mass * com->bias[1];
-        Q[j] = com->jacobian[0][j] * gravity_x + com->jacobian[1][j] * gravity_y;
-    }
+    for (j = 0; j < 2; j++) Q[j] = com->jacobian[0][j] * gravity_x + com->jacobian[1][j] * gravity_y;
     Q[0] += law_force(&k->opening, st->opening_damping, q[0], qd[0], &slope);
     K[0][0] += slope;
     C[0][0] -= st->opening_damping;
@@ -199,35 +279,91 @@ static void generalized_forces(const jm_constants *k, const jm_state *st, const 
     C[1][1] -= st->protrusion_damping;
 }
 
-static void evaluate(const jm_constants *k, const jm_state *st, const double q[2], const double qd[2],
-                     const double activation[], jm_evaluation *ev, jm_detail *detail)
+/* Adds to K = dQ/dq the terms of gravity (the COM Jacobian turning) and -dM/dq qdd, so that
+ * M^-1 K is d qdd / d q; dJc/d(opening) has the column (Jc[1][0], -Jc[0][0]), dJc/d(protrusion)
+ * the column (0, drop curvature). */
+static void add_mass_and_gravity(const jm_constants *k, const jm_state *st, const jm_evaluation *ev,
+                                 const double qdd[2], double K[2][2])
 {
-    double Q[2], C[2][2], K[2][2], M[2][2];
-    int i;
-    detail->pose = pose_of(k, q);
-    point_motion(k, &detail->pose, k->com, qd, &detail->com);
-    generalized_forces(k, st, &detail->com, q, qd, Q, C, K);
-    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
-        const jm_muscle_constants *m = &k->muscle[i];
-        point_motion(k, &detail->pose, m->jaw_point, qd, &detail->attachment[i]);
-        muscle_pull(k, m, activation[i], &detail->attachment[i], qd, &detail->pull[i]);
-        add_pull(&detail->attachment[i], &detail->pull[i], Q, C, K);
-        activation_rate(m, st->excitation[i], activation[i], &ev->activation_rate[i], &ev->activation_slope[i]);
-    }
-    mass_matrix(k, &detail->com, M);
-    solve2(M, Q, ev->qdd);
-    for (i = 0; i < 2; i++) {
-        double column_c[2] = {C[0][i], C[1][i]}, column_k[2] = {K[0][i], K[1][i]}, x[2];
-        solve2(M, column_c, x);
-        ev->damping[0][i] = x[0];
-        ev->damping[1][i] = x[1];
-        solve2(M, column_k, x);
-        ev->stiffness[0][i] = x[0];
-        ev->stiffness[1][i] = x[1];
+    const jm_point *com = &ev->com;
+    double turn[4], bend[4] = {0.0, 0.0, 0.0, 0.0};
+    const double *dJ[2];
+    double weight[2];
+    int i, j, c, r;
+    turn[0] = com->jacobian[1][0];
+    turn[1] = 0.0;
+    turn[2] = -com->jacobian[0][0];
+    turn[3] = 0.0;
+    bend[3] = ev->pose.drop_curvature;
+    dJ[0] = turn;
+    dJ[1] = bend;
+    weight[0] = k->mass * st->gravity * k->gravity_direction[0] - k->mass * com->bias[0];
+    weight[1] = k->mass * st->gravity * k->gravity_direction[1] - k->mass * com->bias[1];
+    for (c = 0; c < 2; c++) {
+        for (j = 0; j < 2; j++) {
+            double dM_qdd = 0.0;
+            for (i = 0; i < 2; i++) {
+                double dM = 0.0;
+                for (r = 0; r < 2; r++) dM += dJ[c][2 * r + j] * com->jacobian[r][i] + com->jacobian[r][j] * dJ[c][2 * r + i];
+                dM_qdd += k->mass * dM * qdd[i];
+            }
+            K[j][c] += dJ[c][j] * weight[0] + dJ[c][2 + j] * weight[1] - dM_qdd;
+        }
     }
 }
 
-/* Solves (I - gamma h J) k = r for the mechanical block J = [[0, I], [K, D]]. */
+/* The dynamics at (q, qd, activation): accelerations, Jacobian blocks and the detail the
+ * outputs are made of. */
+static void evaluate(const jm_constants *k, const jm_state *st, const double q[2], const double qd[2],
+                     const double activation[], jm_evaluation *ev)
+{
+    double Q[2], C[2][2], K[2][2], M[2][2];
+    jm_sums sum = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    jm_lines lines;
+    int i, j;
+    ev->pose = pose_of(k, q);
+    point_motion(k, &ev->pose, k->com, &ev->com);
+    velocity_bias(&ev->pose, qd, &ev->com);
+    generalized_forces(k, st, &ev->com, q, qd, Q, C, K);
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
+        point_motion(k, &ev->pose, k->muscle[i].jaw_point, &ev->attachment[i]);
+        muscle_line(&k->muscle[i], &ev->attachment[i], qd, &ev->pull[i], &lines.length[i], &lines.inverse_length[i],
+                    &lines.speed[i]);
+    }
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) fiber_kinematics(&k->muscle[i], lines.length[i], lines.speed[i], &lines, i);
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
+        tension(k, &k->muscle[i], activation[i], st->excitation[i] > 0.0, &lines, i, &ev->pull[i]);
+    }
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
+        add_pull(&ev->attachment[i], &ev->pull[i], lines.inverse_length[i], ev->pose.drop_curvature, qd, &sum);
+    }
+    add_sums(&sum, Q, C, K);
+    mass_matrix(k, &ev->com, M);
+    invert2(&M[0][0], &ev->inverse_mass[0][0]);
+    multiply2(&ev->inverse_mass[0][0], Q, ev->qdd);
+    add_mass_and_gravity(k, st, ev, ev->qdd, K);
+    for (i = 0; i < 2; i++) {
+        for (j = 0; j < 2; j++) {
+            ev->damping[i][j] = ev->inverse_mass[i][0] * C[0][j] + ev->inverse_mass[i][1] * C[1][j];
+            ev->stiffness[i][j] = ev->inverse_mass[i][0] * K[0][j] + ev->inverse_mass[i][1] * K[1][j];
+        }
+    }
+}
+
+/* d qdd for the activation changes `change`: M^-1 sum_i g_i dF_i/da_i change_i. */
+static void activation_effect(const jm_evaluation *ev, const double change[], double effect[2])
+{
+    double Q[2] = {0.0, 0.0};
+    int i;
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
+        double f = ev->pull[i].force_slope_activation * change[i];
+        Q[0] += ev->pull[i].arm[0] * f;
+        Q[1] += ev->pull[i].arm[1] * f;
+    }
+    multiply2(&ev->inverse_mass[0][0], Q, effect);
+}
+
+/* Solves (I - gamma h A) k = r for the mechanical block A = [[0, I], [K, D]]. */
 static void solve_mechanics(const jm_evaluation *ev, double gh, const double rq[2], const double rv[2],
                             double kq[2], double kv[2])
 {
@@ -240,48 +376,110 @@ static void solve_mechanics(const jm_evaluation *ev, double gh, const double rq[
             b[i] += gh * ev->stiffness[i][j] * rq[j];
         }
     }
-    solve2(A, b, kv);
+    solve2(&A[0][0], b, kv);
     for (i = 0; i < 2; i++) kq[i] = rq[i] + gh * kv[i];
 }
 
-/* One ROS2 step; `first` is the evaluation at the current state. */
-static void substep(const jm_constants *k, jm_state *st, const jm_evaluation *start, double h)
+static void remember(jm_state *st, const jm_evaluation *start, double h)
 {
-    jm_evaluation second;
-    const jm_evaluation first = *start;
-    jm_detail detail;
+    memcpy(st->previous_q, st->q, sizeof(st->q));
+    memcpy(st->previous_qd, st->qd, sizeof(st->qd));
+    memcpy(st->previous_qdd, start->qdd, sizeof(start->qdd));
+    memcpy(st->previous_activation, st->activation, sizeof(st->activation));
+    st->previous_step = h;
+}
+
+/* One ROS2 step from the evaluation `first` at the current state; `second` is scratch. */
+static void ros2_substep(const jm_constants *k, jm_state *st, const jm_evaluation *first, jm_evaluation *second,
+                         double h)
+{
     double k1q[2], k1v[2], k2q[2], k2v[2], r2q[2], r2v[2], q[2], qd[2];
-    double k1a[JM_MUSCLE_COUNT], a[JM_MUSCLE_COUNT], gh = JM_GAMMA * h;
+    double k1a[JM_MUSCLE_COUNT], a[JM_MUSCLE_COUNT], w[JM_MUSCLE_COUNT], gh = JM_GAMMA * h, rate, slope;
     int i;
-    solve_mechanics(&first, gh, st->qd, first.qdd, k1q, k1v);
+    solve_mechanics(first, gh, st->qd, first->qdd, k1q, k1v);
     for (i = 0; i < 2; i++) {
         q[i] = st->q[i] + h * k1q[i];
         qd[i] = st->qd[i] + h * k1v[i];
     }
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
-        k1a[i] = first.activation_rate[i] / (1.0 - gh * first.activation_slope[i]);
+        activation_rate(&k->muscle[i], st->excitation[i], st->activation[i], &rate, &slope);
+        w[i] = 1.0 - gh * slope;
+        k1a[i] = rate / w[i];
         a[i] = st->activation[i] + h * k1a[i];
     }
-    evaluate(k, st, q, qd, a, &second, &detail);
+    evaluate(k, st, q, qd, a, second);
     for (i = 0; i < 2; i++) {
         r2q[i] = qd[i] - 2.0 * k1q[i];
-        r2v[i] = second.qdd[i] - 2.0 * k1v[i];
+        r2v[i] = second->qdd[i] - 2.0 * k1v[i];
     }
-    solve_mechanics(&first, gh, r2q, r2v, k2q, k2v);
+    solve_mechanics(first, gh, r2q, r2v, k2q, k2v);
+    remember(st, first, h);
     for (i = 0; i < 2; i++) {
         st->q[i] += h * (1.5 * k1q[i] + 0.5 * k2q[i]);
         st->qd[i] += h * (1.5 * k1v[i] + 0.5 * k2v[i]);
     }
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
-        double k2a = (second.activation_rate[i] - 2.0 * k1a[i]) / (1.0 - gh * first.activation_slope[i]);
-        st->activation[i] += h * (1.5 * k1a[i] + 0.5 * k2a);
+        activation_rate(&k->muscle[i], st->excitation[i], a[i], &rate, &slope);
+        st->activation[i] += h * (1.5 * k1a[i] + 0.5 * (rate - 2.0 * k1a[i]) / w[i]);
     }
+}
+
+/* Activation changes of one BDF2 substep; `beyond` gets a_n+1 - a* (see the file comment). */
+static void bdf2_activations(const jm_constants *k, const jm_state *st, double h, double w, double alpha, double c,
+                             double change[], double beyond[])
+{
+    double rate, slope, history;
+    int i;
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) {
+        history = st->activation[i] - st->previous_activation[i];
+        change[i] = beyond[i] = 0.0;
+        if (history == 0.0 && st->excitation[i] == clamp(st->activation[i], k->muscle[i].minimum_activation, 1.0)) {
+            continue;  /* at rest: the rate is zero */
+        }
+        activation_rate(&k->muscle[i], st->excitation[i], st->activation[i] + w * history, &rate, &slope);
+        change[i] = (c * history + h * (rate - w * slope * history)) / (alpha - h * slope);
+        beyond[i] = change[i] - w * history;
+    }
+}
+
+/* One linearly implicit variable-step BDF2 substep from the evaluation `start` at the current state. */
+static void bdf2_substep(const jm_constants *k, jm_state *st, const jm_evaluation *start, double h)
+{
+    double w = h / st->previous_step, alpha = (1.0 + 2.0 * w) / (1.0 + w), c = w * w / (1.0 + w);
+    double change[JM_MUSCLE_COUNT], beyond[JM_MUSCLE_COUNT], effect[2], p[2], lag[2], Kp[2], Cd[2];
+    double Dq[2], Dv[2], rhs[2], A[2][2], dq[2], dv[2];
+    int i, j;
+    bdf2_activations(k, st, h, w, alpha, c, change, beyond);
+    activation_effect(start, beyond, effect);
+    for (i = 0; i < 2; i++) {
+        Dq[i] = st->q[i] - st->previous_q[i];
+        Dv[i] = st->qd[i] - st->previous_qd[i];
+        p[i] = (c * Dq[i] + h * st->qd[i]) / alpha;
+        lag[i] = p[i] - w * Dq[i];
+    }
+    multiply2(&start->stiffness[0][0], lag, Kp);
+    multiply2(&start->damping[0][0], Dv, Cd);
+    for (i = 0; i < 2; i++) {
+        double extrapolated = start->qdd[i] + w * (start->qdd[i] - st->previous_qdd[i]);
+        rhs[i] = c * Dv[i] + h * (extrapolated + Kp[i] - w * Cd[i] + effect[i]);
+        for (j = 0; j < 2; j++) {
+            A[i][j] = (i == j ? alpha : 0.0) - h * start->damping[i][j] - h * h / alpha * start->stiffness[i][j];
+        }
+    }
+    solve2(&A[0][0], rhs, dv);
+    for (i = 0; i < 2; i++) dq[i] = p[i] + h / alpha * dv[i];
+    remember(st, start, h);
+    for (i = 0; i < 2; i++) {
+        st->q[i] += dq[i];
+        st->qd[i] += dv[i];
+    }
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) st->activation[i] += change[i];
 }
 
 static int state_is_finite(const jm_state *st)
 {
     int i, finite = isfinite(st->q[0]) && isfinite(st->q[1]) && isfinite(st->qd[0]) && isfinite(st->qd[1]);
-    for (i = 0; i < JM_MUSCLE_COUNT; i++) finite = finite && isfinite(st->activation[i]);
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) finite &= isfinite(st->activation[i]) != 0;
     return finite;
 }
 
@@ -296,13 +494,14 @@ void jm_model_reset(jm_model *model)
     model->state.initial_activation = k->initial_activation;
 }
 
-/* Sets the initial state from the parameters (ICP at rest). */
+/* Sets the initial state from the parameters (ICP at rest, no integrator history). */
 void jm_model_start(jm_model *model)
 {
     int i;
     model->state.q[0] = model->state.q[1] = 0.0;
     model->state.qd[0] = model->state.qd[1] = 0.0;
     for (i = 0; i < JM_MUSCLE_COUNT; i++) model->state.activation[i] = model->state.initial_activation;
+    model->state.previous_step = 0.0;
     model->outputs_valid = 0;
 }
 
@@ -310,21 +509,29 @@ void jm_model_start(jm_model *model)
  * Returns 0, or -1 (state unchanged) if the result would not be finite. */
 int jm_model_advance(jm_model *model, double step)
 {
-    jm_state next = model->state;
-    jm_evaluation start;
-    jm_detail detail;
-    long count = (long)ceil(step / next.internal_step - 1e-9), i;
+    const jm_state before = model->state;
+    jm_state *st = &model->state;
+    jm_evaluation scratch[2];
+    const jm_evaluation *start;
+    long count = (long)ceil(step / st->internal_step - 1e-9), i;
     double h;
     if (count < 1) count = 1;
     h = step / count;
     for (i = 0; i < count; i++) {
-        if (i == 0 && model->outputs_valid) start = model->evaluation;
-        else evaluate(&JM_CONSTANTS, &next, next.q, next.qd, next.activation, &start, &detail);
-        substep(&JM_CONSTANTS, &next, &start, h);
+        if (i == 0 && model->outputs_valid) {
+            start = &model->evaluation;
+        } else {
+            evaluate(&JM_CONSTANTS, st, st->q, st->qd, st->activation, &scratch[0]);
+            start = &scratch[0];
+        }
+        if (st->previous_step > 0.0 && h <= JM_MAX_STEP_RATIO * st->previous_step) bdf2_substep(&JM_CONSTANTS, st, start, h);
+        else ros2_substep(&JM_CONSTANTS, st, start, &scratch[1], h);
     }
-    if (!state_is_finite(&next)) return -1;
-    next.time = model->state.time + step;
-    model->state = next;
+    if (!state_is_finite(st)) {
+        model->state = before;
+        return -1;
+    }
+    st->time = before.time + step;
     model->outputs_valid = 0;
     return 0;
 }
@@ -338,24 +545,24 @@ static void cross(const double a[3], const double b[3], double c[3])
 
 /* Wrench of the TMJ on the jaw (constraint plus coordinate laws): force, moment about the COM. */
 static void constraint_wrench(const jm_constants *k, const jm_state *st, const jm_evaluation *ev,
-                              const jm_detail *d, double force[3], double moment[3])
+                              double force[3], double moment[3])
 {
     double accel[3], arm[3], pull[3], m_pull[3], r_xz, r_yz, wz = -st->qd[0], az = -ev->qdd[0];
     int i, j;
     for (j = 0; j < 2; j++) {
-        accel[j] = d->com.jacobian[j][0] * ev->qdd[0] + d->com.jacobian[j][1] * ev->qdd[1] + d->com.bias[j];
+        accel[j] = ev->com.jacobian[j][0] * ev->qdd[0] + ev->com.jacobian[j][1] * ev->qdd[1] + ev->com.bias[j];
     }
     accel[2] = 0.0;
-    r_xz = d->pose.cos_q * k->inertia_xz + d->pose.sin_q * k->inertia_yz;
-    r_yz = -d->pose.sin_q * k->inertia_xz + d->pose.cos_q * k->inertia_yz;
+    r_xz = ev->pose.cos_q * k->inertia_xz + ev->pose.sin_q * k->inertia_yz;
+    r_yz = -ev->pose.sin_q * k->inertia_xz + ev->pose.cos_q * k->inertia_yz;
     for (j = 0; j < 3; j++) force[j] = k->mass * (accel[j] - st->gravity * k->gravity_direction[j]);
     moment[0] = r_xz * az - wz * wz * r_yz;
     moment[1] = r_yz * az + wz * wz * r_xz;
     moment[2] = k->inertia_zz * az;
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
         for (j = 0; j < 3; j++) {
-            pull[j] = d->pull[i].force * d->pull[i].direction[j];
-            arm[j] = d->attachment[i].position[j] - d->com.position[j];
+            pull[j] = ev->pull[i].force * ev->pull[i].direction[j];
+            arm[j] = ev->attachment[i].position[j] - ev->com.position[j];
             force[j] -= pull[j];
         }
         cross(arm, pull, m_pull);
@@ -366,16 +573,16 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
 /* The TMJ wrench as two forces at the condyles: they sum to its force, their moments about
  * the joint centre equal its moment perpendicular to the intercondylar axis (z), and they
  * share the force along that axis equally. The moment about z is not represented. */
-static void split_between_condyles(const jm_constants *k, const jm_detail *d, const double force[3],
+static void split_between_condyles(const jm_constants *k, const jm_evaluation *ev, const double force[3],
                                    const double moment_com[3], jm_outputs *out)
 {
     double centre[3], arm[3], shift[3], moment[3], difference[3];
     double half_width = 0.5 * (k->right_condyle[2] - k->left_condyle[2]);
     int j;
-    centre[0] = k->centre[0] + d->pose.travel;
-    centre[1] = k->centre[1] + d->pose.drop;
+    centre[0] = k->centre[0] + ev->pose.travel;
+    centre[1] = k->centre[1] + ev->pose.drop;
     centre[2] = k->centre[2];
-    for (j = 0; j < 3; j++) arm[j] = d->com.position[j] - centre[j];
+    for (j = 0; j < 3; j++) arm[j] = ev->com.position[j] - centre[j];
     cross(arm, force, shift);
     for (j = 0; j < 3; j++) moment[j] = moment_com[j] + shift[j];
     difference[0] = moment[1] / half_width;
@@ -387,27 +594,37 @@ static void split_between_condyles(const jm_constants *k, const jm_detail *d, co
     }
 }
 
+/* Outputs at the current state; the TMJ forces are computed by jm_model_reactions only. */
 const jm_outputs *jm_model_outputs(jm_model *model)
 {
     const jm_constants *k = &JM_CONSTANTS;
     jm_state *st = &model->state;
     jm_outputs *out = &model->outputs;
     jm_evaluation *ev = &model->evaluation;
-    jm_detail detail;
     jm_point incisor;
-    double force[3], moment[3];
     int i;
     if (model->outputs_valid) return out;
-    evaluate(k, st, st->q, st->qd, st->activation, ev, &detail);
-    constraint_wrench(k, st, ev, &detail, force, moment);
-    split_between_condyles(k, &detail, force, moment, out);
-    point_motion(k, &detail.pose, k->incisor, st->qd, &incisor);
+    evaluate(k, st, st->q, st->qd, st->activation, ev);
+    point_motion(k, &ev->pose, k->incisor, &incisor);
     memcpy(out->incisor, incisor.position, sizeof(out->incisor));
     memcpy(out->qdd, ev->qdd, sizeof(out->qdd));
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
-        out->muscle_force[i] = detail.pull[i].force;
+        out->muscle_force[i] = ev->pull[i].force;
         out->activation[i] = clamp(st->activation[i], k->muscle[i].minimum_activation, 1.0);
     }
     model->outputs_valid = 1;
+    model->reactions_valid = 0;
+    return out;
+}
+
+const jm_outputs *jm_model_reactions(jm_model *model)
+{
+    double force[3], moment[3];
+    jm_outputs *out = &model->outputs;
+    jm_model_outputs(model);
+    if (model->reactions_valid) return out;
+    constraint_wrench(&JM_CONSTANTS, &model->state, &model->evaluation, force, moment);
+    split_between_condyles(&JM_CONSTANTS, &model->evaluation, force, moment, out);
+    model->reactions_valid = 1;
     return out;
 }

@@ -1,27 +1,28 @@
 /* The ported jaw in reduced coordinates q = (tmj_opening [rad], tmj_protrusion [m]).
  *
  * SI frame: x anterior, y up, z to the subject's right. All model data are constants of
- * jaw_constants.c (written by the jawport generator); everything that changes lives in a
- * jm_model instance, so any number of instances can run in one process. */
+ * jaw_constants.c (written by the jawport generator), the muscle curves among them as
+ * tables of quintic pieces (jaw_curves.h); everything that changes lives in a jm_model
+ * instance, so any number of instances can run in one process. */
 #ifndef JAW_MODEL_H
 #define JAW_MODEL_H
 
 #include <stddef.h>
 #include "jaw_generated.h"
 
+/* One Bezier segment of a curve on [x_start, x_end], split into `count` equal pieces; on
+ * piece i the curve is the quintic sum_k piece[first + i][k] t^k, t in [0, 1] along the piece. */
 typedef struct {
-    double power_x[6];      /* x(u) of the segment in the power basis, constant term first */
-    double power_y[6];
-    double x_start, x_end;
-    double u_at[JM_U_SAMPLES];     /* Bezier parameter at evenly spaced x over the segment */
-    double du_dx_at[JM_U_SAMPLES];
+    double x_start, x_end, inverse_spacing;
+    int first, count;
 } jm_segment;
 
-/* OpenSim SmoothSegmentedFunction: quintic Bezier segments on [x0, x1], linear outside. */
+/* OpenSim SmoothSegmentedFunction as quintic Hermite pieces on [x0, x1], linear outside. */
 typedef struct {
     int segment_count;
     jm_segment segment[JM_MAX_SEGMENTS];
     double x0, x1, y0, y1, dydx0, dydx1;
+    const double (*piece)[6];
 } jm_curve;
 
 typedef struct {
@@ -33,6 +34,8 @@ typedef struct {
     double max_contraction_velocity, fiber_damping;
     double activation_time_constant, deactivation_time_constant, minimum_activation;
     int active_curve, passive_curve, velocity_curve;
+    double inverse_optimal_fiber_length, inverse_velocity_scale;  /* 1 / optimal fiber length, 1 / (it * vmax) */
+    double inverse_activation_time_constant, inverse_deactivation_time_constant;
 } jm_muscle_constants;
 
 typedef struct {
@@ -58,13 +61,18 @@ typedef struct {
 
 extern const jm_constants JM_CONSTANTS;
 
-/* Everything an FMU state snapshot needs: plain data, no pointers. */
+/* Everything an FMU state snapshot needs: plain data, no pointers. previous_* is the state
+ * one substep of previous_step seconds back and its acceleration (the two-step history of
+ * the integrator); previous_step = 0 when there is none. */
 typedef struct {
     double time;
     double q[2], qd[2];
     double activation[JM_MUSCLE_COUNT];
     double excitation[JM_MUSCLE_COUNT];
     double gravity, opening_damping, protrusion_damping, internal_step, initial_activation;
+    double previous_q[2], previous_qd[2], previous_qdd[2];
+    double previous_activation[JM_MUSCLE_COUNT];
+    double previous_step;
 } jm_state;
 
 typedef struct {
@@ -75,27 +83,47 @@ typedef struct {
     double activation[JM_MUSCLE_COUNT];
 } jm_outputs;
 
-/* Accelerations, activation rates and the matrices of the integrator at one state. */
+typedef struct {
+    double cos_q, sin_q, travel, drop, drop_slope, drop_curvature;
+} jm_pose;
+
+typedef struct {
+    double position[3];
+    double jacobian[2][2];  /* rows x, y; columns opening, protrusion */
+    double bias[2];         /* velocity-product acceleration in x, y */
+} jm_point;
+
+typedef struct {
+    double force, force_slope_length, force_slope_speed, force_slope_activation;
+    double direction[3];    /* unit vector from the jaw point to the fixed point */
+    double arm[2];          /* generalized force per newton of tension */
+} jm_pull;
+
+/* Accelerations and the Jacobian blocks of the integrator at one state (q, qd, activation). */
 typedef struct {
     double qdd[2];
-    double damping[2][2];   /* approximate d qdd / d qd */
-    double stiffness[2][2]; /* approximate d qdd / d q */
-    double activation_rate[JM_MUSCLE_COUNT], activation_slope[JM_MUSCLE_COUNT];
+    double damping[2][2];       /* d qdd / d qd */
+    double stiffness[2][2];     /* d qdd / d q, geometric terms of the muscle lines included */
+    double inverse_mass[2][2];
+    jm_pose pose;
+    jm_point com;
+    jm_point attachment[JM_MUSCLE_COUNT];
+    jm_pull pull[JM_MUSCLE_COUNT];
 } jm_evaluation;
 
-/* outputs_valid: outputs and evaluation belong to the current state and inputs; every
- * change of state, input or parameter clears it. */
+/* outputs_valid: the evaluation and the outputs belong to the current state and parameters;
+ * every change of state or parameter clears it. reactions_valid: so do the TMJ forces. */
 typedef struct {
     jm_state state;
     jm_outputs outputs;
     jm_evaluation evaluation;
-    int outputs_valid;
+    int outputs_valid, reactions_valid;
 } jm_model;
 
-void jm_curve_evaluate(const jm_curve *curve, double x, double *value, double *slope);
 void jm_model_reset(jm_model *model);
 void jm_model_start(jm_model *model);
 int jm_model_advance(jm_model *model, double step);
 const jm_outputs *jm_model_outputs(jm_model *model);
+const jm_outputs *jm_model_reactions(jm_model *model);
 
 #endif

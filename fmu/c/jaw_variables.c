@@ -43,16 +43,18 @@ static int get_state_value(const jm_state *st, unsigned int reference, double *v
 
 int jm_get_real(jm_model *model, unsigned int reference, double *value)
 {
+    int reaction = in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3);
     if (get_state_value(&model->state, reference, value) == 0) return 0;
-    return get_vector(jm_model_outputs(model), reference, value);
+    return get_vector(reaction ? jm_model_reactions(model) : jm_model_outputs(model), reference, value);
 }
 
 static jm_set_result set_excitation(jm_model *model, unsigned int index, double value, char *message, size_t size)
 {
     const char *name = JM_CONSTANTS.muscle[index].name;
     double clamped = value < 0.0 ? 0.0 : (value > 1.0 ? 1.0 : value);
+    /* The evaluation of the dynamics depends on an excitation only through whether it is positive. */
+    if ((clamped > 0.0) != (model->state.excitation[index] > 0.0)) model->outputs_valid = 0;
     model->state.excitation[index] = clamped;
-    model->outputs_valid = 0;
     if (clamped == value) return JM_SET_OK;
     snprintf(message, size, "excitation %s = %g is outside [0, 1]; clamped to %g", name, value, clamped);
     return JM_SET_CLAMPED;
