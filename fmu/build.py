@@ -28,7 +28,9 @@ PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
-DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport); integrator: "
+DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
+               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); TMJ reaction outputs: "
+               "constraint and coordinate limit forces, without the jaw damping; integrator: "
                "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
                "substep internal_step, one model evaluation per substep")
 
@@ -59,8 +61,8 @@ def fmi_header_folder() -> Path:
 
 
 def _parameter_defaults(k: JawConstants) -> dict[str, float]:
-    return {"gravity": k.gravity_m_s2, "opening_damping": k.opening.damping,
-            "protrusion_damping": k.protrusion.damping, "internal_step": k.internal_step_s,
+    return {"gravity": k.gravity_m_s2, "translational_damping": k.damping.translational_n_s_per_m,
+            "rotational_damping": k.damping.rotational_n_m_s_per_rad, "internal_step": k.internal_step_s,
             "initial_activation": k.initial_activation}
 
 

@@ -12,7 +12,8 @@ import uuid
 from dataclasses import dataclass
 from importlib import resources
 
-from jawport.fmu.constants import CurveConstants, JawConstants, LawConstants, MuscleConstants
+from jawport.fmu.constants import (CurveConstants, DampingConstants, JawConstants, LawConstants, MuscleConstants,
+                                   PathConstants)
 from jawport.fmu.variables import reference_macros
 
 MODEL_SOURCES = ("jaw_model.c", "jaw_variables.c", "jaw_constants.c")
@@ -75,13 +76,23 @@ def _law(law: LawConstants) -> str:
     return _array((law.lower, law.upper, law.stiffness, law.damping))
 
 
+def _path(path: PathConstants) -> str:
+    return f"{{{_array(path.cubic)}, {_number(path.length_m)}, {_number(path.end_drop_m)}, {_number(path.end_slope)}}}"
+
+
+def _damping(damping: DampingConstants) -> str:
+    return (f"{{{_array(damping.point_m)}, {_number(damping.translational_n_s_per_m)}, "
+            f"{_number(damping.rotational_n_m_s_per_rad)}}}")
+
+
 def constants_source(k: JawConstants) -> str:
     """jaw_constants.c: the model's numbers."""
     muscles = ",\n    ".join(_muscle(m) for m in k.muscles)
     curves = ",\n    ".join(_curve(c, i) for i, c in enumerate(k.curves))
     pieces = "\n".join(_pieces(c, i) for i, c in enumerate(k.curves))
     head = ", ".join([_number(k.mass_kg), _array(k.com_m), _number(k.inertia_zz_kg_m2), _number(k.inertia_xz_kg_m2),
-                      _number(k.inertia_yz_kg_m2), _array(k.centre_m), _array(k.path_si), _array(k.left_condyle_m),
+                      _number(k.inertia_yz_kg_m2), _array(k.centre_m), _path(k.path), _damping(k.damping),
+                      _array(k.left_condyle_m),
                       _array(k.right_condyle_m), _array(k.incisor_m), _array(k.gravity_direction),
                       _number(k.gravity_m_s2), _number(k.internal_step_s), _number(k.initial_activation),
                       _law(k.opening), _law(k.protrusion)])

@@ -1,6 +1,9 @@
 """The numbers the jaw FMU is built from, in SI, taken from a ported model.
 
-Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the curves are
+Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the articular
+path is the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to ``path_length_m`` and its
+end tangent beyond; the jaw damping is :class:`~jawport.joints.two_dof.JawDamping` (a force on
+the velocity of one jaw point, a torque on the angular velocity); the curves are
 the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry per distinct
 curve), tabulated for the C code: each quintic Bezier segment of a curve is split into
 equal pieces, and on each piece the quintic Hermite interpolant of millard.py's exact value,
@@ -17,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import CoordinateForceLaw, two_dof_tmj_for
+from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, two_dof_tmj_for
 from jawport.models.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
@@ -93,6 +96,25 @@ class LawConstants:
 
 
 @dataclass(frozen=True)
+class PathConstants:
+    """The articular path in SI: drop = ((a s + b) s + c) s up to length_m, then the end tangent."""
+
+    cubic: Vec3
+    length_m: float
+    end_drop_m: float
+    end_slope: float
+
+
+@dataclass(frozen=True)
+class DampingConstants:
+    """ArtiSynth's frame damping of the jaw: F = -translational v(point_m), T = -rotational omega."""
+
+    point_m: Vec3
+    translational_n_s_per_m: float
+    rotational_n_m_s_per_rad: float
+
+
+@dataclass(frozen=True)
 class JawConstants:
     model_name: str
     mass_kg: float
@@ -101,7 +123,8 @@ class JawConstants:
     inertia_xz_kg_m2: float
     inertia_yz_kg_m2: float
     centre_m: Vec3
-    path_si: Vec3
+    path: PathConstants
+    damping: DampingConstants
     left_condyle_m: Vec3
     right_condyle_m: Vec3
     incisor_m: Vec3
@@ -170,6 +193,14 @@ def _law(law: CoordinateForceLaw, scale: float) -> LawConstants:
     return LawConstants(law.lower * scale, law.upper * scale, law.stiffness / scale**2, law.damping / scale)
 
 
+def path_constants(path: CubicPath) -> PathConstants:
+    """The articular path in metres (the cubic's coefficients rescaled, its end in metres)."""
+    a, b, c = path.coefficients
+    end = float(path.length_mm)
+    end_drop_mm, end_slope = ((a * end + b) * end + c) * end, (3 * a * end + 2 * b) * end + c
+    return PathConstants((a / MM_TO_M**2, b / MM_TO_M, c), end * MM_TO_M, end_drop_mm * MM_TO_M, end_slope)
+
+
 def _attachments(ported: PortedMuscle) -> tuple[Vec3, Vec3]:
     muscle = ported.muscle
     if muscle.insertion_body == JAW_BODY:
@@ -217,14 +248,16 @@ def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL
         raise ModelError(f"the dynamic body must be named {JAW_BODY!r}, not {jaw.name!r}")
     tmj = two_dof_tmj_for(model)
     inertia = inertia_to_si(jaw.inertia_kg_mm2)
-    a, b, c = tmj.path.coefficients
+    damping = tmj.jaw_damping
     gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
     magnitude = float(np.linalg.norm(gravity))
     curves: dict[tuple, CurveConstants] = {}
     muscles = tuple(_muscle(m, curves) for m in ported.muscles)
     return JawConstants(
         model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
-        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), (a / MM_TO_M**2, b / MM_TO_M, c),
+        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), path_constants(tmj.path),
+        DampingConstants(_vec(point_to_si(damping.point_mm)), float(damping.translational_n_s_per_m),
+                         float(damping.rotational_n_m_s_per_rad)),
         _vec(point_to_si(model.marker("ltmj").position_mm)), _vec(point_to_si(model.marker("rtmj").position_mm)),
         _vec(point_to_si(model.marker("lowerincisor").position_mm)),
         _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), magnitude, internal_step_s,

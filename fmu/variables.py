@@ -2,10 +2,13 @@
 
 Inputs are the muscle excitations (named after the muscles, 0..1); outputs are SI values in
 the SI frame of :mod:`jawport.porting.frames` (x anterior, y up, z right). The TMJ reaction
-outputs are the constraint force of the reduced model (the force the joint exerts on the
-jaw, without the coordinate force laws) split between the two condyle points: the two forces
-sum to the constraint force, their moments about the joint centre equal the constraint
-moment, and they share the force along the intercondylar axis equally.
+outputs are the wrench the joint exerts on the jaw (the constraint force of the reduced
+model plus the coordinate force laws, i.e. the soft limits), split between the two condyle
+points: the two forces sum to the wrench's force, their moments about the joint centre equal
+its moment perpendicular to the intercondylar axis, and they share the force along that axis
+equally. The jaw damping is not part of them: as in ArtiSynth it is frame damping, a force at
+a jaw point and a torque that act on the jaw from ground, not through the joint; it is set by
+the parameters ``translational_damping`` and ``rotational_damping``.
 """
 
 from __future__ import annotations
@@ -35,15 +38,19 @@ STATE_OUTPUTS = (
 VECTOR_OUTPUTS = (
     ("lowerincisor", "INCISOR", "m", "lower-incisor point position"),
     ("tmj_left_force", "LEFT_FORCE", "N",
-     "force of the TMJ on the jaw at the left condyle (its share of the joint's resultant wrench)"),
+     "force of the TMJ on the jaw at the left condyle (its share of the joint's resultant wrench: "
+     "constraint and coordinate limit forces, not the jaw damping)"),
     ("tmj_right_force", "RIGHT_FORCE", "N",
-     "force of the TMJ on the jaw at the right condyle (its share of the joint's resultant wrench)"),
+     "force of the TMJ on the jaw at the right condyle (its share of the joint's resultant wrench: "
+     "constraint and coordinate limit forces, not the jaw damping)"),
 )
 # (name, C macro suffix, unit, variability, description)
 PARAMETERS = (
     ("gravity", "GRAVITY", "m/s2", "tunable", "magnitude of gravity (downwards)"),
-    ("opening_damping", "OPENING_DAMPING", "N.m.s/rad", "tunable", "linear damping of tmj_opening"),
-    ("protrusion_damping", "PROTRUSION_DAMPING", "N.s/m", "tunable", "linear damping of tmj_protrusion"),
+    ("translational_damping", "TRANSLATIONAL_DAMPING", "N.s/m", "tunable",
+     "jaw damping: force -translational_damping times the velocity of the damped jaw point (jaw frame origin)"),
+    ("rotational_damping", "ROTATIONAL_DAMPING", "N.m.s/rad", "tunable",
+     "jaw damping: torque -rotational_damping times the jaw's angular velocity"),
     ("internal_step", "INTERNAL_STEP", "s", "fixed", "longest internal integration substep"),
     ("initial_activation", "INITIAL_ACTIVATION", "1", "fixed", "activation of every muscle at the start"),
 )

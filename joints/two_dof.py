@@ -4,10 +4,14 @@ Coordinates: ``tmj_opening`` (rad), a rotation about the intercondylar axis (Art
 to the left) that opens the mouth when positive; ``tmj_protrusion`` (mm), the forward
 travel of the joint centre, which at the same time moves down along the articular path
 (ArtiSynth's articular cubic: from (0, 0) to 12 mm forward and 5 mm down, slope parameters
--40 and -10 degrees at the start and the end). The default pose (0, 0) is ICP.
+-40 and -10 degrees at the start and the end, continued beyond 12 mm along its end tangent as
+ArtiSynth's last planar segment extends to infinity). The default pose (0, 0) is ICP.
 
 Limits are soft, as OpenSim's ``CoordinateLimitForce`` makes them, so that every engine
-realises the same law.
+realises the same law. The jaw's damping is ArtiSynth's frame damping (:class:`JawDamping`):
+a force on the velocity of a jaw point and a torque on the angular velocity, which in the two
+coordinates is a coupled, configuration-dependent damping matrix; the coordinate laws of the
+port carry no damping of their own.
 """
 
 from __future__ import annotations
@@ -23,7 +27,9 @@ class CubicPath:
     """Downward drop (mm, negative down) as a cubic of forward travel s (mm): a s^3 + b s^2 + c s.
 
     As in ArtiSynth's ``JawModel.getCubicParams``, the end slopes dz/ds are the slope angles
-    converted to radians (-40 deg gives dz/ds = -0.698), not their tangents.
+    converted to radians (-40 deg gives dz/ds = -0.698), not their tangents. Beyond
+    ``length_mm`` the path continues along the tangent at the end (C1: height and slope
+    continuous, curvature 0 there), as ArtiSynth's last articular plane extends past the cubic.
     """
 
     length_mm: float = 12.0
@@ -40,19 +46,22 @@ class CubicPath:
         a, b = np.linalg.solve(matrix, rhs)
         return float(a), float(b), float(c)
 
-    def height_mm(self, s_mm):
+    def _cubic(self, s):
         a, b, c = self.coefficients
+        return ((a * s + b) * s + c) * s, (3 * a * s + 2 * b) * s + c, 6 * a * s + 2 * b
+
+    def height_mm(self, s_mm):
         s = np.asarray(s_mm, dtype=float)
-        return ((a * s + b) * s + c) * s
+        end_height, end_slope, _ = self._cubic(self.length_mm)
+        return np.where(s > self.length_mm, end_height + end_slope * (s - self.length_mm), self._cubic(s)[0])
 
     def slope(self, s_mm):
-        a, b, c = self.coefficients
         s = np.asarray(s_mm, dtype=float)
-        return (3 * a * s + 2 * b) * s + c
+        return np.where(s > self.length_mm, self._cubic(self.length_mm)[1], self._cubic(s)[1])
 
     def curvature(self, s_mm):
-        a, b, _ = self.coefficients
-        return 6 * a * np.asarray(s_mm, dtype=float) + 2 * b
+        s = np.asarray(s_mm, dtype=float)
+        return np.where(s > self.length_mm, 0.0, self._cubic(s)[2])
 
 
 @dataclass(frozen=True)
@@ -63,7 +72,8 @@ class CoordinateForceLaw:
 
     Units follow the coordinate (rad or mm): ``stiffness`` in N*m/rad^2 or N/mm^2, ``damping``
     in N*m*s/rad or N*s/mm. Every engine realises exactly this law (OpenSim as an
-    ``ExpressionBasedCoordinateForce``), so the ports agree.
+    ``ExpressionBasedCoordinateForce``), so the ports agree. The port's laws have damping 0:
+    the jaw is damped as a body (:class:`JawDamping`), as in ArtiSynth.
     """
 
     lower: float
@@ -79,15 +89,45 @@ class CoordinateForceLaw:
 
 
 @dataclass(frozen=True)
+class JawDamping:
+    """ArtiSynth's frame damping of the jaw: F = -d_t v(point) at ``point_mm``, T = -d_r omega.
+
+    ``point_mm`` is a jaw-fixed point given at its ICP position (ArtiSynth world, mm): the jaw
+    frame origin, which is the world origin at ICP (ArtiSynth damps the velocity of the body
+    frame origin, not of the centre of mass). ``translational_n_s_per_m`` and
+    ``rotational_n_m_s_per_rad`` are the JawModel's ``damping_translational`` and
+    ``damping_rotational``.
+    """
+
+    point_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    translational_n_s_per_m: float = 403.0
+    rotational_n_m_s_per_rad: float = 1.089
+
+
+# Protrusion upper soft limit (mm): ArtiSynth has no anterior stop (its last articular plane
+# extends to infinity). The DART replica's condyles travel at most 16.2 mm forward (passive-
+# stiffness load; 14.6 mm maximal opening), so the limit sits beyond every replica run.
+PROTRUSION_UPPER_MM = 20.0
+
+
+@dataclass(frozen=True)
 class TwoDofTmj:
-    """Joint centre at the mid-point of the condyle points; axis along ArtiSynth x."""
+    """Joint centre at the mid-point of the condyle points; axis along ArtiSynth x.
+
+    ``opening_range_rad`` and ``protrusion_range_mm`` are the range of motion the port is
+    characterised over (the muscle fit's grid, the coordinates' ranges; protrusion: the
+    cubic's length). Where motion is stopped is the laws' business: the protrusion law's
+    upper soft limit (:data:`PROTRUSION_UPPER_MM`) lies beyond that range, on the path's
+    tangent extension.
+    """
 
     centre_mm: tuple[float, float, float]
     path: CubicPath = CubicPath()
     opening_range_rad: tuple[float, float] = (math.radians(-5.0), math.radians(40.0))
     protrusion_range_mm: tuple[float, float] = (0.0, 12.0)
-    opening_law: CoordinateForceLaw = CoordinateForceLaw(math.radians(-5.0), math.radians(40.0), 2000.0, 2.5)
-    protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, 12.0, 50.0, 0.403)
+    opening_law: CoordinateForceLaw = CoordinateForceLaw(math.radians(-5.0), math.radians(40.0), 2000.0, 0.0)
+    protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, PROTRUSION_UPPER_MM, 50.0, 0.0)
+    jaw_damping: JawDamping = JawDamping()
 
     def jaw_transform(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
         """4x4 pose of the jaw (ArtiSynth world, mm) relative to ICP for the two coordinates."""
@@ -106,9 +146,31 @@ class TwoDofTmj:
         points = np.asarray(points_mm, dtype=float)
         return points @ transform[:3, :3].T + transform[:3, 3]
 
+    def point_jacobian_mm(self, point_mm, opening_rad: float, protrusion_mm: float) -> np.ndarray:
+        """d(position)/d(opening rad, protrusion mm) of a jaw-fixed point: 3x2, mm/rad and mm/mm."""
+        c, s = math.cos(opening_rad), math.sin(opening_rad)
+        d_rotation = np.array([[0.0, 0.0, 0.0], [0.0, -s, -c], [0.0, c, -s]])
+        arm = np.asarray(point_mm, dtype=float) - np.asarray(self.centre_mm, dtype=float)
+        along_path = np.array([0.0, -1.0, float(self.path.slope(protrusion_mm))])
+        return np.column_stack([d_rotation @ arm, along_path])
+
+    def damping_matrix_si(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
+        """The jaw damping in the coordinates (opening rad, protrusion m): 2x2, SI.
+
+        Q = -D qdot gives (N*m, N) for qdot = (rad/s, m/s); D = d_t J^T J + d_r e0 e0^T with J
+        the point's Jacobian in m/rad and m/m (the angular velocity is the opening rate about x).
+        """
+        damping = self.jaw_damping
+        jacobian = self.point_jacobian_mm(damping.point_mm, opening_rad, protrusion_mm)
+        jacobian[:, 0] *= 1e-3
+        matrix = damping.translational_n_s_per_m * jacobian.T @ jacobian
+        matrix[0, 0] += damping.rotational_n_m_s_per_rad
+        return matrix
+
 
 def two_dof_tmj_for(model) -> TwoDofTmj:
     """The two-DOF TMJ of a jaw model, centred between its ``ltmj`` and ``rtmj`` markers."""
     left = np.asarray(model.marker("ltmj").position_mm)
     right = np.asarray(model.marker("rtmj").position_mm)
-    return TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2))
+    damping = JawDamping((0.0, 0.0, 0.0), float(model.damping_translational), float(model.damping_rotational))
+    return TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2), jaw_damping=damping)

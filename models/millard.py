@@ -42,6 +42,7 @@ ROOT_EPS = math.sqrt(EPS)
 SIGNIFICANT_REAL = EPS ** 0.875
 BISECTION_STEPS = 8
 NEWTON_STEPS = 4
+# OpenSim's default fiber_damping (jawport's MillardParameters default is 0, see there).
 DEFAULT_FIBER_DAMPING = 0.1
 MIN_NONZERO_DAMPING = 0.001
 DEFAULT_MAXIMUM_PENNATION_RAD = math.acos(0.1)
@@ -374,9 +375,13 @@ def _applied_damping(fiber_damping: float) -> float:
     return fiber_damping if fiber_damping >= MIN_NONZERO_DAMPING else 0.0
 
 
-def millard_muscle(parameters: MillardParameters, fiber_damping: float = DEFAULT_FIBER_DAMPING,
+def millard_muscle(parameters: MillardParameters, fiber_damping: float | None = None,
                    curves: MillardCurveParameters | None = None) -> MillardMuscle:
-    """The rigid-tendon muscle OpenSim builds from ``parameters`` (curves default to OpenSim's)."""
+    """The rigid-tendon muscle OpenSim builds from ``parameters`` (curves default to OpenSim's).
+
+    ``fiber_damping`` overrides ``parameters.fiber_damping`` when given.
+    """
+    fiber_damping = parameters.fiber_damping if fiber_damping is None else fiber_damping
     curves = (curves or curve_parameters_for(parameters)).as_rigid_tendon()
     return MillardMuscle(
         max_isometric_force_n=np.asarray(parameters.max_isometric_force_n, dtype=float),
@@ -394,7 +399,7 @@ def millard_muscle(parameters: MillardParameters, fiber_damping: float = DEFAULT
 
 
 def millard_muscles(parameters: Sequence[MillardParameters],
-                    fiber_damping: float = DEFAULT_FIBER_DAMPING) -> MillardMuscle:
+                    fiber_damping: float | None = None) -> MillardMuscle:
     """Several muscles stacked for one vectorised call per time step."""
     singles = [millard_muscle(p, fiber_damping) for p in parameters]
     arrays = {name: np.stack([getattr(m, name) for m in singles])

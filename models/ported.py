@@ -18,6 +18,9 @@ class MillardParameters:
     (its default 0.7); the time constants are those of OpenSim's first-order activation model.
     The three ``passive_stiffness_*`` / ``passive_curviness`` fields are that curve's optional
     properties: all None (OpenSim then derives them from the strains) or all set.
+    ``fiber_damping`` is OpenSim's normalised fibre damping (its default 0.1); jawport writes 0
+    because the Peck muscles of the original model have no damping (``damping`` 0 in every row
+    of ArtiSynth's muscle table): the jaw's only damping is ArtiSynth's frame damping.
     """
 
     max_isometric_force_n: float
@@ -33,6 +36,7 @@ class MillardParameters:
     passive_stiffness_at_low_force: float | None = None
     passive_stiffness_at_one_norm_force: float | None = None
     passive_curviness: float | None = None
+    fiber_damping: float = 0.0
 
 
 @dataclass(frozen=True)

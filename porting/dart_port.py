@@ -23,14 +23,18 @@ of the jaw in this TMJ, so the jaw moves on the two-dimensional configuration ma
 
 Reduced dynamics. With DART's mass matrix M(x), Coriolis forces C(x, xdot) and gravity
 forces g(x) of the skeleton at the mapped state (x(q), J qdot), and tau the generalised
-forces of the muscle forces on the planar coordinates (DART's world Jacobian of the jaw
-body), d'Alembert's principle on the manifold gives
+forces of the muscle forces and of the jaw damping on the planar coordinates (DART's world
+Jacobian of the jaw body), d'Alembert's principle on the manifold gives
 
     (J^T M J) qddot = J^T (tau - C - g - M Jdot qdot) + Q_law(q, qdot),
 
 where Q_law is each coordinate's :class:`~jawport.joints.two_dof.CoordinateForceLaw` (the
 law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N).
 The constraint forces that hold the jaw on the manifold do no work along J and drop out.
+The jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
+the wrench F = -d_t v(p), T = -d_r omega at the damped jaw point p, applied each evaluation
+through DART's world Jacobian of the jaw at p (OpenSim: a zero-stiffness ``BushingForce``).
+Beyond the cubic's length the path continues along its end tangent (H'' = 0 there).
 
 Muscles: Millard2012 rigid tendon (:mod:`jawport.models.millard`), straight from the fixed
 point to the jaw point, tension applied to the jaw at its attachment along the line; the
@@ -40,11 +44,11 @@ exact force below 1e-8 of the maximum force, checked by the tests). Activations 
 activation dynamics and start at each muscle's minimum activation (OpenSim's
 ``default_activation`` as jawport writes it).
 
-Integration: the state y = (theta, s, thetadot, sdot, activations) is stiff: the TMJ damping
-(2.5 N*m*s/rad and 403 N*s/m on a 0.2 kg jaw) and the force-velocity slope of active muscles
-near isometric speed put eigenvalues of d(ydot)/dy between about -3.4e3 1/s (passive
-opening) and -1.6e4 1/s (opener set at full excitation), so the classical fourth-order
-Runge-Kutta method (``method="rk4"``) is stable only below about 1.7e-4 s; it runs at
+Integration: the state y = (theta, s, thetadot, sdot, activations) is stiff: the jaw damping
+(403 N*s/m at the jaw origin and 1.089 N*m*s/rad on a 0.2 kg jaw) and the force-velocity slope
+of active muscles near isometric speed put eigenvalues of d(ydot)/dy between about -4.6e3 1/s
+(passive, at ICP) and -2.1e4 1/s (opener set at full excitation, at ICP), so the classical fourth-order
+Runge-Kutta method (``method="rk4"``) is stable only below about 1.3e-4 s; it runs at
 ArtiSynth's 1e-4 s (:data:`RK4_STEP_S`) as the reference. The default is the two-stage
 Rosenbrock-W method ROS2 (Verwer et al. 1999; ``method="ros2"``) at the fixed step
 :data:`DEFAULT_STEP_S`: second order for any W = I - gamma h A, L-stable with the exact
@@ -58,8 +62,9 @@ incisor-path difference, the accuracy check the tests assert.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +81,7 @@ from jawport.porting.dart_skel_writer import (
     dart_port_spec,
     read_dart_port_spec,
 )
-from jawport.porting.frames import MM_TO_M
+from jawport.porting.frames import MM_TO_M, point_to_si
 
 DEFAULT_STEP_S = 2.5e-3
 DEFAULT_METHOD = "ros2"
@@ -159,22 +164,39 @@ def read_skel_skeleton(path: Path):
 
 @dataclass(frozen=True)
 class PlanarMap:
-    """x(q), J and Jdot qdot of the TMJ on the planar joint (SI; path coefficients in mm)."""
+    """x(q), J and Jdot qdot of the TMJ on the planar joint (SI; path coefficients in mm).
+
+    Beyond ``length_mm`` the path is the cubic's end tangent (:class:`~jawport.joints.two_dof.CubicPath`).
+    """
 
     a: float
     b: float
     c: float
+    length_mm: float = math.inf
+
+    @classmethod
+    def of(cls, path) -> "PlanarMap":
+        return cls(*path.coefficients, path.length_mm)
+
+    def _height_slope_curvature(self, s: float) -> tuple[float, float, float]:
+        """H (mm), H' and H'' (1/mm) at forward travel s (mm)."""
+        a, b, c = self.a, self.b, self.c
+        if s <= self.length_mm:
+            return ((a * s + b) * s + c) * s, (3 * a * s + 2 * b) * s + c, 6 * a * s + 2 * b
+        end = self.length_mm
+        end_slope = (3 * a * end + 2 * b) * end + c
+        return ((a * end + b) * end + c) * end + end_slope * (s - end), end_slope, 0.0
 
     def positions(self, opening_rad: float, protrusion_m: float) -> np.ndarray:
-        s = protrusion_m * M_TO_MM
-        return np.array([protrusion_m, ((self.a * s + self.b) * s + self.c) * s / M_TO_MM, -opening_rad])
+        height_mm = self._height_slope_curvature(protrusion_m * M_TO_MM)[0]
+        return np.array([protrusion_m, height_mm / M_TO_MM, -opening_rad])
 
     def jacobian(self, protrusion_m: float) -> np.ndarray:
-        s = protrusion_m * M_TO_MM
-        return np.array([[0.0, 1.0], [0.0, (3 * self.a * s + 2 * self.b) * s + self.c], [-1.0, 0.0]])
+        slope = self._height_slope_curvature(protrusion_m * M_TO_MM)[1]
+        return np.array([[0.0, 1.0], [0.0, slope], [-1.0, 0.0]])
 
     def bias_acceleration(self, protrusion_m: float, protrusion_speed: float) -> np.ndarray:
-        curvature_per_m = (6 * self.a * protrusion_m * M_TO_MM + 2 * self.b) * M_TO_MM
+        curvature_per_m = self._height_slope_curvature(protrusion_m * M_TO_MM)[2] * M_TO_MM
         return np.array([0.0, curvature_per_m * protrusion_speed**2, 0.0])
 
 
@@ -189,6 +211,7 @@ class DartPort:
     fixed_points_m: np.ndarray
     jaw_points_m: np.ndarray
     planar: PlanarMap
+    damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
     def from_spec(cls, spec: DartPortSpec, skeleton=None) -> "DartPort":
@@ -198,7 +221,7 @@ class DartPort:
         return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles,
                    np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3),
                    np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3),
-                   PlanarMap(*spec.tmj.path.coefficients))
+                   PlanarMap.of(spec.tmj.path), point_to_si(spec.tmj.jaw_damping.point_mm))
 
     @classmethod
     def from_ported(cls, ported: PortedModel) -> "DartPort":
@@ -246,6 +269,19 @@ class DartPort:
         forces = units * tensions[:, None]
         return world_jacobian[3:].T @ forces.sum(axis=0) + world_jacobian[:3].T @ _cross(arms, forces).sum(axis=0)
 
+    def damping_generalized_forces(self, xdot: np.ndarray) -> np.ndarray:
+        """Planar generalised forces of the jaw damping wrench (skeleton state already set).
+
+        Body frame = world frame at ICP, so the damped point's body coordinates are its ICP
+        world position.
+        """
+        damping = self.spec.tmj.jaw_damping
+        world_jacobian = self.jaw.getWorldJacobian(self.damping_point_m)
+        velocity = world_jacobian @ xdot
+        wrench = np.concatenate([-damping.rotational_n_m_s_per_rad * velocity[:3],
+                                 -damping.translational_n_s_per_m * velocity[3:]])
+        return world_jacobian.T @ wrench
+
     def law_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         tmj = self.spec.tmj
         opening = tmj.opening_law.generalized_force(q[0], qdot[0])
@@ -257,7 +293,8 @@ class DartPort:
         jacobian = self.set_state(q, qdot)
         mass = self.skeleton.getMassMatrix()
         bias = self.skeleton.getCoriolisAndGravityForces() + mass @ self.planar.bias_acceleration(q[1], qdot[1])
-        applied = self.muscle_generalized_forces(activations, jacobian @ qdot)
+        xdot = jacobian @ qdot
+        applied = self.muscle_generalized_forces(activations, xdot) + self.damping_generalized_forces(xdot)
         rhs = jacobian.T @ (applied - bias) + self.law_forces(q, qdot)
         (m00, m01), (m10, m11) = jacobian.T @ mass @ jacobian
         determinant = m00 * m11 - m01 * m10

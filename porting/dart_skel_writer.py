@@ -9,8 +9,8 @@ written in body coordinates equal to their ICP world positions.
 
 :func:`skel_document` turns the description into DART's SKEL XML (``<skel><world>`` with
 physics, one ``<skeleton>``, ``<body>`` with ``<inertia>`` and ``<marker>``, ``<joint>``);
-:func:`write_skel` writes it. What SKEL cannot express (muscles, the TMJ coordinate mapping
-and its force laws) goes into a ``<jawport>`` element beside ``<world>``, which DART's
+:func:`write_skel` writes it. What SKEL cannot express (muscles, the TMJ coordinate mapping,
+its force laws and the jaw damping) goes into a ``<jawport>`` element beside ``<world>``, which DART's
 ``SkelParser`` does not read and :func:`read_dart_port_spec` does.
 """
 
@@ -24,7 +24,7 @@ from typing import Literal
 import numpy as np
 
 from jawport.errors import ConversionError
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, TwoDofTmj, two_dof_tmj_for
+from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj, two_dof_tmj_for
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
 from jawport.porting.staging import write_bytes_atomically
@@ -216,6 +216,10 @@ def _write_extension(root, spec: DartPortSpec) -> None:
     _sub(extension, "path", **_record_attributes(tmj.path))
     _sub(extension, "opening_law", **_record_attributes(tmj.opening_law))
     _sub(extension, "protrusion_law", **_record_attributes(tmj.protrusion_law))
+    damping = tmj.jaw_damping
+    _sub(extension, "jaw_damping", point_mm=_text(damping.point_mm),
+         translational_n_s_per_m=_text(damping.translational_n_s_per_m),
+         rotational_n_m_s_per_rad=_text(damping.rotational_n_m_s_per_rad))
     for muscle in spec.muscles:
         element = _sub(extension, "muscle", name=muscle.name, fixed_body=muscle.fixed_body,
                        fixed_point_m=_text(muscle.fixed_point_m), jaw_point_m=_text(muscle.jaw_point_m))
@@ -279,7 +283,17 @@ def _read_tmj(extension, path: Path) -> TwoDofTmj:
         protrusion_range_mm=_floats(tmj, "protrusion_range_mm", path),
         opening_law=_record(CoordinateForceLaw, _child(extension, "opening_law", path), path),
         protrusion_law=_record(CoordinateForceLaw, _child(extension, "protrusion_law", path), path),
+        jaw_damping=_read_jaw_damping(_child(extension, "jaw_damping", path), path),
     )
+
+
+def _read_jaw_damping(element, path: Path) -> JawDamping:
+    point = _floats(element, "point_mm", path)
+    if len(point) != 3:
+        raise ConversionError(f"<jaw_damping> point_mm needs 3 numbers, found {len(point)}", path, element.sourceline)
+    (translational,) = _floats(element, "translational_n_s_per_m", path)
+    (rotational,) = _floats(element, "rotational_n_m_s_per_rad", path)
+    return JawDamping(point, translational, rotational)
 
 
 def _read_body(skeleton, element, path: Path) -> SkelBody:

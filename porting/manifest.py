@@ -24,13 +24,16 @@ PORT_APPROXIMATIONS = (
     "20 planar segments, posterior wall, lateral wall with offset -0.1 mm and +/-1 degree; medial "
     "walls disabled) are replaced by the thesis's two-DOF joint: one CustomJoint at the condyle "
     "mid-point, rotation tmj_opening about the intercondylar axis and translation tmj_protrusion "
-    "along the cubic articular path (a SimmSpline that reproduces the cubic), with soft quadratic "
-    "limits (ExpressionBasedCoordinateForce) instead of unilateral planes",
+    "along the cubic articular path (a SimmSpline that reproduces the cubic; beyond 12 mm the path "
+    "continues along its end tangent, as ArtiSynth's last planar segment extends), with soft quadratic "
+    "limits (ExpressionBasedCoordinateForce; protrusion 0 to 20 mm) instead of unilateral planes",
     "TMJ: lateral and asymmetric jaw movements are impossible with the two-DOF joint; both condyles "
     "move together and cannot separate from the articular path",
     "bite planes (unilateral, 10 degrees) are dropped",
-    "jaw damping: ArtiSynth's frame damping (translational 0.403, rotary 1089, times 1000) is "
-    "replaced by linear damping of each TMJ coordinate in its force law",
+    "jaw damping: ArtiSynth's frame damping (translational 0.403, rotary 1089, times 1000) is kept: "
+    "a zero-stiffness BushingForce between ground and the jaw at the jaw frame origin (the world "
+    "origin at ICP); the coordinate force laws carry no damping, and the Millard fibre damping is 0 "
+    "because the Peck muscles have none",
     "muscles: ArtiSynth's Peck axial muscles become Millard2012EquilibriumMuscle with rigid tendon, "
     "OpenSim's default curves, first-order activation dynamics (0.01/0.04 s) and minimum "
     "activation 0; straight-line paths from origin to insertion",

@@ -13,9 +13,17 @@ Layout of the written model:
   written at its ICP position and the inertia is expressed in ground axes;
 - the two-DOF TMJ is one ``CustomJoint`` between frames at the joint centre: rotation about
   the intercondylar axis for ``tmj_opening`` (rad), translation along x for
-  ``tmj_protrusion`` (m) and along y by a ``SimmSpline`` sampled from the cubic path;
+  ``tmj_protrusion`` (m) and along y by a ``SimmSpline`` sampled from the articular path
+  (the cubic, then its end tangent);
 - each coordinate's :class:`~jawport.joints.two_dof.CoordinateForceLaw` is an
   ``ExpressionBasedCoordinateForce`` named ``<coordinate>_law``;
+- the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
+  a ``BushingForce`` named ``jaw_damping`` between frames on ground and on the jaw at the
+  damped point, stiffness 0. Simbody's ``LinearBushing`` applies f = -D dqdot, where dqdot is
+  the velocity of the jaw-side frame's origin (the damped point) in ground (translations) and
+  the body-fixed X-Y-Z angle rates (rotations), as a force at that point and a moment. The jaw turns about
+  ground z only, where the Z angle rate is the angular velocity and the moment is the Z
+  component, so the bushing is F = -d_t v(point), T = -d_r omega exactly;
 - 24 ``Millard2012EquilibriumMuscle`` s with rigid tendon, straight origin-insertion paths,
   ForceSet groups from the muscle groups.
 
@@ -34,7 +42,7 @@ from lxml import etree
 
 from jawport import __version__
 from jawport.errors import ModelError
-from jawport.joints.two_dof import CoordinateForceLaw, TwoDofTmj, two_dof_tmj_for
+from jawport.joints.two_dof import CoordinateForceLaw, JawDamping, TwoDofTmj, two_dof_tmj_for
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
 from jawport.porting import frames
@@ -43,12 +51,14 @@ from jawport.porting.staging import write_bytes_atomically
 OPENSIM_DOCUMENT_VERSION = "40600"
 GEOMETRY_FOLDER = "Geometry"
 JOINT_NAME = "tmj"
+DAMPING_NAME = "jaw_damping"
 OPENING = "tmj_opening"
 PROTRUSION = "tmj_protrusion"
-# The spline is sampled past both ends of the protrusion range so that soft-limit overshoot
-# stays on the cubic; OpenSim's SimmSpline reproduces a cubic exactly between samples.
+# The spline is sampled past both ends of the protrusion span so that soft-limit overshoot
+# stays on the path; OpenSim's SimmSpline reproduces a cubic exactly between samples.
 SPLINE_MARGIN_MM = 2.0
 SPLINE_STEP_MM = 0.5
+SPLINE_END_LEVELS = 10
 # ArtiSynth +x (intercondylar axis, to the left) in OpenSim axes.
 OPENING_AXIS_SI = tuple(float(v) for v in frames.vector_to_si((1.0, 0.0, 0.0)))
 
@@ -149,11 +159,28 @@ def law_expression(law: CoordinateForceLaw) -> str:
     return f"({k})*(max(({lower})-q,0)^2-max(q-({upper}),0)^2)-({damping})*qdot"
 
 
+def protrusion_span_mm(tmj: TwoDofTmj) -> tuple[float, float]:
+    """The protrusion range joined with the protrusion law's soft limits (mm)."""
+    law = tmj.protrusion_law
+    return min(tmj.protrusion_range_mm[0], law.lower), max(tmj.protrusion_range_mm[1], law.upper)
+
+
 def spline_samples_mm(tmj: TwoDofTmj) -> tuple[np.ndarray, np.ndarray]:
-    """Forward travel and drop (mm) of the SimmSpline that stands for the cubic path."""
-    low, high = tmj.protrusion_range_mm
+    """Forward travel and drop (mm) of the SimmSpline that stands for the articular path.
+
+    The samples cover the protrusion range and the law's soft limits, so the tangent extension
+    beyond the cubic is in the spline too. At the cubic's end the path's curvature steps to 0,
+    which a (C2) SimmSpline cannot follow: knots graded towards that point (spacing halved
+    :data:`SPLINE_END_LEVELS` times) confine the mismatch there (measured: joint centre within
+    3e-14 m of the path, slope within 3e-6, at 10 mm within 1e-12).
+    """
+    low, high = protrusion_span_mm(tmj)
     count = int(round((high - low + 2 * SPLINE_MARGIN_MM) / SPLINE_STEP_MM)) + 1
     travel = np.linspace(low - SPLINE_MARGIN_MM, high + SPLINE_MARGIN_MM, count)
+    end = tmj.path.length_mm
+    if travel[0] < end < travel[-1]:
+        offsets = SPLINE_STEP_MM * 0.5 ** np.arange(1, SPLINE_END_LEVELS + 1)
+        travel = np.unique(np.round(np.concatenate([travel, [end], end - offsets, end + offsets]), 12))
     return travel, np.asarray(tmj.path.height_mm(travel), dtype=float)
 
 
@@ -301,6 +328,7 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
         objects.append(_millard_muscle(ported.source, item))
     objects.append(_coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
     objects.append(_coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
+    objects.append(_jaw_damping(tmj.jaw_damping, ported.source.dynamic_body.name))
     written = {m.name for m in ported.muscles}
     for group in ported.source.groups:
         members = [name for name in group.muscles if name in written]
@@ -314,6 +342,22 @@ def _coordinate_force(coordinate: str, law_si: CoordinateForceLaw) -> etree._Ele
     force = etree.Element("ExpressionBasedCoordinateForce", name=f"{coordinate}_law")
     _sub(force, "coordinate", coordinate)
     _sub(force, "expression", law_expression(law_si))
+    return force
+
+
+def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
+    """Zero-stiffness ``BushingForce`` from ground to the jaw at the damped point (module docstring)."""
+    point = frames.point_to_si(damping.point_mm)
+    force = etree.Element("BushingForce", name=DAMPING_NAME)
+    _sub(force, "socket_frame1", "ground_point")
+    _sub(force, "socket_frame2", f"{jaw_name}_point")
+    bushing_frames = _sub(force, "frames")
+    bushing_frames.append(_offset_frame("ground_point", "/ground", point))
+    bushing_frames.append(_offset_frame(f"{jaw_name}_point", f"/bodyset/{jaw_name}", point))
+    _sub(force, "rotational_stiffness", "0 0 0")
+    _sub(force, "translational_stiffness", "0 0 0")
+    _sub(force, "rotational_damping", _vector([damping.rotational_n_m_s_per_rad] * 3))
+    _sub(force, "translational_damping", _vector([damping.translational_n_s_per_m] * 3))
     return force
 
 
@@ -349,6 +393,7 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
     _sub(element, "activation_time_constant", _number(millard.activation_time_constant_s))
     _sub(element, "deactivation_time_constant", _number(millard.deactivation_time_constant_s))
     _sub(element, "minimum_activation", _number(millard.minimum_activation))
+    _sub(element, "fiber_damping", _number(millard.fiber_damping))
     curve = _sub(element, "FiberForceLengthCurve", name=f"{muscle.name}_FiberForceLengthCurve")
     _sub(curve, "strain_at_zero_force", _number(millard.passive_strain_at_zero_force))
     _sub(curve, "strain_at_one_norm_force", _number(millard.passive_strain_at_one_norm_force))

@@ -135,7 +135,7 @@ def _opensim_model(osim):
 def _random_states(count, seed=11):
     rng = np.random.default_rng(seed)
     for _ in range(count):
-        q = np.array([rng.uniform(-0.05, 0.6), rng.uniform(0.0, 0.012)])
+        q = np.array([rng.uniform(-0.05, 0.6), rng.uniform(0.0, 0.016)])  # past the cubic's 12 mm
         qdot = np.array([rng.uniform(-3.0, 3.0), rng.uniform(-0.08, 0.08)])
         yield q, qdot, rng.uniform(0.0, 1.0, 24)
 
@@ -175,6 +175,34 @@ def test_reduced_dynamics_accelerations_equal_opensim(written, port):
         reference = np.array([coordinates.get(n).getAccelerationValue(state) for n in ("tmj_opening", "tmj_protrusion")])
         ours = port.accelerations(q, qdot, activations)
         assert np.allclose(ours, reference, rtol=ACCELERATION_TOLERANCE, atol=1e-9 * np.abs(reference).max())
+
+
+def test_jaw_damping_wrench_gives_the_neutral_damping_matrix(port):
+    tmj = port.spec.tmj
+    for q, qdot, _ in _random_states(5, seed=5):
+        jacobian = port.set_state(q, qdot)
+        found = jacobian.T @ port.damping_generalized_forces(jacobian @ qdot)
+        expected = -tmj.damping_matrix_si(q[0], q[1] * 1e3) @ qdot
+        assert found == pytest.approx(expected, rel=1e-10, abs=1e-12)
+
+
+def test_skel_file_keeps_the_jaw_damping_and_the_zero_fibre_damping(ported, port):
+    from jawport.joints.two_dof import two_dof_tmj_for
+
+    assert port.spec.tmj == two_dof_tmj_for(ported.source)
+    assert port.spec.tmj.jaw_damping.translational_n_s_per_m == ported.source.damping_translational
+    assert all(m.millard.fiber_damping == 0.0 for m in port.spec.muscles)
+    assert np.all(port.muscles.muscle.fiber_damping == 0.0)
+
+
+def test_planar_map_follows_the_path_and_its_tangent_extension(port):
+    path = port.spec.tmj.path
+    for travel_mm in (0.0, 5.0, 11.99, 12.0, 12.01, 15.0, 19.0):
+        assert port.planar.positions(0.0, travel_mm * 1e-3)[1] * 1e3 == pytest.approx(float(path.height_mm(travel_mm)),
+                                                                                       abs=1e-12)
+        assert port.planar.jacobian(travel_mm * 1e-3)[1, 1] == pytest.approx(float(path.slope(travel_mm)), abs=1e-12)
+        curvature = port.planar.bias_acceleration(travel_mm * 1e-3, 1.0)[1] / 1e3
+        assert curvature == pytest.approx(float(path.curvature(travel_mm)), abs=1e-12)
 
 
 def test_gravity_alone_accelerates_the_jaw_as_dart_and_the_mapping_say(ported):

@@ -1,7 +1,10 @@
 """The jaw FMU, loaded by real importers: FMPy (FMI 2 and 3), a C host without Python, ecospy.
 
-Each FMU is built once per module. Tolerances: the incisor path of the opener run must match
-the DART port to RMSE < 0.2 mm (issue 6); importers of the same binary must agree to 1e-9 m.
+Each FMU is built once per module. Tolerances: the incisor path of the opener run, and of a
+protruder run that leaves the articular cubic for its tangent extension, must match the DART
+port to RMSE < 0.2 mm (issue 6); importers of the same binary must agree to 1e-9 m. The TMJ
+reaction outputs exclude the jaw damping (ArtiSynth's frame damping, a force from ground on a
+jaw point and a torque), and the tests rebuild the balance of the jaw with it.
 """
 
 from __future__ import annotations
@@ -128,21 +131,40 @@ def test_model_description_declares_capabilities_and_muscle_inputs(unzipped, por
 # ---------------------------------------------------------------- physics
 
 
-def test_opener_run_reproduces_the_dart_port_incisor_path(ported, fmpy_runs):
+def _rmse_vs_dart_mm(ported, excitations, incisor):
+    """Incisor RMSE and largest error (mm) of a 1 s run against jawport's DART port, and the DART path."""
     from jawport.porting.dart_port import DartPort, simulate_dart_port
 
-    dart = simulate_dart_port(DartPort.from_ported(ported), OPENERS, 1.0)
+    dart = simulate_dart_port(DartPort.from_ported(ported), excitations, 1.0)
     reference = dart.markers_m["lowerincisor"]
-    every = round(0.005 / STEP_S)
+    sampled = incisor[::round(0.005 / STEP_S)]
+    assert sampled.shape == reference.shape
+    error_mm = np.linalg.norm(sampled - reference, axis=1) * 1e3
+    return float(np.sqrt(np.mean(error_mm**2))), float(error_mm.max()), dart
+
+
+def test_opener_run_reproduces_the_dart_port_incisor_path(ported, fmpy_runs):
     for version, result in fmpy_runs.items():
-        incisor = _incisor(result)[::every]
-        assert incisor.shape == reference.shape
-        error_mm = np.linalg.norm(incisor - reference, axis=1) * 1e3
-        rmse = float(np.sqrt(np.mean(error_mm**2)))
-        print(f"FMI {version}: incisor RMSE vs DART {rmse:.4f} mm, max {error_mm.max():.4f} mm")
+        rmse, largest, dart = _rmse_vs_dart_mm(ported, OPENERS, _incisor(result))
+        print(f"FMI {version}: incisor RMSE vs DART {rmse:.4f} mm, max {largest:.4f} mm")
         assert rmse < 0.2
+    reference = dart.markers_m["lowerincisor"]
     opening_mm = (reference[0, 1] - reference[-1, 1]) * 1e3
     assert opening_mm > 5.0, "the openers must open the jaw for the comparison to mean something"
+
+
+PROTRUDERS = {"lip": 1.0, "rip": 1.0}
+
+
+def test_protrusion_beyond_the_cubic_follows_its_tangent_as_the_dart_port_does(ported, fmus):
+    from jawport.joints.two_dof import two_dof_tmj_for
+
+    result = _simulate(fmus[2].path, PROTRUDERS, outputs=(*INCISOR, "tmj_protrusion"))
+    rmse, largest, dart = _rmse_vs_dart_mm(ported, PROTRUDERS, _incisor(result))
+    reach_mm = float(np.max(result["tmj_protrusion"])) * 1e3
+    print(f"protruders: protrusion up to {reach_mm:.2f} mm, incisor RMSE vs DART {rmse:.4f} mm, max {largest:.4f} mm")
+    assert reach_mm > two_dof_tmj_for(ported.source).path.length_mm + 0.5, "the run must leave the cubic"
+    assert rmse < 0.2
 
 
 def test_step_halving_shows_second_order_convergence(fmus):
@@ -173,40 +195,92 @@ def test_coarser_communication_steps_change_nothing_and_variable_steps_little(fm
     slave.free()
 
 
-def test_tmj_reaction_forces_balance_the_jaw_and_carry_the_protrusion_law_along_the_path(fmus, ported):
+RETRACTORS = {"lpt": 1.0, "rpt": 1.0, "lad": 1.0, "rad": 1.0}
+
+
+def _reaction_run(fmus, ported, excitations):
+    """TMJ forces and what the test rebuilds from the coordinates: COM, muscle pulls, jaw damping force."""
     from jawport.joints.two_dof import two_dof_tmj_for
     from jawport.porting.frames import point_to_si
 
-    muscles = [m.name for m in ported.muscles]
-    names = ["tmj_opening", "tmj_protrusion", "tmj_protrusion_speed", *(f"tmj_{side}_force_{axis}" for side in ("left", "right")
-                                                for axis in "xyz"), *(f"{m}_force" for m in muscles)]
-    result = _simulate(fmus[2].path, outputs=names, stop_time=0.4)
-    total = sum(np.column_stack([result[f"tmj_{side}_force_{a}"] for a in "xyz"]) for side in ("left", "right"))
+    names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
+             *(f"tmj_{side}_force_{axis}" for side in ("left", "right") for axis in "xyz"),
+             *(f"{m.name}_force" for m in ported.muscles)]
+    result = _simulate(fmus[2].path, excitations, outputs=names, stop_time=0.4)
     tmj = two_dof_tmj_for(ported.source)
-    jaw = ported.source.dynamic_body
     q = np.column_stack([result["tmj_opening"], result["tmj_protrusion"] * 1e3])
+    qdot = np.column_stack([result["tmj_opening_speed"], result["tmj_protrusion_speed"] * 1e3])
 
-    def jaw_points_si(points_mm):
-        return np.array([point_to_si(tmj.move_points(points_mm, *row)) for row in q])
+    def jaw_points_si(points_mm, coordinates=q):
+        return np.array([point_to_si(tmj.move_points(points_mm, *row)) for row in coordinates])
 
-    com = jaw_points_si(np.array(jaw.com_mm))
-    acceleration = (com[2:] - 2 * com[1:-1] + com[:-2]) / STEP_S**2
-    pulls = np.zeros_like(com)
+    pulls = np.zeros((len(q), 3))
     for m in ported.muscles:
-        jaw_mm, fixed_mm = ((m.muscle.insertion_mm, m.muscle.origin_mm) if m.muscle.insertion_body == "jaw"
-                            else (m.muscle.origin_mm, m.muscle.insertion_mm))
+        jaw_mm, fixed_mm = _jaw_and_fixed_mm(m)
         line = point_to_si(fixed_mm) - jaw_points_si(np.array(jaw_mm))
         pulls += line / np.linalg.norm(line, axis=1)[:, None] * result[f"{m.name}_force"][:, None]
+    damping = tmj.jaw_damping
+    delta = 1e-6
+    point_velocity = (jaw_points_si(np.array(damping.point_mm), q + delta * qdot)
+                      - jaw_points_si(np.array(damping.point_mm), q - delta * qdot)) / (2 * delta)
+    return {"tmj": tmj, "q": q, "qdot": qdot, "pulls": pulls,
+            "total": sum(np.column_stack([result[f"tmj_{side}_force_{a}"] for a in "xyz"]) for side in ("left", "right")),
+            "com": jaw_points_si(np.array(ported.source.dynamic_body.com_mm)),
+            "damping_force": -damping.translational_n_s_per_m * point_velocity}
+
+
+def test_tmj_reaction_forces_balance_the_jaw_and_carry_the_protrusion_law_along_the_path(fmus, ported):
+    """The TMJ outputs are constraint plus coordinate-law forces; the jaw damping acts besides them."""
+    jaw = ported.source.dynamic_body
     gravity = np.array([0.0, -9.8, 0.0]) * jaw.mass_kg
-    newton = jaw.mass_kg * acceleration - gravity - pulls[1:-1]
-    settled = slice(50, None)
-    scale = np.max(np.linalg.norm(total, axis=1))
-    assert scale > 1.0
-    assert np.max(np.linalg.norm(newton[settled] - total[1:-1][settled], axis=1)) < 0.01 * scale
-    along_path = total[:, 0] + tmj.path.slope(q[:, 1]) * total[:, 1]
-    law = tmj.protrusion_law.generalized_force(q[:, 1], result["tmj_protrusion_speed"] * 1e3)
-    assert np.max(np.abs(law)) > 1.0
-    assert np.max(np.abs(along_path - law)) < 1e-9 * scale
+    largest_law = largest_damping = 0.0
+    for excitations in (OPENERS, RETRACTORS):
+        run = _reaction_run(fmus, ported, excitations)
+        total, com, tmj, q = run["total"], run["com"], run["tmj"], run["q"]
+        acceleration = (com[2:] - 2 * com[1:-1] + com[:-2]) / STEP_S**2
+        newton = jaw.mass_kg * acceleration - gravity - run["pulls"][1:-1] - run["damping_force"][1:-1]
+        settled = slice(50, None)
+        scale = np.max(np.linalg.norm(total, axis=1))
+        assert scale > 1.0
+        assert np.max(np.linalg.norm(newton[settled] - total[1:-1][settled], axis=1)) < 0.01 * scale
+        slope = tmj.path.slope(q[:, 1])
+        along_path = total[:, 0] + slope * total[:, 1]
+        law = tmj.protrusion_law.generalized_force(q[:, 1], run["qdot"][:, 1])
+        assert np.max(np.abs(along_path - law)) < 1e-9 * scale
+        largest_law = max(largest_law, float(np.max(np.abs(law))))
+        damping_along_path = run["damping_force"][:, 0] + slope * run["damping_force"][:, 1]
+        largest_damping = max(largest_damping, float(np.max(np.abs(damping_along_path))))
+    print(f"along the path: protrusion law up to {largest_law:.1f} N, jaw damping up to {largest_damping:.1f} N")
+    assert largest_law > 1.0, "the retractors must drive the protrusion into its soft limit"
+    assert largest_damping > 1.0, "the damping must matter for the exclusion to be tested"
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_jaw_damping_parameters_default_to_the_models_and_act(fmus, ported, version):
+    from fmpy import read_model_description
+    from fmpy.fmi1 import FMICallException
+
+    starts = {v.name: float(v.start) for v in read_model_description(str(fmus[version].path)).modelVariables
+              if v.causality == "parameter"}
+    assert starts["translational_damping"] == ported.source.damping_translational
+    assert starts["rotational_damping"] == ported.source.damping_rotational
+    damped, undamped = _Slave(fmus, version, OPENERS, "damped"), _Slave(fmus, version, OPENERS, "undamped")
+    undamped.set({"translational_damping": 0.0, "rotational_damping": 0.0})
+    openings = []
+    for slave in (damped, undamped):
+        slave.run(0.0, 0.05)
+        openings.append(slave.get(["tmj_opening"])[0])
+    print(f"tmj_opening after 50 ms: damped {openings[0]:.4f} rad, undamped {openings[1]:.4f} rad")
+    assert openings[1] > 1.2 * openings[0] > 0.0, "without damping the openers open the jaw faster"
+    for slave in (damped, undamped):
+        slave.free()
+    slave = _Slave(fmus, version, {})
+    with pytest.raises(FMICallException) as caught:
+        slave.set({"rotational_damping": -1.0})
+    assert caught.value.status == 3
+    assert any("rotational_damping" in text and "rejected" in text for status, text in slave.messages)
+    assert slave.get(["rotational_damping"])[0] == ported.source.damping_rotational
+    slave.free()
 
 
 def _jaw_and_fixed_mm(ported_muscle):
@@ -214,35 +288,59 @@ def _jaw_and_fixed_mm(ported_muscle):
     return (m.insertion_mm, m.origin_mm) if m.insertion_body == "jaw" else (m.origin_mm, m.insertion_mm)
 
 
-def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(fmus, ported):
+FIBER_DAMPING = 0.1  # OpenSim's default; the port's muscles have none
+
+
+@pytest.fixture(scope="module")
+def fibre_damped(ported, tmp_path_factory):
+    """The ported model with fibre damping in every muscle, and its FMI 2 FMU."""
+    from dataclasses import replace
+
+    muscles = tuple(replace(m, millard=replace(m.millard, fiber_damping=FIBER_DAMPING)) for m in ported.muscles)
+    model = replace(ported, muscles=muscles)
+    return model, build_fmu(model, tmp_path_factory.mktemp("fibre") / "damped.fmu", 2)
+
+
+@pytest.mark.parametrize("fibres", ["port", "fibre-damped"])
+def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmus, ported, fibres):
     from jawport.joints.two_dof import two_dof_tmj_for
     from jawport.models.millard import millard_muscle, tendon_force_n
     from jawport.porting.frames import point_to_si
 
-    muscles = [m.name for m in ported.muscles]
+    model, build = (ported, fmus[2]) if fibres == "port" else request.getfixturevalue("fibre_damped")
+    path = build.path
+    muscles = [m.name for m in model.muscles]
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed", *INCISOR,
              *(f"{m}_force" for m in muscles), *(f"{m}_activation" for m in muscles)]
-    result = _simulate(fmus[2].path, {**OPENERS, "lat": 0.3, "rmt": 0.6}, outputs=names, stop_time=0.3, step=1e-2)
-    tmj = two_dof_tmj_for(ported.source)
-    incisor_mm = ported.source.marker("lowerincisor").position_mm
-    worst_force = 0.0
+    result = _simulate(path, {**OPENERS, "lat": 0.3, "rmt": 0.6}, outputs=names, stop_time=0.3, step=1e-2)
+    tmj = two_dof_tmj_for(model.source)
+    incisor_mm = model.source.marker("lowerincisor").position_mm
+    worst_force = largest_damping = 0.0
     for row in result:
         q = np.array([row["tmj_opening"], row["tmj_protrusion"] * 1e3])
         qdot = np.array([row["tmj_opening_speed"], row["tmj_protrusion_speed"] * 1e3])
         expected = point_to_si(tmj.move_points(incisor_mm, *q))
         assert np.max(np.abs(expected - np.array([row[n] for n in INCISOR]))) < 1e-12
-        for item in ported.muscles:
+        for item in model.muscles:
             jaw_mm, fixed_mm = _jaw_and_fixed_mm(item)
 
             def length(qq):
                 return np.linalg.norm(tmj.move_points(jaw_mm, *qq) - np.asarray(fixed_mm))
 
             gradient = [(length(q + d) - length(q - d)) / 2e-6 for d in np.eye(2) * 1e-6]
-            force = tendon_force_n(millard_muscle(item.millard), length(q), float(np.dot(gradient, qdot)),
-                                   row[f"{item.name}_activation"])
-            worst_force = max(worst_force, abs(float(force) - row[f"{item.name}_force"]) / item.millard.max_isometric_force_n)
-    print(f"muscle forces vs millard.py: worst {worst_force:.2e} of the maximum isometric force")
+            arguments = (length(q), float(np.dot(gradient, qdot)), row[f"{item.name}_activation"])
+            force = float(tendon_force_n(millard_muscle(item.millard), *arguments))
+            undamped = float(tendon_force_n(millard_muscle(item.millard, fiber_damping=0.0), *arguments))
+            scale = item.millard.max_isometric_force_n
+            worst_force = max(worst_force, abs(force - row[f"{item.name}_force"]) / scale)
+            largest_damping = max(largest_damping, abs(force - undamped) / scale)
+    print(f"muscle forces vs millard.py ({fibres}): worst {worst_force:.2e} of the maximum isometric force; "
+          f"fibre damping up to {largest_damping:.2e} of it")
     assert worst_force < 1e-6
+    if fibres == "port":
+        assert largest_damping == 0.0
+    else:
+        assert largest_damping > 1e-3, "the fibre damping must matter for the comparison to test it"
 
 
 CURVE_PROBE = r"""
@@ -288,6 +386,65 @@ def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path
     print(f"C curve tables vs millard.py: value {value_error:.2e}, slope {slope_error:.2e}")
     assert value_error < 1e-10
     assert slope_error < 1e-6
+
+
+JACOBIAN_PROBE = r"""
+#include <stdio.h>
+#include "jaw_model.c"
+int main(void)
+{
+    jm_model model;
+    jm_evaluation ev;
+    double q[2], qd[2], activation[JM_MUSCLE_COUNT];
+    int i;
+    jm_model_reset(&model);
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) activation[i] = model.state.excitation[i] = 0.5;
+    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], &model.state.translational_damping,
+                 &model.state.rotational_damping) == 6) {
+        evaluate(&JM_CONSTANTS, &model.state, q, qd, activation, &ev);
+        printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", ev.qdd[0], ev.qdd[1],
+               ev.damping[0][0], ev.damping[0][1], ev.damping[1][0], ev.damping[1][1],
+               ev.stiffness[0][0], ev.stiffness[0][1], ev.stiffness[1][0], ev.stiffness[1][1]);
+    }
+    return 0;
+}
+"""
+
+
+def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzipped, ported, tmp_path):
+    """The damping's share of d qdd / d (q, qd): the integrator's Jacobian with and without the jaw
+    damping, against central differences of qdd, on the cubic and on its tangent extension."""
+    from jawport.joints.two_dof import two_dof_tmj_for
+
+    sources = unzipped[2] / "sources"
+    (tmp_path / "probe.c").write_text(JACOBIAN_PROBE)
+    probe = tmp_path / "probe"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
+                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    damping = two_dof_tmj_for(ported.source).jaw_damping
+    dampings = ((damping.translational_n_s_per_m, damping.rotational_n_m_s_per_rad), (0.0, 0.0))
+    states = [np.array(s) for s in ((0.2, 0.005, 1.5, 0.03), (0.35, 0.014, -2.0, 0.05), (-0.05, -0.001, 0.7, -0.02))]
+    steps = np.array([1e-6, 1e-8, 1e-5, 1e-7])
+    rows = []
+    for state in states:
+        for pair in dampings:
+            rows.append((state, pair))
+            for k in range(4):
+                for sign in (1.0, -1.0):
+                    rows.append((state + sign * steps[k] * np.eye(4)[k], pair))
+    text = "\n".join(" ".join(repr(float(v)) for v in (*state, *pair)) for state, pair in rows)
+    run = subprocess.run([str(probe)], input=text, capture_output=True, text=True, check=True)
+    table = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()]).reshape(len(states), 2, 9, 10)
+    worst = 0.0
+    for blocks in table:
+        analytic = [np.hstack([b[0, 6:].reshape(2, 2), b[0, 2:6].reshape(2, 2)]) for b in blocks]
+        numeric = [np.column_stack([(b[1 + 2 * k, :2] - b[2 + 2 * k, :2]) / (2 * steps[k]) for k in range(4)])
+                   for b in blocks]
+        share_analytic, share_numeric = analytic[0] - analytic[1], numeric[0] - numeric[1]
+        assert np.max(np.abs(share_analytic)) > 100.0
+        worst = max(worst, float(np.max(np.abs(share_analytic - share_numeric)) / np.max(np.abs(share_analytic))))
+    print(f"jaw damping Jacobian vs central differences: worst {worst:.2e} of the largest entry")
+    assert worst < 1e-5
 
 
 def test_outputs_do_not_depend_on_reads_or_on_rewriting_unchanged_inputs(fmus):

@@ -16,13 +16,15 @@ CURVE_TOLERANCE = 1e-6
 MUSCLE_TOLERANCE = 0.01
 
 def appendix_a_parameters() -> list[MillardParameters]:
-    """The thesis's Appendix A muscles (models/thesis_appendix_a.csv), in file order."""
+    """The thesis's Appendix A muscles (models/thesis_appendix_a.csv), in file order, with
+    OpenSim's default fibre damping (the slider models keep OpenSim's default)."""
     from jawport.porting.muscle_table import read_thesis_appendix_a
 
     return [MillardParameters(max_isometric_force_n=row.max_force_n,
                               optimal_fiber_length_mm=row.opensim_ofl_mm,
                               tendon_slack_length_mm=row.tendon_slack_mm,
-                              pennation_deg=row.pennation_deg)
+                              pennation_deg=row.pennation_deg,
+                              fiber_damping=millard.DEFAULT_FIBER_DAMPING)
             for row in read_thesis_appendix_a().values()]
 
 
@@ -190,6 +192,19 @@ def test_millard_force_parts_include_damping_and_pennation(slider_models):
     assert float(forces.tendon_n) == pytest.approx(reference, rel=1e-9)
     undamped = millard.tendon_force_n(millard.millard_muscle(p, fiber_damping=0.0), length, 100.0, 0.5)
     assert abs(float(undamped) - reference) > 0.5 * float(forces.damping_n * state.cos_pennation)
+
+
+def test_fibre_damping_is_taken_from_the_parameters_and_is_zero_by_default():
+    import dataclasses
+
+    p = appendix_a_parameters()[0]
+    assert MillardParameters(p.max_isometric_force_n, p.optimal_fiber_length_mm, p.tendon_slack_length_mm,
+                             p.pennation_deg).fiber_damping == 0.0
+    assert float(millard.millard_muscle(dataclasses.replace(p, fiber_damping=0.0)).fiber_damping) == 0.0
+    assert float(millard.millard_muscle(p).fiber_damping) == pytest.approx(millard.DEFAULT_FIBER_DAMPING)
+    assert float(millard.millard_muscle(p, fiber_damping=0.3).fiber_damping) == pytest.approx(0.3)
+    stacked = millard.millard_muscles([p, dataclasses.replace(p, fiber_damping=0.0)])
+    np.testing.assert_array_equal(stacked.fiber_damping, [millard.DEFAULT_FIBER_DAMPING, 0.0])
 
 
 def test_stacked_muscles_give_the_single_muscle_forces():

@@ -150,17 +150,19 @@ def test_moment_arms_about_protrusion_match_jawport_kinematics(jaw, tmj, loaded)
             assert found == pytest.approx(moment_arm(jaw, tmj, m, PROTRUSION, opening, protrusion_mm), abs=1e-6)
 
 
-def test_joint_centre_follows_the_cubic_path_within_a_micrometre(tmj, loaded):
+def test_joint_centre_follows_the_articular_path_and_its_extension_within_a_micrometre(tmj, loaded):
     model, state = loaded
     body = model.getBodySet().get("jaw")
     centre = opensim.Vec3(*frames.point_to_si(tmj.centre_mm))
     worst = 0.0
-    for travel_mm in np.linspace(tmj.protrusion_range_mm[0] - 2, tmj.protrusion_range_mm[1] + 2, 321):
+    low, high = tmj.protrusion_range_mm[0] - 2, tmj.protrusion_law.upper + 2
+    assert high > tmj.path.length_mm + 4  # the tangent extension beyond the cubic is checked too
+    for travel_mm in np.linspace(low, high, int(round((high - low) * 20)) + 1):
         set_pose(model, state, 0.0, travel_mm * 1e-3)
         found = as_numpy(body.findStationLocationInGround(state, centre))
         expected_mm = np.asarray(tmj.centre_mm) + [0.0, -travel_mm, float(tmj.path.height_mm(travel_mm))]
         worst = max(worst, float(np.max(np.abs(found - frames.point_to_si(expected_mm)))))
-    print(f"largest joint-centre deviation from the cubic path: {worst:.2e} m")
+    print(f"largest joint-centre deviation from the articular path: {worst:.2e} m")
     assert worst < 1e-6
 
 
@@ -186,6 +188,44 @@ def test_coordinate_force_laws_equal_the_numpy_laws(tmj, loaded):
         set_pose(model, state, 0.0, q_mm * 1e-3, protrusion_speed=qdot_mm * 1e-3)
         expected_n = float(tmj.protrusion_law.generalized_force(q_mm, qdot_mm))
         assert forces[PROTRUSION].calcExpressionForce(state) == pytest.approx(expected_n, rel=1e-12, abs=1e-9)
+
+
+def _generalized_damping(model, state, q, qdot) -> np.ndarray:
+    """M (udot with the jaw damping - udot without): its generalized force as OpenSim applies it."""
+    bushing = model.getForceSet().get("jaw_damping")
+    accelerations = []
+    for applied in (False, True):
+        bushing.setAppliesForce(state, applied)
+        set_pose(model, state, q[0], q[1], qdot[0], qdot[1])
+        model.realizeAcceleration(state)
+        accelerations.append(state.getUDot().to_numpy())
+    mass = opensim.Matrix()
+    model.getMatterSubsystem().calcM(state, mass)
+    return mass.to_numpy() @ (accelerations[1] - accelerations[0])
+
+
+def test_jaw_damping_bushing_applies_the_neutral_damping_matrix(tmj, loaded):
+    model, state = loaded
+    assert model.getForceSet().get("jaw_damping").getConcreteClassName() == "BushingForce"
+    for q, qdot in (((0.0, 0.0), (0.5, -0.01)), ((0.3, 0.004), (1.0, 0.02)), ((0.6, 0.016), (-2.0, 0.05))):
+        expected = -tmj.damping_matrix_si(q[0], q[1] * 1e3) @ np.array(qdot)
+        assert _generalized_damping(model, state, q, qdot) == pytest.approx(expected, rel=1e-6, abs=1e-9)
+
+
+def test_jaw_damping_is_the_models_frame_damping_and_the_laws_carry_none(jaw, tmj, loaded):
+    model, _ = loaded
+    bushing = opensim.BushingForce.safeDownCast(model.getForceSet().get("jaw_damping"))
+    assert bushing.get_translational_damping().to_numpy() == pytest.approx([jaw.damping_translational] * 3)
+    assert bushing.get_rotational_damping().to_numpy() == pytest.approx([jaw.damping_rotational] * 3)
+    assert bushing.get_translational_stiffness().to_numpy() == pytest.approx([0.0] * 3)
+    assert tmj.opening_law.damping == 0.0 and tmj.protrusion_law.damping == 0.0
+
+
+def test_millard_fibre_damping_is_written_as_zero(loaded):
+    model, _ = loaded
+    muscles = model.getMuscles()
+    for k in range(muscles.getSize()):
+        assert opensim.Millard2012EquilibriumMuscle.safeDownCast(muscles.get(k)).get_fiber_damping() == 0.0
 
 
 def test_rotation_axes_of_the_tmj_are_independent(osim_path):

@@ -1,10 +1,13 @@
 /* Reduced-coordinate dynamics of the ported jaw and its fixed-substep integrator.
  *
- * Equations: M(q) qdd = Q_gravity + Q_muscles + Q_laws - m Jc^T b(q, qd), with
+ * Equations: M(q) qdd = Q_gravity + Q_muscles + Q_laws + Q_damping - m Jc^T b(q, qd), with
  * M = m Jc^T Jc + diag(Izz, 0) (the jaw turns about the fixed z direction only), Jc the
- * COM Jacobian and b the velocity-product part of the COM acceleration. Muscles are
- * rigid-tendon Millard2012EquilibriumMuscle (fixed-width pennation), activations follow
- * OpenSim's first-order model.
+ * COM Jacobian and b the velocity-product part of the COM acceleration. The articular path
+ * is the cubic up to its length and its end tangent beyond (drop slope constant, curvature 0).
+ * Q_damping is ArtiSynth's frame damping of the jaw, F = -d_t v(p) at the damped jaw point p
+ * and T = -d_r omega: Q_damping = -(d_t Jp^T Jp + d_r e0 e0^T) qd with Jp the point's Jacobian,
+ * a damping matrix that depends on q. Muscles are rigid-tendon Millard2012EquilibriumMuscle
+ * (fixed-width pennation, fibre damping), activations follow OpenSim's first-order model.
  *
  * Integrator (state y = (q, qd, activation), substep h no longer than internal_step):
  * the linearly implicit two-step BDF2 of variable step (ratio w = h / previous h), one
@@ -16,7 +19,8 @@
  * evaluations), for the activations, which depend on the excitations only, f* = f(y*)
  * evaluated directly. A is the analytic Jacobian: d qdd / d (q, qd) of the muscles
  * (force-length and force-velocity slopes, the turning of the muscle lines), of the coordinate
- * laws, of gravity and of the configuration-dependent mass matrix, d qdd / d activation, and
+ * laws, of the jaw damping (its damping matrix and the turning of Jp), of gravity and of the
+ * configuration-dependent mass matrix, d qdd / d activation, and
  * d activation rate / d activation; only the velocity-product terms and the change of
  * pennation with length are left out. Second order for any A (the error of f* and of A
  * multiplies y_n+1 - y* = O(h^2)); A-stable and stiffly accurate like BDF2 as A approaches the
@@ -40,14 +44,21 @@ static double clamp(double value, double low, double high)
 
 static jm_pose pose_of(const jm_constants *k, const double q[2])
 {
+    const double *c = k->path.cubic;
     jm_pose pose;
     double s = q[1];
     pose.cos_q = cos(q[0]);
     pose.sin_q = sin(q[0]);
     pose.travel = s;
-    pose.drop = ((k->path[0] * s + k->path[1]) * s + k->path[2]) * s;
-    pose.drop_slope = (3.0 * k->path[0] * s + 2.0 * k->path[1]) * s + k->path[2];
-    pose.drop_curvature = 6.0 * k->path[0] * s + 2.0 * k->path[1];
+    if (s > k->path.length) {
+        pose.drop = k->path.end_drop + k->path.end_slope * (s - k->path.length);
+        pose.drop_slope = k->path.end_slope;
+        pose.drop_curvature = 0.0;
+        return pose;
+    }
+    pose.drop = ((c[0] * s + c[1]) * s + c[2]) * s;
+    pose.drop_slope = (3.0 * c[0] * s + 2.0 * c[1]) * s + c[2];
+    pose.drop_curvature = 6.0 * c[0] * s + 2.0 * c[1];
     return pose;
 }
 
@@ -156,12 +167,12 @@ static void tension(const jm_constants *k, const jm_muscle_constants *m, double 
         ? m->max_isometric_force * fal * fv * cos_p : 0.0;
 }
 
-static double law_force(const jm_coordinate_law *law, double damping, double q, double qd, double *slope)
+static double law_force(const jm_coordinate_law *law, double q, double qd, double *slope)
 {
     double below = q < law->lower ? law->lower - q : 0.0;
     double above = q > law->upper ? q - law->upper : 0.0;
     *slope = -2.0 * law->stiffness * (below + above);
-    return law->stiffness * (below * below - above * above) - damping * qd;
+    return law->stiffness * (below * below - above * above) - law->damping * qd;
 }
 
 static void activation_rate(const jm_muscle_constants *m, double excitation, double activation,
@@ -179,7 +190,7 @@ static void activation_rate(const jm_muscle_constants *m, double excitation, dou
     }
 }
 
-/* Sums over the muscles of the generalized force Q and its slopes C = dQ/dqd, K = dQ/dq. */
+/* Sums over the muscles and the jaw damping of the generalized force Q and its slopes C = dQ/dqd, K = dQ/dq. */
 typedef struct {
     double q0, q1, c00, c01, c11, k00, k01, k10, k11;
 } jm_sums;
@@ -211,6 +222,37 @@ static void add_pull(const jm_point *point, const jm_pull *pull, double inverse_
     sum->k01 += f * t01 - g01 * fl + a0 * s1;
     sum->k10 += f * t01 - g01 * fl + a1 * s0;
     sum->k11 += f * t11 - g11 * fl + a1 * s1;
+}
+
+/* Velocity of the damped jaw point (x, y; it moves in the x-y plane). */
+static void damped_velocity(const jm_point *point, const double qd[2], double v[2])
+{
+    v[0] = point->jacobian[0][0] * qd[0] + qd[1];
+    v[1] = point->jacobian[1][0] * qd[0] + point->jacobian[1][1] * qd[1];
+}
+
+/* Adds the jaw damping Q = -D qd, D = d_t Jp^T Jp + d_r e0 e0^T, to the sums of Q, C = dQ/dqd = -D
+ * and K = dQ/dq = -(dD/dq) qd. Jp has the columns (ty, -tx) (the turned arm of the point) and
+ * (1, y'), y' the drop slope: D00 = d_t |arm|^2 + d_r, D01 = d_t u, D11 = d_t (1 + y'^2) with
+ * u = ty - tx y'; the arm turns with the opening (d(tx, ty) = (ty, -tx)) and y' changes with the
+ * protrusion by the curvature y'', so dD01/dq = -d_t (w, -tx y''), w = tx + ty y', and
+ * dD11/dq = d_t (0, 2 y' y''). */
+static void add_jaw_damping(const jm_state *st, const jm_point *point, double drop_curvature, const double qd[2],
+                            jm_sums *sum)
+{
+    double dt = st->translational_damping;
+    double ty = point->jacobian[0][0], tx = -point->jacobian[1][0], slope = point->jacobian[1][1];
+    double u = ty - tx * slope, w = tx + ty * slope, bend = dt * drop_curvature;
+    double d00 = dt * (tx * tx + ty * ty) + st->rotational_damping, d01 = dt * u, d11 = dt * (1.0 + slope * slope);
+    sum->q0 -= d00 * qd[0] + d01 * qd[1];
+    sum->q1 -= d01 * qd[0] + d11 * qd[1];
+    sum->c00 -= d00;
+    sum->c01 -= d01;
+    sum->c11 -= d11;
+    sum->k00 += dt * w * qd[1];
+    sum->k01 += bend * tx * qd[1];
+    sum->k10 += dt * w * qd[0];
+    sum->k11 += bend * (tx * qd[0] - 2.0 * slope * qd[1]);
 }
 
 static void add_sums(const jm_sums *sum, double Q[2], double C[2][2], double K[2][2])
@@ -271,12 +313,12 @@ static void generalized_forces(const jm_constants *k, const jm_state *st, const 
     memset(C, 0, 4 * sizeof(double));
     memset(K, 0, 4 * sizeof(double));
     for (j = 0; j < 2; j++) Q[j] = com->jacobian[0][j] * gravity_x + com->jacobian[1][j] * gravity_y;
-    Q[0] += law_force(&k->opening, st->opening_damping, q[0], qd[0], &slope);
+    Q[0] += law_force(&k->opening, q[0], qd[0], &slope);
     K[0][0] += slope;
-    C[0][0] -= st->opening_damping;
-    Q[1] += law_force(&k->protrusion, st->protrusion_damping, q[1], qd[1], &slope);
+    C[0][0] -= k->opening.damping;
+    Q[1] += law_force(&k->protrusion, q[1], qd[1], &slope);
     K[1][1] += slope;
-    C[1][1] -= st->protrusion_damping;
+    C[1][1] -= k->protrusion.damping;
 }
 
 /* Adds to K = dQ/dq the terms of gravity (the COM Jacobian turning) and -dM/dq qdd, so that
@@ -325,6 +367,7 @@ static void evaluate(const jm_constants *k, const jm_state *st, const double q[2
     point_motion(k, &ev->pose, k->com, &ev->com);
     velocity_bias(&ev->pose, qd, &ev->com);
     generalized_forces(k, st, &ev->com, q, qd, Q, C, K);
+    point_motion(k, &ev->pose, k->damping.point, &ev->damped);
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
         point_motion(k, &ev->pose, k->muscle[i].jaw_point, &ev->attachment[i]);
         muscle_line(&k->muscle[i], &ev->attachment[i], qd, &ev->pull[i], &lines.length[i], &lines.inverse_length[i],
@@ -337,6 +380,7 @@ static void evaluate(const jm_constants *k, const jm_state *st, const double q[2
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
         add_pull(&ev->attachment[i], &ev->pull[i], lines.inverse_length[i], ev->pose.drop_curvature, qd, &sum);
     }
+    add_jaw_damping(st, &ev->damped, ev->pose.drop_curvature, qd, &sum);
     add_sums(&sum, Q, C, K);
     mass_matrix(k, &ev->com, M);
     invert2(&M[0][0], &ev->inverse_mass[0][0]);
@@ -488,8 +532,8 @@ void jm_model_reset(jm_model *model)
     const jm_constants *k = &JM_CONSTANTS;
     memset(model, 0, sizeof(*model));
     model->state.gravity = k->gravity;
-    model->state.opening_damping = k->opening.damping;
-    model->state.protrusion_damping = k->protrusion.damping;
+    model->state.translational_damping = k->damping.translational;
+    model->state.rotational_damping = k->damping.rotational;
     model->state.internal_step = k->internal_step;
     model->state.initial_activation = k->initial_activation;
 }
@@ -543,7 +587,27 @@ static void cross(const double a[3], const double b[3], double c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* Wrench of the TMJ on the jaw (constraint plus coordinate laws): force, moment about the COM. */
+/* Subtracts the jaw damping wrench (force at the damped point, torque) from force and moment
+ * (about the COM). */
+static void remove_damping(const jm_state *st, const jm_evaluation *ev, double force[3], double moment[3])
+{
+    double v[2], pull[3], arm[3], m_pull[3];
+    int j;
+    damped_velocity(&ev->damped, st->qd, v);
+    pull[0] = -st->translational_damping * v[0];
+    pull[1] = -st->translational_damping * v[1];
+    pull[2] = 0.0;
+    for (j = 0; j < 3; j++) {
+        arm[j] = ev->damped.position[j] - ev->com.position[j];
+        force[j] -= pull[j];
+    }
+    cross(arm, pull, m_pull);
+    for (j = 0; j < 3; j++) moment[j] -= m_pull[j];
+    moment[2] -= st->rotational_damping * st->qd[0];  /* torque -d_r omega, omega_z = -qd0 */
+}
+
+/* Wrench of the TMJ on the jaw (constraint plus coordinate laws; not the jaw damping, which
+ * acts on the jaw from ground): force, moment about the COM. */
 static void constraint_wrench(const jm_constants *k, const jm_state *st, const jm_evaluation *ev,
                               double force[3], double moment[3])
 {
@@ -568,6 +632,7 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
         cross(arm, pull, m_pull);
         for (j = 0; j < 3; j++) moment[j] -= m_pull[j];
     }
+    remove_damping(st, ev, force, moment);
 }
 
 /* The TMJ wrench as two forces at the condyles: they sum to its force, their moments about

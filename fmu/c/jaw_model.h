@@ -39,8 +39,22 @@ typedef struct {
 } jm_muscle_constants;
 
 typedef struct {
-    double lower, upper, stiffness, damping;   /* SI: rad or m */
+    double lower, upper, stiffness, damping;   /* SI: rad or m; damping 0 in the port (the jaw damping acts instead) */
 } jm_coordinate_law;
+
+/* The articular path: drop y(s) = ((cubic[0] s + cubic[1]) s + cubic[2]) s [m] for s <= length,
+ * end_drop + end_slope (s - length) beyond (the end tangent). */
+typedef struct {
+    double cubic[3];
+    double length, end_drop, end_slope;
+} jm_path;
+
+/* ArtiSynth's frame damping of the jaw: force -translational v(point), torque -rotational omega. */
+typedef struct {
+    double point[3];            /* damped jaw point at ICP [m] */
+    double translational;       /* default [N s/m] */
+    double rotational;          /* default [N m s/rad] */
+} jm_damping;
 
 typedef struct {
     double mass;
@@ -48,7 +62,8 @@ typedef struct {
     double inertia_zz;          /* about the COM, axis z [kg m^2] */
     double inertia_xz, inertia_yz;
     double centre[3];           /* joint centre at ICP [m] */
-    double path[3];             /* drop y(s) = path[0] s^3 + path[1] s^2 + path[2] s [m] */
+    jm_path path;
+    jm_damping damping;
     double left_condyle[3], right_condyle[3], incisor[3];
     double gravity_direction[3];
     double gravity;             /* default magnitude [m/s^2] */
@@ -69,7 +84,7 @@ typedef struct {
     double q[2], qd[2];
     double activation[JM_MUSCLE_COUNT];
     double excitation[JM_MUSCLE_COUNT];
-    double gravity, opening_damping, protrusion_damping, internal_step, initial_activation;
+    double gravity, translational_damping, rotational_damping, internal_step, initial_activation;
     double previous_q[2], previous_qd[2], previous_qdd[2];
     double previous_activation[JM_MUSCLE_COUNT];
     double previous_step;
@@ -107,6 +122,7 @@ typedef struct {
     double inverse_mass[2][2];
     jm_pose pose;
     jm_point com;
+    jm_point damped;            /* the damped jaw point */
     jm_point attachment[JM_MUSCLE_COUNT];
     jm_pull pull[JM_MUSCLE_COUNT];
 } jm_evaluation;

@@ -24,8 +24,8 @@ static int get_state_value(const jm_state *st, unsigned int reference, double *v
     switch (reference) {
     case JM_VR_TIME: *value = st->time; return 0;
     case JM_VR_GRAVITY: *value = st->gravity; return 0;
-    case JM_VR_OPENING_DAMPING: *value = st->opening_damping; return 0;
-    case JM_VR_PROTRUSION_DAMPING: *value = st->protrusion_damping; return 0;
+    case JM_VR_TRANSLATIONAL_DAMPING: *value = st->translational_damping; return 0;
+    case JM_VR_ROTATIONAL_DAMPING: *value = st->rotational_damping; return 0;
     case JM_VR_INTERNAL_STEP: *value = st->internal_step; return 0;
     case JM_VR_INITIAL_ACTIVATION: *value = st->initial_activation; return 0;
     case JM_VR_OPENING: *value = st->q[0]; return 0;
@@ -72,13 +72,13 @@ static jm_set_result set_parameter(jm_state *st, unsigned int reference, double 
     int before_start = phase != JM_PHASE_STEPPING;
     switch (reference) {
     case JM_VR_GRAVITY: st->gravity = value; return JM_SET_OK;
-    case JM_VR_OPENING_DAMPING:
-        if (value < 0.0) return reject(message, size, "opening_damping (must be >= 0)", value);
-        st->opening_damping = value;
+    case JM_VR_TRANSLATIONAL_DAMPING:
+        if (value < 0.0) return reject(message, size, "translational_damping (must be >= 0)", value);
+        st->translational_damping = value;
         return JM_SET_OK;
-    case JM_VR_PROTRUSION_DAMPING:
-        if (value < 0.0) return reject(message, size, "protrusion_damping (must be >= 0)", value);
-        st->protrusion_damping = value;
+    case JM_VR_ROTATIONAL_DAMPING:
+        if (value < 0.0) return reject(message, size, "rotational_damping (must be >= 0)", value);
+        st->rotational_damping = value;
         return JM_SET_OK;
     case JM_VR_INTERNAL_STEP:
         if (!before_start || value <= 0.0) return reject(message, size, "internal_step (> 0, before initialization ends)", value);
