@@ -24,5 +24,8 @@ test: $(VENV)/.installed
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
 
+results-table: $(VENV)/.installed
+	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md
+
 clean:
 	rm -rf $(OUT) build *.egg-info

@@ -17,8 +17,9 @@ from jawport.errors import JawportError
 COMMAND_MODULES = (
     "jawport.porting.convert_command",
     "jawport.porting.simulate_command",
-    "jawport.inverse.command",
+    "jawport.report.command",
     "jawport.fmu.command",
+    "jawport.inverse.command",
 )
 
 

@@ -1,0 +1,104 @@
+"""Build the report: run every section (guarded), then write ``report.json`` and ``index.html``."""
+
+from __future__ import annotations
+
+import datetime
+import importlib
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from jawport import __version__
+from jawport.porting.staging import staged_directory
+from jawport.report.context import ReportContext
+from jawport.report.guard import failure_reason, guarded, is_missing, missing
+from jawport.report.jsonable import jsonable, missing_entries
+from jawport.report.plotting import Plot
+from jawport.report.progress import Progress
+from jawport.report.tables import Table
+
+SECTION_MODULES = (
+    ("summary", "jawport.report.summary"),
+    ("appendix_a", "jawport.report.appendix_a"),
+    ("muscle_geometry", "jawport.report.kinematics"),
+    ("force_length", "jawport.report.force_length"),
+    ("forward", "jawport.report.forward"),
+    ("passive_stiffness", "jawport.report.stiffness"),
+    ("inverse", "jawport.report.inverse_studies"),
+    ("timings", "jawport.report.timings"),
+)
+REPORT_JSON = "report.json"
+INDEX_HTML = "index.html"
+
+
+@dataclass(frozen=True)
+class SectionOutcome:
+    name: str
+    title: str
+    data: dict
+    tables: tuple[Table, ...]
+    plots: tuple[Plot, ...]
+    seconds: float
+
+
+def section_names() -> tuple[str, ...]:
+    return tuple(name for name, _ in SECTION_MODULES)
+
+
+def build_sections(context: ReportContext, progress: Progress, names=None) -> list[SectionOutcome]:
+    """Every section (or those in ``names``), in report order, each guarded on its own."""
+    chosen = [(n, m) for n, m in SECTION_MODULES if names is None or n in names]
+    progress.total = len(chosen)
+    context.progress = progress
+    outcomes = []
+    for name, module_name in chosen:
+        module = importlib.import_module(module_name)
+        progress.start(module.TITLE)
+        outcomes.append(run_section(name, module, context))
+    progress.done()
+    return outcomes
+
+
+def run_section(name: str, module, context: ReportContext) -> SectionOutcome:
+    began = time.perf_counter()
+    data = jsonable(guarded(module.compute, context))
+    tables = () if is_missing(data) else _presentation(module.tables, data)
+    plots = () if is_missing(data) else _presentation(module.plots, data)
+    return SectionOutcome(name, module.TITLE, data, tables, plots, time.perf_counter() - began)
+
+
+def _presentation(make, data: dict) -> tuple:
+    try:
+        return tuple(make(data))
+    except Exception as error:  # noqa: BLE001 - a failed picture must not stop the report
+        data.setdefault("presentation", missing(failure_reason(error)))
+        return ()
+
+
+def report_document(outcomes: list[SectionOutcome], context: ReportContext) -> dict:
+    sections = {o.name: o.data for o in outcomes}
+    return {
+        "jawport_version": __version__,
+        "generated_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "model_folder": str(context.model_folder),
+        "converted_dir": None if context.converted_dir is None else str(context.converted_dir),
+        "settings": asdict(context.settings),
+        "sections": sections,
+        "titles": {o.name: o.title for o in outcomes},
+        "tables": {o.name: [t.table_id for t in o.tables] for o in outcomes},
+        "plots": {o.name: [{"id": p.plot_id, "title": p.title} for p in o.plots] for o in outcomes},
+        "section_seconds": {o.name: round(o.seconds, 3) for o in outcomes},
+        "missing": missing_entries(sections),
+    }
+
+
+def write_report(out_dir: Path, document: dict, outcomes: list[SectionOutcome]) -> Path:
+    """Write ``report.json`` and ``index.html`` into ``out_dir`` (whole or not at all)."""
+    from jawport.report.html_page import render_page
+
+    out_dir = Path(out_dir)
+    with staged_directory(out_dir) as staging:
+        (staging / REPORT_JSON).write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
+        (staging / INDEX_HTML).write_text(render_page(document, outcomes), encoding="utf-8")
+    return out_dir / INDEX_HTML

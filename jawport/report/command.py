@@ -1,0 +1,81 @@
+"""``jawport report [MODEL] [-o out/report]``: the validation report as index.html and report.json."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+from jawport.errors import ConversionError
+from jawport.report.builder import section_names
+from jawport.report.context import CONVERSION_OUTPUTS, ReportContext, ReportSettings
+
+DEFAULT_OUT = Path("out/report")
+SECTION_NAMES = section_names()
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "report", help="write the validation report (index.html, report.json)",
+        description="Compare the ArtiSynth model, the thesis, the OpenSim and DART ports and the FMU; "
+                    "write a self-contained index.html and report.json.")
+    parser.add_argument("model", nargs="?", type=Path, metavar="MODEL",
+                        help="ArtiSynth model folder (default: embedded hannam2008)")
+    parser.add_argument("-o", "--output", type=Path, default=DEFAULT_OUT, metavar="OUT",
+                        help="report folder (default: out/report)")
+    parser.add_argument("--converted", type=Path, default=None, metavar="DIR",
+                        help="output folder of `jawport convert` and `jawport fmu build` (default: the folder "
+                             "above the report folder when it holds conversion outputs; else all is computed)")
+    parser.add_argument("--quick", action="store_true", help="short simulations and coarse sampling")
+    parser.add_argument("--only", type=section_names, default=None, metavar="SECTION[,SECTION]",
+                        help=f"build only these sections (of: {', '.join(SECTION_NAMES)})")
+    parser.add_argument("--no-progress", action="store_true", help="do not print progress")
+    parser.set_defaults(handler=run)
+
+
+def section_names(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    unknown = [n for n in names if n not in SECTION_NAMES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"unknown section(s) {', '.join(unknown) or text!r}; "
+                                         f"expected some of {', '.join(SECTION_NAMES)}")
+    return names
+
+
+def converted_folder(requested: Path | None, output: Path) -> Path | None:
+    """The conversion output the report reads: as requested, else the parent folder if it holds any."""
+    if requested is not None:
+        return requested
+    parent = Path(output).resolve().parent
+    return parent if any((parent / name).exists() for name in CONVERSION_OUTPUTS) else None
+
+
+def quiet_opensim() -> None:
+    """OpenSim logs every model load and integration at info level, and to opensim.log: warnings only."""
+    try:
+        import opensim
+    except ImportError:
+        return
+    opensim.Logger.setLevelString("warn")
+    opensim.Logger.removeFileSink()
+
+
+def run(args: argparse.Namespace) -> int:
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.report.builder import build_sections, report_document, write_report
+    from jawport.report.progress import Progress
+
+    quiet_opensim()
+    settings = ReportSettings.quick() if args.quick else ReportSettings()
+    model_folder = args.model if args.model is not None else hannam2008_folder()
+    if not Path(model_folder).is_dir():
+        raise ConversionError("expected an ArtiSynth model folder, found no folder", model_folder)
+    with tempfile.TemporaryDirectory(prefix="jawport-report.") as workdir:
+        context = ReportContext(model_folder, converted_folder(args.converted, args.output), settings, Path(workdir))
+        context.model  # a model that cannot be read is the user's error: one line, exit 2
+        progress = Progress(0, sys.stderr, enabled=not args.no_progress)
+        outcomes = build_sections(context, progress, args.only)
+        index = write_report(args.output, report_document(outcomes, context), outcomes)
+    print(index)
+    return 0

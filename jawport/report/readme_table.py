@@ -1,0 +1,180 @@
+"""The README's results table, generated from ``report.json`` (the report is its only source).
+
+The table goes between the marker comments ``<!-- results:start -->`` and
+``<!-- results:end -->``; everything outside them is kept byte for byte.
+"""
+
+from __future__ import annotations
+
+import json
+from types import MappingProxyType
+from pathlib import Path
+
+from jawport.errors import ConversionError
+
+START_MARKER = "<!-- results:start -->"
+END_MARKER = "<!-- results:end -->"
+ENGINE_LABELS = MappingProxyType({
+    "dart_replica": "DART replica", "opensim_port": "OpenSim port", "dart_port": "DART port", "fmu": "FMU"})
+
+
+def read_report(path: Path) -> dict:
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConversionError("report.json not found (run `jawport report` first)", path) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ConversionError(f"not a readable report.json ({error})", path) from None
+
+
+def _get(data, *path):
+    """The value at ``path``, or the reason it is missing, as ("missing", reason)."""
+    for key in path:
+        if isinstance(data, dict) and "missing" in data:
+            return None, data["missing"]
+        if not isinstance(data, dict) or key not in data:
+            return None, f"no {'.'.join(path)} in report.json"
+        data = data[key]
+    if isinstance(data, dict) and "missing" in data:
+        return None, data["missing"]
+    return data, None
+
+
+def _cell(value, reason, template: str = "{:.2f}") -> str:
+    if reason is not None:
+        short = reason if len(reason) <= 70 else reason[:67] + "..."
+        return f"missing: {short}".replace("|", "/")
+    return template.format(value) if isinstance(value, (int, float)) else str(value)
+
+
+def appendix_rows(sections: dict) -> list[tuple[str, str, str]]:
+    rows, reason = _get(sections, "appendix_a", "muscles")
+    if reason is not None:
+        return [("Appendix A (rest length, slack, OFL)", _cell(None, reason), "Appendix A")]
+    rest = max(abs(r["rest_length_mm"] - r["thesis_rest_length_mm"]) for r in rows)
+    worst = max(abs(r["ofl_difference_percent"]) for r in rows)
+    abbrevs = {r["muscle"][1:] for r in rows}
+    within = {a for a in abbrevs if all(abs(r["ofl_difference_percent"]) <= 3.0 for r in rows if r["muscle"][1:] == a)}
+    found = [("rest length vs Appendix A, largest difference", f"{rest:.4f} mm", "0.001 mm"),
+             ("OFL, thesis workflow, within 3 % of Appendix A (both sides)", f"{len(within)} of {len(abbrevs)} "
+              f"muscles (worst {worst:.1f} %)", "at least 10 of 12 muscles")]
+    fits = [abs(r["fit_ofl_difference_percent"]) for r in rows if r.get("fit_ofl_difference_percent") is not None]
+    if fits:
+        found.append(("OFL, force-length fit, largest difference from Appendix A", f"{max(fits):.1f} %", "-"))
+    return found
+
+
+def force_length_rows(sections: dict) -> list[tuple[str, str, str]]:
+    medians, reason = _get(sections, "force_length", "median_rms_fraction")
+    if reason is not None:
+        return [("force-length RMS error / max force (median)", _cell(None, reason), "-")]
+    return [("force-length RMS error / max force, median: thesis workflow / fit",
+             f"{100 * medians['thesis_workflow']:.2f} % / {100 * medians['fit']:.2f} %", "-")]
+
+
+def geometry_rows(sections: dict) -> list[tuple[str, str, str]]:
+    found = []
+    for engine, label in (("opensim", "OpenSim"), ("dart", "DART")):
+        table, reason = _get(sections, "muscle_geometry", "differences_vs_neutral", engine)
+        if reason is None and not table:
+            table, reason = None, "no figures"
+        if reason is not None:
+            _, engine_reason = _get(sections, "muscle_geometry", "engines", engine)
+            found.append((f"{label} moment arm vs neutral model, worst muscle RMS", _cell(None, engine_reason or reason),
+                          "< 0.1 mm"))
+            continue
+        worst = max(v["moment_arm_mm_rms_diff"] for v in table.values() if "missing" not in v)
+        found.append((f"{label} moment arm vs neutral model, worst muscle RMS", f"{worst:.2e} mm", "< 0.1 mm"))
+    return found
+
+
+def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
+    forward, reason = _get(sections, "forward")
+    if reason is not None:
+        return [("forward simulations", _cell(None, reason), "-")]
+    found = []
+    references = {"passive_opening": "(not yet at rest)", "maximal_opening":
+                  "thesis OpenSim port 44.6 mm, ArtiSynth 38 mm, literature 50 mm"}
+    for scenario, reference in references.items():
+        figures = forward[scenario]
+        parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(figures, 'runs', e, 'final_gape_mm'), '{:.1f} mm')}"
+                 for e in ENGINE_LABELS]
+        found.append((f"{scenario.replace('_', ' ')} gape at {figures['duration_s']:g} s", "; ".join(parts), reference))
+    rest, reason = _get(forward, "passive_opening_at_rest")
+    if reason is None:
+        replica, port = rest["dart_replica"], rest["fmu_same_time"]
+        port_text = _cell(*_get(port, "gape_mm"), "{:.1f} mm")
+        found.append(("passive opening gape at rest", f"DART replica {replica['gape_mm']:.1f} mm (rest after "
+                      f"{replica['rest_time_s']:g} s); port (FMU, same time) {port_text}", "thesis OpenSim port 11.3 mm"))
+    for scenario in ("passive_opening", "maximal_opening"):
+        value, reason = _get(forward, scenario, "opensim_port_vs_dart_port", "incisor_rmse_mm")
+        found.append((f"{scenario.replace('_', ' ')}: OpenSim port vs DART port incisor RMSE",
+                      _cell(value, reason, "{:.2e} mm"), "< 0.5 mm"))
+    value, reason = _get(forward, "maximal_opening", "versus_dart_port", "fmu", "incisor_rmse_mm")
+    found.append(("maximal opening: FMU vs DART port incisor RMSE", _cell(value, reason, "{:.2e} mm"), "< 0.2 mm"))
+    lateral = forward["lateral_excursion"]
+    labels = {**ENGINE_LABELS, "opensim_port": "OpenSim saloon-door port", "dart_port": "DART saloon-door port"}
+    parts = [f"{labels[e]} {_cell(*_get(lateral, 'runs', e, 'final_lateral_mm'), '{:.1f} mm')}" for e in labels]
+    found.append((f"lateral excursion (rip, rsp) to the left at {lateral['duration_s']:g} s", "; ".join(parts),
+                  "at least 5 mm"))
+    return found
+
+
+def stiffness_rows(sections: dict) -> list[tuple[str, str, str]]:
+    fit, reason = _get(sections, "passive_stiffness", "fit", "rmse_3d_mm")
+    thesis, _ = _get(sections, "passive_stiffness", "thesis_workflow", "rmse_3d_mm")
+    value = None if reason else f"fit {fit:.2f} mm / thesis workflow {thesis:.2f} mm"
+    return [("passive stiffness (5 N incisor load, 10 s): OpenSim port vs DART replica incisor RMSE",
+             _cell(value, reason), "fit < 2 mm; thesis workflow beside it")]
+
+
+def inverse_rows(sections: dict) -> list[tuple[str, str, str]]:
+    toy, reason = _get(sections, "inverse", "toy")
+    if reason is not None:
+        found = [("toy: muscle 3 / muscle 6 activation", _cell(None, reason), "96 % / 78.1 %")]
+    else:
+        found = [("toy: muscle 3 / muscle 6 activation at 5 s",
+                  f"{100 * toy['muscle3_activation_final']:.1f} % / {100 * toy['muscle6_activation_final']:.1f} %",
+                  "96 % / 78.1 %"),
+                 ("toy: reaction force at 5 s", f"{toy['reaction_force_final_n']:.1f} N", "50 N")]
+    cases, reason = _get(sections, "inverse", "lateral_pterygoid", "cases")
+    if reason is not None:
+        found.append(("lateral pterygoid: mean active compartments L2 / L1", _cell(None, reason), "L1 fewer"))
+    else:
+        found.append(("lateral pterygoid: mean active compartments, L2 0.1 / L1 0.1",
+                      f"{cases['l2_0.1']['mean_active_compartments']:.2f} / {cases['l1_0.1']['mean_active_compartments']:.2f}",
+                      "fewer with L1"))
+    return found
+
+
+def timing_rows(sections: dict) -> list[tuple[str, str, str]]:
+    forward, reason = _get(sections, "timings", "forward")
+    if reason is not None:
+        return [("forward simulation wall time", _cell(None, reason), "-")]
+    parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(forward, 'runs', e, 'wall_s'), '{:.3f} s')}" for e in ENGINE_LABELS]
+    ratios = forward["wall_time_ratios"]
+    ratio = ratios.get("opensim_port_over_dart_port")
+    return [(f"wall time of {forward['simulated_s']:g} s of passive opening", "; ".join(parts), "-"),
+            ("OpenSim port / DART port wall-time ratio", _cell(ratio, None if ratio is not None else "not measured"),
+             "DART at least 2x faster")]
+
+
+def results_markdown(document: dict) -> str:
+    """The Markdown table (with a line naming the report it came from)."""
+    sections = document["sections"]
+    rows = [*appendix_rows(sections), *force_length_rows(sections), *geometry_rows(sections),
+            *forward_rows(sections), *stiffness_rows(sections), *inverse_rows(sections), *timing_rows(sections)]
+    lines = [f"Generated by `scripts/results_table.py` from `report.json` of jawport {document['jawport_version']} "
+             f"({document['generated_utc']}).",
+             "", "| figure | jawport | thesis / target |", "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines) + "\n"
+
+
+def replace_between_markers(text: str, table: str, path: Path | None = None) -> str:
+    start, end = text.find(START_MARKER), text.find(END_MARKER)
+    if start < 0 or end < 0 or end < start:
+        raise ConversionError(f"expected the markers {START_MARKER} and {END_MARKER} (in that order)", path)
+    head = text[: start + len(START_MARKER)]
+    return f"{head}\n{table}{text[end:]}"

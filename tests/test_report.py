@@ -1,0 +1,507 @@
+"""The validation report: every section present or named missing, its figures the capabilities' own.
+
+One quick report (``jawport report --quick``: the same code, shorter simulations) is built per
+module; its ``report.json`` is compared with what the capability functions return when the
+test calls them itself, and its ``index.html`` is loaded from disk in headless Chromium.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jawport.cli import main
+from jawport.models.shipped import hannam2008_folder
+from jawport.porting.artisynth_model import read_artisynth_model
+from jawport.report.builder import section_names
+from jawport.report.context import ReportSettings
+
+QUICK = ReportSettings.quick()
+ARTIFACTS = Path(os.environ.get("JAWPORT_TEST_ARTIFACTS", Path(__file__).resolve().parents[1] / "out" / "test-report"))
+
+
+def _run_report(tmp: Path, *arguments: str) -> tuple[int, dict, Path]:
+    out = tmp / "report"
+    code = main(["report", "--quick", "--no-progress", "-o", str(out), *arguments])
+    document = json.loads((out / "report.json").read_text()) if (out / "report.json").exists() else {}
+    return code, document, out
+
+
+@pytest.fixture(scope="module")
+def built():
+    # a folder of its own: pytest's shared temporary root is pruned by concurrent pytest runs
+    with tempfile.TemporaryDirectory(prefix="jawport-test-report.") as folder:
+        code, document, out = _run_report(Path(folder))
+        assert code == 0
+        yield document, out
+
+
+@pytest.fixture(scope="module")
+def sections(built):
+    return built[0]["sections"]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return read_artisynth_model(hannam2008_folder())
+
+
+@pytest.fixture(scope="module")
+def passive_lengths(model):
+    from jawport.porting.convert_command import passive_opening_lengths
+
+    return passive_opening_lengths(model)
+
+
+@pytest.fixture(scope="module")
+def ported(model, passive_lengths):
+    from jawport.porting.muscle_porting import port_thesis_workflow
+
+    return port_thesis_workflow(model, passive_lengths)
+
+
+def _present(sections, *path):
+    """The figures at ``path``, or a skip that names why the report says they are missing."""
+    value = sections
+    for key in path:
+        if isinstance(value, dict) and "missing" in value:
+            break
+        value = value[key]
+    if isinstance(value, dict) and "missing" in value:
+        pytest.skip(f"{'.'.join(path)} missing: {value['missing']}")
+    return value
+
+
+def _missing_reasons(value, where=""):
+    if isinstance(value, dict):
+        if "missing" in value:
+            yield where, value["missing"]
+            return
+        for key, item in value.items():
+            yield from _missing_reasons(item, f"{where}.{key}")
+    elif isinstance(value, list):
+        for k, item in enumerate(value):
+            yield from _missing_reasons(item, f"{where}[{k}]")
+
+
+# ---------------------------------------------------------------- the document
+
+
+def test_report_json_holds_every_section_or_a_missing_reason(built):
+    document, out = built
+    assert (out / "index.html").is_file()
+    assert tuple(document["sections"]) == section_names()
+    for name, data in document["sections"].items():
+        assert isinstance(data, dict) and data, name
+    for where, reason in _missing_reasons(document["sections"]):
+        assert isinstance(reason, str) and reason.strip(), where
+    listed = {(m["where"], m["reason"]) for m in document["missing"]}
+    assert listed == {(w.lstrip("."), r) for w, r in _missing_reasons(document["sections"])}
+
+
+def test_missing_reasons_are_one_line_each_and_never_a_traceback(built):
+    for entry in built[0]["missing"]:
+        assert "\n" not in entry["reason"] and "Traceback" not in entry["reason"], entry
+
+
+# ---------------------------------------------------------------- summary
+
+
+def test_summary_matches_the_model_and_the_installed_tools(sections, model):
+    summary = _present(sections, "summary")
+    assert summary["muscle_count"] == len(model.muscles) == 24
+    assert summary["muscles"] == [m.name for m in model.muscles]
+    assert [b["name"] for b in summary["bodies"]] == [b.name for b in model.bodies]
+    assert sorted(f["sha256"] for f in summary["input_files"]) == sorted(s.sha256 for s in model.sources)
+    for tool in ("jawport", "opensim", "dartpy", "numpy", "fmpy", "cvxpy"):
+        assert summary["tool_versions"][tool] == metadata.version(tool)
+
+
+def test_summary_manifest_is_the_one_convert_writes(sections, ported, tmp_path):
+    from jawport.porting.convert_command import MANIFEST, convert
+
+    manifest = _present(sections, "summary", "manifest")
+    convert(ported, hannam2008_folder(), tmp_path)
+    expected = json.loads((tmp_path / MANIFEST).read_text())
+    assert manifest["source"] == "computed"
+    assert manifest["content"]["approximations"] == expected["approximations"]
+    assert manifest["content"]["inputs"] == expected["inputs"]
+
+
+# ---------------------------------------------------------------- Appendix A
+
+
+def test_appendix_a_rows_are_the_muscle_table_rows(sections, ported):
+    from jawport.porting.muscle_table import muscle_property_rows, read_thesis_appendix_a
+
+    appendix = read_thesis_appendix_a()
+    rows = _present(sections, "appendix_a")["muscles"]
+    expected = muscle_property_rows(ported, appendix)
+    assert [r["muscle"] for r in rows] == [r["muscle"] for r in expected]
+    for row, table_row in zip(rows, expected):
+        for column in ("rest_length_mm", "tendon_slack_length_mm", "passive_opening_length_mm",
+                       "optimal_fiber_length_mm"):
+            assert row[column] == float(table_row[column]), (row["muscle"], column)
+        thesis = appendix[ported.muscle(row["muscle"]).muscle.abbrev]
+        assert row["thesis_optimal_fiber_length_mm"] == thesis.opensim_ofl_mm
+        assert row["ofl_difference_percent"] == float(table_row["ofl_difference_percent"])
+        # Appendix A's ArtiSynth column and tendon slack, as the spine's tests assert
+        assert row["rest_length_mm"] == pytest.approx(thesis.artisynth_ofl_mm, abs=1e-3)
+        assert row["tendon_slack_length_mm"] == pytest.approx(thesis.tendon_slack_mm, abs=1e-3)
+
+
+def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
+    from jawport.porting.muscle_fit import fit_muscle, muscle_lengths_mm
+
+    rows = _present(sections, "appendix_a")["muscles"]
+    if rows[0]["fit_optimal_fiber_length_mm"] is None:
+        pytest.skip(f"fit missing: {sections['appendix_a']['fit_method']}")
+    muscle = model.muscle("lat")
+    fitted = fit_muscle(muscle, muscle_lengths_mm(model)[muscle.name])
+    row = next(r for r in rows if r["muscle"] == "lat")
+    assert row["fit_optimal_fiber_length_mm"] == pytest.approx(fitted.optimal_fiber_length_mm, rel=1e-5)
+
+
+# ---------------------------------------------------------------- geometry
+
+
+def test_neutral_lengths_and_moment_arms_are_muscle_geometry_s(sections, model):
+    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.muscle_geometry import moment_arm, muscle_length_mm
+
+    geometry = _present(sections, "muscle_geometry")
+    openings = geometry["opening_rad"]
+    assert len(openings) == QUICK.opening_samples
+    tmj = two_dof_tmj_for(model)
+    for name in ("lat", "rgh", "lip"):
+        muscle = model.muscle(name)
+        for k in (0, len(openings) // 2, len(openings) - 1):
+            assert geometry["neutral"][name]["length_mm"][k] == muscle_length_mm(model, tmj, muscle, openings[k], 0.0)
+            assert geometry["neutral"][name]["moment_arm_mm"][k] == pytest.approx(
+                moment_arm(model, tmj, muscle, "tmj_opening", openings[k], 0.0), abs=1e-12)
+
+
+@pytest.mark.parametrize("engine", ["opensim", "dart"])
+def test_engine_differences_are_those_of_the_reported_curves(sections, model, engine):
+    curves = _present(sections, "muscle_geometry", "engines", engine)
+    differences = sections["muscle_geometry"]["differences_vs_neutral"][engine]
+    neutral = sections["muscle_geometry"]["neutral"]
+    for muscle in model.muscles:
+        for quantity in ("length_mm", "moment_arm_mm"):
+            delta = np.array(curves[muscle.name][quantity]) - np.array(neutral[muscle.name][quantity])
+            assert differences[muscle.name][f"{quantity}_rms_diff"] == pytest.approx(
+                float(np.sqrt(np.mean(delta**2))), rel=1e-9, abs=1e-15)
+            assert differences[muscle.name][f"{quantity}_max_abs_diff"] == pytest.approx(
+                float(np.max(np.abs(delta))), rel=1e-9, abs=1e-15)
+
+
+def test_opensim_curves_are_what_opensim_computes_on_the_written_model(sections, ported, tmp_path):
+    import opensim
+
+    from jawport.porting.opensim_writer import write_opensim_model
+
+    curves = _present(sections, "muscle_geometry", "engines", "opensim")
+    openings = sections["muscle_geometry"]["opening_rad"]
+    osim = opensim.Model(str(write_opensim_model(ported, tmp_path).osim))
+    state = osim.initSystem()
+    opening = osim.getCoordinateSet().get("tmj_opening")
+    for k in (0, len(openings) - 1):
+        opening.setValue(state, openings[k], True)
+        osim.realizePosition(state)
+        for name in ("lat", "rdm", "lgh"):
+            muscle = osim.getMuscles().get(name)
+            assert curves[name]["length_mm"][k] == pytest.approx(1e3 * muscle.getLength(state), abs=1e-9)
+            assert curves[name]["moment_arm_mm"][k] == pytest.approx(
+                1e3 * muscle.computeMomentArm(state, opening), abs=1e-9)
+
+
+# ---------------------------------------------------------------- force-length
+
+
+def test_force_length_errors_are_fit_report_s(sections, model, ported):
+    from jawport.porting.muscle_fit import force_length_error, muscle_lengths_mm
+
+    figures = _present(sections, "force_length")["muscles"]
+    lengths = muscle_lengths_mm(model)
+    for name in ("lat", "rsp", "lgh"):
+        muscle = model.muscle(name)
+        expected = force_length_error(muscle, ported.muscle(name).millard, lengths[name])
+        reported = figures[name]["error"]["thesis_workflow"]
+        assert reported["rms_fraction"] == pytest.approx(expected.rms_fraction, rel=1e-12)
+        assert reported["passive_rms_n"] == pytest.approx(expected.passive_rms_n, rel=1e-12)
+        assert figures[name]["length_range_mm"] == pytest.approx([lengths[name].min(), lengths[name].max()])
+        assert len(figures[name]["curves"]["peck_active_n"]) == QUICK.force_length_samples
+
+
+# ---------------------------------------------------------------- forward simulations
+
+
+def _final_gape(run: dict) -> float:
+    return -run["incisor_mm"][-1][1]
+
+
+def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
+    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.report.forward import OPENERS, SIDES
+
+    forward = _present(sections, "forward")
+    opensim_run = _present(sections, "forward", "maximal_opening", "runs", "opensim_port")
+    excitations = {f"{side}{abbrev}": 1.0 for side in SIDES for abbrev in OPENERS}
+    assert forward["maximal_opening"]["excitations"] == excitations
+    assert opensim_run["final_gape_mm"] == pytest.approx(_final_gape(opensim_run))
+    model_path = Path(opensim_run["source"])
+    if model_path.is_file():  # written into the report's temporary folder, gone after the run
+        run = simulate_constant_excitations(model_path, excitations, QUICK.maximal_duration_s)
+        assert opensim_run["final_gape_mm"] == pytest.approx(-1e3 * run.marker_displacement_m("lowerincisor")[-1, 1])
+
+
+def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_path):
+    from jawport.porting.dart_port import DartPort
+    from jawport.porting.opensim_writer import write_opensim_model
+    from jawport.porting.port_comparison import compare_opensim_and_dart
+
+    reported = _present(sections, "forward", "passive_opening", "opensim_port_vs_dart_port")
+    osim = write_opensim_model(ported, tmp_path).osim
+    expected = compare_opensim_and_dart(osim, DartPort.from_ported(ported), {}, QUICK.passive_duration_s, "passive")
+    assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, rel=1e-6, abs=1e-9)
+    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, rel=1e-6, abs=1e-9)
+
+
+def test_replica_run_is_dart_replica_simulate(sections, model):
+    from jawport.porting import frames
+    from jawport.porting.dart_replica import simulate
+
+    run = _present(sections, "forward", "passive_opening", "runs", "dart_replica")
+    result = simulate(model, {}, QUICK.passive_duration_s)
+    expected = frames.vector_to_si(result.trajectories_mm["lowerincisor"][-1] - result.trajectories_mm["lowerincisor"][0])
+    np.testing.assert_allclose(run["incisor_mm"][-1], expected, atol=1e-9)
+    assert run["final_gape_mm"] == pytest.approx(result.gape_mm()[-1], abs=1e-9)
+
+
+def test_thesis_gapes_stand_beside_the_runs(sections):
+    from jawport.porting.port_comparison import THESIS_MAXIMAL_GAPE_MM
+
+    forward = _present(sections, "forward")
+    assert forward["passive_opening"]["thesis_gape_mm"] == {"thesis OpenSim port": 11.3}
+    assert forward["maximal_opening"]["thesis_gape_mm"] == dict(THESIS_MAXIMAL_GAPE_MM)
+    assert dict(THESIS_MAXIMAL_GAPE_MM) == {"thesis OpenSim port": 44.6, "ArtiSynth": 38.0, "literature": 50.0}
+
+
+def test_passive_rest_is_passive_opening_s(sections, model):
+    from jawport.porting.passive_opening import passive_opening
+
+    rest = _present(sections, "forward", "passive_opening_at_rest")
+    opening = passive_opening(model)
+    assert rest["dart_replica"]["gape_mm"] == opening.gape_mm
+    assert rest["dart_replica"]["rest_time_s"] == opening.rest_time_s
+
+
+def test_passive_stiffness_rmse_is_the_rms_distance_of_the_reported_paths(sections):
+    stiffness = _present(sections, "passive_stiffness")
+    replica = np.array(stiffness["replica_incisor_mm"])
+    for key in ("fit", "thesis_workflow"):
+        distance = np.linalg.norm(np.array(stiffness[key]["incisor_mm"]) - replica, axis=1)
+        assert stiffness[key]["rmse_3d_mm"] == pytest.approx(float(np.sqrt(np.mean(distance**2))), rel=1e-9)
+    assert len(stiffness["times_s"]) == replica.shape[0] and stiffness["times_s"][-1] == pytest.approx(10.0)
+
+
+# ---------------------------------------------------------------- inverse and timings
+
+
+def test_toy_figures_are_run_inverse_s(sections):
+    from jawport.inverse.controller import run_inverse
+    from jawport.models.toy import toy_scenario
+
+    toy = _present(sections, "inverse", "toy")
+    result = run_inverse(toy_scenario(step_s=QUICK.inverse_step_s))
+    assert toy["muscle3_activation_final"] == pytest.approx(float(result.activation("muscle3")[-1]), rel=1e-6)
+    assert toy["muscle6_activation_final"] == pytest.approx(float(result.activation("muscle6")[-1]), rel=1e-6)
+    assert toy["reaction_force_final_n"] == pytest.approx(float(result.force("plane")[-1]), rel=1e-6)
+    assert toy["thesis"]["muscle3_activation"] == 0.96 and toy["thesis"]["muscle6_activation"] == 0.781
+
+
+def test_bruxism_and_lateral_pterygoid_figures_are_run_inverse_s(sections, model):
+    from jawport.inverse.controller import run_inverse
+    from jawport.models.bruxism import BITE_NAME, bruxism_scenario
+    from jawport.models.lateral_pterygoid import lateral_pterygoid_scenario
+
+    lateral = _present(sections, "inverse", "lateral_pterygoid", "cases", "l2_0.1")
+    result = run_inverse(lateral_pterygoid_scenario(model, l2=0.1, step_s=QUICK.inverse_step_s))
+    for name in result.muscle_names:
+        assert lateral["peak_activation"][name] == pytest.approx(float(result.activation(name).max()), rel=1e-6, abs=1e-9)
+    molar = _present(sections, "inverse", "bruxism", "bruxism-molar-out")
+    result = run_inverse(bruxism_scenario(model, "bruxism-molar-out", step_s=QUICK.inverse_step_s, l2=0.01))
+    assert molar["bite_force_n"]["last"] == pytest.approx(float(result.force(BITE_NAME)[-1]), rel=1e-6)
+
+
+def test_fmu_run_is_what_fmpy_gives_for_the_built_fmu(sections, ported, tmp_path):
+    import fmpy
+
+    from jawport.fmu.build import build_fmu
+    from jawport.report.forward import OPENERS, SIDES
+
+    run = _present(sections, "forward", "maximal_opening", "runs", "fmu")
+    fmu = build_fmu(ported, tmp_path / "jaw.fmu").path
+    excitations = {f"{side}{abbrev}": 1.0 for side in SIDES for abbrev in OPENERS}
+    result = fmpy.simulate_fmu(str(fmu), stop_time=QUICK.maximal_duration_s, step_size=QUICK.report_step_s,
+                               output_interval=QUICK.report_step_s, start_values=excitations,
+                               output=["lowerincisor_y"])
+    assert run["final_gape_mm"] == pytest.approx(1e3 * (result["lowerincisor_y"][0] - result["lowerincisor_y"][-1]),
+                                                 abs=1e-9)
+
+
+def test_timings_are_measured_and_their_ratios_consistent(sections):
+    forward = _present(sections, "timings", "forward")
+    runs = forward["runs"]
+    for name, ratio in forward["wall_time_ratios"].items():
+        slower, faster = name.split("_over_")
+        assert ratio == pytest.approx(runs[slower]["wall_s"] / runs[faster]["wall_s"])
+    for run in runs.values():
+        if "missing" not in run:
+            assert run["wall_s"] > 0
+            assert run["real_time_factor"] == pytest.approx(forward["simulated_s"] / run["wall_s"])
+
+
+# ---------------------------------------------------------------- the page in a browser
+
+
+@pytest.fixture(scope="module")
+def rendered(built):
+    from jawport.report.browser import find_chromium, render_page
+
+    try:
+        find_chromium()
+    except Exception as error:  # noqa: BLE001
+        pytest.skip(str(error))
+    return render_page(built[1] / "index.html")
+
+
+def test_page_shows_the_appendix_a_table(rendered, sections):
+    tables = {t["id"]: t["rows"] for t in rendered.tables}
+    if "missing" in sections["appendix_a"]:
+        assert "appendix_a" in rendered.text and sections["appendix_a"]["missing"] in rendered.text
+        return
+    assert tables["appendix-a"] == 24
+    assert "Appendix A" in rendered.text
+
+
+def test_page_renders_every_plot(rendered, built):
+    document, out = built
+    expected = [plot["id"] for plots in document["plots"].values() for plot in plots]
+    assert expected, "the report has no plot"
+    images = {image["id"]: image for image in rendered.images}
+    assert sorted(images) == sorted(expected)
+    for plot_id in expected:
+        image = images[plot_id]
+        assert image["complete"] and image["width"] > 100 and image["height"] > 100, plot_id
+        assert image["distinct_colours"] > 2, plot_id
+
+
+def test_page_screenshot_is_saved_and_not_blank(rendered):
+    from PIL import Image
+
+    path = ARTIFACTS / "screenshot.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(rendered.screenshot_png)
+    with Image.open(io.BytesIO(rendered.screenshot_png)) as image:
+        low, high = image.convert("L").getextrema()
+        assert image.width >= 1000 and image.height >= 1000
+    assert high - low > 100
+    print(f"screenshot: {path}")
+
+
+def test_page_names_what_is_missing(rendered, built):
+    for entry in built[0]["missing"]:
+        assert entry["reason"] in rendered.text
+
+
+# ---------------------------------------------------------------- broken inputs
+
+
+def test_report_from_a_broken_partial_output_folder_names_what_is_missing(tmp_path, capsys):
+    converted = tmp_path / "out"
+    converted.mkdir()
+    (converted / "manifest.json").write_text("{ not json")
+    (converted / "hannam2008.osim").write_text("<OpenSimDocument><broken")
+    code, document, out = _run_report(tmp_path, "--converted", str(converted), "--only", "summary,muscle_geometry")
+    captured = capsys.readouterr()
+    assert code == 0 and "Traceback" not in captured.err
+    assert captured.out.strip() == str(out / "index.html")
+    summary = document["sections"]["summary"]
+    assert "manifest.json is not readable JSON" in summary["manifest"]["missing"]
+    assert "hannam2008.fmu not found" in summary["conversion_outputs"]["hannam2008.fmu"]["missing"]
+    assert summary["conversion_outputs"]["hannam2008.osim"] == "present"
+    assert "missing" in document["sections"]["muscle_geometry"]["engines"]["opensim"]
+    wheres = {m["where"] for m in document["missing"]}
+    assert {"summary.manifest", "summary.conversion_outputs.hannam2008.fmu",
+            "muscle_geometry.engines.opensim"} <= wheres
+    html = (out / "index.html").read_text()
+    assert "manifest.json is not readable JSON" in html
+
+
+def test_report_beside_a_conversion_reads_its_manifest(tmp_path, capsys):
+    assert main(["convert", "-o", str(tmp_path / "out")]) == 0
+    code = main(["report", "--quick", "--no-progress", "--only", "summary", "-o", str(tmp_path / "out" / "report")])
+    assert code == 0
+    document = json.loads((tmp_path / "out" / "report" / "report.json").read_text())
+    summary = document["sections"]["summary"]
+    written = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert summary["manifest"] == {"source": str(tmp_path / "out" / "manifest.json"), "content": written}
+    assert summary["conversion_outputs"]["hannam2008.osim"] == "present"
+    assert "hannam2008.fmu not found" in summary["conversion_outputs"]["hannam2008.fmu"]["missing"]
+    assert capsys.readouterr().out.strip().endswith(str(tmp_path / "out" / "report" / "index.html"))
+
+
+def test_report_of_a_missing_model_folder_is_one_line_and_exit_2(tmp_path, capsys):
+    code = main(["report", str(tmp_path / "nowhere"), "-o", str(tmp_path / "report")])
+    captured = capsys.readouterr()
+    assert code == 2
+    assert captured.err.strip().count("\n") == 0 and "nowhere" in captured.err
+    assert not (tmp_path / "report").exists()
+
+
+def test_progress_is_a_bar_on_a_terminal_and_lines_otherwise():
+    from jawport.report.progress import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    plain, terminal = io.StringIO(), Terminal()
+    for stream in (plain, terminal):
+        progress = Progress(2, stream)
+        progress.start("first")
+        progress.start("second")
+        progress.done()
+    assert plain.getvalue().splitlines()[:2] == ["[1/2] first", "[2/2] second"]
+    assert "\r[" in terminal.getvalue() and "#" * 28 in terminal.getvalue()
+
+
+def test_results_table_script_rewrites_only_between_the_markers(built, tmp_path):
+    import subprocess
+    import sys
+
+    readme = tmp_path / "README.md"
+    readme.write_text("# jawport\n\nbefore\n<!-- results:start -->\nold table\n<!-- results:end -->\nafter\n")
+    script = Path(__file__).resolve().parents[1] / "scripts" / "results_table.py"
+    subprocess.run([sys.executable, str(script), str(built[1] / "report.json"), "--readme", str(readme)], check=True)
+    text = readme.read_text()
+    assert text.startswith("# jawport\n\nbefore\n<!-- results:start -->\n")
+    assert text.endswith("<!-- results:end -->\nafter\n")
+    assert "old table" not in text and "| " in text
+    again = readme.read_text()
+    subprocess.run([sys.executable, str(script), str(built[1] / "report.json"), "--readme", str(readme)], check=True)
+    assert readme.read_text() == again
+    broken = tmp_path / "NO_MARKERS.md"
+    broken.write_text("# nothing\n")
+    result = subprocess.run([sys.executable, str(script), str(built[1] / "report.json"), "--readme", str(broken)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "results:start" in result.stderr and "Traceback" not in result.stderr
+    assert broken.read_text() == "# nothing\n"
