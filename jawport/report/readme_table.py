@@ -169,7 +169,23 @@ def results_markdown(document: dict) -> str:
              f"({document['generated_utc']}).",
              "", "| figure | jawport | thesis / target |", "|---|---|---|"]
     lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + appendix_table_lines(sections)) + "\n"
+
+
+def appendix_table_lines(sections: dict) -> list[str]:
+    """Appendix A per muscle (left side; the right mirrors it): passive length and both OFLs."""
+    rows, reason = _get(sections, "appendix_a", "muscles")
+    if reason is not None:
+        return []
+    lines = ["", "Optimal fibre lengths per muscle (mm), thesis workflow from the replica's passive opening:",
+             "", "| muscle | passive-opening length | OFL | Appendix A OFL | difference | OFL (fit) |",
+             "|---|---|---|---|---|---|"]
+    for row in rows:
+        if row["muscle"].startswith("l"):
+            lines.append(f"| {row['muscle'][1:]} | {row['passive_opening_length_mm']:.3f} | "
+                         f"{row['optimal_fiber_length_mm']:.3f} | {row['thesis_optimal_fiber_length_mm']:.3f} | "
+                         f"{row['ofl_difference_percent']:+.2f} % | {row['fit_optimal_fiber_length_mm']:.3f} |")
+    return lines
 
 
 def replace_between_markers(text: str, table: str, path: Path | None = None) -> str:
