@@ -24,6 +24,7 @@ from jawport.porting.muscle_fit import port_fit
 from jawport.porting.muscle_porting import port_thesis_workflow
 from jawport.porting.muscle_table import muscle_properties_csv
 from jawport.porting.opensim_writer import write_opensim_model
+from jawport.porting.saloon_conversion import TMJ_CHOICES, write_saloon_models
 from jawport.porting.staging import staged_directory, write_bytes_atomically
 
 DEFAULT_OUTPUT = Path("out")
@@ -71,6 +72,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--porting", choices=sorted(PORTING_METHODS), default="passive-opening",
                         help="how Millard muscle parameters are found (default: passive-opening, "
                              "the thesis workflow)")
+    parser.add_argument("--tmj", choices=TMJ_CHOICES, default="two-dof",
+                        help="TMJ of both engines' models: two-dof (default), saloon (saloon door, pins "
+                             "translating forward) or saloon-path (saloon door along the articular path)")
     parser.set_defaults(handler=run)
     return parser
 
@@ -83,20 +87,25 @@ def run(args: argparse.Namespace) -> int:
         raise ConversionError("the output path exists and is not a folder", args.output)
     model = read_artisynth_model(folder, args.body_list)
     ported = PORTING_METHODS[args.porting](model)
-    options = {"model_dir": str(folder), "body_list": str(args.body_list or ""), "porting": args.porting}
-    written = convert(ported, folder, args.output, options)
+    options = {"model_dir": str(folder), "body_list": str(args.body_list or ""), "porting": args.porting,
+               "tmj": args.tmj}
+    written = convert(ported, folder, args.output, options, args.tmj)
     print(f"wrote {args.output / written.name} ({len(ported.muscles)} muscles)")
     return 0
 
 
-def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict[str, str] | None = None) -> Path:
+def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict[str, str] | None = None,
+            tmj: str = "two-dof") -> Path:
     """Write every output of one conversion into ``output``, whole or not at all."""
     with staged_directory(output) as stage:
         model_files = write_opensim_model(ported, stage)
         skel = write_skel(ported, stage / f"{model_files.osim.stem}.skel")
+        saloon = None if tmj == "two-dof" else write_saloon_models(ported, tmj, stage, model_files.osim.stem)
         table = stage / MUSCLE_TABLE
         write_bytes_atomically(table, muscle_properties_csv(ported).encode())
         outputs = [model_files.osim, skel, *model_files.meshes, table]
         document = manifest(ported, model_folder, stage, outputs, options)
+        if saloon is not None:
+            document.update(tmj=tmj, saloon_door=saloon.manifest_entry)
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
     return Path(model_files.osim.name)
