@@ -31,7 +31,7 @@ def pin_to_one_core() -> None:
 
 def time_run(scenario_name: str, solver_name: str):
     from jawport.inverse.catalogue import build_scenario
-    from jawport.inverse.controller import InverseRun, InverseWarning
+    from jawport.inverse.controller import InverseRun, InverseWarning, timed_step
 
     run = InverseRun(build_scenario(scenario_name), solver=solver_name)
     steps = int(round(run.scenario.duration_s / run.scenario.step_s))
@@ -40,17 +40,11 @@ def time_run(scenario_name: str, solver_name: str):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InverseWarning)
         for _ in range(steps):
-            start = time.perf_counter()
-            step = run.assemble()
-            values = run.qp_values(step)
-            assembled = time.perf_counter()
-            solution = run.qp.solve(values)
-            solved = time.perf_counter()
-            run.advance(step, solution.activations)
-            assembly.append(assembled - start)
-            solve.append(solved - assembled)
-            solver.append(solution.solve_time_s)
-            frames.append((step, values))
+            timed = timed_step(run)
+            assembly.append(timed.assembly_s)
+            solve.append(timed.solve_s)
+            solver.append(timed.solution.solve_time_s)
+            frames.append((timed.step, timed.values))
     return run, np.array(assembly), np.array(solve), np.array(solver), frames
 
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from jawport.inverse.muscles import MuscleSet
 from jawport.inverse.plant import RigidBodyPlant
-from jawport.inverse.qp import ActivationQp, QpSizes, QpValues
+from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.step import AffineStep, PlaneConstraints, affine_step, unilateral_step
 from jawport.inverse.targets import check_scenario, force_goals, movement_position
@@ -215,7 +215,20 @@ def run_inverse(scenario: InverseScenario, solver: str = "CLARABEL") -> InverseR
     return result
 
 
-def _one_step(run: InverseRun) -> dict:
+@dataclass(frozen=True)
+class TimedStep:
+    """One advanced step of a run: what was assembled and solved, and the wall time of each part."""
+
+    step: StepFrame
+    values: QpValues
+    solution: QpSolution
+    normal_forces_n: np.ndarray
+    assembly_s: float
+    solve_s: float
+
+
+def timed_step(run: InverseRun) -> TimedStep:
+    """Assemble, solve and advance ``run`` by one step, timing assembly and the QP solve."""
     start = time.perf_counter()
     step = run.assemble()
     values = run.qp_values(step)
@@ -223,12 +236,18 @@ def _one_step(run: InverseRun) -> dict:
     solution = run.qp.solve(values)
     solved = time.perf_counter()
     forces = run.advance(step, solution.activations)
+    return TimedStep(step, values, solution, forces, assembled - start, solved - assembled)
+
+
+def _one_step(run: InverseRun) -> dict:
+    timed = timed_step(run)
+    solution = timed.solution
     tracked = run.plant.point_position(run.track_offset) if run.track_offset is not None else np.zeros(3)
     target = movement_position(run.scenario, run.time_s) if run.track_offset is not None else np.zeros(3)
-    return {"time": run.time_s, "activations": solution.activations, "forces": forces,
+    return {"time": run.time_s, "activations": solution.activations, "forces": timed.normal_forces_n,
             "tracked": tracked, "target": target, "goals": force_goals(run.scenario, run.time_s),
             "status": solution.status, "slack": solution.bound_slack,
-            "assembly": assembled - start, "solve": solved - assembled}
+            "assembly": timed.assembly_s, "solve": timed.solve_s}
 
 
 def _collect(run: InverseRun, rows: list[dict]) -> InverseResult:

@@ -121,16 +121,21 @@ def build_skeleton(spec: DartPortSpec):
             joint, node = _planar_pair(dart, skeleton, parent, body)
         joint.setName(body.joint_name)
         node.setName(body.name)
-        _set_inertia(node, body)
+        set_body_inertia(node, body)
         nodes[body.name] = node
     skeleton.setGravity(np.asarray(spec.gravity_m_s2, dtype=float))
     return skeleton
 
 
 def _planar_pair(dart, skeleton, parent, body):
-    properties = dart.dynamics.PlanarJointProperties()
     frame = dart.math.Isometry3()
     frame.set_translation(np.asarray(body.joint_origin_m, dtype=float))
+    return planar_joint_pair(dart, skeleton, parent, frame)
+
+
+def planar_joint_pair(dart, skeleton, parent, frame):
+    """A planar joint in the x-y plane at ``frame`` of both bodies (DOFs PLANAR_DOF_NAMES) and its child node."""
+    properties = dart.dynamics.PlanarJointProperties()
     properties.mT_ParentBodyToJoint = frame
     properties.mT_ChildBodyToJoint = frame
     joint, node = skeleton.createPlanarJointAndBodyNodePair(parent, properties)
@@ -140,7 +145,8 @@ def _planar_pair(dart, skeleton, parent, body):
     return joint, node
 
 
-def _set_inertia(node, body) -> None:
+def set_body_inertia(node, body) -> None:
+    """Mass, centre of mass and inertia (SI, body frame) of ``body`` on the DART node."""
     matrix = np.asarray(body.inertia_kg_m2, dtype=float)
     node.setMass(body.mass_kg)
     node.setLocalCOM(np.asarray(body.com_m, dtype=float))
@@ -368,11 +374,12 @@ def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, const
     return np.concatenate([qdot, qddot, activation_rate])
 
 
-def _rk4_step(port, state, step, excitation, constants) -> np.ndarray:
-    k1 = _derivative(port, state, excitation, constants)
-    k2 = _derivative(port, state + 0.5 * step * k1, excitation, constants)
-    k3 = _derivative(port, state + 0.5 * step * k2, excitation, constants)
-    k4 = _derivative(port, state + step * k3, excitation, constants)
+def rk4_step(derivative, system, state, step, excitation, constants) -> np.ndarray:
+    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``."""
+    k1 = derivative(system, state, excitation, constants)
+    k2 = derivative(system, state + 0.5 * step * k1, excitation, constants)
+    k3 = derivative(system, state + 0.5 * step * k2, excitation, constants)
+    k4 = derivative(system, state + step * k3, excitation, constants)
     return state + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
@@ -420,7 +427,7 @@ class _Ros2Stepper:
 
 def _stepper(method: str, port, step: float, excitation, constants):
     if method == "rk4":
-        return lambda state: _rk4_step(port, state, step, excitation, constants)
+        return lambda state: rk4_step(_derivative, port, state, step, excitation, constants)
     if method == "ros2":
         return _Ros2Stepper(port, step, excitation, constants, JACOBIAN_REFRESH_STEPS)
     raise ModelError(f"unknown integration method {method!r} (known: {', '.join(METHODS)})")
@@ -433,8 +440,9 @@ def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
     return np.where(excitation > a, rising * scale, falling / scale)
 
 
-def _activation_constants(port: DartPort):
-    millard = [m.millard for m in port.spec.muscles]
+def activation_constants(spec: DartPortSpec):
+    """Activation and deactivation time constants (s) and minimum activation, one entry a muscle."""
+    millard = [m.millard for m in spec.muscles]
     return (np.array([p.activation_time_constant_s for p in millard]),
             np.array([p.deactivation_time_constant_s for p in millard]),
             np.array([p.minimum_activation for p in millard]))
@@ -470,7 +478,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
     """
     times = _report_times(duration_s, step_s, report_step_s)
     excitation = excitation_vector(port, excitations)
-    constants = _activation_constants(port)
+    constants = activation_constants(port.spec)
     state = np.concatenate([np.zeros(4), constants[2]])
     samples, steppers = [_sample(port, state, markers)], {}
     for interval in np.diff(times):

@@ -328,7 +328,7 @@ def solve_lcp(matrix: np.ndarray, offset: np.ndarray) -> np.ndarray:
 
     Solved as min 0.5 l^T G l + q^T l over l >= 0, i.e. NNLS on the Cholesky factor.
     """
-    from scipy.linalg import cho_factor, solve_triangular
+    from scipy.linalg import solve_triangular
     from scipy.optimize import nnls
 
     if offset.size == 0 or np.all(offset >= 0):

@@ -51,9 +51,10 @@ from jawport.joints.saloon import SaloonPin, SaloonTmj, saloon_tmj
 from jawport.models.millard import activation_derivative, millard_muscles
 from jawport.models.ported import PortedModel
 from jawport.porting import frames
-from jawport.porting.dart_port import (M_TO_MM, DartPort, PlanarMap, TabulatedMillard, excitation_vector,
-                                       read_skel_skeleton)
-from jawport.porting.dart_skel_writer import (JAW_BODY, PLANAR_DOF_NAMES, TMJ_JOINT, DartPortSpec, dart_port_spec,
+from jawport.porting.dart_port import (M_TO_MM, DartPort, PlanarMap, TabulatedMillard, activation_constants,
+                                       excitation_vector, planar_joint_pair, read_skel_skeleton, rk4_step,
+                                       set_body_inertia)
+from jawport.porting.dart_skel_writer import (JAW_BODY, TMJ_JOINT, DartPortSpec, dart_port_spec,
                                               read_dart_port_spec, skel_document)
 from jawport.porting.opensim_saloon import (LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, body_fixed_xyz,
                                             transform_to_si)
@@ -132,20 +133,11 @@ def _lateral_pair(dart, skeleton, saloon: SaloonTmj):
 
 def _jaw_pair(dart, skeleton, parent, spec: DartPortSpec):
     body = next(b for b in spec.bodies if b.name == JAW_BODY)
-    properties = dart.dynamics.PlanarJointProperties()
     frame = _isometry(dart, _translation_si(spec.tmj.centre_mm))
-    properties.mT_ParentBodyToJoint = frame
-    properties.mT_ChildBodyToJoint = frame
-    joint, node = skeleton.createPlanarJointAndBodyNodePair(parent, properties)
-    joint.setXYPlane()
-    for index, name in enumerate(PLANAR_DOF_NAMES):
-        joint.setDofName(index, name)
+    joint, node = planar_joint_pair(dart, skeleton, parent, frame)
     joint.setName(TMJ_JOINT)
     node.setName(JAW_BODY)
-    matrix = np.asarray(body.inertia_kg_m2, dtype=float)
-    node.setMass(body.mass_kg)
-    node.setLocalCOM(np.asarray(body.com_m, dtype=float))
-    node.setMomentOfInertia(matrix[0, 0], matrix[1, 1], matrix[2, 2], matrix[0, 1], matrix[0, 2], matrix[1, 2])
+    set_body_inertia(node, body)
     return joint
 
 
@@ -294,21 +286,6 @@ def _derivative(model: DartSaloon, state, excitation, constants) -> np.ndarray:
     return np.concatenate([qdot, qddot, activation_derivative(excitation, activations, *constants)])
 
 
-def _rk4_step(model, state, step, excitation, constants) -> np.ndarray:
-    k1 = _derivative(model, state, excitation, constants)
-    k2 = _derivative(model, state + 0.5 * step * k1, excitation, constants)
-    k3 = _derivative(model, state + 0.5 * step * k2, excitation, constants)
-    k4 = _derivative(model, state + step * k3, excitation, constants)
-    return state + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def _activation_constants(spec: DartPortSpec):
-    millard = [m.millard for m in spec.muscles]
-    return (np.array([p.activation_time_constant_s for p in millard]),
-            np.array([p.deactivation_time_constant_s for p in millard]),
-            np.array([p.minimum_activation for p in millard]))
-
-
 def _steps(duration_s: float, step_s: float, report_step_s: float) -> tuple[int, int]:
     if not 0 < step_s <= report_step_s <= duration_s:
         raise ModelError(f"need 0 < step ({step_s}) <= report step ({report_step_s}) <= duration ({duration_s})")
@@ -325,12 +302,12 @@ def simulate_dart_saloon(model: DartSaloon, excitations: Mapping[str, float], du
     """Constant excitations from ICP at rest, activations at their minimum; RK4 at ``step_s``."""
     substeps, reports = _steps(duration_s, step_s, report_step_s)
     excitation = excitation_vector(model.port, excitations)
-    constants = _activation_constants(model.port.spec)
+    constants = activation_constants(model.port.spec)
     state = np.concatenate([np.zeros(6), constants[2]])
     samples = [_sample(model, state, markers)]
     for _ in range(reports):
         for _ in range(substeps):
-            state = _rk4_step(model, state, step_s, excitation, constants)
+            state = rk4_step(_derivative, model, state, step_s, excitation, constants)
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART saloon-door integration diverged (step {step_s:g} s)")
         samples.append(_sample(model, state, markers))

@@ -42,8 +42,9 @@ from jawport.errors import ConversionError
 from jawport.joints.saloon import SaloonPin, SaloonTmj
 from jawport.models.ported import PortedModel
 from jawport.porting import frames
-from jawport.porting.opensim_writer import (JOINT_NAME, coordinate_law_si, law_expression,
-                                            opensim_document)
+from jawport.porting.opensim_writer import (JOINT_NAME, constant_function, coordinate_force,
+                                            coordinate_law_si, linear_function, opensim_document,
+                                            sub_element, transform_axis)
 from jawport.porting.staging import write_bytes_atomically
 
 LATERAL = "tmj_lateral"
@@ -196,7 +197,7 @@ def add_saloon_to_document(document: bytes, saloon: SaloonTmj) -> bytes:
     _objects(model, "ConstraintSet", "constraintset").extend(
         _coupler(pin, functions[f"{pin.name}_coupling"]) for pin in (saloon.left, saloon.right))
     law = coordinate_law_si(saloon.lateral_law, 1.0)
-    _objects(model, "ForceSet", "forceset").append(_coordinate_force(LATERAL, law))
+    _objects(model, "ForceSet", "forceset").append(coordinate_force(LATERAL, law))
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 
 
@@ -218,13 +219,6 @@ def refuse_coupler_functions(document: bytes, path: str | Path | None = None) ->
                                       "saloon-door couplers must be SimmSpline", path, function.sourceline)
 
 
-def _sub(parent, tag: str, text: str | None = None, **attributes) -> etree._Element:
-    element = etree.SubElement(parent, tag, **attributes)
-    if text is not None:
-        element.text = text
-    return element
-
-
 def _number(value: float) -> str:
     value = float(value)
     if not math.isfinite(value):
@@ -239,9 +233,9 @@ def _vector(values) -> str:
 def _objects(model, tag: str, name: str) -> etree._Element:
     container = model.find(tag)
     if container is None:
-        container = _sub(model, tag, name=name)
-        _sub(container, "objects")
-        _sub(container, "groups")
+        container = sub_element(model, tag, name=name)
+        sub_element(container, "objects")
+        sub_element(container, "groups")
     return container.find("objects")
 
 
@@ -262,10 +256,10 @@ def _phantom_bodies(saloon: SaloonTmj) -> list[etree._Element]:
 
 def _phantom_body(name: str, point_mm, saloon: SaloonTmj) -> etree._Element:
     body = etree.Element("Body", name=name)
-    _sub(body, "mass", _number(saloon.phantom.mass_kg))
-    _sub(body, "mass_center", _vector(frames.point_to_si(point_mm)))
+    sub_element(body, "mass", _number(saloon.phantom.mass_kg))
+    sub_element(body, "mass_center", _vector(frames.point_to_si(point_mm)))
     moment = saloon.phantom.inertia_kg_mm2 * frames.KG_MM2_TO_KG_M2
-    _sub(body, "inertia", _vector((moment, moment, moment, 0.0, 0.0, 0.0)))
+    sub_element(body, "inertia", _vector((moment, moment, moment, 0.0, 0.0, 0.0)))
     return body
 
 
@@ -302,10 +296,10 @@ def _tilt(pin: SaloonPin, functions):
 
 def _custom_joint(name: str, parent, child, coordinate, transform) -> etree._Element:
     joint = etree.Element("CustomJoint", name=name)
-    _sub(joint, "socket_parent_frame", f"{name}_parent")
-    _sub(joint, "socket_child_frame", f"{name}_child")
-    _sub(joint, "coordinates").append(coordinate)
-    joint_frames = _sub(joint, "frames")
+    sub_element(joint, "socket_parent_frame", f"{name}_parent")
+    sub_element(joint, "socket_child_frame", f"{name}_child")
+    sub_element(joint, "coordinates").append(coordinate)
+    joint_frames = sub_element(joint, "frames")
     joint_frames.append(_offset_frame(f"{name}_parent", parent[0], parent[1], np.zeros(3)))
     joint_frames.append(_offset_frame(f"{name}_child", *child))
     joint.append(transform)
@@ -314,19 +308,19 @@ def _custom_joint(name: str, parent, child, coordinate, transform) -> etree._Ele
 
 def _offset_frame(name: str, parent: str, translation, orientation) -> etree._Element:
     frame = etree.Element("PhysicalOffsetFrame", name=name)
-    _sub(frame, "socket_parent", parent)
-    _sub(frame, "translation", _vector(translation))
-    _sub(frame, "orientation", _vector(orientation))
+    sub_element(frame, "socket_parent", parent)
+    sub_element(frame, "translation", _vector(translation))
+    sub_element(frame, "orientation", _vector(orientation))
     return frame
 
 
 def _coordinate(name: str, value_range) -> etree._Element:
     coordinate = etree.Element("Coordinate", name=name)
-    _sub(coordinate, "default_value", "0")
-    _sub(coordinate, "default_speed_value", "0")
-    _sub(coordinate, "range", _vector(value_range))
-    _sub(coordinate, "clamped", "false")
-    _sub(coordinate, "locked", "false")
+    sub_element(coordinate, "default_value", "0")
+    sub_element(coordinate, "default_speed_value", "0")
+    sub_element(coordinate, "range", _vector(value_range))
+    sub_element(coordinate, "clamped", "false")
+    sub_element(coordinate, "locked", "false")
     return coordinate
 
 
@@ -337,58 +331,30 @@ def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
         spare = np.cross(axis, (1.0, 0.0, 0.0))
         if np.linalg.norm(spare) < 1e-6:
             spare = np.cross(axis, (0.0, 1.0, 0.0))
-        second, second_function = spare / np.linalg.norm(spare), _constant()
+        second, second_function = spare / np.linalg.norm(spare), constant_function()
     else:
         second, second_function = tilt[0], _spline(tilt[1])
     transform = etree.Element("SpatialTransform")
-    transform.append(_axis("rotation1", coordinate, axis, _linear()))
-    transform.append(_axis("rotation2", coordinate if tilt else None, second, second_function))
-    transform.append(_axis("rotation3", None, np.cross(axis, second), _constant()))
+    transform.append(transform_axis("rotation1", coordinate, axis, linear_function()))
+    transform.append(transform_axis("rotation2", coordinate if tilt else None, second, second_function))
+    transform.append(transform_axis("rotation3", None, np.cross(axis, second), constant_function()))
     for index, direction in enumerate(np.eye(3)):
-        transform.append(_axis(f"translation{index + 1}", None, direction, _constant()))
+        transform.append(transform_axis(f"translation{index + 1}", None, direction, constant_function()))
     return transform
-
-
-def _axis(name: str, coordinate: str | None, direction, function) -> etree._Element:
-    axis = etree.Element("TransformAxis", name=name)
-    _sub(axis, "coordinates", coordinate or "")
-    _sub(axis, "axis", _vector(direction))
-    axis.append(function)
-    return axis
-
-
-def _linear() -> etree._Element:
-    function = etree.Element("LinearFunction", name="function")
-    _sub(function, "coefficients", "1 0")
-    return function
-
-
-def _constant() -> etree._Element:
-    function = etree.Element("Constant", name="function")
-    _sub(function, "value", "0")
-    return function
 
 
 def _spline(function: SampledFunction, name: str = "function") -> etree._Element:
     spline = etree.Element("SimmSpline", name=name)
-    _sub(spline, "x", _vector(function.x))
-    _sub(spline, "y", _vector(function.y))
+    sub_element(spline, "x", _vector(function.x))
+    sub_element(spline, "y", _vector(function.y))
     return spline
 
 
 def _coupler(pin: SaloonPin, function: SampledFunction) -> etree._Element:
     coupler = etree.Element("CoordinateCouplerConstraint", name=f"{pin.name}_coupler")
-    _sub(coupler, "isEnforced", "true")
-    _sub(coupler, "coupled_coordinates_function").append(_spline(function, function.name))
-    _sub(coupler, "independent_coordinate_names", LATERAL)
-    _sub(coupler, "dependent_coordinate_name", pin.name)
-    _sub(coupler, "scale_factor", "1")
+    sub_element(coupler, "isEnforced", "true")
+    sub_element(coupler, "coupled_coordinates_function").append(_spline(function, function.name))
+    sub_element(coupler, "independent_coordinate_names", LATERAL)
+    sub_element(coupler, "dependent_coordinate_name", pin.name)
+    sub_element(coupler, "scale_factor", "1")
     return coupler
-
-
-def _coordinate_force(coordinate: str, law_si) -> etree._Element:
-    force = etree.Element("ExpressionBasedCoordinateForce", name=f"{coordinate}_law")
-    _sub(force, "coordinate", coordinate)
-    _sub(force, "expression", law_expression(law_si))
-    return force
-

@@ -93,13 +93,13 @@ def opensim_document(ported: PortedModel, tmj: TwoDofTmj | None = None) -> bytes
     tmj = tmj or two_dof_tmj_for(ported.source)
     source = ported.source
     root = etree.Element("OpenSimDocument", Version=OPENSIM_DOCUMENT_VERSION)
-    model = _sub(root, "Model", name=source.name)
-    _sub(model, "credits", f"Hannam et al. 2008 ArtiSynth jaw model, ported by jawport {__version__}")
-    _sub(model, "publications", "Hannam AG, Stavness I, Lloyd JE, Fels S. A dynamic model of jaw and "
+    model = sub_element(root, "Model", name=source.name)
+    sub_element(model, "credits", f"Hannam et al. 2008 ArtiSynth jaw model, ported by jawport {__version__}")
+    sub_element(model, "publications", "Hannam AG, Stavness I, Lloyd JE, Fels S. A dynamic model of jaw and "
          "hyoid biomechanics during chewing. IEEE Trans Biomed Eng 55(4), 2008")
-    _sub(model, "length_units", "meters")
-    _sub(model, "force_units", "N")
-    _sub(model, "gravity", _vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
+    sub_element(model, "length_units", "meters")
+    sub_element(model, "force_units", "N")
+    sub_element(model, "gravity", _vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
     model.append(_ground(source))
     bodyset = _set(model, "BodySet", "bodyset")
     bodyset[0].append(_jaw_body(source.dynamic_body))
@@ -184,7 +184,7 @@ def spline_samples_mm(tmj: TwoDofTmj) -> tuple[np.ndarray, np.ndarray]:
     return travel, np.asarray(tmj.path.height_mm(travel), dtype=float)
 
 
-def _sub(parent, tag: str, text: str | None = None, **attributes) -> etree._Element:
+def sub_element(parent, tag: str, text: str | None = None, **attributes) -> etree._Element:
     element = etree.SubElement(parent, tag, **attributes)
     if text is not None:
         element.text = text
@@ -192,9 +192,9 @@ def _sub(parent, tag: str, text: str | None = None, **attributes) -> etree._Elem
 
 
 def _set(parent, tag: str, name: str) -> etree._Element:
-    container = _sub(parent, tag, name=name)
-    _sub(container, "objects")
-    _sub(container, "groups")
+    container = sub_element(parent, tag, name=name)
+    sub_element(container, "objects")
+    sub_element(container, "groups")
     return container
 
 
@@ -211,24 +211,24 @@ def _vector(values) -> str:
 
 def _mesh_geometry(body: Body) -> etree._Element:
     geometry = etree.Element("attached_geometry")
-    mesh = _sub(geometry, "Mesh", name=f"{body.name}_mesh")
-    _sub(mesh, "socket_frame", "..")
-    _sub(mesh, "mesh_file", mesh_file_name(body))
+    mesh = sub_element(geometry, "Mesh", name=f"{body.name}_mesh")
+    sub_element(mesh, "socket_frame", "..")
+    sub_element(mesh, "mesh_file", mesh_file_name(body))
     return geometry
 
 
 def _ground(model: JawModel) -> etree._Element:
     ground = etree.Element("Ground", name="ground")
-    components = _sub(ground, "components")
+    components = sub_element(ground, "components")
     for body in model.bodies:
         if body.dynamic:
             continue
-        frame = _sub(components, "PhysicalOffsetFrame", name=body.name)
+        frame = sub_element(components, "PhysicalOffsetFrame", name=body.name)
         if body.mesh is not None:
             frame.append(_mesh_geometry(body))
-        _sub(frame, "socket_parent", "..")
-        _sub(frame, "translation", "0 0 0")
-        _sub(frame, "orientation", "0 0 0")
+        sub_element(frame, "socket_parent", "..")
+        sub_element(frame, "translation", "0 0 0")
+        sub_element(frame, "orientation", "0 0 0")
     return ground
 
 
@@ -236,41 +236,41 @@ def _jaw_body(body: Body) -> etree._Element:
     element = etree.Element("Body", name=body.name)
     if body.mesh is not None:
         element.append(_mesh_geometry(body))
-    _sub(element, "mass", _number(body.mass_kg))
-    _sub(element, "mass_center", _vector(frames.point_to_si(body.com_mm)))
+    sub_element(element, "mass", _number(body.mass_kg))
+    sub_element(element, "mass_center", _vector(frames.point_to_si(body.com_mm)))
     inertia = frames.inertia_to_si(body.inertia_kg_mm2)
     moments = (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2])
-    _sub(element, "inertia", _vector(moments))
+    sub_element(element, "inertia", _vector(moments))
     return element
 
 
 def _offset_frame(name: str, parent: str, translation) -> etree._Element:
     frame = etree.Element("PhysicalOffsetFrame", name=name)
-    _sub(frame, "socket_parent", parent)
-    _sub(frame, "translation", _vector(translation))
-    _sub(frame, "orientation", "0 0 0")
+    sub_element(frame, "socket_parent", parent)
+    sub_element(frame, "translation", _vector(translation))
+    sub_element(frame, "orientation", "0 0 0")
     return frame
 
 
 def _coordinate(name: str, value_range, metres_per_unit: float) -> etree._Element:
     coordinate = etree.Element("Coordinate", name=name)
-    _sub(coordinate, "default_value", "0")
-    _sub(coordinate, "default_speed_value", "0")
-    _sub(coordinate, "range", _vector(np.asarray(value_range, dtype=float) * metres_per_unit))
-    _sub(coordinate, "clamped", "false")
-    _sub(coordinate, "locked", "false")
+    sub_element(coordinate, "default_value", "0")
+    sub_element(coordinate, "default_speed_value", "0")
+    sub_element(coordinate, "range", _vector(np.asarray(value_range, dtype=float) * metres_per_unit))
+    sub_element(coordinate, "clamped", "false")
+    sub_element(coordinate, "locked", "false")
     return coordinate
 
 
 def _tmj_joint(tmj: TwoDofTmj, jaw_name: str) -> etree._Element:
     centre = frames.point_to_si(tmj.centre_mm)
     joint = etree.Element("CustomJoint", name=JOINT_NAME)
-    _sub(joint, "socket_parent_frame", "ground_offset")
-    _sub(joint, "socket_child_frame", f"{jaw_name}_offset")
-    coordinates = _sub(joint, "coordinates")
+    sub_element(joint, "socket_parent_frame", "ground_offset")
+    sub_element(joint, "socket_child_frame", f"{jaw_name}_offset")
+    coordinates = sub_element(joint, "coordinates")
     coordinates.append(_coordinate(OPENING, tmj.opening_range_rad, 1.0))
     coordinates.append(_coordinate(PROTRUSION, tmj.protrusion_range_mm, frames.MM_TO_M))
-    joint_frames = _sub(joint, "frames")
+    joint_frames = sub_element(joint, "frames")
     joint_frames.append(_offset_frame("ground_offset", "/ground", centre))
     joint_frames.append(_offset_frame(f"{jaw_name}_offset", f"/bodyset/{jaw_name}", centre))
     joint.append(_spatial_transform(tmj))
@@ -283,32 +283,32 @@ def _spatial_transform(tmj: TwoDofTmj) -> etree._Element:
     spare_one = np.array([1.0, 0.0, 0.0])
     spare_two = np.cross(opening, spare_one)
     transform = etree.Element("SpatialTransform")
-    transform.append(_axis("rotation1", OPENING, opening, _linear_function()))
-    transform.append(_axis("rotation2", None, spare_one, _constant_function()))
-    transform.append(_axis("rotation3", None, spare_two, _constant_function()))
-    transform.append(_axis("translation1", PROTRUSION, (1.0, 0.0, 0.0), _linear_function()))
-    transform.append(_axis("translation2", PROTRUSION, (0.0, 1.0, 0.0), _path_spline(tmj)))
-    transform.append(_axis("translation3", None, (0.0, 0.0, 1.0), _constant_function()))
+    transform.append(transform_axis("rotation1", OPENING, opening, linear_function()))
+    transform.append(transform_axis("rotation2", None, spare_one, constant_function()))
+    transform.append(transform_axis("rotation3", None, spare_two, constant_function()))
+    transform.append(transform_axis("translation1", PROTRUSION, (1.0, 0.0, 0.0), linear_function()))
+    transform.append(transform_axis("translation2", PROTRUSION, (0.0, 1.0, 0.0), _path_spline(tmj)))
+    transform.append(transform_axis("translation3", None, (0.0, 0.0, 1.0), constant_function()))
     return transform
 
 
-def _axis(name: str, coordinate: str | None, direction, function) -> etree._Element:
+def transform_axis(name: str, coordinate: str | None, direction, function) -> etree._Element:
     axis = etree.Element("TransformAxis", name=name)
-    _sub(axis, "coordinates", coordinate or "")
-    _sub(axis, "axis", _vector(direction))
+    sub_element(axis, "coordinates", coordinate or "")
+    sub_element(axis, "axis", _vector(direction))
     axis.append(function)
     return axis
 
 
-def _linear_function() -> etree._Element:
+def linear_function() -> etree._Element:
     function = etree.Element("LinearFunction", name="function")
-    _sub(function, "coefficients", "1 0")
+    sub_element(function, "coefficients", "1 0")
     return function
 
 
-def _constant_function() -> etree._Element:
+def constant_function() -> etree._Element:
     function = etree.Element("Constant", name="function")
-    _sub(function, "value", "0")
+    sub_element(function, "value", "0")
     return function
 
 
@@ -316,8 +316,8 @@ def _path_spline(tmj: TwoDofTmj) -> etree._Element:
     """Height of the joint centre (m) as a function of forward travel (m)."""
     travel_mm, drop_mm = spline_samples_mm(tmj)
     function = etree.Element("SimmSpline", name="function")
-    _sub(function, "x", _vector(travel_mm * frames.MM_TO_M))
-    _sub(function, "y", _vector(drop_mm * frames.MM_TO_M))
+    sub_element(function, "x", _vector(travel_mm * frames.MM_TO_M))
+    sub_element(function, "y", _vector(drop_mm * frames.MM_TO_M))
     return function
 
 
@@ -326,22 +326,22 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
     objects, groups = forces[0], forces[1]
     for item in ported.muscles:
         objects.append(_millard_muscle(ported.source, item))
-    objects.append(_coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
-    objects.append(_coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
+    objects.append(coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
+    objects.append(coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
     objects.append(_jaw_damping(tmj.jaw_damping, ported.source.dynamic_body.name))
     written = {m.name for m in ported.muscles}
     for group in ported.source.groups:
         members = [name for name in group.muscles if name in written]
         if members:
-            element = _sub(groups, "ObjectGroup", name=group.name)
-            _sub(element, "members", " ".join(members))
+            element = sub_element(groups, "ObjectGroup", name=group.name)
+            sub_element(element, "members", " ".join(members))
     return forces
 
 
-def _coordinate_force(coordinate: str, law_si: CoordinateForceLaw) -> etree._Element:
+def coordinate_force(coordinate: str, law_si: CoordinateForceLaw) -> etree._Element:
     force = etree.Element("ExpressionBasedCoordinateForce", name=f"{coordinate}_law")
-    _sub(force, "coordinate", coordinate)
-    _sub(force, "expression", law_expression(law_si))
+    sub_element(force, "coordinate", coordinate)
+    sub_element(force, "expression", law_expression(law_si))
     return force
 
 
@@ -349,32 +349,32 @@ def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
     """Zero-stiffness ``BushingForce`` from ground to the jaw at the damped point (module docstring)."""
     point = frames.point_to_si(damping.point_mm)
     force = etree.Element("BushingForce", name=DAMPING_NAME)
-    _sub(force, "socket_frame1", "ground_point")
-    _sub(force, "socket_frame2", f"{jaw_name}_point")
-    bushing_frames = _sub(force, "frames")
+    sub_element(force, "socket_frame1", "ground_point")
+    sub_element(force, "socket_frame2", f"{jaw_name}_point")
+    bushing_frames = sub_element(force, "frames")
     bushing_frames.append(_offset_frame("ground_point", "/ground", point))
     bushing_frames.append(_offset_frame(f"{jaw_name}_point", f"/bodyset/{jaw_name}", point))
-    _sub(force, "rotational_stiffness", "0 0 0")
-    _sub(force, "translational_stiffness", "0 0 0")
-    _sub(force, "rotational_damping", _vector([damping.rotational_n_m_s_per_rad] * 3))
-    _sub(force, "translational_damping", _vector([damping.translational_n_s_per_m] * 3))
+    sub_element(force, "rotational_stiffness", "0 0 0")
+    sub_element(force, "translational_stiffness", "0 0 0")
+    sub_element(force, "rotational_damping", _vector([damping.rotational_n_m_s_per_rad] * 3))
+    sub_element(force, "translational_damping", _vector([damping.translational_n_s_per_m] * 3))
     return force
 
 
 def _path_point(name: str, frame: str, point_mm) -> etree._Element:
     point = etree.Element("PathPoint", name=name)
-    _sub(point, "socket_parent_frame", frame)
-    _sub(point, "location", _vector(frames.point_to_si(point_mm)))
+    sub_element(point, "socket_parent_frame", frame)
+    sub_element(point, "location", _vector(frames.point_to_si(point_mm)))
     return point
 
 
 def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
     muscle, millard = item.muscle, item.millard
     element = etree.Element("Millard2012EquilibriumMuscle", name=muscle.name)
-    _sub(element, "min_control", _number(millard.minimum_activation))
-    _sub(element, "max_control", "1")
-    path = _sub(element, "GeometryPath", name="path")
-    points = _sub(_sub(path, "PathPointSet"), "objects")
+    sub_element(element, "min_control", _number(millard.minimum_activation))
+    sub_element(element, "max_control", "1")
+    path = sub_element(element, "GeometryPath", name="path")
+    points = sub_element(sub_element(path, "PathPointSet"), "objects")
     points.append(_path_point(f"{muscle.name}_origin", body_frame_path(model, muscle.origin_body), muscle.origin_mm))
     points.append(_path_point(f"{muscle.name}_insertion", body_frame_path(model, muscle.insertion_body),
                               muscle.insertion_mm))
@@ -386,28 +386,28 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
         ("max_contraction_velocity", millard.max_contraction_velocity),
     )
     for tag, value in values:
-        _sub(element, tag, _number(value))
-    _sub(element, "ignore_tendon_compliance", "true")
-    _sub(element, "ignore_activation_dynamics", "false")
-    _sub(element, "default_activation", _number(millard.minimum_activation))
-    _sub(element, "activation_time_constant", _number(millard.activation_time_constant_s))
-    _sub(element, "deactivation_time_constant", _number(millard.deactivation_time_constant_s))
-    _sub(element, "minimum_activation", _number(millard.minimum_activation))
-    _sub(element, "fiber_damping", _number(millard.fiber_damping))
-    curve = _sub(element, "FiberForceLengthCurve", name=f"{muscle.name}_FiberForceLengthCurve")
-    _sub(curve, "strain_at_zero_force", _number(millard.passive_strain_at_zero_force))
-    _sub(curve, "strain_at_one_norm_force", _number(millard.passive_strain_at_one_norm_force))
+        sub_element(element, tag, _number(value))
+    sub_element(element, "ignore_tendon_compliance", "true")
+    sub_element(element, "ignore_activation_dynamics", "false")
+    sub_element(element, "default_activation", _number(millard.minimum_activation))
+    sub_element(element, "activation_time_constant", _number(millard.activation_time_constant_s))
+    sub_element(element, "deactivation_time_constant", _number(millard.deactivation_time_constant_s))
+    sub_element(element, "minimum_activation", _number(millard.minimum_activation))
+    sub_element(element, "fiber_damping", _number(millard.fiber_damping))
+    curve = sub_element(element, "FiberForceLengthCurve", name=f"{muscle.name}_FiberForceLengthCurve")
+    sub_element(curve, "strain_at_zero_force", _number(millard.passive_strain_at_zero_force))
+    sub_element(curve, "strain_at_one_norm_force", _number(millard.passive_strain_at_one_norm_force))
     if millard.passive_curviness is not None:
-        _sub(curve, "stiffness_at_low_force", _number(millard.passive_stiffness_at_low_force))
-        _sub(curve, "stiffness_at_one_norm_force", _number(millard.passive_stiffness_at_one_norm_force))
-        _sub(curve, "curviness", _number(millard.passive_curviness))
+        sub_element(curve, "stiffness_at_low_force", _number(millard.passive_stiffness_at_low_force))
+        sub_element(curve, "stiffness_at_one_norm_force", _number(millard.passive_stiffness_at_one_norm_force))
+        sub_element(curve, "curviness", _number(millard.passive_curviness))
     return element
 
 
 def _marker_set(model: JawModel) -> etree._Element:
     markers = _set(etree.Element("root"), "MarkerSet", "markerset")
     for marker in model.markers:
-        element = _sub(markers[0], "Marker", name=marker.name)
-        _sub(element, "socket_parent_frame", body_frame_path(model, marker.body))
-        _sub(element, "location", _vector(frames.point_to_si(marker.position_mm)))
+        element = sub_element(markers[0], "Marker", name=marker.name)
+        sub_element(element, "socket_parent_frame", body_frame_path(model, marker.body))
+        sub_element(element, "location", _vector(frames.point_to_si(marker.position_mm)))
     return markers

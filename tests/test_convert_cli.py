@@ -14,36 +14,12 @@ from pathlib import Path
 import pytest
 
 from jawport.cli import main
-from jawport.models.shipped import hannam2008_folder
 
-FIXTURES = Path(__file__).parent / "fixtures"
-# Fixture folder -> (replaced file, line the message must point at).
-BAD_INPUTS = {
-    "landmark_wrong_point_count": ("lat.landmarkAscii", 5),
-    "landmark_not_a_number": ("lmt.landmarkAscii", 17),
-    "original_body_list": ("bodyList.txt", 2),
-    "unknown_body": ("muscleInfo.txt", 3),
-    "duplicate_muscle": ("muscleList.txt", 5),
-    "negative_max_force": ("peck_muscles.csv", 8),
-    "missing_max_force": ("peck_muscles.csv", 11),
-    "csv_missing_column": ("pennation.csv", 2),
-    "pennation_90_degrees": ("pennation.csv", 6),
-}
+from conftest import BAD_INPUTS, FIXTURES, model_folder_with
+
 SUBPROCESS_CASES = ("original_body_list", "landmark_not_a_number", "pennation_90_degrees")
 SCRIPT = Path(sys.executable).parent / "jawport"
 JAWPORT = [str(SCRIPT)] if SCRIPT.is_file() else [sys.executable, "-m", "jawport"]
-
-
-def model_folder_with(tmp_path: Path, case: str) -> Path:
-    """A copy of the embedded model (links) with the fixture's one file in place of its own."""
-    folder = tmp_path / "model"
-    folder.mkdir()
-    for entry in hannam2008_folder().iterdir():
-        (folder / entry.name).symlink_to(entry)
-    for replacement in (FIXTURES / case).iterdir():
-        (folder / replacement.name).unlink(missing_ok=True)
-        shutil.copyfile(replacement, folder / replacement.name)
-    return folder
 
 
 def run_cli(*arguments: str) -> subprocess.CompletedProcess:

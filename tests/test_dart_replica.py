@@ -11,9 +11,7 @@ import pytest
 
 from jawport.joints.artisynth_tmj import artisynth_tmj_for, segment_arrays, signed_distance_mm
 from jawport.models.peck import peck_force_n
-from jawport.models.shipped import hannam2008_folder
 from jawport.porting import dart_replica as replica
-from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.porting.muscle_porting import port_thesis_workflow
 from jawport.porting.muscle_table import read_thesis_appendix_a
 from jawport.porting.passive_opening import PassiveOpeningSettings, passive_opening, static_rest
@@ -23,11 +21,6 @@ pytest.importorskip("dartpy")
 CONDYLE_SURFACES = ("LTMJ", "RTMJ", "LPOST", "RPOST", "LLTRL", "RLTRL")
 PENETRATION_LIMIT_MM = 0.1
 ARTISYNTH_MAX_GAPE_MM = 38.0  # seed thesis, ch. 6 (ArtiSynth, similar setting)
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
 
 
 @pytest.fixture(scope="module")

@@ -10,17 +10,10 @@ pytest.importorskip("dartpy")
 
 from jawport.inverse.controller import run_inverse  # noqa: E402
 from jawport.models.lateral_pterygoid import COMPARTMENT_NAMES, lateral_pterygoid_scenario  # noqa: E402
-from jawport.models.shipped import hannam2008_folder  # noqa: E402
-from jawport.porting.artisynth_model import read_artisynth_model  # noqa: E402
 
 L1_WEIGHTS = (0.01, 0.1)
 INITIAL = ("ripsm", "rspm")
 FINE = ("ripim", "ripsl")
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
 
 
 @pytest.fixture(scope="module")

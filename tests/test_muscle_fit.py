@@ -6,15 +6,8 @@ import numpy as np
 import pytest
 
 from jawport.models import millard
-from jawport.models.shipped import hannam2008_folder
 from jawport.porting import muscle_fit
-from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.porting.muscle_porting import port_thesis_workflow
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
 
 
 @pytest.fixture(scope="module")

@@ -9,29 +9,16 @@ import numpy as np
 import pytest
 
 from jawport.errors import ModelError
-from jawport.models.shipped import hannam2008_folder
 from jawport.porting import frames
-from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.porting.dart_replica import stiffness_test_load
 from jawport.porting.muscle_fit import port_fit
 from jawport.porting.opensim_simulation import MarkerLoad, marker_load_force, simulate_constant_excitations
-from jawport.porting.passive_opening import passive_opening_lengths
 from jawport.porting.stiffness_comparison import compare_passive_stiffness, opensim_stiffness_load
 
 opensim = pytest.importorskip("opensim")
 pytest.importorskip("dartpy")
 
 RMSE_LIMIT_MM = 2.0
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
-
-
-@pytest.fixture(scope="module")
-def passive_lengths(model):
-    return passive_opening_lengths(model)
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,6 @@ import pytest
 
 from jawport.cli import main
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.report.builder import section_names
 from jawport.report.context import ReportSettings
 
@@ -46,18 +45,6 @@ def built():
 @pytest.fixture(scope="module")
 def sections(built):
     return built[0]["sections"]
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
-
-
-@pytest.fixture(scope="module")
-def passive_lengths(model):
-    from jawport.porting.convert_command import passive_opening_lengths
-
-    return passive_opening_lengths(model)
 
 
 @pytest.fixture(scope="module")

@@ -9,9 +9,7 @@ import pytest
 
 from jawport.errors import ConversionError
 from jawport.joints.saloon import BlendRamp, saloon_tmj_for
-from jawport.models.shipped import hannam2008_folder
 from jawport.porting import frames
-from jawport.porting.artisynth_model import read_artisynth_model
 
 opensim = pytest.importorskip("opensim")
 
@@ -27,11 +25,6 @@ OPENING = {"lad": 1.0, "rad": 1.0}
 PROTRUSION = {"lip": 1.0, "rip": 1.0, "lsp": 1.0, "rsp": 1.0}
 DURATION_S = 0.5
 M_TO_MM = 1e3
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
 
 
 @pytest.fixture(scope="module")

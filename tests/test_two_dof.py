@@ -9,13 +9,6 @@ import pytest
 
 from jawport.joints.artisynth_tmj import articular_surface
 from jawport.joints.two_dof import PROTRUSION_UPPER_MM, CubicPath, two_dof_tmj_for
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
-
-
-@pytest.fixture(scope="module")
-def model():
-    return read_artisynth_model(hannam2008_folder())
 
 
 @pytest.fixture(scope="module")
