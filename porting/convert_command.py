@@ -60,7 +60,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "convert",
         help="convert an ArtiSynth jaw model folder to an OpenSim model",
         description="Read an ArtiSynth dynjaw model folder (default: the embedded Hannam et al. "
-                    "2008 model) and write OUT/<model>.osim, OUT/Geometry/, "
+                    "2008 model) and write OUT/<model>.osim, OUT/<model>.skel, OUT/Geometry/, "
                     f"OUT/{MUSCLE_TABLE} and OUT/{MANIFEST}.",
     )
     parser.add_argument("model_dir", nargs="?", type=Path, metavar="MODEL_DIR",
@@ -105,7 +105,8 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
         write_bytes_atomically(table, muscle_properties_csv(ported).encode())
         outputs = [model_files.osim, skel, *model_files.meshes, table]
         document = manifest(ported, model_folder, stage, outputs, options)
+        document["tmj"] = tmj
         if saloon is not None:
-            document.update(tmj=tmj, saloon_door=saloon.manifest_entry)
+            document["saloon_door"] = saloon.manifest_entry
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
     return Path(model_files.osim.name)
