@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import shutil
 import subprocess
 import zipfile
@@ -486,7 +487,10 @@ def test_c_host_without_python_runs_one_second(unzipped, fmus, fmpy_runs, tmp_pa
 
 
 def test_ecospy_importer_gets_the_same_outputs(fmus, fmpy_runs):
-    ecospy = pytest.importorskip("ecospy", reason="ecospy (pip) with Debian's libtbb12 is the second importer")
+    if os.environ.get("CI"):
+        import ecospy  # .ci/run installs it and libtbb12: a failed import there is a failure
+    else:
+        ecospy = pytest.importorskip("ecospy", reason="ecospy (pip) with Debian's libtbb12 is the second importer")
     structure = ecospy.EcosSimulationStructure()
     structure.add_model("jaw", str(fmus[2].path))
     structure.add_parameter_set("openers", {f"jaw::{name}": value for name, value in OPENERS.items()})

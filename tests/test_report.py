@@ -366,6 +366,8 @@ def rendered(built):
     try:
         find_chromium()
     except Exception as error:  # noqa: BLE001
+        if os.environ.get("CI"):
+            raise  # .ci/run installs Chromium: its absence there is a failure, not a skip
         pytest.skip(str(error))
     return render_page(built[1] / "index.html")
 
