@@ -51,7 +51,7 @@ from jawport.joints.saloon import SaloonPin, SaloonTmj, saloon_tmj
 from jawport.models.millard import activation_derivative, millard_muscles
 from jawport.models.ported import PortedModel
 from jawport.porting import frames
-from jawport.porting.dart_port import (M_TO_MM, DartPort, PlanarMap, TabulatedMillard, activation_constants,
+from jawport.porting.dart_port import (M_TO_MM, DartPort, DartRun, PlanarMap, TabulatedMillard, activation_constants,
                                        excitation_vector, planar_joint_pair, read_skel_skeleton, rk4_step,
                                        set_body_inertia)
 from jawport.porting.dart_skel_writer import (JAW_BODY, TMJ_JOINT, DartPortSpec, dart_port_spec,
@@ -64,21 +64,6 @@ COORDINATES = ("tmj_opening", "tmj_protrusion", LATERAL)
 DEFAULT_STEP_S = 1e-4
 DEFAULT_REPORT_STEP_S = 0.005
 DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
-
-
-@dataclass(frozen=True)
-class SaloonRun:
-    """Sampled results of one DART saloon-door simulation (SI, world frame), like OpenSim's runs."""
-
-    times_s: np.ndarray
-    markers_m: Mapping[str, np.ndarray]
-    coordinates: Mapping[str, np.ndarray]
-    activations: np.ndarray
-    step_s: float
-
-    def marker_displacement_m(self, name: str) -> np.ndarray:
-        track = self.markers_m[name]
-        return track - track[0]
 
 
 def _isometry(dart, transform: np.ndarray):
@@ -298,7 +283,7 @@ def _steps(duration_s: float, step_s: float, report_step_s: float) -> tuple[int,
 
 def simulate_dart_saloon(model: DartSaloon, excitations: Mapping[str, float], duration_s: float,
                          step_s: float = DEFAULT_STEP_S, report_step_s: float = DEFAULT_REPORT_STEP_S,
-                         markers=DEFAULT_MARKERS) -> SaloonRun:
+                         markers=DEFAULT_MARKERS) -> DartRun:
     """Constant excitations from ICP at rest, activations at their minimum; RK4 at ``step_s``."""
     substeps, reports = _steps(duration_s, step_s, report_step_s)
     excitation = excitation_vector(model.port, excitations)
@@ -319,14 +304,14 @@ def _sample(model: DartSaloon, state: np.ndarray, markers):
     return model.port.marker_positions_m(markers), state
 
 
-def _run(model: DartSaloon, samples, markers, report_step_s: float, step_s: float) -> SaloonRun:
+def _run(model: DartSaloon, samples, markers, report_step_s: float, step_s: float) -> DartRun:
     times = np.arange(len(samples)) * report_step_s
     states = np.array([s[1] for s in samples])
     tracks = {name: np.array([s[0][name] for s in samples]) for name in markers}
     coordinates = {name: states[:, k] for k, name in enumerate(COORDINATES)}
     pins = np.array([model.saloon.pin_angles(phi) for phi in states[:, 2]])
     coordinates.update({model.saloon.left.name: pins[:, 0], model.saloon.right.name: pins[:, 1]})
-    return SaloonRun(times, tracks, coordinates, states[:, 6:], step_s)
+    return DartRun(times, tracks, coordinates, states[:, 6:], step_s, method="rk4")
 
 
 def coupling_error_rad(model: DartSaloon, phi_values) -> float:

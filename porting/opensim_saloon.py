@@ -43,8 +43,8 @@ from jawport.joints.saloon import SaloonPin, SaloonTmj
 from jawport.models.ported import PortedModel
 from jawport.porting import frames
 from jawport.porting.opensim_writer import (JOINT_NAME, constant_function, coordinate_force,
-                                            coordinate_law_si, linear_function, opensim_document,
-                                            sub_element, transform_axis)
+                                            coordinate_law_si, format_number, format_vector, linear_function,
+                                            opensim_document, sub_element, transform_axis)
 from jawport.porting.staging import write_bytes_atomically
 
 LATERAL = "tmj_lateral"
@@ -219,17 +219,6 @@ def refuse_coupler_functions(document: bytes, path: str | Path | None = None) ->
                                       "saloon-door couplers must be SimmSpline", path, function.sourceline)
 
 
-def _number(value: float) -> str:
-    value = float(value)
-    if not math.isfinite(value):
-        raise ConversionError(f"cannot write the non-finite number {value}")
-    return repr(value + 0.0)
-
-
-def _vector(values) -> str:
-    return " ".join(_number(v) for v in values)
-
-
 def _objects(model, tag: str, name: str) -> etree._Element:
     container = model.find(tag)
     if container is None:
@@ -256,10 +245,10 @@ def _phantom_bodies(saloon: SaloonTmj) -> list[etree._Element]:
 
 def _phantom_body(name: str, point_mm, saloon: SaloonTmj) -> etree._Element:
     body = etree.Element("Body", name=name)
-    sub_element(body, "mass", _number(saloon.phantom.mass_kg))
-    sub_element(body, "mass_center", _vector(frames.point_to_si(point_mm)))
+    sub_element(body, "mass", format_number(saloon.phantom.mass_kg))
+    sub_element(body, "mass_center", format_vector(frames.point_to_si(point_mm)))
     moment = saloon.phantom.inertia_kg_mm2 * frames.KG_MM2_TO_KG_M2
-    sub_element(body, "inertia", _vector((moment, moment, moment, 0.0, 0.0, 0.0)))
+    sub_element(body, "inertia", format_vector((moment, moment, moment, 0.0, 0.0, 0.0)))
     return body
 
 
@@ -309,8 +298,8 @@ def _custom_joint(name: str, parent, child, coordinate, transform) -> etree._Ele
 def _offset_frame(name: str, parent: str, translation, orientation) -> etree._Element:
     frame = etree.Element("PhysicalOffsetFrame", name=name)
     sub_element(frame, "socket_parent", parent)
-    sub_element(frame, "translation", _vector(translation))
-    sub_element(frame, "orientation", _vector(orientation))
+    sub_element(frame, "translation", format_vector(translation))
+    sub_element(frame, "orientation", format_vector(orientation))
     return frame
 
 
@@ -318,7 +307,7 @@ def _coordinate(name: str, value_range) -> etree._Element:
     coordinate = etree.Element("Coordinate", name=name)
     sub_element(coordinate, "default_value", "0")
     sub_element(coordinate, "default_speed_value", "0")
-    sub_element(coordinate, "range", _vector(value_range))
+    sub_element(coordinate, "range", format_vector(value_range))
     sub_element(coordinate, "clamped", "false")
     sub_element(coordinate, "locked", "false")
     return coordinate
@@ -345,8 +334,8 @@ def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
 
 def _spline(function: SampledFunction, name: str = "function") -> etree._Element:
     spline = etree.Element("SimmSpline", name=name)
-    sub_element(spline, "x", _vector(function.x))
-    sub_element(spline, "y", _vector(function.y))
+    sub_element(spline, "x", format_vector(function.x))
+    sub_element(spline, "y", format_vector(function.y))
     return spline
 
 

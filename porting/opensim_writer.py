@@ -99,7 +99,7 @@ def opensim_document(ported: PortedModel, tmj: TwoDofTmj | None = None) -> bytes
          "hyoid biomechanics during chewing. IEEE Trans Biomed Eng 55(4), 2008")
     sub_element(model, "length_units", "meters")
     sub_element(model, "force_units", "N")
-    sub_element(model, "gravity", _vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
+    sub_element(model, "gravity", format_vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
     model.append(_ground(source))
     bodyset = _set(model, "BodySet", "bodyset")
     bodyset[0].append(_jaw_body(source.dynamic_body))
@@ -155,7 +155,7 @@ def coordinate_law_si(law: CoordinateForceLaw, metres_per_unit: float) -> Coordi
 
 def law_expression(law: CoordinateForceLaw) -> str:
     """Lepton expression of ``law`` in the variables ``q`` and ``qdot`` (no whitespace)."""
-    k, lower, upper, damping = (_number(v) for v in (law.stiffness, law.lower, law.upper, law.damping))
+    k, lower, upper, damping = (format_number(v) for v in (law.stiffness, law.lower, law.upper, law.damping))
     return f"({k})*(max(({lower})-q,0)^2-max(q-({upper}),0)^2)-({damping})*qdot"
 
 
@@ -198,15 +198,16 @@ def _set(parent, tag: str, name: str) -> etree._Element:
     return container
 
 
-def _number(value: float) -> str:
+def format_number(value: float) -> str:
+    """A finite number as OpenSim XML text (shortest round-tripping form, no negative zero)."""
     value = float(value)
     if not math.isfinite(value):
         raise ModelError(f"cannot write the non-finite number {value}")
     return repr(value + 0.0)
 
 
-def _vector(values) -> str:
-    return " ".join(_number(v) for v in values)
+def format_vector(values) -> str:
+    return " ".join(format_number(v) for v in values)
 
 
 def _mesh_geometry(body: Body) -> etree._Element:
@@ -236,18 +237,18 @@ def _jaw_body(body: Body) -> etree._Element:
     element = etree.Element("Body", name=body.name)
     if body.mesh is not None:
         element.append(_mesh_geometry(body))
-    sub_element(element, "mass", _number(body.mass_kg))
-    sub_element(element, "mass_center", _vector(frames.point_to_si(body.com_mm)))
+    sub_element(element, "mass", format_number(body.mass_kg))
+    sub_element(element, "mass_center", format_vector(frames.point_to_si(body.com_mm)))
     inertia = frames.inertia_to_si(body.inertia_kg_mm2)
     moments = (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2])
-    sub_element(element, "inertia", _vector(moments))
+    sub_element(element, "inertia", format_vector(moments))
     return element
 
 
 def _offset_frame(name: str, parent: str, translation) -> etree._Element:
     frame = etree.Element("PhysicalOffsetFrame", name=name)
     sub_element(frame, "socket_parent", parent)
-    sub_element(frame, "translation", _vector(translation))
+    sub_element(frame, "translation", format_vector(translation))
     sub_element(frame, "orientation", "0 0 0")
     return frame
 
@@ -256,7 +257,7 @@ def _coordinate(name: str, value_range, metres_per_unit: float) -> etree._Elemen
     coordinate = etree.Element("Coordinate", name=name)
     sub_element(coordinate, "default_value", "0")
     sub_element(coordinate, "default_speed_value", "0")
-    sub_element(coordinate, "range", _vector(np.asarray(value_range, dtype=float) * metres_per_unit))
+    sub_element(coordinate, "range", format_vector(np.asarray(value_range, dtype=float) * metres_per_unit))
     sub_element(coordinate, "clamped", "false")
     sub_element(coordinate, "locked", "false")
     return coordinate
@@ -295,7 +296,7 @@ def _spatial_transform(tmj: TwoDofTmj) -> etree._Element:
 def transform_axis(name: str, coordinate: str | None, direction, function) -> etree._Element:
     axis = etree.Element("TransformAxis", name=name)
     sub_element(axis, "coordinates", coordinate or "")
-    sub_element(axis, "axis", _vector(direction))
+    sub_element(axis, "axis", format_vector(direction))
     axis.append(function)
     return axis
 
@@ -316,8 +317,8 @@ def _path_spline(tmj: TwoDofTmj) -> etree._Element:
     """Height of the joint centre (m) as a function of forward travel (m)."""
     travel_mm, drop_mm = spline_samples_mm(tmj)
     function = etree.Element("SimmSpline", name="function")
-    sub_element(function, "x", _vector(travel_mm * frames.MM_TO_M))
-    sub_element(function, "y", _vector(drop_mm * frames.MM_TO_M))
+    sub_element(function, "x", format_vector(travel_mm * frames.MM_TO_M))
+    sub_element(function, "y", format_vector(drop_mm * frames.MM_TO_M))
     return function
 
 
@@ -356,22 +357,22 @@ def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
     bushing_frames.append(_offset_frame(f"{jaw_name}_point", f"/bodyset/{jaw_name}", point))
     sub_element(force, "rotational_stiffness", "0 0 0")
     sub_element(force, "translational_stiffness", "0 0 0")
-    sub_element(force, "rotational_damping", _vector([damping.rotational_n_m_s_per_rad] * 3))
-    sub_element(force, "translational_damping", _vector([damping.translational_n_s_per_m] * 3))
+    sub_element(force, "rotational_damping", format_vector([damping.rotational_n_m_s_per_rad] * 3))
+    sub_element(force, "translational_damping", format_vector([damping.translational_n_s_per_m] * 3))
     return force
 
 
 def _path_point(name: str, frame: str, point_mm) -> etree._Element:
     point = etree.Element("PathPoint", name=name)
     sub_element(point, "socket_parent_frame", frame)
-    sub_element(point, "location", _vector(frames.point_to_si(point_mm)))
+    sub_element(point, "location", format_vector(frames.point_to_si(point_mm)))
     return point
 
 
 def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
     muscle, millard = item.muscle, item.millard
     element = etree.Element("Millard2012EquilibriumMuscle", name=muscle.name)
-    sub_element(element, "min_control", _number(millard.minimum_activation))
+    sub_element(element, "min_control", format_number(millard.minimum_activation))
     sub_element(element, "max_control", "1")
     path = sub_element(element, "GeometryPath", name="path")
     points = sub_element(sub_element(path, "PathPointSet"), "objects")
@@ -386,21 +387,21 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
         ("max_contraction_velocity", millard.max_contraction_velocity),
     )
     for tag, value in values:
-        sub_element(element, tag, _number(value))
+        sub_element(element, tag, format_number(value))
     sub_element(element, "ignore_tendon_compliance", "true")
     sub_element(element, "ignore_activation_dynamics", "false")
-    sub_element(element, "default_activation", _number(millard.minimum_activation))
-    sub_element(element, "activation_time_constant", _number(millard.activation_time_constant_s))
-    sub_element(element, "deactivation_time_constant", _number(millard.deactivation_time_constant_s))
-    sub_element(element, "minimum_activation", _number(millard.minimum_activation))
-    sub_element(element, "fiber_damping", _number(millard.fiber_damping))
+    sub_element(element, "default_activation", format_number(millard.minimum_activation))
+    sub_element(element, "activation_time_constant", format_number(millard.activation_time_constant_s))
+    sub_element(element, "deactivation_time_constant", format_number(millard.deactivation_time_constant_s))
+    sub_element(element, "minimum_activation", format_number(millard.minimum_activation))
+    sub_element(element, "fiber_damping", format_number(millard.fiber_damping))
     curve = sub_element(element, "FiberForceLengthCurve", name=f"{muscle.name}_FiberForceLengthCurve")
-    sub_element(curve, "strain_at_zero_force", _number(millard.passive_strain_at_zero_force))
-    sub_element(curve, "strain_at_one_norm_force", _number(millard.passive_strain_at_one_norm_force))
+    sub_element(curve, "strain_at_zero_force", format_number(millard.passive_strain_at_zero_force))
+    sub_element(curve, "strain_at_one_norm_force", format_number(millard.passive_strain_at_one_norm_force))
     if millard.passive_curviness is not None:
-        sub_element(curve, "stiffness_at_low_force", _number(millard.passive_stiffness_at_low_force))
-        sub_element(curve, "stiffness_at_one_norm_force", _number(millard.passive_stiffness_at_one_norm_force))
-        sub_element(curve, "curviness", _number(millard.passive_curviness))
+        sub_element(curve, "stiffness_at_low_force", format_number(millard.passive_stiffness_at_low_force))
+        sub_element(curve, "stiffness_at_one_norm_force", format_number(millard.passive_stiffness_at_one_norm_force))
+        sub_element(curve, "curviness", format_number(millard.passive_curviness))
     return element
 
 
@@ -409,5 +410,5 @@ def _marker_set(model: JawModel) -> etree._Element:
     for marker in model.markers:
         element = sub_element(markers[0], "Marker", name=marker.name)
         sub_element(element, "socket_parent_frame", body_frame_path(model, marker.body))
-        sub_element(element, "location", _vector(frames.point_to_si(marker.position_mm)))
+        sub_element(element, "location", format_vector(frames.point_to_si(marker.position_mm)))
     return markers
