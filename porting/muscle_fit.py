@@ -41,10 +41,17 @@ from jawport.models.types import JawModel, Muscle
 OPENING_SAMPLES = 9
 PROTRUSION_SAMPLES = 5
 PASSIVE_WEIGHT = 0.3
-# OpenSim's Bezier inversion (absolute tolerance 100 eps on x) can throw for x above about 3;
-# a strain at one norm force of at most 1.5 keeps every Bezier point below x = 2.5.
-STRAIN_AT_ONE_BOUNDS = (0.1, 1.5)
-STRAIN_SPAN_BOUNDS = (0.05, 2.0)  # e1 - e0; also keeps OpenSim's 0.2 < 1 / (e1 - e0) for defaults
+# Strain at one norm force e1 (where the passive force would reach F_max) and span e1 - e0,
+# keyed by ``fit_passive_stiffness``. Peck's passive force never exceeds passive_fraction *
+# F_max (1.5 %), so e1 only shapes the curve's soft toe over the range of motion, and a low
+# bound on e1 forces a toe that cannot follow Peck's linear ramp (passive-stiffness incisor
+# RMSE vs the replica: 2.10 mm with e1 <= 1.5, 0.168 mm with e1 <= 3, 0.120 mm with e1 <= 4.5,
+# 0.121 mm with e1 <= 10 or 30: the fitted tensions stop changing). The span stays below 5 so
+# that OpenSim's default stiffness at low force, 0.2, is below 1 / (e1 - e0) whatever order a
+# FiberForceLengthCurve's setters are called in; with OpenSim's derived stiffnesses (strains
+# only) the former, narrower bounds stay.
+STRAIN_AT_ONE_BOUNDS = {True: (0.1, 4.5), False: (0.1, 1.5)}
+STRAIN_SPAN_BOUNDS = {True: (0.05, 4.9), False: (0.05, 2.0)}
 SLACK_BOUNDS = (0.01, 0.9)  # fractions of the rest length
 FIBER_BOUNDS = (0.05, 3.0)  # fractions of the rest length
 START_SPANS = (0.7, 1.5)
@@ -163,8 +170,9 @@ def _residuals(x: np.ndarray, muscle: Muscle, lengths_mm: np.ndarray,
 
 def _bounds(muscle: Muscle, fit_passive_stiffness: bool) -> tuple[np.ndarray, np.ndarray]:
     rest = muscle.rest_length_mm
-    lower = [FIBER_BOUNDS[0] * rest, SLACK_BOUNDS[0] * rest, STRAIN_AT_ONE_BOUNDS[0], STRAIN_SPAN_BOUNDS[0]]
-    upper = [FIBER_BOUNDS[1] * rest, SLACK_BOUNDS[1] * rest, STRAIN_AT_ONE_BOUNDS[1], STRAIN_SPAN_BOUNDS[1]]
+    strain, span = STRAIN_AT_ONE_BOUNDS[fit_passive_stiffness], STRAIN_SPAN_BOUNDS[fit_passive_stiffness]
+    lower = [FIBER_BOUNDS[0] * rest, SLACK_BOUNDS[0] * rest, strain[0], span[0]]
+    upper = [FIBER_BOUNDS[1] * rest, SLACK_BOUNDS[1] * rest, strain[1], span[1]]
     if fit_passive_stiffness:
         lower += [LOW_STIFFNESS_BOUNDS[0], ISO_STIFFNESS_BOUNDS[0], 0.0]
         upper += [LOW_STIFFNESS_BOUNDS[1], ISO_STIFFNESS_BOUNDS[1], 1.0]

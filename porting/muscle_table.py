@@ -60,6 +60,12 @@ def read_thesis_appendix_a(path: Path | None = None) -> dict[str, AppendixARow]:
     return rows
 
 
+def appendix_a_passive_lengths_mm(appendix: dict[str, AppendixARow] | None = None) -> dict[str, float]:
+    """The passive lengths behind Appendix A's OFLs, for the left and right muscle of each row."""
+    appendix = read_thesis_appendix_a() if appendix is None else appendix
+    return {side + abbrev: row.implied_passive_length_mm for abbrev, row in appendix.items() for side in "lr"}
+
+
 def muscle_property_rows(ported: PortedModel, appendix: dict[str, AppendixARow]) -> list[dict[str, str]]:
     return [_row(item, appendix.get(item.muscle.abbrev)) for item in ported.muscles]
 

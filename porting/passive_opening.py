@@ -11,6 +11,8 @@ motion is overdamped and quasi-static, and a 10 ms step reproduces a 5 ms step t
 :func:`static_rest` finds the same rest pose without dynamics, as the minimum of gravity's and
 the Peck passive springs' potential energy subject to the TMJ surfaces: an engine-free check
 that the simulated rest is the model's equilibrium and not a damping artefact.
+:func:`pose_matching_lengths` goes the other way: the jaw pose whose muscle lengths best match
+given ones (e.g. the passive lengths implied by the thesis's Appendix A), and its gape.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jawport.errors import SolverError
+from jawport.errors import ModelError, SolverError
 from jawport.joints.artisynth_tmj import artisynth_tmj_for, signed_distance_mm
 from jawport.models.types import JawModel
 from jawport.porting.dart_replica import (
@@ -116,12 +118,8 @@ def _potential_energy_j(model: JawModel, moving: np.ndarray, fixed: np.ndarray):
     return energy
 
 
-def static_rest(model: JawModel) -> StaticRest:
-    """Minimum potential energy pose under gravity and passive Peck forces, TMJ surfaces as
-    inequality constraints (SciPy SLSQP), from ICP."""
-    from scipy.optimize import minimize
-
-    moving, fixed = _jaw_ends(model)
+def _surface_clearance(model: JawModel) -> dict:
+    """SLSQP inequality: every condyle point on the allowed side of its TMJ surface."""
     tmj = artisynth_tmj_for(model)
     points = np.array([model.marker(s.marker).position_mm for s in tmj.surfaces])
 
@@ -129,15 +127,49 @@ def static_rest(model: JawModel) -> StaticRest:
         moved = _moved(pose, points)
         return np.array([float(signed_distance_mm(s, p)[0]) for s, p in zip(tmj.surfaces, moved)])
 
-    solution = minimize(_potential_energy_j(model, moving, fixed), np.zeros(6), method="SLSQP",
-                        constraints=[{"type": "ineq", "fun": clearance}],
+    return {"type": "ineq", "fun": clearance}
+
+
+def _rest_at(model: JawModel, pose: np.ndarray) -> StaticRest:
+    moving, fixed = _jaw_ends(model)
+    incisor = np.array([model.marker("lowerincisor").position_mm])
+    lengths = np.linalg.norm(_moved(pose, moving) - fixed, axis=1)
+    return StaticRest(
+        gape_mm=float(incisor[0, 2] - _moved(pose, incisor)[0, 2]),
+        muscle_lengths_mm={m.name: float(v) for m, v in zip(model.muscles, lengths)},
+        rotation_vector_rad=tuple(map(float, pose[:3])),
+        translation_mm=tuple(map(float, pose[3:])))
+
+
+def _minimise_from_icp(objective, model: JawModel, what: str) -> StaticRest:
+    from scipy.optimize import minimize
+
+    solution = minimize(objective, np.zeros(6), method="SLSQP", constraints=[_surface_clearance(model)],
                         options={"ftol": 1e-14, "maxiter": 1000})
     if not solution.success:
-        raise SolverError(f"static rest not found: {solution.message}")
-    incisor = np.array([model.marker("lowerincisor").position_mm])
-    lengths = np.linalg.norm(_moved(solution.x, moving) - fixed, axis=1)
-    return StaticRest(
-        gape_mm=float(incisor[0, 2] - _moved(solution.x, incisor)[0, 2]),
-        muscle_lengths_mm={m.name: float(v) for m, v in zip(model.muscles, lengths)},
-        rotation_vector_rad=tuple(map(float, solution.x[:3])),
-        translation_mm=tuple(map(float, solution.x[3:])))
+        raise SolverError(f"{what} not found: {solution.message}")
+    return _rest_at(model, solution.x)
+
+
+def static_rest(model: JawModel) -> StaticRest:
+    """Minimum potential energy pose under gravity and passive Peck forces, TMJ surfaces as
+    inequality constraints (SciPy SLSQP), from ICP."""
+    return _minimise_from_icp(_potential_energy_j(model, *_jaw_ends(model)), model, "static rest")
+
+
+def pose_matching_lengths(model: JawModel, lengths_mm: dict[str, float]) -> StaticRest:
+    """The pose (TMJ surfaces respected) whose lengths of the named muscles best match
+    ``lengths_mm`` in relative least squares; the muscles not named do not count."""
+    moving, fixed = _jaw_ends(model)
+    names = [m.name for m in model.muscles]
+    unknown = sorted(set(lengths_mm) - set(names))
+    if unknown:
+        raise ModelError(f"no muscle named {', '.join(unknown)}")
+    index = np.array([names.index(n) for n in lengths_mm])
+    target = np.array(list(lengths_mm.values()), dtype=float)
+
+    def mismatch(pose: np.ndarray) -> float:
+        lengths = np.linalg.norm(_moved(pose, moving[index]) - fixed[index], axis=1)
+        return float(np.sum((lengths / target - 1.0) ** 2))
+
+    return _minimise_from_icp(mismatch, model, "pose matching the muscle lengths")

@@ -9,12 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from jawport.errors import ModelError
 from jawport.joints.artisynth_tmj import artisynth_tmj_for, segment_arrays, signed_distance_mm
 from jawport.models.peck import peck_force_n
 from jawport.porting import dart_replica as replica
 from jawport.porting.muscle_porting import port_thesis_workflow
-from jawport.porting.muscle_table import read_thesis_appendix_a
-from jawport.porting.passive_opening import PassiveOpeningSettings, passive_opening, static_rest
+from jawport.porting.muscle_table import appendix_a_passive_lengths_mm, read_thesis_appendix_a
+from jawport.porting.passive_opening import (
+    PassiveOpeningSettings, passive_opening, pose_matching_lengths, static_rest)
 
 pytest.importorskip("dartpy")
 
@@ -57,11 +59,30 @@ def test_tmj_surfaces_hold_the_condyles_from_above_and_behind(model):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "the faithful replica rests at 6.76 mm (static equilibrium 6.78 mm, test below); the 11 mm "
-    "of the thesis is its OpenSim port's figure, and App. A's OFLs match the 6.8 mm rest"))
+    "measured: the replica rests at 6.76 mm (static equilibrium 6.78 mm). The thesis's own passive "
+    "lengths (App. A OFLs through eq. 2) are those of one jaw pose within 0.01 %, at a 6.12 mm gape "
+    "(test below); the 11 mm of the thesis is its OpenSim port's figure"))
 def test_passive_gape_of_the_replica_is_between_9_and_14_mm(passive):
     print(f"passive gape of the replica: {passive.gape_mm:.3f} mm at {passive.rest_time_s:.1f} s")
     assert 9.0 <= passive.gape_mm <= 14.0
+
+
+def test_appendix_a_lengths_imply_the_replica_passive_gape_not_11_mm(model, passive):
+    """The thesis's own passive lengths (App. A) fit a jaw pose with the replica's rest gape."""
+    implied = pose_matching_lengths(model, appendix_a_passive_lengths_mm())
+    worst = max(abs(implied.muscle_lengths_mm[k] / v - 1.0) for k, v in appendix_a_passive_lengths_mm().items())
+    print(f"App. A lengths imply a passive gape of {implied.gape_mm:.2f} mm (worst length mismatch "
+          f"{100 * worst:.2f} %); replica {passive.gape_mm:.2f} mm")
+    assert worst < 0.015
+    assert implied.gape_mm == pytest.approx(passive.gape_mm, abs=1.0)
+    assert implied.gape_mm < 9.0
+
+
+def test_pose_matching_lengths_recovers_a_known_pose(model):
+    rest = static_rest(model)
+    assert pose_matching_lengths(model, rest.muscle_lengths_mm).gape_mm == pytest.approx(rest.gape_mm, abs=1e-3)
+    with pytest.raises(ModelError, match="no muscle named chin"):
+        pose_matching_lengths(model, {"chin": 10.0})
 
 
 def test_passive_opening_comes_to_rest_at_the_static_equilibrium(model, passive):

@@ -119,3 +119,22 @@ def test_fitted_muscle_force_in_opensim_equals_jawport(fitted, lengths):
                 ours = float(millard.tendon_force_n(millard.millard_muscle(p), length, 0.0, activation))
                 reference = opensim_tendon_force(slider, float(length), 0.0, activation)
                 assert reference == pytest.approx(ours, rel=1e-9, abs=1e-12)
+
+
+def test_opensim_evaluates_passive_curves_at_the_fit_bounds():
+    """The fit may reach its strain bounds; OpenSim must evaluate such curves everywhere."""
+    opensim = pytest.importorskip("opensim")
+    rng = np.random.default_rng(7)
+    low, high = muscle_fit.STRAIN_AT_ONE_BOUNDS[True]
+    for strain_at_one in (low, 1.5, high):
+        for _ in range(5):
+            span = rng.uniform(0.05, min(strain_at_one + 0.5, muscle_fit.STRAIN_SPAN_BOUNDS[True][1]))
+            p = dict(passive_strain_at_zero_force=strain_at_one - span, passive_strain_at_one_norm_force=strain_at_one,
+                     passive_stiffness_at_low_force=rng.uniform(*muscle_fit.LOW_STIFFNESS_BOUNDS) / span,
+                     passive_stiffness_at_one_norm_force=rng.uniform(*muscle_fit.ISO_STIFFNESS_BOUNDS) / span,
+                     passive_curviness=rng.uniform(0.0, 1.0))
+            theirs = opensim.FiberForceLengthCurve(*p.values())
+            for x in np.linspace(0.5, 2.0 + strain_at_one, 300):
+                assert np.isfinite(theirs.calcValue(float(x)))
+                assert np.isfinite(theirs.calcDerivative(float(x), 1))
+                assert np.isfinite(theirs.calcIntegral(float(x)))

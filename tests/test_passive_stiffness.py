@@ -126,12 +126,6 @@ def test_replica_keeps_the_condyles_on_their_surfaces_under_the_load(comparison)
         assert distance > -0.1, surface
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "measured: fit-method port 2.10 mm incisor RMSE (3D; 1.82 mm vertical, max 4.27 mm, final gape 20.3 mm "
-    "vs the replica's 16.0 mm) over 10 s, with ArtiSynth's frame damping at the jaw origin, the articular "
-    "path's tangent extension (protrusion soft limit 20 mm) and Millard fibre damping 0 (was 6.09 mm with "
-    "per-coordinate damping, 12 mm limit, fibre damping 0.1). The remaining 0.1 mm is not attributed yet; "
-    "see the report."))
 def test_fit_port_follows_the_replica_within_2_mm(comparison):
     assert comparison.fit.rmse_3d_mm < RMSE_LIMIT_MM
 

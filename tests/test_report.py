@@ -290,6 +290,15 @@ def test_passive_rest_is_passive_opening_s(sections, model):
     assert rest["dart_replica"]["rest_time_s"] == opening.rest_time_s
 
 
+def test_appendix_a_pose_is_pose_matching_lengths_s(sections, model):
+    from jawport.porting.muscle_table import appendix_a_passive_lengths_mm
+    from jawport.porting.passive_opening import pose_matching_lengths
+
+    implied = _present(sections, "forward", "passive_opening_at_rest", "appendix_a_pose")
+    assert implied["gape_mm"] == pose_matching_lengths(model, appendix_a_passive_lengths_mm()).gape_mm
+    assert 0.0 <= implied["worst_length_mismatch_percent"] < 1.5
+
+
 def test_passive_stiffness_rmse_is_the_rms_distance_of_the_reported_paths(sections):
     stiffness = _present(sections, "passive_stiffness")
     replica = np.array(stiffness["replica_incisor_mm"])

@@ -200,8 +200,20 @@ def passive_rest(context: ReportContext) -> dict:
     opening = passive_opening(context.model)
     return {"dart_replica": {"gape_mm": opening.gape_mm, "rest_time_s": opening.rest_time_s,
                              "at_rest": opening.at_rest},
+            "appendix_a_pose": guarded(appendix_a_pose, context),
             "fmu_same_time": guarded(fmu_gape_after, context, opening.rest_time_s),
             "thesis_gape_mm": dict(THESIS_PASSIVE_GAPE_MM)}
+
+
+def appendix_a_pose(context: ReportContext) -> dict:
+    """The jaw pose whose muscle lengths best match the passive lengths Appendix A implies."""
+    from jawport.porting.muscle_table import appendix_a_passive_lengths_mm
+    from jawport.porting.passive_opening import pose_matching_lengths
+
+    lengths = appendix_a_passive_lengths_mm()
+    pose = pose_matching_lengths(context.model, lengths)
+    worst = max(abs(pose.muscle_lengths_mm[name] / value - 1.0) for name, value in lengths.items())
+    return {"gape_mm": pose.gape_mm, "worst_length_mismatch_percent": 100.0 * worst}
 
 
 def fmu_gape_after(context: ReportContext, duration_s: float) -> dict:
@@ -247,6 +259,13 @@ def rest_rows(rest: dict) -> list[tuple]:
     replica = rest["dart_replica"]
     note = f"at rest after {replica['rest_time_s']:g} s" if replica["at_rest"] else "not at rest"
     rows = [("passive opening at rest", "dart_replica", replica["rest_time_s"], replica["gape_mm"], None, None, note)]
+    implied = rest["appendix_a_pose"]
+    if is_missing(implied):
+        rows.append(("passive opening at rest", "Appendix A lengths", None, None, None, None, implied["missing"]))
+    else:
+        rows.append(("passive opening at rest", "Appendix A lengths", None, implied["gape_mm"], None, None,
+                     f"the pose of the thesis's passive lengths (worst mismatch "
+                     f"{implied['worst_length_mismatch_percent']:.2f} %)"))
     fmu = rest["fmu_same_time"]
     if is_missing(fmu):
         rows.append(("passive opening at rest", "fmu (port)", None, None, None, None, fmu["missing"]))

@@ -105,8 +105,10 @@ def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
     if reason is None:
         replica, port = rest["dart_replica"], rest["fmu_same_time"]
         port_text = _cell(*_get(port, "gape_mm"), "{:.1f} mm")
+        implied_text = _cell(*_get(rest, "appendix_a_pose", "gape_mm"), "{:.1f} mm")
         found.append(("passive opening gape at rest", f"DART replica {replica['gape_mm']:.1f} mm (rest after "
-                      f"{replica['rest_time_s']:g} s); port (FMU, same time) {port_text}", "thesis OpenSim port 11.3 mm"))
+                      f"{replica['rest_time_s']:g} s); pose of Appendix A's passive lengths {implied_text}; "
+                      f"port (FMU, same time) {port_text}", "thesis OpenSim port 11.3 mm"))
     for scenario in ("passive_opening", "maximal_opening"):
         value, reason = _get(forward, scenario, "opensim_port_vs_dart_port", "incisor_rmse_mm")
         found.append((f"{scenario.replace('_', ' ')}: OpenSim port vs DART port incisor RMSE",
