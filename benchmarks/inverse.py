@@ -1,8 +1,9 @@
 """Time per inverse-dynamics step on the 24-muscle bruxism jaw, on one core.
 
 Prints the median and 95th percentile of (a) dynamics assembly (DART state, muscle columns,
-one KKT factorisation, QP parameter values) and (b) the QP solve (cvxpy parameter update plus
-the solver), and the solver's own time. For comparison the same frame is solved through the
+one KKT factorisation, QP parameter values) and (b) the QP solve (parameter values into the
+compiled problem's data, then the solver), and the solver's own time. The one compilation
+happens when the run is set up, before the first step. For comparison the same frame is solved through the
 equations of OpenSim's Static Optimization (minimise the sum of squared activations subject
 to the movement being met exactly, 0 <= a <= 1; no reaction-force goals, which that method
 cannot express) with SciPy's SLSQP, and the ratio of the two solve times is printed.
@@ -84,14 +85,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario", nargs="?", default="bruxism-molar-out")
     parser.add_argument("--repeats", type=int, default=50)
-    parser.add_argument("--solver", choices=("CLARABEL", "OSQP"), default="CLARABEL")
+    parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
     args = parser.parse_args()
     pin_to_one_core()
     run, assembly, solve, solver, frames = time_run(args.scenario, args.solver)
     print(f"{args.scenario}: {len(run.scenario.muscles)} muscles, {len(assembly)} steps of "
           f"{run.scenario.step_s * 1e3:g} ms, solver {run.qp.solver}, one core")
     print(milliseconds("dynamics assembly", assembly))
-    print(milliseconds("QP solve (cvxpy + solver)", solve))
+    print(milliseconds("QP solve (data + solver)", solve))
     print(milliseconds("  of which solver", solver))
     print(milliseconds("total per step", assembly + solve))
     step, values = frames[len(frames) // 2]

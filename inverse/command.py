@@ -19,7 +19,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--reg", choices=("l1", "l2"), default="l2", help="regularisation (default l2)")
     parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
     parser.add_argument("--step", type=float, default=0.01, help="time step in s (default 0.01)")
-    parser.add_argument("--solver", choices=("CLARABEL", "OSQP"), default="CLARABEL")
+    parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.set_defaults(handler=run)
     return parser

@@ -73,7 +73,7 @@ class StepFrame:
 class InverseRun:
     """A scenario bound to a DART plant and a compiled QP."""
 
-    def __init__(self, scenario: InverseScenario, solver: str = "CLARABEL"):
+    def __init__(self, scenario: InverseScenario, solver: str = "OSQP"):
         check_scenario(scenario)
         self.scenario = scenario
         self.plant = RigidBodyPlant(scenario.body)
@@ -205,7 +205,7 @@ def precondition_matrix(scenario: InverseScenario) -> np.ndarray:
     return matrix
 
 
-def run_inverse(scenario: InverseScenario, solver: str = "CLARABEL") -> InverseResult:
+def run_inverse(scenario: InverseScenario, solver: str = "OSQP") -> InverseResult:
     """Run a whole scenario; warns (InverseWarning) when targets are missed."""
     run = InverseRun(scenario, solver)
     steps = int(round(scenario.duration_s / scenario.step_s))

@@ -8,7 +8,10 @@ The movement and force rows are stacked into one parameter and one sum of square
 The term weights are folded into the parameter values (sqrt(weight) times the rows), so
 changing a weight never recompiles. Force bounds carry slack with a large exact penalty: an
 unreachable bound gives the best activation with a nonzero slack instead of an infeasible
-problem. Each step only assigns ``Parameter.value`` and re-solves with a warm start.
+problem. Each step only assigns ``Parameter.value`` and re-solves with a warm start: with OSQP
+(the default) through the compiled parameter map of :mod:`jawport.inverse.compiled_qp`, one
+persistent solver whose data are updated in place; with Clarabel (an interior-point method, no
+warm start) through cvxpy's ``Problem.solve``.
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ class QpSolution:
 class ActivationQp:
     """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
 
-    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "CLARABEL"):
+    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP"):
         import cvxpy as cp
 
         self._cp = cp
@@ -68,6 +71,7 @@ class ActivationQp:
         self.parameters = self._make_parameters(cp, sizes)
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
         self.previous = np.zeros(n)
+        self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
 
     @staticmethod
     def _make_parameters(cp, sizes: QpSizes) -> dict:
@@ -113,18 +117,36 @@ class ActivationQp:
         for name, value in _parameter_values(values).items():
             if name in self.parameters:
                 self.parameters[name].value = value
+        if self.solver == "OSQP":
+            return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
-        status = str(self.problem.status)
-        value = self.activations.value
-        if value is None:
-            return QpSolution(self.previous.copy(), status, float("nan"), self._solve_time())
-        self.previous = np.clip(np.asarray(value, dtype=float), 0.0, 1.0)
-        slack = float(np.sum(self.slack.value)) if self.slack.size else 0.0
-        return QpSolution(self.previous.copy(), status, slack, self._solve_time())
+        slack = self.slack.value if self.slack.size else np.zeros(0)
+        return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
+
+    def _compile_for_osqp(self):
+        """Compile once (parameters at zero) and read the parameter map OSQP is fed through."""
+        from jawport.inverse.compiled_qp import CompiledOsqp
+
+        for parameter in self.problem.parameters():
+            parameter.value = np.zeros(parameter.shape)
+        variables = [self.activations] + ([self.slack] if self.slack.size else [])
+        return CompiledOsqp(self.problem, variables, self._options())
+
+    def _solve_compiled(self) -> QpSolution:
+        found = self.compiled.solve()
+        slack = found.values.get(self.slack.id, np.zeros(0))
+        return self._solution(found.values.get(self.activations.id), slack, found.status, found.solve_time_s)
+
+    def _solution(self, activations, slack, status: str, solve_time_s: float) -> QpSolution:
+        """The solution, or the previous activations when the solver returned none."""
+        if activations is None:
+            return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
+        self.previous = np.clip(np.asarray(activations, dtype=float), 0.0, 1.0)
+        return QpSolution(self.previous.copy(), status, float(np.sum(slack)), solve_time_s)
 
     def _options(self) -> dict:
         if self.solver == "OSQP":
-            return {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polishing": True}
+            return {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 200000, "polishing": True}
         return {}
 
     def _solve_time(self) -> float:

@@ -49,6 +49,40 @@ def test_clarabel_gives_the_same_activations_as_osqp():
     np.testing.assert_allclose(osqp.activations, clarabel.activations, atol=2e-3)
 
 
+def bounded_toy_run() -> InverseRun:
+    """A toy run whose QP has every kind of term: movement, force goal, force bounds (slack)."""
+    return InverseRun(short_toy(bounds=(ForceBound("plane", 0.0, 30.0),)))
+
+
+def test_parameter_map_gives_cvxpy_s_own_problem_data():
+    from jawport.inverse.compiled_qp import parameter_vector
+
+    qp = bounded_toy_run().qp
+    layout, parameter_map = qp.compiled.map.layout, qp.compiled.map
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        for parameter in qp.problem.parameters():
+            value = rng.normal(size=parameter.shape)
+            parameter.value = np.abs(value) if parameter.is_nonneg() else value
+        vector = parameter_vector(qp.problem)
+        data, _, _ = qp.problem.get_problem_data("OSQP", solver_opts=qp._options())
+        np.testing.assert_allclose(parameter_map.base + parameter_map.matrix @ vector, layout.flatten(data),
+                                   rtol=0, atol=1e-12)
+
+
+def test_compiled_osqp_solves_as_cvxpy_solves_the_same_problem():
+    run = bounded_toy_run()
+    for _ in range(20):
+        step = run.assemble()
+        values = run.qp_values(step)
+        found = run.qp.solve(values)
+        run.qp.problem.solve(solver="OSQP", **run.qp._options())
+        assert found.status == "optimal"
+        np.testing.assert_allclose(found.activations, np.clip(run.qp.activations.value, 0, 1), atol=1e-6)
+        assert found.bound_slack == pytest.approx(float(np.sum(run.qp.slack.value)), abs=1e-6)
+        run.advance(step, found.activations)
+
+
 def test_unreachable_force_returns_best_solution_with_warning():
     scenario = short_toy(forces=(ForceTarget("plane", lambda t: 500.0, weight=100.0),))
     with pytest.warns(InverseWarning, match="not reached"):

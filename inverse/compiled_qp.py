@@ -1,0 +1,168 @@
+"""Warm-started OSQP re-solves of a DPP cvxpy problem through its compiled parameter map.
+
+The solver data of a DPP problem are affine in its parameters: data(p) = data(0) + M p, with p
+every parameter's entries stacked. cvxpy's ``Problem.solve`` re-applies that map at each call
+through sparse-matrix bookkeeping that costs about 1 ms for the 24-muscle jaw, several times the
+OSQP solve itself. :class:`CompiledOsqp` reads data(0) and the columns of M once from cvxpy's
+own ``get_problem_data`` (the problem is compiled once; cvxpy caches the compilation and every
+later call only applies parameters), checks the map on a random p, and then, per solve,
+computes the data with one sparse product, updates the nonzero values of one persistent OSQP
+solver (fixed sparsity pattern: the union over the map) and re-solves from the previous
+solution. The data are exactly those cvxpy's OSQP interface would pass (P upper triangle, the
+equality and inequality rows stacked, l = (b, -inf), u = (b, G)).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.errors import SolverError
+
+AFFINE_TOLERANCE = 1e-9
+# the parts of cvxpy's OSQP data, in the order they are stacked into one vector
+MATRIX_PARTS = ("P", "A", "F")
+VECTOR_PARTS = ("q", "b", "G")
+
+
+@dataclass(frozen=True)
+class CompiledSolution:
+    """Primal values of the requested variables, the cvxpy-style status and OSQP's run time."""
+
+    values: dict
+    status: str
+    solve_time_s: float
+
+
+def parameter_vector(problem) -> np.ndarray:
+    """Every parameter's current value, raveled (column-major) and stacked in problem order."""
+    return np.concatenate([np.ravel(np.asarray(p.value, dtype=float), order="F") for p in problem.parameters()])
+
+
+def set_parameter_vector(problem, vector: np.ndarray) -> None:
+    start = 0
+    for parameter in problem.parameters():
+        part = vector[start:start + parameter.size]
+        parameter.value = np.reshape(part, parameter.shape, order="F") if parameter.shape else float(part[0])
+        start += parameter.size
+
+
+class _DataLayout:
+    """Where P (upper triangle), q, A, b, F and G sit in one flat data vector (dense blocks)."""
+
+    def __init__(self, data: dict):
+        n = int(data["n_var"])
+        self.shapes = {"P": (n, n), "A": (int(data["n_eq"]), n), "F": (int(data["n_ineq"]), n),
+                       "q": (n,), "b": (int(data["n_eq"]),), "G": (int(data["n_ineq"]),)}
+        sizes = [int(np.prod(self.shapes[k])) for k in MATRIX_PARTS + VECTOR_PARTS]
+        starts = np.concatenate([[0], np.cumsum(sizes)])
+        self.slices = {k: slice(int(starts[i]), int(starts[i + 1])) for i, k in enumerate(MATRIX_PARTS + VECTOR_PARTS)}
+
+    def flatten(self, data: dict) -> np.ndarray:
+        import scipy.sparse as sparse
+
+        parts = {"P": sparse.triu(data["P"]).toarray(), "A": data["A"].toarray(), "F": data["F"].toarray()}
+        parts.update({k: np.asarray(data[k], dtype=float) for k in VECTOR_PARTS})
+        return np.concatenate([np.ravel(parts[k], order="F") for k in MATRIX_PARTS + VECTOR_PARTS])
+
+    def indices(self, part: str, rows: np.ndarray, columns: np.ndarray) -> np.ndarray:
+        """Flat indices of the (row, column) entries of a matrix part."""
+        return self.slices[part].start + columns * self.shapes[part][0] + rows
+
+
+class ParameterMap:
+    """data(p) = base + matrix @ p for the OSQP data of ``problem``, read from cvxpy."""
+
+    def __init__(self, problem, solver_options: dict):
+        import scipy.sparse as sparse
+        from cvxpy.settings import PARAM_PROB
+
+        self._problem, self._options = problem, dict(solver_options)
+        saved = parameter_vector(problem)
+        size = saved.size
+        first = self._data(np.zeros(size))
+        self.layout = _DataLayout(first)
+        self.base = self.layout.flatten(first)
+        columns = [self.layout.flatten(self._data(np.eye(1, size, k)[0])) - self.base for k in range(size)]
+        self.matrix = sparse.csr_array(np.array(columns).T if columns else np.zeros((self.base.size, 0)))
+        self._check_affine(np.random.default_rng(0).uniform(0.1, 1.0, size))
+        self.columns_of = first[PARAM_PROB].var_id_to_col
+        set_parameter_vector(problem, saved)
+
+    def _data(self, vector: np.ndarray) -> dict:
+        set_parameter_vector(self._problem, vector)
+        data, _, _ = self._problem.get_problem_data("OSQP", enforce_dpp=True, solver_opts=dict(self._options))
+        return data
+
+    def _check_affine(self, vector: np.ndarray) -> None:
+        direct = self.layout.flatten(self._data(vector))
+        mapped = self.base + self.matrix @ vector
+        if np.max(np.abs(direct - mapped)) > AFFINE_TOLERANCE * max(1.0, np.max(np.abs(direct))):
+            raise SolverError("the QP's solver data are not affine in its parameters (is it DPP?)")
+
+    def pattern(self) -> np.ndarray:
+        """Entries that are nonzero for some parameter value."""
+        return (self.base != 0.0) | (abs(self.matrix).sum(axis=1) > 0)
+
+
+class CompiledOsqp:
+    """One persistent OSQP solver fed by a :class:`ParameterMap` of ``problem``."""
+
+    def __init__(self, problem, variables, solver_options: dict):
+        import osqp
+        import scipy.sparse as sparse
+
+        self.problem = problem
+        self.map = ParameterMap(problem, solver_options)
+        layout, pattern = self.map.layout, self.map.pattern()
+        p_rows, p_columns = self._nonzeros(pattern, "P")
+        a_rows, a_columns, self._a_index = self._constraint_nonzeros(pattern)
+        self._p_index = layout.indices("P", p_rows, p_columns)
+        self._offsets = {v.id: (self.map.columns_of[v.id], v.size) for v in variables}
+        data = self.map.base + self.map.matrix @ parameter_vector(problem)
+        matrix_p = sparse.csc_matrix((data[self._p_index], (p_rows, p_columns)), shape=layout.shapes["P"])
+        stacked = (layout.shapes["A"][0] + layout.shapes["F"][0], layout.shapes["P"][0])
+        matrix_a = sparse.csc_matrix((data[self._a_index], (a_rows, a_columns)), shape=stacked)
+        q, lower, upper = self._vectors(data)
+        self.solver = osqp.OSQP()
+        self.solver.setup(matrix_p, q, matrix_a, lower, upper, verbose=False, warm_starting=True,
+                          **solver_options)
+
+    def _nonzeros(self, pattern: np.ndarray, part: str) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, columns) of a part's pattern in compressed-column order."""
+        block = pattern[self.map.layout.slices[part]].reshape(self.map.layout.shapes[part], order="F")
+        columns, rows = np.nonzero(block.T)
+        return rows, columns
+
+    def _constraint_nonzeros(self, pattern: np.ndarray):
+        """A stacked over F, in compressed-column order, and the flat data index of each entry."""
+        layout = self.map.layout
+        a_rows, a_columns = self._nonzeros(pattern, "A")
+        f_rows, f_columns = self._nonzeros(pattern, "F")
+        rows = np.concatenate([a_rows, f_rows + layout.shapes["A"][0]])
+        columns = np.concatenate([a_columns, f_columns])
+        index = np.concatenate([layout.indices("A", a_rows, a_columns), layout.indices("F", f_rows, f_columns)])
+        order = np.lexsort((rows, columns))
+        return rows[order], columns[order], index[order]
+
+    def _vectors(self, data: np.ndarray):
+        slices = self.map.layout.slices
+        b, g = data[slices["b"]], data[slices["G"]]
+        return data[slices["q"]], np.concatenate([b, np.full(g.size, -np.inf)]), np.concatenate([b, g])
+
+    def solve(self) -> CompiledSolution:
+        """Re-solve with the problem's current parameter values, warm started."""
+        from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
+
+        data = self.map.base + self.map.matrix @ parameter_vector(self.problem)
+        q, lower, upper = self._vectors(data)
+        start = time.perf_counter()
+        self.solver.update(Px=data[self._p_index], Ax=data[self._a_index], q=q, l=lower, u=upper)
+        result = self.solver.solve(raise_error=False)
+        elapsed = time.perf_counter() - start
+        status = str(OSQP.STATUS_MAP.get(result.info.status_val, "solver_error"))
+        values = {} if result.x is None or not np.all(np.isfinite(result.x)) else {
+            key: np.array(result.x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
+        return CompiledSolution(values, status, elapsed)
