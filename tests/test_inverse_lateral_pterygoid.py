@@ -52,9 +52,9 @@ def test_incisor_target_is_9_mm_to_the_left(model):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured peak times (s): ripsm 0.02, ripsl 0.02, ripim 0.73, ripil 0.73, rspm 0.72, rspl 0.69: "
-    "each medial/lateral pair pulls the same way within 0.1 deg, so IPSL peaks with IPSM "
-    "(see models/lateral_pterygoid.py)"))
+    "measured peak times (s): ripsm 0.74, ripim 0.73, ripsl 0.74, ripil 0.73, rspm 0.72, rspl 0.70: "
+    "each medial/lateral pair pulls the same way within 0.1 deg, so IPSL peaks with IPSM, and no "
+    "group leads (see models/lateral_pterygoid.py)"))
 def test_initial_group_peaks_before_the_fine_control_group(l2_run):
     peaks = {m: float(l2_run.times_s[np.argmax(l2_run.activation(m))]) for m in COMPARTMENT_NAMES}
     early, late = max(peaks[m] for m in INITIAL), min(peaks[m] for m in FINE)

@@ -249,6 +249,30 @@ def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
         assert opensim_run["final_gape_mm"] == pytest.approx(-1e3 * run.marker_displacement_m("lowerincisor")[-1, 1])
 
 
+def test_fit_port_runs_are_the_fitted_models_own(sections, model, passive_lengths, tmp_path):
+    from jawport.porting import frames
+    from jawport.porting.dart_replica import simulate
+    from jawport.porting.muscle_fit import port_fit
+    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.porting.opensim_writer import write_opensim_model
+
+    forward = _present(sections, "forward", "passive_opening")
+    reported = _present(forward, "runs", "opensim_fit_port")
+    osim = write_opensim_model(port_fit(model, passive_lengths), tmp_path).osim
+    run = simulate_constant_excitations(osim, {}, QUICK.passive_duration_s, report_step_s=QUICK.report_step_s)
+    np.testing.assert_allclose(reported["incisor_mm"], 1e3 * run.marker_displacement_m("lowerincisor"), atol=1e-9)
+    replica = simulate(model, {}, QUICK.passive_duration_s).trajectories_mm["lowerincisor"]
+    replica_mm = frames.vector_to_si(replica - replica[0])
+    times = np.asarray(forward["runs"]["dart_replica"]["times_s"])
+    port_mm = np.column_stack([np.interp(times, reported["times_s"], np.asarray(reported["incisor_mm"])[:, k])
+                               for k in range(3)])
+    expected = float(np.sqrt(np.mean(np.sum((port_mm - replica_mm) ** 2, axis=1))))
+    versus = forward["versus_dart_replica"]["opensim_fit_port"]["incisor_rmse_mm"]
+    assert versus == pytest.approx(expected, rel=1e-6)
+    assert versus < forward["versus_dart_replica"]["opensim_port"]["incisor_rmse_mm"]
+    assert sections["forward"]["lateral_excursion"]["runs"]["opensim_fit_port"]["missing"].startswith("not run")
+
+
 def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_path):
     from jawport.porting.dart_port import DartPort
     from jawport.porting.opensim_writer import write_opensim_model

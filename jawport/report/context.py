@@ -101,6 +101,13 @@ class ReportContext:
         return self.artifact(CONVERTED_OSIM, lambda: write_opensim_model(self.ported, self.scratch("opensim")).osim)
 
     @cached_property
+    def fit_osim_path(self) -> Path:
+        """The force-length-fit port (two-DOF TMJ) written into the report's work folder."""
+        from jawport.porting.opensim_writer import write_opensim_model
+
+        return write_opensim_model(self.fitted, self.scratch("opensim-fit")).osim
+
+    @cached_property
     def dart_port(self):
         """The DART port: from the conversion's ``.skel`` when there is one, else from the ported model."""
         from jawport.porting.dart_port import DartPort

@@ -76,6 +76,17 @@ def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
     return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), str(context.osim_path), run)
 
 
+def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
+    """The force-length-fit port in OpenSim (``jawport convert --porting fit``)."""
+    from jawport.porting.opensim_simulation import simulate_constant_excitations
+
+    if scenario.name == "lateral_excursion":
+        raise Unavailable("not run: the lateral excursion compares the saloon-door ports")
+    run = simulate_constant_excitations(context.fit_osim_path, scenario.excitations, scenario.duration_s,
+                                        report_step_s=context.settings.report_step_s)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), str(context.fit_osim_path), run)
+
+
 def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
     from jawport.porting.dart_port import simulate_dart_port
 
@@ -117,6 +128,7 @@ def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
 ENGINES: tuple[tuple[str, Callable[[ReportContext, Scenario], Trajectory]], ...] = (
     ("dart_replica", replica_trajectory),
     ("opensim_port", opensim_trajectory),
+    ("opensim_fit_port", opensim_fit_trajectory),
     ("dart_port", dart_port_trajectory),
     ("fmu", fmu_trajectory),
 )
@@ -182,6 +194,7 @@ def scenario_figures(context: ReportContext, scenario: Scenario) -> dict:
             "opensim_port_vs_dart_port": guarded(port_comparison, scenario.name, raw),
             "versus_opensim_port": compare(runs, "opensim_port"),
             "versus_dart_port": compare(runs, "dart_port"),
+            "versus_dart_replica": compare(runs, "dart_replica"),
             "thesis_gape_mm": thesis_gapes_mm()[scenario.name]}
 
 
@@ -240,17 +253,20 @@ def gape_rows(data: dict) -> list[tuple]:
         figures = data[name]
         for engine, run in figures["runs"].items():
             if is_missing(run):
-                rows.append((name, engine, None, None, None, None, run["missing"]))
+                rows.append((name, engine, None, None, None, None, None, run["missing"]))
                 continue
-            versus = figures["versus_opensim_port"]
-            rmse = None if is_missing(versus) or engine not in versus else versus[engine]["incisor_rmse_mm"]
+            rmse = _rmse_versus(figures["versus_opensim_port"], engine)
             if engine == "dart_port" and not is_missing(figures["opensim_port_vs_dart_port"]):
                 rmse = figures["opensim_port_vs_dart_port"]["incisor_rmse_mm"]
             rows.append((name, engine, figures["duration_s"], run["final_gape_mm"], run["final_lateral_mm"], rmse,
-                         run["source"]))
+                         _rmse_versus(figures["versus_dart_replica"], engine), run["source"]))
         for label, value in figures["thesis_gape_mm"].items():
-            rows.append((name, label, None, value, None, None, "reported in the thesis"))
-    return rows + rest_rows(data["passive_opening_at_rest"])
+            rows.append((name, label, None, value, None, None, None, "reported in the thesis"))
+    return rows + [row[:6] + (None,) + row[6:] for row in rest_rows(data["passive_opening_at_rest"])]
+
+
+def _rmse_versus(versus: dict, engine: str) -> float | None:
+    return None if is_missing(versus) or engine not in versus else versus[engine]["incisor_rmse_mm"]
 
 
 def rest_rows(rest: dict) -> list[tuple]:
@@ -281,14 +297,14 @@ def tables(data: dict) -> list:
     from jawport.report.tables import table
 
     columns = ("scenario", "engine / reference", "duration [s]", "final gape [mm]", "final lateral (left) [mm]",
-               "incisor RMSE vs OpenSim port [mm]", "note")
+               "incisor RMSE vs OpenSim port [mm]", "incisor RMSE vs DART replica [mm]", "note")
     return [table("forward-gapes", "Forward simulations: incisor gape beside the thesis", columns, gape_rows(data))]
 
 
 def plots(data: dict) -> list:
     from jawport.report.plotting import Panel, Series, panel_plot
 
-    styles = {"dart_replica": "k-", "opensim_port": "r--", "dart_port": "b:", "fmu": "g-."}
+    styles = {"dart_replica": "k-", "opensim_port": "r--", "opensim_fit_port": "m-", "dart_port": "b:", "fmu": "g-."}
     found = []
     for name in SCENARIO_NAMES:
         figures = data[name]

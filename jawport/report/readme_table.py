@@ -15,7 +15,8 @@ from jawport.errors import ConversionError
 START_MARKER = "<!-- results:start -->"
 END_MARKER = "<!-- results:end -->"
 ENGINE_LABELS = MappingProxyType({
-    "dart_replica": "DART replica", "opensim_port": "OpenSim port", "dart_port": "DART port", "fmu": "FMU"})
+    "dart_replica": "DART replica", "opensim_port": "OpenSim port", "opensim_fit_port": "OpenSim fit port",
+    "dart_port": "DART port", "fmu": "FMU"})
 
 
 def read_report(path: Path) -> dict:
@@ -110,6 +111,10 @@ def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
                       f"{replica['rest_time_s']:g} s); pose of Appendix A's passive lengths {implied_text}; "
                       f"port (FMU, same time) {port_text}", "thesis OpenSim port 11.3 mm"))
     for scenario in ("passive_opening", "maximal_opening"):
+        parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(forward, scenario, 'versus_dart_replica', e, 'incisor_rmse_mm'), '{:.2f} mm')}"
+                 for e in ("opensim_port", "opensim_fit_port")]
+        found.append((f"{scenario.replace('_', ' ')}: OpenSim ports vs DART replica incisor RMSE", "; ".join(parts), "-"))
+    for scenario in ("passive_opening", "maximal_opening"):
         value, reason = _get(forward, scenario, "opensim_port_vs_dart_port", "incisor_rmse_mm")
         found.append((f"{scenario.replace('_', ' ')}: OpenSim port vs DART port incisor RMSE",
                       _cell(value, reason, "{:.2e} mm"), "< 0.5 mm"))
@@ -117,6 +122,7 @@ def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
     found.append(("maximal opening: FMU vs DART port incisor RMSE", _cell(value, reason, "{:.2e} mm"), "< 0.2 mm"))
     lateral = forward["lateral_excursion"]
     labels = {**ENGINE_LABELS, "opensim_port": "OpenSim saloon-door port", "dart_port": "DART saloon-door port"}
+    labels.pop("opensim_fit_port")
     parts = [f"{labels[e]} {_cell(*_get(lateral, 'runs', e, 'final_lateral_mm'), '{:.1f} mm')}" for e in labels]
     found.append((f"lateral excursion (rip, rsp) to the left at {lateral['duration_s']:g} s", "; ".join(parts),
                   "at least 5 mm"))
@@ -154,7 +160,8 @@ def timing_rows(sections: dict) -> list[tuple[str, str, str]]:
     forward, reason = _get(sections, "timings", "forward")
     if reason is not None:
         return [("forward simulation wall time", _cell(None, reason), "-")]
-    parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(forward, 'runs', e, 'wall_s'), '{:.3f} s')}" for e in ENGINE_LABELS]
+    parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(forward, 'runs', e, 'wall_s'), '{:.3f} s')}"
+             for e in ENGINE_LABELS if e in forward.get("runs", {})]
     ratios = forward["wall_time_ratios"]
     ratio = ratios.get("opensim_port_over_dart_port")
     return [(f"wall time of {forward['simulated_s']:g} s of passive opening", "; ".join(parts), "-"),
