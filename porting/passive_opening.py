@@ -81,7 +81,8 @@ def passive_opening_lengths(model: JawModel) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class StaticRest:
-    """The equilibrium pose of the passive jaw: gape (mm) and muscle lengths (mm)."""
+    """A jaw pose reached from ICP: gape (mm), muscle lengths (mm), rotation vector and
+    translation; :func:`static_rest` gives the passive jaw's equilibrium pose."""
 
     gape_mm: float
     muscle_lengths_mm: dict[str, float]

@@ -262,7 +262,7 @@ def gape_rows(data: dict) -> list[tuple]:
                          _rmse_versus(figures["versus_dart_replica"], engine), run["source"]))
         for label, value in figures["thesis_gape_mm"].items():
             rows.append((name, label, None, value, None, None, None, "reported in the thesis"))
-    return rows + [row[:6] + (None,) + row[6:] for row in rest_rows(data["passive_opening_at_rest"])]
+    return rows + rest_rows(data["passive_opening_at_rest"])
 
 
 def _rmse_versus(versus: dict, engine: str) -> float | None:
@@ -271,24 +271,25 @@ def _rmse_versus(versus: dict, engine: str) -> float | None:
 
 def rest_rows(rest: dict) -> list[tuple]:
     if is_missing(rest):
-        return [("passive opening at rest", "dart_replica", None, None, None, None, rest["missing"])]
+        return [("passive opening at rest", "dart_replica", None, None, None, None, None, rest["missing"])]
     replica = rest["dart_replica"]
     note = f"at rest after {replica['rest_time_s']:g} s" if replica["at_rest"] else "not at rest"
-    rows = [("passive opening at rest", "dart_replica", replica["rest_time_s"], replica["gape_mm"], None, None, note)]
+    rows = [("passive opening at rest", "dart_replica", replica["rest_time_s"], replica["gape_mm"],
+             None, None, None, note)]
     implied = rest["appendix_a_pose"]
     if is_missing(implied):
-        rows.append(("passive opening at rest", "Appendix A lengths", None, None, None, None, implied["missing"]))
+        rows.append(("passive opening at rest", "Appendix A lengths", None, None, None, None, None, implied["missing"]))
     else:
-        rows.append(("passive opening at rest", "Appendix A lengths", None, implied["gape_mm"], None, None,
+        rows.append(("passive opening at rest", "Appendix A lengths", None, implied["gape_mm"], None, None, None,
                      f"the pose of the thesis's passive lengths (worst mismatch "
                      f"{implied['worst_length_mismatch_percent']:.2f} %)"))
     fmu = rest["fmu_same_time"]
     if is_missing(fmu):
-        rows.append(("passive opening at rest", "fmu (port)", None, None, None, None, fmu["missing"]))
+        rows.append(("passive opening at rest", "fmu (port)", None, None, None, None, None, fmu["missing"]))
     else:
-        rows.append(("passive opening at rest", "fmu (port)", fmu["time_s"], fmu["gape_mm"], None, None,
+        rows.append(("passive opening at rest", "fmu (port)", fmu["time_s"], fmu["gape_mm"], None, None, None,
                      "the port after the same time"))
-    rows += [("passive opening at rest", label, None, value, None, None, "reported in the thesis")
+    rows += [("passive opening at rest", label, None, value, None, None, None, "reported in the thesis")
              for label, value in rest["thesis_gape_mm"].items()]
     return rows
 

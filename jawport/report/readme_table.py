@@ -111,9 +111,11 @@ def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
                       f"{replica['rest_time_s']:g} s); pose of Appendix A's passive lengths {implied_text}; "
                       f"port (FMU, same time) {port_text}", "thesis OpenSim port 11.3 mm"))
     for scenario in ("passive_opening", "maximal_opening"):
-        parts = [f"{ENGINE_LABELS[e]} {_cell(*_get(forward, scenario, 'versus_dart_replica', e, 'incisor_rmse_mm'), '{:.2f} mm')}"
+        parts = [f"{ENGINE_LABELS[e]} "
+                 f"{_cell(*_get(forward, scenario, 'versus_dart_replica', e, 'incisor_rmse_mm'), '{:.2f} mm')}"
                  for e in ("opensim_port", "opensim_fit_port")]
-        found.append((f"{scenario.replace('_', ' ')}: OpenSim ports vs DART replica incisor RMSE", "; ".join(parts), "-"))
+        found.append((f"{scenario.replace('_', ' ')}: OpenSim ports vs DART replica incisor RMSE",
+                      "; ".join(parts), "-"))
     for scenario in ("passive_opening", "maximal_opening"):
         value, reason = _get(forward, scenario, "opensim_port_vs_dart_port", "incisor_rmse_mm")
         found.append((f"{scenario.replace('_', ' ')}: OpenSim port vs DART port incisor RMSE",
