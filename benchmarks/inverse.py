@@ -34,7 +34,9 @@ def time_run(scenario_name: str, solver_name: str):
     from jawport.inverse.catalogue import build_scenario
     from jawport.inverse.controller import InverseRun, InverseWarning, timed_step
 
+    started = time.perf_counter()
     run = InverseRun(build_scenario(scenario_name), solver=solver_name)
+    print(f"set-up (scenario, DART plant, one compilation, parameter map): {time.perf_counter() - started:.3f} s")
     steps = int(round(run.scenario.duration_s / run.scenario.step_s))
     assembly, solve, solver = [], [], []
     frames = []

@@ -77,7 +77,6 @@ class ParameterMap:
 
     def __init__(self, problem, solver_options: dict):
         import scipy.sparse as sparse
-        from cvxpy.settings import PARAM_PROB
 
         self._problem, self._options = problem, dict(solver_options)
         saved = parameter_vector(problem)
@@ -88,7 +87,7 @@ class ParameterMap:
         columns = [self.layout.flatten(self._data(np.eye(1, size, k)[0])) - self.base for k in range(size)]
         self.matrix = sparse.csr_array(np.array(columns).T if columns else np.zeros((self.base.size, 0)))
         self._check_affine(np.random.default_rng(0).uniform(0.1, 1.0, size))
-        self.columns_of = first[PARAM_PROB].var_id_to_col
+        self.columns_of = _variable_columns(first)
         set_parameter_vector(problem, saved)
 
     def _data(self, vector: np.ndarray) -> dict:
@@ -105,6 +104,17 @@ class ParameterMap:
     def pattern(self) -> np.ndarray:
         """Entries that are nonzero for some parameter value."""
         return (self.base != 0.0) | (abs(self.matrix).sum(axis=1) > 0)
+
+
+def _variable_columns(data: dict) -> dict:
+    """Variable id -> first column in the solver's x, from the compiled program cvxpy returns."""
+    from cvxpy.settings import PARAM_PROB
+
+    columns = getattr(data.get(PARAM_PROB), "var_id_to_col", None)
+    if not isinstance(columns, dict):
+        raise SolverError("this cvxpy does not expose the compiled program's variable columns; "
+                          "use the CLARABEL solver")
+    return columns
 
 
 class CompiledOsqp:
