@@ -62,7 +62,6 @@ class ActivationQp:
     def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP"):
         import cvxpy as cp
 
-        self._cp = cp
         self.sizes = sizes
         self.solver = solver
         n = sizes.muscles
