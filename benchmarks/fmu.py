@@ -12,7 +12,7 @@ seconds from ICP at rest. Timed, each ``--repeats`` times (the fastest run count
 - fmpy: FMPy's ``FMU2Slave``, doStep + getReal of the incisor every 1 ms (instantiation
   excluded), and ``fmpy.simulate_fmu`` recording the incisor every 1 ms (everything included);
 - OpenSim: the OpenSim port of the same ported model, the same excitations and duration, with
-  :func:`jawport.porting.opensim_simulation.simulate_constant_excitations` (model loading
+  :func:`jawport.porting.engines.opensim.simulate_constant_excitations` (model loading
   included).
 
 Printed: the wall time of each, the real-time factor (simulated / wall time; goals >= 1000
@@ -115,8 +115,8 @@ def _simulate_fmu_seconds(build, duration: float, repeats: int) -> float:
 def _opensim_seconds(ported, scratch: Path, duration: float, repeats: int) -> float:
     import opensim
 
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
-    from jawport.porting.opensim_writer import write_opensim_model
+    from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.formats.opensim import write_opensim_model
 
     osim = write_opensim_model(ported, scratch / "opensim").osim
     opensim.Logger.setLevelString("warn")
@@ -130,8 +130,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     from jawport.fmu.build import build_fmu
     from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.artisynth_model import read_artisynth_model
-    from jawport.porting.muscle_porting import port_thesis_workflow
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.porting.methods.thesis import port_thesis_workflow
 
     ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
     with tempfile.TemporaryDirectory() as temporary:

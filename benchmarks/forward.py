@@ -28,11 +28,11 @@ def _model_files(folder: Path | None, scratch: Path) -> tuple[Path, Path]:
     if folder is not None:
         return next(folder.glob("*.osim")), next(folder.glob("*.skel"))
     from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.artisynth_model import read_artisynth_model
-    from jawport.porting.dart_skel_writer import write_skel
-    from jawport.porting.muscle_porting import port_thesis_workflow
-    from jawport.porting.opensim_writer import write_opensim_model
-    from jawport.porting.passive_opening import passive_opening_lengths
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.porting.formats.skel import write_skel
+    from jawport.porting.methods.thesis import port_thesis_workflow
+    from jawport.porting.formats.opensim import write_opensim_model
+    from jawport.porting.methods.passive_opening import passive_opening_lengths
 
     model = read_artisynth_model(hannam2008_folder())
     ported = port_thesis_workflow(model, passive_opening_lengths(model))
@@ -69,9 +69,9 @@ def main(argv: list[str] | None = None) -> int:
 
     import opensim
 
-    from jawport.porting.dart_port import DEFAULT_METHOD, DEFAULT_STEP_S, DartPort, simulate_dart_port
-    from jawport.porting.opensim_simulation import DEFAULT_ACCURACY, simulate_constant_excitations
-    from jawport.porting.port_comparison import compare_runs
+    from jawport.porting.engines.dart_port import DEFAULT_METHOD, DEFAULT_STEP_S, DartPort, simulate_dart_port
+    from jawport.porting.engines.opensim import DEFAULT_ACCURACY, simulate_constant_excitations
+    from jawport.validation.engines import compare_runs
 
     opensim.Logger.setLevelString("warn")
     with tempfile.TemporaryDirectory() as scratch:

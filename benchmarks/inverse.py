@@ -31,7 +31,7 @@ def pin_to_one_core() -> None:
 
 
 def time_run(scenario_name: str, solver_name: str):
-    from jawport.inverse.catalogue import build_scenario
+    from jawport.inverse.studies.catalogue import build_scenario
     from jawport.inverse.controller import InverseRun, InverseWarning, timed_step
 
     started = time.perf_counter()

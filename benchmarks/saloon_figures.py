@@ -22,11 +22,11 @@ import numpy as np
 
 from jawport.joints.saloon import VARIANTS, saloon_tmj_for
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
-from jawport.porting.convert_command import PORTING_METHODS
-from jawport.porting.opensim_saloon import check_spline_errors, saloon_opensim_document
-from jawport.porting.opensim_simulation import simulate_constant_excitations
-from jawport.porting.opensim_writer import opensim_document
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.commands.convert import PORTING_METHODS
+from jawport.porting.formats.opensim_saloon import check_spline_errors, saloon_opensim_document
+from jawport.porting.engines.opensim import simulate_constant_excitations
+from jawport.porting.formats.opensim import opensim_document
 
 DRIVES = {"right": {"rip": 1.0, "rsp": 1.0}, "left": {"lip": 1.0, "lsp": 1.0},
           "opening": {"lad": 1.0, "rad": 1.0}, "protrusion": {"lip": 1.0, "rip": 1.0, "lsp": 1.0, "rsp": 1.0}}
@@ -61,7 +61,7 @@ def two_dof_figures(runs, two_dof_runs) -> None:
 
 
 def dart_figure(ported, saloon, opensim_run) -> None:
-    from jawport.porting.dart_saloon import DartSaloon, simulate_dart_saloon
+    from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
 
     run = simulate_dart_saloon(DartSaloon.from_ported(ported, saloon), DRIVES["right"], DURATION_S, step_s=2.5e-4)
     difference = (run.markers_m["lowerincisor"] - opensim_run.markers_m["lowerincisor"]) * 1e3

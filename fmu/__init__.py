@@ -3,5 +3,5 @@
 :mod:`jawport.fmu.constants` takes the numbers from a ported model, :mod:`jawport.fmu.c_source`
 writes the C files (with the fixed model and FMI layers of ``c/``),
 :mod:`jawport.fmu.model_description` the XML, :mod:`jawport.fmu.build` compiles and zips, and
-:mod:`jawport.fmu.command` is ``jawport fmu build``.
+:mod:`jawport.commands.fmu` is ``jawport fmu build``.
 """

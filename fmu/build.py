@@ -22,7 +22,7 @@ from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_con
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.variables import fmu_variables
 from jawport.models.ported import PortedModel
-from jawport.porting.staging import write_bytes_atomically
+from jawport.staging import write_bytes_atomically
 
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),

@@ -1,10 +1,10 @@
 """The numbers the jaw FMU is built from, in SI, taken from a ported model.
 
-Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the articular
+Positions are ICP positions in the SI frame of :mod:`jawport.models.frames`; the articular
 path is the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to ``path_length_m`` and its
 end tangent beyond; the jaw damping is :class:`~jawport.joints.two_dof.JawDamping` (a force on
 the velocity of one jaw point, a torque on the angular velocity); the curves are
-the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry per distinct
+the Millard2012 rigid-tendon curves of :mod:`jawport.muscles.millard` (one entry per distinct
 curve), tabulated for the C code: each quintic Bezier segment of a curve is split into
 equal pieces, and on each piece the quintic Hermite interpolant of millard.py's exact value,
 slope and curvature at its two ends stands in for the curve. A segment gets
@@ -21,9 +21,9 @@ import numpy as np
 
 from jawport.errors import ModelError
 from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, two_dof_tmj_for
-from jawport.models.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
+from jawport.muscles.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.models.ported import PortedModel, PortedMuscle
-from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
+from jawport.models.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
 
 JAW_BODY = "jaw"
 MIN_PIECES = 16

@@ -1,7 +1,7 @@
 """The variables of the jaw FMU: one table for the C value references and modelDescription.xml.
 
 Inputs are the muscle excitations (named after the muscles, 0..1); outputs are SI values in
-the SI frame of :mod:`jawport.porting.frames` (x anterior, y up, z right). The TMJ reaction
+the SI frame of :mod:`jawport.models.frames` (x anterior, y up, z right). The TMJ reaction
 outputs are the wrench the joint exerts on the jaw (the constraint force of the reduced
 model plus the coordinate force laws, i.e. the soft limits), split between the two condyle
 points: the two forces sum to the wrench's force, their moments about the joint centre equal

@@ -74,7 +74,7 @@ class PeckLawArrays:
     parameters: object
 
     def terms(self, lengths_m: np.ndarray, rest_lengths_m: np.ndarray):
-        from jawport.models.peck import peck_active_factor, peck_passive_factor
+        from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 
         p = self.parameters
         length_mm = lengths_m * M_TO_MM
@@ -89,7 +89,7 @@ def _law_arrays(laws: tuple):
             return np.array([getattr(law, name) for law in laws], dtype=float)
         return LinearLawArrays(column("max_force_n"), column("stiffness_n_per_m"), column("damping_n_s_per_m"))
     if all(isinstance(law, PeckParameters) for law in laws):
-        from jawport.models.peck import PeckArrays
+        from jawport.muscles.peck import PeckArrays
 
         return PeckLawArrays(PeckArrays.from_parameters(laws))
     raise TypeError("a scenario's muscles must all use LinearMuscleLaw or all PeckParameters")

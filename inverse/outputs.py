@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from jawport.inverse.controller import InverseResult
-from jawport.porting.storage import write_storage
+from jawport.porting.formats.storage import write_storage
 
 AXES = ("x", "y", "z")
 

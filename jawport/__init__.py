@@ -1,8 +1,5 @@
-"""jawport: the ArtiSynth Hannam et al. 2008 jaw model ported to OpenSim, DART and FMI.
+"""jawport: the ArtiSynth Hannam et al. 2008 jaw model ported to OpenSim, DART and FMI."""
 
-Subpackages: ``jawport.models`` (the neutral model and the shipped models), ``jawport.porting``
-(readers, writers, muscle porting), ``jawport.joints`` (TMJ specifications),
-``jawport.inverse`` (the inverse QP) and ``jawport.fmu`` (the FMU generator).
-"""
+from jawport.version import __version__
 
-__version__ = "0.1.0"
+__all__ = ["__version__"]

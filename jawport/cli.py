@@ -11,15 +11,15 @@ import argparse
 import importlib
 import sys
 
-from jawport import __version__
+from jawport.version import __version__
 from jawport.errors import JawportError
 
 COMMAND_MODULES = (
-    "jawport.porting.convert_command",
-    "jawport.porting.simulate_command",
-    "jawport.report.command",
-    "jawport.fmu.command",
-    "jawport.inverse.command",
+    "jawport.commands.convert",
+    "jawport.commands.simulate",
+    "jawport.commands.report",
+    "jawport.commands.fmu",
+    "jawport.commands.inverse",
 )
 
 

@@ -2,7 +2,7 @@
 
 All lengths are millimetres and all positions are in ArtiSynth's world frame (x to the
 subject's left, y posterior, z up); masses are kilograms, forces newtons, times seconds.
-Writers for SI engines convert once, with :mod:`jawport.porting.frames`. No class here knows
+Writers for SI engines convert once, with :mod:`jawport.models.frames`. No class here knows
 an output format.
 """
 

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from jawport.errors import JawportError
-from jawport.porting.staging import write_bytes_atomically
+from jawport.staging import write_bytes_atomically
 from jawport.report.readme_table import read_report, replace_between_markers, results_markdown
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
+from jawport.porting.artisynth.model import read_artisynth_model
 
 FIXTURES = Path(__file__).parent / "fixtures"
 # Fixture folder -> (replaced file, line the message must point at).
@@ -45,6 +45,6 @@ def model():
 @pytest.fixture(scope="module")
 def passive_lengths(model):
     """Muscle lengths (mm) after the passive opening of the DART replica."""
-    from jawport.porting.passive_opening import passive_opening_lengths
+    from jawport.porting.methods.passive_opening import passive_opening_lengths
 
     return passive_opening_lengths(model)

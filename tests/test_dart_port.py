@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from jawport.cli import main
-from jawport.models.millard import tendon_force_n
-from jawport.porting.port_comparison import (
+from jawport.muscles.millard import tendon_force_n
+from jawport.validation.engines import (
     OPENER_SET,
     compare_opensim_and_dart,
     maximal_gape_table,
 )
-from jawport.porting.storage import read_storage
+from jawport.porting.formats.storage import read_storage
 
 dart = pytest.importorskip("dartpy")
 opensim = pytest.importorskip("opensim")
@@ -32,9 +32,9 @@ TABLE_TOLERANCE = 1e-8
 def ported():
     """The thesis workflow with the passive-opening lengths of the DART replica (the real port)."""
     from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.artisynth_model import read_artisynth_model
-    from jawport.porting.muscle_porting import port_thesis_workflow
-    from jawport.porting.passive_opening import passive_opening_lengths
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.porting.methods.thesis import port_thesis_workflow
+    from jawport.porting.methods.passive_opening import passive_opening_lengths
 
     model = read_artisynth_model(hannam2008_folder())
     return port_thesis_workflow(model, passive_opening_lengths(model))
@@ -42,8 +42,8 @@ def ported():
 
 @pytest.fixture(scope="module")
 def written(ported, tmp_path_factory):
-    from jawport.porting.dart_skel_writer import write_skel
-    from jawport.porting.opensim_writer import write_opensim_model
+    from jawport.porting.formats.skel import write_skel
+    from jawport.porting.formats.opensim import write_opensim_model
 
     opensim.Logger.setLevelString("warn")
     folder = tmp_path_factory.mktemp("port")
@@ -54,7 +54,7 @@ def written(ported, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def port(written):
-    from jawport.porting.dart_port import DartPort
+    from jawport.porting.engines.dart_port import DartPort
 
     return DartPort.from_skel(written[1])
 
@@ -82,8 +82,8 @@ def _skeleton_summary(skeleton):
 
 
 def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory_skeleton(ported, written):
-    from jawport.porting.dart_port import build_skeleton, read_skel_skeleton
-    from jawport.porting.dart_skel_writer import dart_port_spec
+    from jawport.porting.engines.dart_port import build_skeleton, read_skel_skeleton
+    from jawport.porting.formats.skel import dart_port_spec
 
     from_file = read_skel_skeleton(written[1])
     in_memory = build_skeleton(dart_port_spec(ported))
@@ -97,14 +97,14 @@ def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory
 
 
 def test_skel_file_reads_back_into_the_same_port_description(ported, written):
-    from jawport.porting.dart_skel_writer import dart_port_spec, read_dart_port_spec
+    from jawport.porting.formats.skel import dart_port_spec, read_dart_port_spec
 
     assert read_dart_port_spec(written[1]) == dart_port_spec(ported)
 
 
 def test_skel_reader_names_file_and_line_of_a_bad_attribute(written, tmp_path):
     from jawport.errors import ConversionError
-    from jawport.porting.dart_skel_writer import read_dart_port_spec
+    from jawport.porting.formats.skel import read_dart_port_spec
 
     text = written[1].read_text().replace('jaw_point_m="', 'jaw_point_m="x', 1)
     broken = tmp_path / "broken.skel"
@@ -208,8 +208,8 @@ def test_planar_map_follows_the_path_and_its_tangent_extension(port):
 def test_gravity_alone_accelerates_the_jaw_as_dart_and_the_mapping_say(ported):
     from dataclasses import replace
 
-    from jawport.porting.dart_port import DartPort
-    from jawport.porting.dart_skel_writer import dart_port_spec
+    from jawport.porting.engines.dart_port import DartPort
+    from jawport.porting.formats.skel import dart_port_spec
 
     spec = dart_port_spec(ported)
     no_muscles = DartPort.from_spec(replace(spec, muscles=spec.muscles[:0]))
@@ -224,7 +224,7 @@ def test_gravity_alone_accelerates_the_jaw_as_dart_and_the_mapping_say(ported):
 
 
 def test_step_halving_changes_the_maximal_opening_path_by_less_than_0_05_mm(port):
-    from jawport.porting.dart_port import DEFAULT_STEP_S, step_halving_difference_mm
+    from jawport.porting.engines.dart_port import DEFAULT_STEP_S, step_halving_difference_mm
 
     difference = step_halving_difference_mm(port, {n: 1.0 for n in OPENER_SET}, 1.0)
     print(f"step halving ({DEFAULT_STEP_S:g} s -> {DEFAULT_STEP_S / 2:g} s), 1 s maximal opening: {difference:.4f} mm")
@@ -232,7 +232,7 @@ def test_step_halving_changes_the_maximal_opening_path_by_less_than_0_05_mm(port
 
 
 def test_rosenbrock_default_follows_the_rk4_reference_at_1e_4_s(port):
-    from jawport.porting.dart_port import RK4_STEP_S, simulate_dart_port
+    from jawport.porting.engines.dart_port import RK4_STEP_S, simulate_dart_port
 
     excitations = {n: 1.0 for n in OPENER_SET}
     reference = simulate_dart_port(port, excitations, 0.1, step_s=RK4_STEP_S, method="rk4")

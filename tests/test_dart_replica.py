@@ -1,6 +1,6 @@
 """The ArtiSynth-faithful DART replica: passive opening, maximal opening, TMJ, step size.
 
-Every figure comes from dartpy runs of :mod:`jawport.porting.dart_replica`; the one
+Every figure comes from dartpy runs of :mod:`jawport.porting.engines.replica`; the one
 passive opening and the one maximal opening are shared by module fixtures.
 """
 
@@ -11,11 +11,11 @@ import pytest
 
 from jawport.errors import ModelError
 from jawport.joints.artisynth_tmj import artisynth_tmj_for, segment_arrays, signed_distance_mm
-from jawport.models.peck import peck_force_n
-from jawport.porting import dart_replica as replica
-from jawport.porting.muscle_porting import port_thesis_workflow
-from jawport.porting.muscle_table import appendix_a_passive_lengths_mm, read_thesis_appendix_a
-from jawport.porting.passive_opening import (
+from jawport.muscles.peck import peck_force_n
+from jawport.porting.engines import replica
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.formats.muscle_table import appendix_a_passive_lengths_mm, read_thesis_appendix_a
+from jawport.porting.methods.passive_opening import (
     PassiveOpeningSettings, passive_opening, pose_matching_lengths, static_rest)
 
 pytest.importorskip("dartpy")

@@ -25,8 +25,8 @@ from lxml import etree
 from jawport.cli import main
 from jawport.fmu.build import PLATFORM_FOLDER, build_fmu, compile_library
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
-from jawport.porting.muscle_porting import port_thesis_workflow
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.porting.methods.thesis import port_thesis_workflow
 
 OPENERS = {name: 1.0 for name in ("lip", "rip", "lsp", "rsp", "lad", "rad", "lgh", "rgh")}
 INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
@@ -133,7 +133,7 @@ def test_model_description_declares_capabilities_and_muscle_inputs(unzipped, por
 
 def _rmse_vs_dart_mm(ported, excitations, incisor):
     """Incisor RMSE and largest error (mm) of a 1 s run against jawport's DART port, and the DART path."""
-    from jawport.porting.dart_port import DartPort, simulate_dart_port
+    from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
 
     dart = simulate_dart_port(DartPort.from_ported(ported), excitations, 1.0)
     reference = dart.markers_m["lowerincisor"]
@@ -201,7 +201,7 @@ RETRACTORS = {"lpt": 1.0, "rpt": 1.0, "lad": 1.0, "rad": 1.0}
 def _reaction_run(fmus, ported, excitations):
     """TMJ forces and what the test rebuilds from the coordinates: COM, muscle pulls, jaw damping force."""
     from jawport.joints.two_dof import two_dof_tmj_for
-    from jawport.porting.frames import point_to_si
+    from jawport.models.frames import point_to_si
 
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
              *(f"tmj_{side}_force_{axis}" for side in ("left", "right") for axis in "xyz"),
@@ -304,8 +304,8 @@ def fibre_damped(ported, tmp_path_factory):
 @pytest.mark.parametrize("fibres", ["port", "fibre-damped"])
 def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmus, ported, fibres):
     from jawport.joints.two_dof import two_dof_tmj_for
-    from jawport.models.millard import millard_muscle, tendon_force_n
-    from jawport.porting.frames import point_to_si
+    from jawport.muscles.millard import millard_muscle, tendon_force_n
+    from jawport.models.frames import point_to_si
 
     model, build = (ported, fmus[2]) if fibres == "port" else request.getfixturevalue("fibre_damped")
     path = build.path
@@ -361,7 +361,7 @@ int main(void)
 
 
 def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path):
-    from jawport.models.millard import curve_value_and_slope, millard_muscle
+    from jawport.muscles.millard import curve_value_and_slope, millard_muscle
 
     sources = unzipped[2] / "sources"
     (tmp_path / "probe.c").write_text(CURVE_PROBE)

@@ -15,8 +15,8 @@ import pytest
 
 from jawport.fmu.build import PLATFORM_FOLDER, build_fmu
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
-from jawport.porting.muscle_porting import port_thesis_workflow
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.porting.methods.thesis import port_thesis_workflow
 
 CYCLES = 1000
 

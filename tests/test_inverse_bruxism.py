@@ -11,9 +11,9 @@ pytest.importorskip("cvxpy")
 pytest.importorskip("dartpy")
 
 from jawport.inverse.controller import InverseWarning, run_inverse  # noqa: E402
-from jawport.models.bruxism import CASES, INITIATION_S, POSTERIOR_NAME, bruxism_scenario  # noqa: E402
+from jawport.inverse.studies.bruxism import CASES, INITIATION_S, POSTERIOR_NAME, bruxism_scenario  # noqa: E402
 from jawport.models.shipped import hannam2008_folder  # noqa: E402
-from jawport.porting.artisynth_model import read_artisynth_model  # noqa: E402
+from jawport.porting.artisynth.model import read_artisynth_model  # noqa: E402
 
 CLOSERS = ("lat", "rat", "lmt", "rmt", "lpt", "rpt", "lsm", "rsm", "ldm", "rdm", "lmp", "rmp")
 

@@ -9,7 +9,7 @@ pytest.importorskip("cvxpy")
 pytest.importorskip("dartpy")
 
 from jawport.cli import main  # noqa: E402
-from jawport.porting.storage import read_storage  # noqa: E402
+from jawport.porting.formats.storage import read_storage  # noqa: E402
 
 
 def test_toy_command_writes_storage_and_plots(tmp_path, capsys):

@@ -9,7 +9,7 @@ pytest.importorskip("cvxpy")
 pytest.importorskip("dartpy")
 
 from jawport.inverse.controller import run_inverse  # noqa: E402
-from jawport.models.lateral_pterygoid import COMPARTMENT_NAMES, lateral_pterygoid_scenario  # noqa: E402
+from jawport.inverse.studies.lateral_pterygoid import COMPARTMENT_NAMES, lateral_pterygoid_scenario  # noqa: E402
 
 L1_WEIGHTS = (0.01, 0.1)
 INITIAL = ("ripsm", "rspm")

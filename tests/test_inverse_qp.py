@@ -18,7 +18,7 @@ from jawport.inverse.controller import InverseRun, InverseWarning, run_inverse  
 from jawport.inverse.scenario import (  # noqa: E402
     ForceBound, ForceTarget, LinearPrecondition, MovementTarget,
 )
-from jawport.models.toy import toy_scenario  # noqa: E402
+from jawport.inverse.studies.toy import toy_scenario  # noqa: E402
 
 
 def short_toy(**changes):

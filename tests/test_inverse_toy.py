@@ -9,7 +9,7 @@ pytest.importorskip("cvxpy")
 pytest.importorskip("dartpy")
 
 from jawport.inverse.controller import run_inverse  # noqa: E402
-from jawport.models.toy import toy_scenario  # noqa: E402
+from jawport.inverse.studies.toy import toy_scenario  # noqa: E402
 
 
 @pytest.fixture(scope="module")

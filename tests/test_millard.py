@@ -1,4 +1,4 @@
-"""jawport.models.millard against OpenSim 4.6 itself: curves, rigid-tendon muscle force, activation."""
+"""jawport.muscles.millard against OpenSim 4.6 itself: curves, rigid-tendon muscle force, activation."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from jawport.models import millard
+from jawport.muscles import millard
 from jawport.models.ported import MillardParameters
 
 opensim = pytest.importorskip("opensim")
@@ -18,7 +18,7 @@ MUSCLE_TOLERANCE = 0.01
 def appendix_a_parameters() -> list[MillardParameters]:
     """The thesis's Appendix A muscles (models/thesis_appendix_a.csv), in file order, with
     OpenSim's default fibre damping (the slider models keep OpenSim's default)."""
-    from jawport.porting.muscle_table import read_thesis_appendix_a
+    from jawport.porting.formats.muscle_table import read_thesis_appendix_a
 
     return [MillardParameters(max_isometric_force_n=row.max_force_n,
                               optimal_fiber_length_mm=row.opensim_ofl_mm,
@@ -29,7 +29,7 @@ def appendix_a_parameters() -> list[MillardParameters]:
 
 
 def appendix_a_names() -> list[str]:
-    from jawport.porting.muscle_table import read_thesis_appendix_a
+    from jawport.porting.formats.muscle_table import read_thesis_appendix_a
 
     return list(read_thesis_appendix_a())
 

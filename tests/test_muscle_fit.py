@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jawport.models import millard
-from jawport.porting import muscle_fit
-from jawport.porting.muscle_porting import port_thesis_workflow
+from jawport.muscles import millard
+from jawport.porting.methods import fit as muscle_fit
+from jawport.porting.methods.thesis import port_thesis_workflow
 
 
 @pytest.fixture(scope="module")

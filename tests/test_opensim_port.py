@@ -11,12 +11,12 @@ from lxml import etree
 from jawport.errors import ModelError
 from jawport.joints.two_dof import two_dof_tmj_for
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting import frames
-from jawport.porting.artisynth_model import read_artisynth_model
-from jawport.porting.muscle_geometry import moment_arm, moment_arms_over_opening
-from jawport.porting.muscle_porting import port_thesis_workflow
-from jawport.porting.opensim_simulation import simulate_constant_excitations
-from jawport.porting.opensim_writer import OPENING, PROTRUSION, write_opensim_model
+from jawport.models import frames
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.muscles.geometry import moment_arm, moment_arms_over_opening
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.engines.opensim import simulate_constant_excitations
+from jawport.porting.formats.opensim import OPENING, PROTRUSION, write_opensim_model
 
 opensim = pytest.importorskip("opensim")
 

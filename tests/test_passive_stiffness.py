@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from jawport.errors import ModelError
-from jawport.porting import frames
-from jawport.porting.dart_replica import stiffness_test_load
-from jawport.porting.muscle_fit import port_fit
-from jawport.porting.opensim_simulation import MarkerLoad, marker_load_force, simulate_constant_excitations
-from jawport.porting.stiffness_comparison import compare_passive_stiffness, opensim_stiffness_load
+from jawport.models import frames
+from jawport.porting.engines.replica import stiffness_test_load
+from jawport.porting.methods.fit import port_fit
+from jawport.porting.engines.opensim import MarkerLoad, marker_load_force, simulate_constant_excitations
+from jawport.validation.stiffness import compare_passive_stiffness, opensim_stiffness_load
 
 opensim = pytest.importorskip("opensim")
 pytest.importorskip("dartpy")

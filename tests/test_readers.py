@@ -10,11 +10,11 @@ import pytest
 from jawport.errors import ConversionError
 from jawport.joints.two_dof import two_dof_tmj_for
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth_model import read_artisynth_model
-from jawport.porting.artisynth_readers import read_landmarks
-from jawport.porting.muscle_geometry import muscle_lengths_mm
-from jawport.porting.muscle_porting import port_thesis_workflow
-from jawport.porting.muscle_table import read_thesis_appendix_a
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.porting.artisynth.readers import read_landmarks
+from jawport.muscles.geometry import muscle_lengths_mm
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.formats.muscle_table import read_thesis_appendix_a
 
 from conftest import BAD_INPUTS, model_folder_with
 

@@ -49,7 +49,7 @@ def sections(built):
 
 @pytest.fixture(scope="module")
 def ported(model, passive_lengths):
-    from jawport.porting.muscle_porting import port_thesis_workflow
+    from jawport.porting.methods.thesis import port_thesis_workflow
 
     return port_thesis_workflow(model, passive_lengths)
 
@@ -112,7 +112,7 @@ def test_summary_matches_the_model_and_the_installed_tools(sections, model):
 
 
 def test_summary_manifest_is_the_one_convert_writes(sections, ported, tmp_path):
-    from jawport.porting.convert_command import MANIFEST, convert
+    from jawport.commands.convert import MANIFEST, convert
 
     manifest = _present(sections, "summary", "manifest")
     convert(ported, hannam2008_folder(), tmp_path)
@@ -126,7 +126,7 @@ def test_summary_manifest_is_the_one_convert_writes(sections, ported, tmp_path):
 
 
 def test_appendix_a_rows_are_the_muscle_table_rows(sections, ported):
-    from jawport.porting.muscle_table import muscle_property_rows, read_thesis_appendix_a
+    from jawport.porting.formats.muscle_table import muscle_property_rows, read_thesis_appendix_a
 
     appendix = read_thesis_appendix_a()
     rows = _present(sections, "appendix_a")["muscles"]
@@ -145,7 +145,7 @@ def test_appendix_a_rows_are_the_muscle_table_rows(sections, ported):
 
 
 def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
-    from jawport.porting.muscle_fit import fit_muscle, muscle_lengths_mm
+    from jawport.porting.methods.fit import fit_muscle, muscle_lengths_mm
 
     rows = _present(sections, "appendix_a")["muscles"]
     if rows[0]["fit_optimal_fiber_length_mm"] is None:
@@ -161,7 +161,7 @@ def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
 
 def test_neutral_lengths_and_moment_arms_are_muscle_geometry_s(sections, model):
     from jawport.joints.two_dof import two_dof_tmj_for
-    from jawport.porting.muscle_geometry import moment_arm, muscle_length_mm
+    from jawport.muscles.geometry import moment_arm, muscle_length_mm
 
     geometry = _present(sections, "muscle_geometry")
     openings = geometry["opening_rad"]
@@ -192,7 +192,7 @@ def test_engine_differences_are_those_of_the_reported_curves(sections, model, en
 def test_opensim_curves_are_what_opensim_computes_on_the_written_model(sections, ported, tmp_path):
     import opensim
 
-    from jawport.porting.opensim_writer import write_opensim_model
+    from jawport.porting.formats.opensim import write_opensim_model
 
     curves = _present(sections, "muscle_geometry", "engines", "opensim")
     openings = sections["muscle_geometry"]["opening_rad"]
@@ -213,7 +213,7 @@ def test_opensim_curves_are_what_opensim_computes_on_the_written_model(sections,
 
 
 def test_force_length_errors_are_fit_report_s(sections, model, ported):
-    from jawport.porting.muscle_fit import force_length_error, muscle_lengths_mm
+    from jawport.porting.methods.fit import force_length_error, muscle_lengths_mm
 
     figures = _present(sections, "force_length")["muscles"]
     lengths = muscle_lengths_mm(model)
@@ -235,7 +235,7 @@ def _final_gape(run: dict) -> float:
 
 
 def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.report.forward import OPENERS, SIDES
 
     forward = _present(sections, "forward")
@@ -250,11 +250,11 @@ def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
 
 
 def test_fit_port_runs_are_the_fitted_models_own(sections, model, passive_lengths, tmp_path):
-    from jawport.porting import frames
-    from jawport.porting.dart_replica import simulate
-    from jawport.porting.muscle_fit import port_fit
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
-    from jawport.porting.opensim_writer import write_opensim_model
+    from jawport.models import frames
+    from jawport.porting.engines.replica import simulate
+    from jawport.porting.methods.fit import port_fit
+    from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.formats.opensim import write_opensim_model
 
     forward = _present(sections, "forward", "passive_opening")
     reported = _present(forward, "runs", "opensim_fit_port")
@@ -274,9 +274,9 @@ def test_fit_port_runs_are_the_fitted_models_own(sections, model, passive_length
 
 
 def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_path):
-    from jawport.porting.dart_port import DartPort
-    from jawport.porting.opensim_writer import write_opensim_model
-    from jawport.porting.port_comparison import compare_opensim_and_dart
+    from jawport.porting.engines.dart_port import DartPort
+    from jawport.porting.formats.opensim import write_opensim_model
+    from jawport.validation.engines import compare_opensim_and_dart
 
     reported = _present(sections, "forward", "passive_opening", "opensim_port_vs_dart_port")
     osim = write_opensim_model(ported, tmp_path).osim
@@ -286,8 +286,8 @@ def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_pat
 
 
 def test_replica_run_is_dart_replica_simulate(sections, model):
-    from jawport.porting import frames
-    from jawport.porting.dart_replica import simulate
+    from jawport.models import frames
+    from jawport.porting.engines.replica import simulate
 
     run = _present(sections, "forward", "passive_opening", "runs", "dart_replica")
     result = simulate(model, {}, QUICK.passive_duration_s)
@@ -297,7 +297,7 @@ def test_replica_run_is_dart_replica_simulate(sections, model):
 
 
 def test_thesis_gapes_stand_beside_the_runs(sections):
-    from jawport.porting.port_comparison import THESIS_MAXIMAL_GAPE_MM
+    from jawport.validation.engines import THESIS_MAXIMAL_GAPE_MM
 
     forward = _present(sections, "forward")
     assert forward["passive_opening"]["thesis_gape_mm"] == {"thesis OpenSim port": 11.3}
@@ -306,7 +306,7 @@ def test_thesis_gapes_stand_beside_the_runs(sections):
 
 
 def test_passive_rest_is_passive_opening_s(sections, model):
-    from jawport.porting.passive_opening import passive_opening
+    from jawport.porting.methods.passive_opening import passive_opening
 
     rest = _present(sections, "forward", "passive_opening_at_rest")
     opening = passive_opening(model)
@@ -315,8 +315,8 @@ def test_passive_rest_is_passive_opening_s(sections, model):
 
 
 def test_appendix_a_pose_is_pose_matching_lengths_s(sections, model):
-    from jawport.porting.muscle_table import appendix_a_passive_lengths_mm
-    from jawport.porting.passive_opening import pose_matching_lengths
+    from jawport.porting.formats.muscle_table import appendix_a_passive_lengths_mm
+    from jawport.porting.methods.passive_opening import pose_matching_lengths
 
     implied = _present(sections, "forward", "passive_opening_at_rest", "appendix_a_pose")
     assert implied["gape_mm"] == pose_matching_lengths(model, appendix_a_passive_lengths_mm()).gape_mm
@@ -337,7 +337,7 @@ def test_passive_stiffness_rmse_is_the_rms_distance_of_the_reported_paths(sectio
 
 def test_toy_figures_are_run_inverse_s(sections):
     from jawport.inverse.controller import run_inverse
-    from jawport.models.toy import toy_scenario
+    from jawport.inverse.studies.toy import toy_scenario
 
     toy = _present(sections, "inverse", "toy")
     result = run_inverse(toy_scenario(step_s=QUICK.inverse_step_s))
@@ -349,8 +349,8 @@ def test_toy_figures_are_run_inverse_s(sections):
 
 def test_bruxism_and_lateral_pterygoid_figures_are_run_inverse_s(sections, model):
     from jawport.inverse.controller import run_inverse
-    from jawport.models.bruxism import BITE_NAME, bruxism_scenario
-    from jawport.models.lateral_pterygoid import lateral_pterygoid_scenario
+    from jawport.inverse.studies.bruxism import BITE_NAME, bruxism_scenario
+    from jawport.inverse.studies.lateral_pterygoid import lateral_pterygoid_scenario
 
     lateral = _present(sections, "inverse", "lateral_pterygoid", "cases", "l2_0.1")
     result = run_inverse(lateral_pterygoid_scenario(model, l2=0.1, step_s=QUICK.inverse_step_s))

@@ -9,14 +9,14 @@ import pytest
 
 from jawport.errors import ConversionError
 from jawport.joints.saloon import BlendRamp, saloon_tmj_for
-from jawport.porting import frames
+from jawport.models import frames
 
 opensim = pytest.importorskip("opensim")
 
-from jawport.porting.opensim_saloon import (  # noqa: E402
+from jawport.porting.formats.opensim_saloon import (  # noqa: E402
     check_spline_errors, refuse_coupler_functions, saloon_opensim_document)
-from jawport.porting.opensim_simulation import simulate_constant_excitations  # noqa: E402
-from jawport.porting.opensim_writer import opensim_document  # noqa: E402
+from jawport.porting.engines.opensim import simulate_constant_excitations  # noqa: E402
+from jawport.porting.formats.opensim import opensim_document  # noqa: E402
 
 VARIANTS = ("saloon", "saloon-path")
 RIGHT_PTERYGOID = {"rip": 1.0, "rsp": 1.0}
@@ -30,7 +30,7 @@ M_TO_MM = 1e3
 @pytest.fixture(scope="module")
 def ported(model):
     """The ported model ``jawport convert`` writes by default."""
-    from jawport.porting.convert_command import PORTING_METHODS
+    from jawport.commands.convert import PORTING_METHODS
 
     return PORTING_METHODS["passive-opening"](model)
 
@@ -201,7 +201,7 @@ def test_without_lateral_force_the_saloon_door_moves_as_the_two_dof_joint(runs, 
 
 @pytest.fixture(scope="module")
 def converted(ported, tmp_path_factory):
-    from jawport.porting.saloon_conversion import write_saloon_models
+    from jawport.porting.conversion import write_saloon_models
 
     return {variant: write_saloon_models(ported, variant, tmp_path_factory.mktemp(variant)) for variant in VARIANTS}
 
@@ -222,7 +222,7 @@ def test_conversion_writes_both_engines_models_and_records_the_approximation(con
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_dart_saloon_door_follows_opensim_within_0_5_mm_rmse(runs, converted, variant):
-    from jawport.porting.dart_saloon import DartSaloon, coupling_error_rad, kinematic_error_m, simulate_dart_saloon
+    from jawport.porting.engines.dart_saloon import DartSaloon, coupling_error_rad, kinematic_error_m, simulate_dart_saloon
 
     dart_model = DartSaloon.from_skel(converted[variant].skel)
     assert dart_model.saloon.variant == variant
@@ -240,7 +240,7 @@ def test_convert_command_writes_the_saloon_door_models_and_records_the_tmj(tmp_p
     import json
 
     from jawport.cli import main
-    from jawport.porting.dart_saloon import DartSaloon
+    from jawport.porting.engines.dart_saloon import DartSaloon
 
     output = tmp_path / "out"
     assert main(["convert", "-o", str(output), "--tmj", "saloon"]) == 0

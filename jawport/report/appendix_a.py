@@ -1,8 +1,8 @@
 """Section "Appendix A reproduced": per muscle, jawport's porting beside the thesis's Table 3.
 
-Rows come from :func:`jawport.porting.muscle_table.muscle_property_rows` (the rows of
+Rows come from :func:`jawport.porting.formats.muscle_table.muscle_property_rows` (the rows of
 ``muscle_properties.csv``) for the thesis workflow and for the force-length fit; the thesis
-values from :func:`jawport.porting.muscle_table.read_thesis_appendix_a`.
+values from :func:`jawport.porting.formats.muscle_table.read_thesis_appendix_a`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ def percent(value: float, reference: float) -> float:
 
 def method_rows(ported, appendix) -> dict:
     """The muscle table of one ported model, numbers as floats, keyed by muscle."""
-    from jawport.porting.muscle_table import muscle_property_rows
+    from jawport.porting.formats.muscle_table import muscle_property_rows
 
     rows = {}
     for row in muscle_property_rows(ported, appendix):
@@ -30,7 +30,7 @@ def method_rows(ported, appendix) -> dict:
 
 
 def compute(context: ReportContext) -> dict:
-    from jawport.porting.muscle_table import read_thesis_appendix_a
+    from jawport.porting.formats.muscle_table import read_thesis_appendix_a
 
     appendix = read_thesis_appendix_a()
     context.note("passive opening of the replica (thesis workflow)")

@@ -9,8 +9,8 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from jawport import __version__
-from jawport.porting.staging import staged_directory
+from jawport.version import __version__
+from jawport.staging import staged_directory
 from jawport.report.context import ReportContext
 from jawport.report.guard import failure_reason, guarded, is_missing, missing
 from jawport.report.jsonable import jsonable, missing_entries

@@ -59,7 +59,7 @@ class ReportContext:
 
     @cached_property
     def model(self):
-        from jawport.porting.artisynth_model import read_artisynth_model
+        from jawport.porting.artisynth.model import read_artisynth_model
 
         return read_artisynth_model(self.model_folder)
 
@@ -72,7 +72,7 @@ class ReportContext:
     @cached_property
     def passive_lengths_mm(self):
         """Muscle lengths after the passive opening, as ``jawport convert`` finds them (or None)."""
-        from jawport.porting.convert_command import passive_opening_lengths
+        from jawport.commands.convert import passive_opening_lengths
 
         began = time.perf_counter()
         lengths = passive_opening_lengths(self.model)
@@ -82,35 +82,35 @@ class ReportContext:
     @cached_property
     def ported(self):
         """The thesis-workflow port (``jawport convert``'s default) from the passive lengths."""
-        from jawport.porting.muscle_porting import port_thesis_workflow
+        from jawport.porting.methods.thesis import port_thesis_workflow
 
         return port_thesis_workflow(self.model, self.passive_lengths_mm)
 
     @cached_property
     def fitted(self):
         """The force-length-fit port, composed as ``jawport convert --porting fit`` composes it."""
-        from jawport.porting.muscle_fit import port_fit
+        from jawport.porting.methods.fit import port_fit
 
         return port_fit(self.model, self.passive_lengths_mm)
 
     @cached_property
     def osim_path(self) -> Path:
         """The conversion's ``.osim`` when the conversion output holds one, else one written here."""
-        from jawport.porting.opensim_writer import write_opensim_model
+        from jawport.porting.formats.opensim import write_opensim_model
 
         return self.artifact(CONVERTED_OSIM, lambda: write_opensim_model(self.ported, self.scratch("opensim")).osim)
 
     @cached_property
     def fit_osim_path(self) -> Path:
         """The force-length-fit port (two-DOF TMJ) written into the report's work folder."""
-        from jawport.porting.opensim_writer import write_opensim_model
+        from jawport.porting.formats.opensim import write_opensim_model
 
         return write_opensim_model(self.fitted, self.scratch("opensim-fit")).osim
 
     @cached_property
     def dart_port(self):
         """The DART port: from the conversion's ``.skel`` when there is one, else from the ported model."""
-        from jawport.porting.dart_port import DartPort
+        from jawport.porting.engines.dart_port import DartPort
 
         skel = self.converted_file(CONVERTED_SKEL)
         if skel is not None and skel.is_file():

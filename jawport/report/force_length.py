@@ -1,9 +1,9 @@
 """Section "force-length curves per muscle": Peck (ArtiSynth) vs Millard (ported), both methods.
 
-Errors are :func:`jawport.porting.muscle_fit.fit_report` over the muscle's lengths in the
+Errors are :func:`jawport.porting.methods.fit.fit_report` over the muscle's lengths in the
 two-DOF TMJ's range of motion (RMS error / max force, active at full activation and passive);
-the curves are :func:`~jawport.porting.muscle_fit.peck_tension_n` and
-:func:`~jawport.porting.muscle_fit.millard_tension_n` sampled over that length range.
+the curves are :func:`~jawport.porting.methods.fit.peck_tension_n` and
+:func:`~jawport.porting.methods.fit.millard_tension_n` sampled over that length range.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ def _error(error) -> dict:
 
 
 def curves(muscle, parameters_by_method: dict, lengths_mm: np.ndarray) -> dict:
-    from jawport.porting.muscle_fit import millard_tension_n, peck_tension_n
+    from jawport.porting.methods.fit import millard_tension_n, peck_tension_n
 
     active, passive = peck_tension_n(muscle, lengths_mm)
     found = {"length_mm": lengths_mm, "peck_active_n": active, "peck_passive_n": passive}
@@ -34,7 +34,7 @@ def curves(muscle, parameters_by_method: dict, lengths_mm: np.ndarray) -> dict:
 
 
 def compute(context: ReportContext) -> dict:
-    from jawport.porting.muscle_fit import fit_report
+    from jawport.porting.methods.fit import fit_report
 
     rows = fit_report(context.model, context.fitted, context.ported, context.tmj)
     muscles = {}

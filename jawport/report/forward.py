@@ -1,12 +1,12 @@
 """Section "forward simulations": passive opening, maximal opening and lateral excursion.
 
-Incisor trajectories of the DART replica (:func:`jawport.porting.dart_replica.simulate`), the
-OpenSim port (:func:`jawport.porting.opensim_simulation.simulate_constant_excitations`), the
-DART port (:func:`jawport.porting.dart_port.simulate_dart_port`) and the FMU (fmpy), all as
+Incisor trajectories of the DART replica (:func:`jawport.porting.engines.replica.simulate`), the
+OpenSim port (:func:`jawport.porting.engines.opensim.simulate_constant_excitations`), the
+DART port (:func:`jawport.porting.engines.dart_port.simulate_dart_port`) and the FMU (fmpy), all as
 displacements of ``lowerincisor`` from its start in mm, SI axes (x anterior, y up, z right).
 Gape is the vertical opening (-y). The thesis's numbers stand beside them. The lateral
 excursion needs a TMJ that can move sideways: there "opensim_port" and "dart_port" are the
-saloon-door ports (:mod:`jawport.porting.opensim_saloon`, :mod:`jawport.porting.dart_saloon`).
+saloon-door ports (:mod:`jawport.porting.formats.opensim_saloon`, :mod:`jawport.porting.engines.dart_saloon`).
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ def scenarios(context: ReportContext) -> tuple[Scenario, ...]:
 
 
 def replica_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.porting import frames
-    from jawport.porting.dart_replica import simulate
+    from jawport.models import frames
+    from jawport.porting.engines.replica import simulate
 
     result = simulate(context.model, scenario.excitations, scenario.duration_s)
     track = result.trajectories_mm["lowerincisor"]
@@ -67,7 +67,7 @@ def replica_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
 
 
 def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.porting.engines.opensim import simulate_constant_excitations
 
     if scenario.name == "lateral_excursion":
         return saloon_opensim_trajectory(context, scenario)
@@ -78,7 +78,7 @@ def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
 
 def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
     """The force-length-fit port in OpenSim (``jawport convert --porting fit``)."""
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.porting.engines.opensim import simulate_constant_excitations
 
     if scenario.name == "lateral_excursion":
         raise Unavailable("not run: the lateral excursion compares the saloon-door ports")
@@ -88,7 +88,7 @@ def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
 
 
 def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.porting.dart_port import simulate_dart_port
+    from jawport.porting.engines.dart_port import simulate_dart_port
 
     if scenario.name == "lateral_excursion":
         return saloon_dart_trajectory(context, scenario)
@@ -98,8 +98,8 @@ def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajecto
 
 
 def saloon_opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
-    from jawport.porting.saloon_conversion import write_saloon_models
+    from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.conversion import write_saloon_models
 
     written = write_saloon_models(context.ported, "saloon", context.scratch("saloon"))
     run = simulate_constant_excitations(written.osim, scenario.excitations, scenario.duration_s,
@@ -109,7 +109,7 @@ def saloon_opensim_trajectory(context: ReportContext, scenario: Scenario) -> Tra
 
 def saloon_dart_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
     from jawport.joints.saloon import saloon_tmj_for
-    from jawport.porting.dart_saloon import DartSaloon, simulate_dart_saloon
+    from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
 
     saloon = DartSaloon.from_ported(context.ported, saloon_tmj_for(context.model, "saloon"))
     run = simulate_dart_saloon(saloon, scenario.excitations, scenario.duration_s,
@@ -175,8 +175,8 @@ def _paired(runner, context: ReportContext, scenario: Scenario):
 
 
 def port_comparison(name: str, raw: dict) -> dict:
-    """OpenSim port vs DART port by :func:`jawport.porting.port_comparison.compare_runs`."""
-    from jawport.porting.port_comparison import compare_runs
+    """OpenSim port vs DART port by :func:`jawport.validation.engines.compare_runs`."""
+    from jawport.validation.engines import compare_runs
 
     if raw.get("opensim_port") is None or raw.get("dart_port") is None:
         return missing("needs both an OpenSim port run and a DART port run")
@@ -199,16 +199,16 @@ def scenario_figures(context: ReportContext, scenario: Scenario) -> dict:
 
 
 def thesis_gapes_mm() -> dict:
-    """The thesis's gapes: maximal from :mod:`jawport.porting.port_comparison`, passive from ch. 6."""
-    from jawport.porting.port_comparison import THESIS_MAXIMAL_GAPE_MM
+    """The thesis's gapes: maximal from :mod:`jawport.validation.engines`, passive from ch. 6."""
+    from jawport.validation.engines import THESIS_MAXIMAL_GAPE_MM
 
     return {"passive_opening": dict(THESIS_PASSIVE_GAPE_MM), "maximal_opening": dict(THESIS_MAXIMAL_GAPE_MM),
             "lateral_excursion": {}}
 
 
 def passive_rest(context: ReportContext) -> dict:
-    """The passive opening run to rest by :func:`jawport.porting.passive_opening.passive_opening`."""
-    from jawport.porting.passive_opening import passive_opening
+    """The passive opening run to rest by :func:`jawport.porting.methods.passive_opening.passive_opening`."""
+    from jawport.porting.methods.passive_opening import passive_opening
 
     opening = passive_opening(context.model)
     return {"dart_replica": {"gape_mm": opening.gape_mm, "rest_time_s": opening.rest_time_s,
@@ -220,8 +220,8 @@ def passive_rest(context: ReportContext) -> dict:
 
 def appendix_a_pose(context: ReportContext) -> dict:
     """The jaw pose whose muscle lengths best match the passive lengths Appendix A implies."""
-    from jawport.porting.muscle_table import appendix_a_passive_lengths_mm
-    from jawport.porting.passive_opening import pose_matching_lengths
+    from jawport.porting.formats.muscle_table import appendix_a_passive_lengths_mm
+    from jawport.porting.methods.passive_opening import pose_matching_lengths
 
     lengths = appendix_a_passive_lengths_mm()
     pose = pose_matching_lengths(context.model, lengths)

@@ -1,8 +1,8 @@
 """Section "inverse studies": the toy (ch. 3), bruxism (ch. 4) and lateral pterygoid (ch. 5).
 
 Every run is :func:`jawport.inverse.controller.run_inverse` on the scenarios of
-:mod:`jawport.models.toy`, :mod:`jawport.models.bruxism` and
-:mod:`jawport.models.lateral_pterygoid`; the thesis's reported values stand beside them.
+:mod:`jawport.inverse.studies.toy`, :mod:`jawport.inverse.studies.bruxism` and
+:mod:`jawport.inverse.studies.lateral_pterygoid`; the thesis's reported values stand beside them.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def series(result) -> dict:
 
 
 def toy_study(context: ReportContext) -> dict:
-    from jawport.models.toy import toy_scenario
+    from jawport.inverse.studies.toy import toy_scenario
 
     result, notes = run_recorded(toy_scenario(step_s=context.settings.inverse_step_s))
     others = [float(result.activation(f"muscle{k}").max()) for k in (1, 2, 4, 5)]
@@ -72,14 +72,14 @@ def toy_study(context: ReportContext) -> dict:
 
 
 def bruxism_study(context: ReportContext) -> dict:
-    from jawport.models.bruxism import CASES
+    from jawport.inverse.studies.bruxism import CASES
 
     return {name: guarded(_bruxism_case, context, name) for name in CASES}
 
 
 def _bruxism_case(context: ReportContext, name: str) -> dict:
-    from jawport.inverse.catalogue import regularisation
-    from jawport.models.bruxism import BITE_NAME, bruxism_scenario
+    from jawport.inverse.studies.catalogue import regularisation
+    from jawport.inverse.studies.bruxism import BITE_NAME, bruxism_scenario
 
     l2, l1 = regularisation(name, "l2", None)
     result, notes = run_recorded(bruxism_scenario(context.model, name, step_s=context.settings.inverse_step_s,
@@ -99,8 +99,8 @@ def active_counts(activations: np.ndarray) -> np.ndarray:
 
 
 def lateral_pterygoid_study(context: ReportContext) -> dict:
-    from jawport.inverse.catalogue import regularisation
-    from jawport.models.lateral_pterygoid import lateral_pterygoid_scenario
+    from jawport.inverse.studies.catalogue import regularisation
+    from jawport.inverse.studies.lateral_pterygoid import lateral_pterygoid_scenario
 
     cases = {"l2_0.1": ("l2", None), "l1_0.01": ("l1", 0.01), "l1_0.1": ("l1", 0.1)}
     found = {}

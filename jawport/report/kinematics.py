@@ -1,6 +1,6 @@
 """Section "muscle lengths and moment arms over the opening range": neutral vs OpenSim vs DART.
 
-The neutral figures come from :mod:`jawport.porting.muscle_geometry`; OpenSim's from the
+The neutral figures come from :mod:`jawport.muscles.geometry`; OpenSim's from the
 written ``.osim`` (``Muscle.getLength``, ``Muscle.computeMomentArm`` about ``tmj_opening``,
 protrusion held at 0); DART's from the DART port's skeleton. Lengths and moment arms in mm.
 """
@@ -23,7 +23,7 @@ def opening_angles_rad(context: ReportContext) -> np.ndarray:
 
 
 def neutral_curves(context: ReportContext, openings_rad) -> dict:
-    from jawport.porting.muscle_geometry import moment_arms_over_opening, muscle_length_mm
+    from jawport.muscles.geometry import moment_arms_over_opening, muscle_length_mm
 
     model, tmj = context.model, context.tmj
     return {m.name: {

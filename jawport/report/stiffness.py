@@ -1,6 +1,6 @@
 """Section "passive stiffness": the DART Peck replica and both OpenSim ports under an incisor load.
 
-Figures of :func:`jawport.porting.stiffness_comparison.compare_passive_stiffness` (paths in mm,
+Figures of :func:`jawport.validation.stiffness.compare_passive_stiffness` (paths in mm,
 OpenSim ground frame; downward
 incisor load 0 -> 5 N over 4.5 s, back to 0 at 10 s, muscles unexcited): incisor RMSE of the
 fit-method and thesis-workflow OpenSim ports against the replica. Issue 3 asks the fit to stay
@@ -25,7 +25,7 @@ def _track(track) -> dict:
 
 
 def compute(context: ReportContext) -> dict:
-    from jawport.porting.stiffness_comparison import compare_passive_stiffness
+    from jawport.validation.stiffness import compare_passive_stiffness
 
     context.note("replica and two OpenSim ports, 10 s each")
     result = compare_passive_stiffness(context.model, context.passive_lengths_mm, context.scratch("stiffness"),

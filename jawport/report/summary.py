@@ -64,8 +64,8 @@ def _joints(context: ReportContext) -> list[dict]:
 def _saloon_joint(context: ReportContext) -> dict:
     """The saloon-door TMJ the lateral-excursion runs use, as ``jawport convert --tmj saloon`` records it."""
     from jawport.joints.saloon import saloon_tmj_for
-    from jawport.porting.opensim_saloon import check_spline_errors
-    from jawport.porting.saloon_conversion import saloon_manifest_entry
+    from jawport.porting.formats.opensim_saloon import check_spline_errors
+    from jawport.porting.conversion import saloon_manifest_entry
 
     saloon = saloon_tmj_for(context.model, "saloon")
     return {"name": f"tmj ({saloon.variant})", **saloon_manifest_entry(saloon, check_spline_errors(saloon))}
@@ -103,7 +103,7 @@ def _manifest(context: ReportContext) -> dict:
 
 def _computed_manifest(context: ReportContext) -> dict:
     """The manifest ``jawport convert`` writes, from a conversion into a scratch folder."""
-    from jawport.porting.convert_command import MANIFEST, convert
+    from jawport.commands.convert import MANIFEST, convert
 
     folder = context.scratch("convert")
     convert(context.ported, context.model_folder, folder)

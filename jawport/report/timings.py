@@ -1,9 +1,9 @@
 """Section "timings": conversion and forward simulation, OpenSim vs DART vs FMU, measured now.
 
 Each figure is the wall time of one call in this run: reading the model
-(:func:`~jawport.porting.artisynth_model.read_artisynth_model`), porting
-(:func:`~jawport.porting.muscle_porting.port_thesis_workflow`), writing the outputs
-(:func:`~jawport.porting.convert_command.convert`), and the same passive opening simulated by
+(:func:`~jawport.porting.artisynth.model.read_artisynth_model`), porting
+(:func:`~jawport.porting.methods.thesis.port_thesis_workflow`), writing the outputs
+(:func:`~jawport.commands.convert.convert`), and the same passive opening simulated by
 the OpenSim port (model loading included), the DART port, the FMU (FMPy) and the DART replica.
 """
 
@@ -24,9 +24,9 @@ def timed(call, *args) -> dict:
 
 
 def conversion_timings(context: ReportContext) -> dict:
-    from jawport.porting.artisynth_model import read_artisynth_model
-    from jawport.porting.convert_command import convert
-    from jawport.porting.muscle_porting import port_thesis_workflow
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.commands.convert import convert
+    from jawport.porting.methods.thesis import port_thesis_workflow
 
     lengths = context.passive_lengths_mm
     found = {"read_model": timed(read_artisynth_model, context.model_folder),
@@ -40,9 +40,9 @@ def conversion_timings(context: ReportContext) -> dict:
 
 def forward_calls(context: ReportContext) -> dict:
     """One zero-argument call per engine, each simulating the passive opening."""
-    from jawport.porting.dart_port import simulate_dart_port
-    from jawport.porting.dart_replica import simulate
-    from jawport.porting.opensim_simulation import simulate_constant_excitations
+    from jawport.porting.engines.dart_port import simulate_dart_port
+    from jawport.porting.engines.replica import simulate
+    from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.report.fmu_run import simulate_fmu_incisor
 
     duration, step = context.settings.timing_duration_s, context.settings.report_step_s

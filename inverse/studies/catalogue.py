@@ -1,0 +1,40 @@
+"""The named studies of thesis ch. 3-5 and how --reg/--weight map onto their regularisation."""
+
+from __future__ import annotations
+
+from jawport.inverse.scenario import InverseScenario
+
+SCENARIOS = ("toy", "bruxism-molar-out", "bruxism-molar-in", "bruxism-canine-out",
+             "bruxism-canine-in", "lateral-pterygoid")
+DEFAULT_L2 = {"toy": 1e-3, "lateral-pterygoid": 0.1}
+BRUXISM_L2 = 0.01
+DEFAULT_L1 = 0.05
+L2_WITH_L1 = 1e-9
+
+
+def regularisation(name: str, reg: str, weight: float | None) -> tuple[float, float]:
+    """(l2, l1) for a scenario: L2 uses the weight; L1 adds L2 1e-9 as ch. 5 does."""
+    if reg == "l1":
+        return L2_WITH_L1, DEFAULT_L1 if weight is None else weight
+    default = DEFAULT_L2.get(name, BRUXISM_L2)
+    return (default if weight is None else weight), 0.0
+
+
+def build_scenario(name: str, reg: str = "l2", weight: float | None = None,
+                   step_s: float = 0.01) -> InverseScenario:
+    l2, l1 = regularisation(name, reg, weight)
+    if name == "toy":
+        from jawport.inverse.studies.toy import toy_scenario
+
+        return toy_scenario(step_s=step_s, l2=l2, l1=l1)
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+
+    model = read_artisynth_model(hannam2008_folder())
+    if name == "lateral-pterygoid":
+        from jawport.inverse.studies.lateral_pterygoid import lateral_pterygoid_scenario
+
+        return lateral_pterygoid_scenario(model, l2=l2, l1=l1, step_s=step_s)
+    from jawport.inverse.studies.bruxism import bruxism_scenario
+
+    return bruxism_scenario(model, name, step_s=step_s, l2=l2, l1=l1)

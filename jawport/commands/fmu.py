@@ -1,0 +1,56 @@
+"""``jawport fmu build``: the ported jaw as an FMI 2.0 or 3.0 co-simulation FMU.
+
+MODEL is an ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model); it is
+ported as ``jawport convert`` ports it (:func:`jawport.commands.convert.port_thesis`)
+and written with :func:`jawport.fmu.build.build_fmu`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from jawport.errors import ConversionError
+
+DEFAULT_OUTPUT = Path("out/hannam2008.fmu")
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "fmu", help="export the ported jaw as an FMI co-simulation FMU",
+        description="Export the ported jaw (Millard muscles, two-DOF TMJ) as a co-simulation FMU "
+                    "with C sources and a compiled Linux shared library.")
+    actions = parser.add_subparsers(dest="fmu_command", metavar="ACTION")
+    build = actions.add_parser("build", help="generate, compile and package the FMU",
+                               description="Generate C99 sources for MODEL, compile them with gcc and "
+                                           "write the FMU.")
+    build.add_argument("model_dir", nargs="?", type=Path, metavar="MODEL",
+                       help="ArtiSynth model folder (default: the embedded hannam2008 model)")
+    build.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default: 2)")
+    build.add_argument("-o", "--output", type=Path, default=DEFAULT_OUTPUT, metavar="FMU",
+                       help=f"FMU file to write (default: {DEFAULT_OUTPUT})")
+    build.add_argument("--internal-step", type=float, default=None, metavar="S",
+                       help="internal integration substep in seconds (default: 0.001)")
+    build.set_defaults(handler=run)
+    parser.set_defaults(handler=lambda args: parser.print_help() or 2)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    from jawport.fmu.build import build_fmu
+    from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.commands.convert import port_thesis
+
+    folder = args.model_dir or hannam2008_folder()
+    if not Path(folder).is_dir():
+        raise ConversionError("expected an ArtiSynth model folder, found no folder", folder)
+    if args.output.is_dir():
+        raise ConversionError("the output path is a folder; give an .fmu file name", args.output)
+    step = DEFAULT_INTERNAL_STEP_S if args.internal_step is None else args.internal_step
+    if not step > 0:
+        raise ConversionError(f"--internal-step must be positive, got {step}")
+    result = build_fmu(port_thesis(read_artisynth_model(folder)), args.output, args.fmi, step)
+    print(f"wrote {result.path} (FMI {result.fmi_version}.0 co-simulation, {result.variable_count} variables)")
+    return 0

@@ -1,0 +1,46 @@
+"""``jawport inverse``: run one study of thesis ch. 3-5 and write its storage files and plots."""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+
+from jawport.errors import ModelError
+from jawport.inverse.studies.catalogue import SCENARIOS
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "inverse", help="inverse dynamics with movement and reaction-force targets",
+        description="Solve a per-step QP (cvxpy) on the DART jaw or toy model and write "
+                    "activations.sto, reaction_forces.sto, tracking.sto and a PNG of each.")
+    parser.add_argument("scenario", choices=SCENARIOS)
+    parser.add_argument("--reg", choices=("l1", "l2"), default="l2", help="regularisation (default l2)")
+    parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
+    parser.add_argument("--step", type=float, default=0.01, help="time step in s (default 0.01)")
+    parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    parser.set_defaults(handler=run)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    from jawport.inverse.studies.catalogue import build_scenario
+    from jawport.inverse.controller import InverseWarning, run_inverse
+    from jawport.inverse.outputs import write_outputs
+    from jawport.staging import staged_directory
+
+    if args.weight is not None and not args.weight >= 0.0:
+        raise ModelError(f"--weight must be a non-negative number, got {args.weight}")
+    scenario = build_scenario(args.scenario, args.reg, args.weight, args.step)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", InverseWarning)
+        result = run_inverse(scenario, solver=args.solver)
+    for warning in caught:
+        if issubclass(warning.category, InverseWarning):
+            print(f"jawport: warning: {warning.message}")
+    with staged_directory(args.output) as stage:
+        write_outputs(result, stage)
+    print(f"{args.scenario}: {len(result.times_s)} steps written to {args.output}")
+    return 0

@@ -1,0 +1,3 @@
+"""The version of jawport (one place; the package metadata reads it too)."""
+
+__version__ = "0.2.0"

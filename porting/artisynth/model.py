@@ -1,0 +1,319 @@
+"""Assemble the neutral :class:`JawModel` from an ArtiSynth dynjaw folder.
+
+The conventions of ArtiSynth's ``JawModel`` are applied here: landmark points swapped so the
+origin is the higher one, right-side muscles and markers mirrored in x, condyle points
+(``ltmj``/``rtmj``) 4 mm below the highest jaw marker, the lower incisor on the midline 1 mm
+forward, the bite points, the jaw inertia rotated by -90 degrees about z, and the Peck
+opt/max-length reset to the rest pose.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jawport.errors import ConversionError
+from jawport.models.types import (
+    Body,
+    JawModel,
+    Marker,
+    Muscle,
+    MuscleGroup,
+    PeckParameters,
+    SourceFile,
+    Vec3,
+)
+from jawport.porting.artisynth import readers
+
+PECK_COLUMNS = ("abbrev", "max_force", "opt_length", "max_length", "tendon_ratio",
+                "passive_fraction", "damping")
+PENNATION_COLUMNS = ("abbrev", "pennation_deg")
+VERTICAL_TMJ_OFFSET_MM = -4.0
+SAGITTAL_TOLERANCE_MM = 0.5
+INCISOR_FORWARD_SHIFT_MM = 1.0
+LEFT_BITE_MM: Vec3 = (24.8, -20.4, 47.0)
+JAW_MASS_KG = 0.2
+JAW_COM_SOURCE_MM: Vec3 = (9.53, 0.0, 36.08)
+# Ixx, Iyy, Izz, Ixy, Ixz, Iyz in kg*mm^2, as written in ArtiSynth's JawModel before rotation.
+JAW_INERTIA_SOURCE_KG_MM2 = (92.19, 182.2, 125.2, -1.122, -10.7, 1.345)
+JAW_SOURCE_ROTATION_DEG_ABOUT_Z = -90.0
+
+
+@dataclass(frozen=True)
+class ModelFiles:
+    """Where the inputs of one ArtiSynth model folder are."""
+
+    folder: Path
+    body_list: Path
+    muscle_info: Path
+    muscle_list: Path
+    muscle_groups: Path
+    peck_table: Path
+    pennation_table: Path
+
+    @classmethod
+    def in_folder(cls, folder: Path, body_list: Path | None = None) -> "ModelFiles":
+        folder = Path(folder)
+        return cls(
+            folder=folder,
+            body_list=Path(body_list) if body_list else folder / "bodyList.txt",
+            muscle_info=folder / "muscleInfo.txt",
+            muscle_list=folder / "muscleList.txt",
+            muscle_groups=folder / "muscleGroupsInfo.txt",
+            peck_table=folder / "peck_muscles.csv",
+            pennation_table=folder / "pennation.csv",
+        )
+
+
+def read_artisynth_model(folder: Path, body_list: Path | None = None, name: str = "hannam2008") -> JawModel:
+    """Read a dynjaw folder into the neutral model (jaw-only: the jaw is the only dynamic body)."""
+    files = ModelFiles.in_folder(folder, body_list)
+    used: list[Path] = []
+    info = _muscle_info_by_abbrev(files.muscle_info)
+    listed = _listed_abbrevs(files.muscle_list, info)
+    peck = _peck_by_abbrev(files.peck_table)
+    pennation = _pennation_by_abbrev(files.pennation_table)
+    body_names = _bodies_used(listed, info)
+    bodies = _read_bodies(files.body_list, files.folder, body_names, used)
+    muscles = []
+    for abbrev, list_line in listed:
+        row = info[abbrev]
+        landmark_file = files.folder / f"l{abbrev}.landmarkAscii"
+        used.append(landmark_file)
+        muscles.extend(_paired_muscles(row, landmark_file, peck, pennation, list_line))
+    markers = _fixed_markers(files.folder, bodies, used)
+    groups = _groups(files.muscle_groups, info, {m.name for m in muscles}, {a for a, _ in listed})
+    used += [files.body_list, files.muscle_info, files.muscle_list, files.muscle_groups,
+             files.peck_table, files.pennation_table]
+    return JawModel(
+        name=name,
+        bodies=tuple(bodies),
+        markers=tuple(markers),
+        muscles=tuple(muscles),
+        groups=tuple(groups),
+        sources=tuple(_source_file(p) for p in sorted(set(used))),
+        notes=_reader_notes(info, listed),
+    )
+
+
+def _muscle_info_by_abbrev(path: Path) -> dict[str, readers.MuscleInfoRow]:
+    rows: dict[str, readers.MuscleInfoRow] = {}
+    for row in readers.read_muscle_info(path):
+        if row.abbrev in rows:
+            first = rows[row.abbrev].line.number
+            raise row.line.error(f"duplicate muscle {row.abbrev!r} (first defined on line {first})")
+        rows[row.abbrev] = row
+    return rows
+
+
+def _listed_abbrevs(path: Path, info: dict[str, readers.MuscleInfoRow]):
+    listed = []
+    seen: dict[str, int] = {}
+    for line in readers.read_name_list(path):
+        abbrev = line.fields[0]
+        if abbrev in seen:
+            raise line.error(f"duplicate muscle {abbrev!r} (first listed on line {seen[abbrev]})")
+        if abbrev not in info:
+            raise line.error(f"muscle {abbrev!r} is not defined in muscleInfo.txt")
+        if not info[abbrev].paired:
+            raise line.error(f"muscle {abbrev!r} is 'single'; the jaw-only model expects paired muscles")
+        seen[abbrev] = line.number
+        listed.append((abbrev, line))
+    if not listed:
+        raise ConversionError("expected at least one muscle, found none", path)
+    return listed
+
+
+def _bodies_used(listed, info) -> dict[str, readers.MuscleInfoRow | None]:
+    """Body names in first-use order, each with the first muscleInfo.txt row naming it."""
+    names: dict[str, readers.MuscleInfoRow | None] = {"jaw": None}
+    for abbrev, _ in listed:
+        for body in (info[abbrev].origin_body, info[abbrev].insertion_body):
+            names.setdefault(body, info[abbrev])
+    return names
+
+
+def _read_bodies(path: Path, mesh_folder: Path, names: dict, used: list[Path]) -> list[Body]:
+    """The bodies muscles use; mesh files are named relative to the model folder."""
+    rows = {row.name: row for row in readers.read_body_list(path)}
+    bodies = []
+    for name, user in names.items():
+        if name not in rows:
+            listed = f"{path.name} lists {', '.join(rows)}"
+            if user is None:
+                raise ConversionError(f"no body {name!r}: {listed}", path)
+            raise user.line.error(f"muscle {user.abbrev!r} names unknown body {name!r} ({listed})")
+        row = rows[name]
+        mesh_path = mesh_folder / row.mesh_file
+        if not mesh_path.is_file():
+            raise row.line.error(f"mesh file {row.mesh_file!r} of body {name!r} not found in {mesh_folder}")
+        used.append(mesh_path)
+        bodies.append(_body(name, readers.read_obj(mesh_path)))
+    return bodies
+
+
+def _body(name: str, mesh) -> Body:
+    if name != "jaw":
+        return Body(name=name, dynamic=False, mesh=mesh)
+    com, inertia = jaw_inertia_in_model_frame()
+    return Body(name="jaw", dynamic=True, mass_kg=JAW_MASS_KG, com_mm=com, inertia_kg_mm2=inertia, mesh=mesh)
+
+
+def jaw_inertia_in_model_frame():
+    """The jaw's centre of mass (mm) and inertia (kg*mm^2) after ArtiSynth's -90 deg z rotation."""
+    ixx, iyy, izz, ixy, ixz, iyz = JAW_INERTIA_SOURCE_KG_MM2
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    angle = math.radians(JAW_SOURCE_ROTATION_DEG_ABOUT_Z)
+    c, s = math.cos(angle), math.sin(angle)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    com = rotation @ np.array(JAW_COM_SOURCE_MM)
+    rotated = rotation @ inertia @ rotation.T
+    return _vec(com), tuple(_vec(row) for row in rotated)
+
+
+def _vec(values) -> Vec3:
+    return tuple(float(round(v, 12)) + 0.0 for v in values)
+
+
+def _mirror(point: Vec3) -> Vec3:
+    return (-point[0], point[1], point[2])
+
+
+def _paired_muscles(row, landmark_file, peck, pennation, list_line) -> list[Muscle]:
+    origin, insertion = readers.read_landmarks(landmark_file, expected_points=2)
+    if origin[2] < insertion[2]:
+        origin, insertion = insertion, origin
+    if row.abbrev not in peck:
+        raise list_line.error(f"muscle {row.abbrev!r} has no row in peck_muscles.csv")
+    if row.abbrev not in pennation:
+        raise list_line.error(f"muscle {row.abbrev!r} has no row in pennation.csv")
+    rest = math.dist(origin, insertion)
+    params = _reset_to_rest(peck[row.abbrev], rest)
+    left = Muscle(f"l{row.abbrev}", row.abbrev, "left", row.full_name, row.origin_body, origin,
+                  row.insertion_body, insertion, params, pennation[row.abbrev])
+    right = Muscle(f"r{row.abbrev}", row.abbrev, "right", row.full_name, row.origin_body,
+                   _mirror(origin), row.insertion_body, _mirror(insertion), params, pennation[row.abbrev])
+    return [left, right]
+
+
+def _reset_to_rest(table: PeckParameters, rest_mm: float) -> PeckParameters:
+    return PeckParameters(
+        max_force_n=table.max_force_n,
+        opt_length_mm=rest_mm,
+        max_length_mm=rest_mm * table.max_length_mm / table.opt_length_mm,
+        tendon_ratio=table.tendon_ratio,
+        passive_fraction=table.passive_fraction,
+        damping_n_s_per_mm=table.damping_n_s_per_mm,
+    )
+
+
+def _peck_by_abbrev(path: Path) -> dict[str, PeckParameters]:
+    table = {}
+    for row in readers.read_csv_table(path, PECK_COLUMNS):
+        abbrev = row.values["abbrev"]
+        if abbrev in table:
+            raise row.line.error(f"duplicate muscle {abbrev!r}")
+        number = {k: readers.parse_float(row.values[k], row.line, k) for k in PECK_COLUMNS[1:]}
+        if number["max_force"] <= 0:
+            raise row.line.error(f"expected a positive max_force in N for {abbrev!r}, found {number['max_force']}")
+        if number["opt_length"] <= 0 or number["max_length"] <= number["opt_length"]:
+            raise row.line.error(f"expected 0 < opt_length < max_length for {abbrev!r}")
+        if not 0 <= number["tendon_ratio"] < 1:
+            raise row.line.error(f"expected 0 <= tendon_ratio < 1 for {abbrev!r}")
+        table[abbrev] = PeckParameters(number["max_force"], number["opt_length"], number["max_length"],
+                                       number["tendon_ratio"], number["passive_fraction"], number["damping"])
+    return table
+
+
+def _pennation_by_abbrev(path: Path) -> dict[str, float]:
+    table = {}
+    for row in readers.read_csv_table(path, PENNATION_COLUMNS):
+        abbrev = row.values["abbrev"]
+        if abbrev in table:
+            raise row.line.error(f"duplicate muscle {abbrev!r}")
+        angle = readers.parse_float(row.values["pennation_deg"], row.line, "pennation_deg")
+        if not 0 <= angle < 90:
+            raise row.line.error(f"expected a pennation angle in [0, 90) degrees for {abbrev!r}, found {angle}")
+        table[abbrev] = angle
+    return table
+
+
+def _fixed_markers(folder: Path, bodies: list[Body], used: list[Path]) -> list[Marker]:
+    markers = []
+    for body in bodies:
+        path = folder / f"{body.name}FixedMarkers.landmarkAscii"
+        if not path.is_file():
+            continue
+        used.append(path)
+        markers.extend(_body_markers(body.name, readers.read_landmarks(path)))
+    markers.append(Marker("lbite", "jaw", LEFT_BITE_MM))
+    markers.append(Marker("rbite", "jaw", _mirror(LEFT_BITE_MM)))
+    return markers
+
+
+def _body_markers(body: str, points: list[Vec3]) -> list[Marker]:
+    condyle = max(range(len(points)), key=lambda k: points[k][2]) if body == "jaw" else -1
+    markers = []
+    for k, (x, y, z) in enumerate(points):
+        if abs(x) < SAGITTAL_TOLERANCE_MM:
+            markers.append(_midline_marker(body, k, (0.0, y, z)))
+            continue
+        if k == condyle:
+            left = (x, y, z + VERTICAL_TMJ_OFFSET_MM)
+            markers += [Marker("ltmj", body, left), Marker("rtmj", body, _mirror(left))]
+        else:
+            markers += [Marker(f"{body}{k}_l", body, (x, y, z)), Marker(f"{body}{k}_r", body, (-x, y, z))]
+    return markers
+
+
+def _midline_marker(body: str, index: int, point: Vec3) -> Marker:
+    if body == "jaw":
+        return Marker("lowerincisor", body, (0.0, point[1] - INCISOR_FORWARD_SHIFT_MM, point[2]))
+    if body == "maxilla":
+        return Marker("upperincisor", body, point)
+    return Marker(f"{body}{index}", body, point)
+
+
+def _groups(path: Path, info, muscle_names: set[str], listed: set[str]) -> list[MuscleGroup]:
+    rows = readers.read_muscle_groups(path)
+    by_name = {row.abbrev: row for row in rows}
+    groups = []
+    for row in rows:
+        abbrevs = _expand_group(row, by_name, info, ())
+        members = tuple(f"{side}{a}" for a in abbrevs if a in listed for side in "lr")
+        members = tuple(m for m in members if m in muscle_names)
+        if members:
+            groups.append(MuscleGroup(row.abbrev, row.full_name, members))
+    return groups
+
+
+def _expand_group(row, by_name, info, trail: tuple[str, ...]) -> list[str]:
+    if row.abbrev in trail:
+        raise row.line.error(f"group {row.abbrev!r} contains itself through {' -> '.join(trail)}")
+    abbrevs: list[str] = []
+    for member in row.members:
+        if member in by_name:
+            expanded = _expand_group(by_name[member], by_name, info, trail + (row.abbrev,))
+        elif member in info:
+            expanded = [member]
+        else:
+            raise row.line.error(f"group member {member!r} is neither a muscle of muscleInfo.txt nor a group")
+        abbrevs += [a for a in expanded if a not in abbrevs]
+    return abbrevs
+
+
+def _reader_notes(info, listed) -> tuple[str, ...]:
+    skipped = sorted(set(info) - {a for a, _ in listed})
+    return (
+        "jaw-only model: cranium, maxilla and hyoid are fixed to ground; the hyoid does not move",
+        f"muscles defined in muscleInfo.txt but not listed in muscleList.txt are skipped: {', '.join(skipped)}",
+        "Peck opt_length reset to the rest (ICP) length and max_length scaled with it, as ArtiSynth does",
+    )
+
+
+def _source_file(path: Path) -> SourceFile:
+    return SourceFile(path, hashlib.sha256(Path(path).read_bytes()).hexdigest())

@@ -1,0 +1,510 @@
+"""The ported jaw (Millard muscles, two-DOF TMJ) simulated with DART.
+
+Usage::
+
+    from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
+    port = DartPort.from_ported(ported)            # or DartPort.from_skel("out/hannam2008.skel")
+    run = simulate_dart_port(port, {"lip": 1.0, "rip": 1.0}, duration_s=1.0)
+    run.times_s                    # (n,) s
+    run.markers_m["lowerincisor"]  # (n, 3) m, world frame (x anterior, y up, z right)
+    run.coordinates["tmj_opening"] # (n,) rad; "tmj_protrusion" in m
+
+Skeleton. The fixed bodies are welded to the world; the jaw hangs on a DART ``PlanarJoint``
+(plane x-y of a joint frame at the TMJ centre, rotation about z) with the three degrees of
+freedom x = (x, y, phi). The TMJ has two coordinates q = (opening theta [rad], protrusion s
+[m]); the joint centre travels forward by s and drops along the cubic path H(s), the jaw
+turns by -theta about z (z points right, the opening axis points left):
+
+    x(q) = (s, H(s), -theta),   J = dx/dq = [[0, 1], [0, H'(s)], [-1, 0]],
+    Jdot qdot = (0, H''(s) sdot^2, 0).
+
+This map is exact (no linearised mimic coupling), and the planar motion is the whole motion
+of the jaw in this TMJ, so the jaw moves on the two-dimensional configuration manifold x(q).
+
+Reduced dynamics. With DART's mass matrix M(x), Coriolis forces C(x, xdot) and gravity
+forces g(x) of the skeleton at the mapped state (x(q), J qdot), and tau the generalised
+forces of the muscle forces and of the jaw damping on the planar coordinates (DART's world
+Jacobian of the jaw body), d'Alembert's principle on the manifold gives
+
+    (J^T M J) qddot = J^T (tau - C - g - M Jdot qdot) + Q_law(q, qdot),
+
+where Q_law is each coordinate's :class:`~jawport.joints.two_dof.CoordinateForceLaw` (the
+law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N).
+The constraint forces that hold the jaw on the manifold do no work along J and drop out.
+The jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
+the wrench F = -d_t v(p), T = -d_r omega at the damped jaw point p, applied each evaluation
+through DART's world Jacobian of the jaw at p (OpenSim: a zero-stiffness ``BushingForce``).
+Beyond the cubic's length the path continues along its end tangent (H'' = 0 there).
+
+Muscles: Millard2012 rigid tendon (:mod:`jawport.muscles.millard`), straight from the fixed
+point to the jaw point, tension applied to the jaw at its attachment along the line; the
+three curves are tabulated once as cubic Hermite interpolants of millard.py's exact values
+and slopes on fine uniform grids (:mod:`jawport.muscles.tabulated`; deviation from the
+exact force below 1e-8 of the maximum force, checked by the tests). Activations follow OpenSim's first-order
+activation dynamics and start at each muscle's minimum activation (OpenSim's
+``default_activation`` as jawport writes it).
+
+Integration: the state y = (theta, s, thetadot, sdot, activations) is stiff: the jaw damping
+(403 N*s/m at the jaw origin and 1.089 N*m*s/rad on a 0.2 kg jaw) and the force-velocity slope
+of active muscles near isometric speed put eigenvalues of d(ydot)/dy between about -4.6e3 1/s
+(passive, at ICP) and -2.1e4 1/s (opener set at full excitation, at ICP), so the classical fourth-order
+Runge-Kutta method (``method="rk4"``) is stable only below about 1.3e-4 s; it runs at
+ArtiSynth's 1e-4 s (:data:`RK4_STEP_S`) as the reference. The default is the two-stage
+Rosenbrock-W method ROS2 (Verwer et al. 1999; ``method="ros2"``) at the fixed step
+:data:`DEFAULT_STEP_S`: second order for any W = I - gamma h A, L-stable with the exact
+Jacobian. A holds the mechanical 4x4 Jacobian by forward differences of the reduced dynamics
+(refreshed every step while activations change, every :data:`JACOBIAN_REFRESH_STEPS` steps
+once they have settled) and -1/tau on the activations; the activation-to-motion coupling is
+left out (allowed for W-methods; activations do not depend on the motion, so stability is
+kept). :func:`step_halving_difference_mm` reruns at half the step and returns the largest
+incisor-path difference, the accuracy check the tests assert.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from jawport.errors import ModelError, SolverError
+from jawport.muscles.millard import activation_derivative, millard_muscles
+from jawport.models.ported import PortedModel
+from jawport.muscles.tabulated import TabulatedMillard
+from jawport.porting.formats.skel import (
+    JAW_BODY,
+    PLANAR_DOF_NAMES,
+    TMJ_JOINT,
+    DartPortSpec,
+    dart_port_spec,
+    read_dart_port_spec,
+)
+from jawport.models.frames import MM_TO_M, point_to_si
+
+DEFAULT_STEP_S = 2.5e-3
+DEFAULT_METHOD = "ros2"
+RK4_STEP_S = 1e-4
+DEFAULT_REPORT_STEP_S = 0.005
+DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
+COORDINATES = ("tmj_opening", "tmj_protrusion")
+M_TO_MM = 1.0 / MM_TO_M
+ROS2_GAMMA = 1.0 + 1.0 / np.sqrt(2.0)
+# Forward-difference steps for (opening rad, protrusion m, their speeds).
+JACOBIAN_DELTAS = (1e-7, 1e-9, 1e-6, 1e-8)
+JACOBIAN_REFRESH_STEPS = 8
+# Activations change slower than this (1/s): the Jacobian is refreshed every
+# JACOBIAN_REFRESH_STEPS steps only, else at every step.
+SETTLED_ACTIVATION_RATE = 0.5
+METHODS = ("ros2", "rk4")
+
+
+# ---------------------------------------------------------------- building the skeleton
+
+
+def build_skeleton(spec: DartPortSpec):
+    """A dartpy ``Skeleton`` built in memory from the description (same as the .skel file).
+
+    Markers stay in the description: dartpy cannot create ``Marker`` nodes, so only the
+    ``.skel`` file carries them as DART markers as well.
+    """
+    import dartpy as dart
+
+    skeleton = dart.dynamics.Skeleton(spec.name)
+    nodes = {}
+    for body in spec.bodies:
+        parent = nodes.get(body.parent)
+        if body.joint_type == "weld":
+            joint, node = skeleton.createWeldJointAndBodyNodePair(parent)
+        else:
+            joint, node = _planar_pair(dart, skeleton, parent, body)
+        joint.setName(body.joint_name)
+        node.setName(body.name)
+        set_body_inertia(node, body)
+        nodes[body.name] = node
+    skeleton.setGravity(np.asarray(spec.gravity_m_s2, dtype=float))
+    return skeleton
+
+
+def _planar_pair(dart, skeleton, parent, body):
+    frame = dart.math.Isometry3()
+    frame.set_translation(np.asarray(body.joint_origin_m, dtype=float))
+    return planar_joint_pair(dart, skeleton, parent, frame)
+
+
+def planar_joint_pair(dart, skeleton, parent, frame):
+    """A planar joint in the x-y plane at ``frame`` of both bodies (DOFs PLANAR_DOF_NAMES) and its child node."""
+    properties = dart.dynamics.PlanarJointProperties()
+    properties.mT_ParentBodyToJoint = frame
+    properties.mT_ChildBodyToJoint = frame
+    joint, node = skeleton.createPlanarJointAndBodyNodePair(parent, properties)
+    joint.setXYPlane()
+    for index, name in enumerate(PLANAR_DOF_NAMES):
+        joint.setDofName(index, name)
+    return joint, node
+
+
+def set_body_inertia(node, body) -> None:
+    """Mass, centre of mass and inertia (SI, body frame) of ``body`` on the DART node."""
+    matrix = np.asarray(body.inertia_kg_m2, dtype=float)
+    node.setMass(body.mass_kg)
+    node.setLocalCOM(np.asarray(body.com_m, dtype=float))
+    node.setMomentOfInertia(matrix[0, 0], matrix[1, 1], matrix[2, 2], matrix[0, 1], matrix[0, 2], matrix[1, 2])
+
+
+def read_skel_skeleton(path: Path):
+    """The skeleton of a ``.skel`` file as DART's own ``SkelParser`` reads it."""
+    import dartpy as dart
+
+    world = dart.utils.SkelParser.readWorld(Path(path).resolve().as_uri())
+    if world is None or world.getNumSkeletons() != 1:
+        raise ModelError(f"{path}: DART's SkelParser did not read one skeleton")
+    skeleton = world.getSkeleton(0)
+    skeleton.setGravity(world.getGravity())
+    return skeleton
+
+
+# ---------------------------------------------------------------- the reduced dynamics
+
+
+@dataclass(frozen=True)
+class PlanarMap:
+    """x(q), J and Jdot qdot of the TMJ on the planar joint (SI; path coefficients in mm).
+
+    Beyond ``length_mm`` the path is the cubic's end tangent (:class:`~jawport.joints.two_dof.CubicPath`).
+    """
+
+    a: float
+    b: float
+    c: float
+    length_mm: float = math.inf
+
+    @classmethod
+    def of(cls, path) -> "PlanarMap":
+        return cls(*path.coefficients, path.length_mm)
+
+    def _height_slope_curvature(self, s: float) -> tuple[float, float, float]:
+        """H (mm), H' and H'' (1/mm) at forward travel s (mm)."""
+        a, b, c = self.a, self.b, self.c
+        if s <= self.length_mm:
+            return ((a * s + b) * s + c) * s, (3 * a * s + 2 * b) * s + c, 6 * a * s + 2 * b
+        end = self.length_mm
+        end_slope = (3 * a * end + 2 * b) * end + c
+        return ((a * end + b) * end + c) * end + end_slope * (s - end), end_slope, 0.0
+
+    def positions(self, opening_rad: float, protrusion_m: float) -> np.ndarray:
+        height_mm = self._height_slope_curvature(protrusion_m * M_TO_MM)[0]
+        return np.array([protrusion_m, height_mm / M_TO_MM, -opening_rad])
+
+    def jacobian(self, protrusion_m: float) -> np.ndarray:
+        slope = self._height_slope_curvature(protrusion_m * M_TO_MM)[1]
+        return np.array([[0.0, 1.0], [0.0, slope], [-1.0, 0.0]])
+
+    def bias_acceleration(self, protrusion_m: float, protrusion_speed: float) -> np.ndarray:
+        curvature_per_m = self._height_slope_curvature(protrusion_m * M_TO_MM)[2] * M_TO_MM
+        return np.array([0.0, curvature_per_m * protrusion_speed**2, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class DartPort:
+    """A DART skeleton of the port plus its muscles, TMJ map and coordinate laws."""
+
+    spec: DartPortSpec
+    skeleton: object
+    jaw: object
+    muscles: TabulatedMillard | None
+    fixed_points_m: np.ndarray
+    jaw_points_m: np.ndarray
+    planar: PlanarMap
+    damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @classmethod
+    def from_spec(cls, spec: DartPortSpec, skeleton=None) -> "DartPort":
+        skeleton = build_skeleton(spec) if skeleton is None else skeleton
+        _check_skeleton(skeleton)
+        muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None
+        return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles,
+                   np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3),
+                   np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3),
+                   PlanarMap.of(spec.tmj.path), point_to_si(spec.tmj.jaw_damping.point_mm))
+
+    @classmethod
+    def from_ported(cls, ported: PortedModel) -> "DartPort":
+        return cls.from_spec(dart_port_spec(ported))
+
+    @classmethod
+    def from_skel(cls, path: Path) -> "DartPort":
+        """The port of a ``.skel`` file, with the skeleton DART's SkelParser reads from it."""
+        return cls.from_spec(read_dart_port_spec(path), read_skel_skeleton(path))
+
+    @property
+    def muscle_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.spec.muscles)
+
+    def set_state(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """Put the skeleton at x(q), J qdot; returns J."""
+        jacobian = self.planar.jacobian(q[1])
+        self.skeleton.setPositions(self.planar.positions(q[0], q[1]))
+        self.skeleton.setVelocities(jacobian @ qdot)
+        return jacobian
+
+    def _muscle_lines(self, xdot: np.ndarray):
+        """World Jacobian, lever arms, unit lines, lengths (m) and lengthening speeds (m/s)."""
+        transform = self.jaw.getWorldTransform().matrix()
+        world_jacobian = self.jaw.getWorldJacobian(np.zeros(3))
+        arms = self.jaw_points_m @ transform[:3, :3].T
+        velocities = world_jacobian[3:] @ xdot + _cross(world_jacobian[:3] @ xdot, arms)
+        lines = self.fixed_points_m - (arms + transform[:3, 3])
+        lengths = np.sqrt(np.einsum("ij,ij->i", lines, lines))
+        units = lines / lengths[:, None]
+        return world_jacobian, arms, units, lengths, -np.einsum("ij,ij->i", units, velocities)
+
+    def muscle_tensions_n(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
+        """Tendon force (N) of every muscle at the TMJ state (q, qdot)."""
+        jacobian = self.set_state(q, qdot)
+        _, _, _, lengths, speeds = self._muscle_lines(jacobian @ qdot)
+        return self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
+
+    def muscle_generalized_forces(self, activations: np.ndarray, xdot: np.ndarray) -> np.ndarray:
+        """Planar generalised forces of all muscle tensions (skeleton state already set)."""
+        if self.muscles is None:
+            return np.zeros(3)
+        world_jacobian, arms, units, lengths, speeds = self._muscle_lines(xdot)
+        tensions = self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
+        forces = units * tensions[:, None]
+        return world_jacobian[3:].T @ forces.sum(axis=0) + world_jacobian[:3].T @ _cross(arms, forces).sum(axis=0)
+
+    def damping_generalized_forces(self, xdot: np.ndarray) -> np.ndarray:
+        """Planar generalised forces of the jaw damping wrench (skeleton state already set).
+
+        Body frame = world frame at ICP, so the damped point's body coordinates are its ICP
+        world position.
+        """
+        damping = self.spec.tmj.jaw_damping
+        world_jacobian = self.jaw.getWorldJacobian(self.damping_point_m)
+        velocity = world_jacobian @ xdot
+        wrench = np.concatenate([-damping.rotational_n_m_s_per_rad * velocity[:3],
+                                 -damping.translational_n_s_per_m * velocity[3:]])
+        return world_jacobian.T @ wrench
+
+    def law_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        tmj = self.spec.tmj
+        opening = tmj.opening_law.generalized_force(q[0], qdot[0])
+        protrusion = tmj.protrusion_law.generalized_force(q[1] * M_TO_MM, qdot[1] * M_TO_MM)
+        return np.array([float(opening), float(protrusion)])
+
+    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
+        """qddot of the reduced dynamics (module docstring)."""
+        jacobian = self.set_state(q, qdot)
+        mass = self.skeleton.getMassMatrix()
+        bias = self.skeleton.getCoriolisAndGravityForces() + mass @ self.planar.bias_acceleration(q[1], qdot[1])
+        xdot = jacobian @ qdot
+        applied = self.muscle_generalized_forces(activations, xdot) + self.damping_generalized_forces(xdot)
+        rhs = jacobian.T @ (applied - bias) + self.law_forces(q, qdot)
+        (m00, m01), (m10, m11) = jacobian.T @ mass @ jacobian
+        determinant = m00 * m11 - m01 * m10
+        return np.array([m11 * rhs[0] - m01 * rhs[1], m00 * rhs[1] - m10 * rhs[0]]) / determinant
+
+    def marker_positions_m(self, names) -> dict[str, np.ndarray]:
+        """World positions of jaw (or fixed) markers at the skeleton's current pose."""
+        transform = self.jaw.getWorldTransform().matrix()
+        positions = {}
+        for name in names:
+            marker = self.spec.marker(name)
+            point = np.asarray(marker.position_m)
+            positions[name] = transform[:3, :3] @ point + transform[:3, 3] if marker.body == JAW_BODY else point
+        return positions
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product (numpy's ``cross`` is slow on small arrays)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _check_skeleton(skeleton) -> None:
+    joint = skeleton.getJoint(TMJ_JOINT)
+    if joint is None or skeleton.getNumDofs() != 3 or joint.getType() != "PlanarJoint":
+        raise ModelError("the DART port needs one planar joint 'tmj' and no other degree of freedom")
+    if skeleton.getBodyNode(JAW_BODY) is None:
+        raise ModelError(f"the DART skeleton has no body {JAW_BODY!r}")
+
+
+# ---------------------------------------------------------------- integration
+
+
+@dataclass(frozen=True)
+class DartRun:
+    """Sampled results of one DART port simulation (SI, world frame), like OpenSim's runs."""
+
+    times_s: np.ndarray
+    markers_m: Mapping[str, np.ndarray]
+    coordinates: Mapping[str, np.ndarray]
+    activations: np.ndarray
+    step_s: float
+    method: str
+
+    def marker_displacement_m(self, name: str) -> np.ndarray:
+        track = self.markers_m[name]
+        return track - track[0]
+
+    def gape_mm(self) -> np.ndarray:
+        """Vertical opening of the lower incisor from its start (mm, positive down)."""
+        return -self.marker_displacement_m("lowerincisor")[:, 1] * M_TO_MM
+
+
+def excitation_vector(port: DartPort, excitations: Mapping[str, float]) -> np.ndarray:
+    names = port.muscle_names
+    unknown = sorted(set(excitations) - set(names))
+    if unknown:
+        raise ModelError(f"no muscle named {', '.join(unknown)} in the model (muscles: {', '.join(names)})")
+    values = np.array([float(excitations.get(name, 0.0)) for name in names])
+    bad = [f"{n}={v:g}" for n, v in zip(names, values) if not 0 <= v <= 1]
+    if bad:
+        raise ModelError(f"excitations must be in [0, 1]: {', '.join(bad)}")
+    return values
+
+
+def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, constants) -> np.ndarray:
+    q, qdot, activations = state[:2], state[2:4], state[4:]
+    qddot = port.accelerations(q, qdot, activations)
+    activation_rate = activation_derivative(excitation, activations, *constants)
+    return np.concatenate([qdot, qddot, activation_rate])
+
+
+def rk4_step(derivative, system, state, step, excitation, constants) -> np.ndarray:
+    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``."""
+    k1 = derivative(system, state, excitation, constants)
+    k2 = derivative(system, state + 0.5 * step * k1, excitation, constants)
+    k3 = derivative(system, state + 0.5 * step * k2, excitation, constants)
+    k4 = derivative(system, state + step * k3, excitation, constants)
+    return state + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _mechanical_jacobian(port, state, rate) -> np.ndarray:
+    """d(qdot, qddot)/d(q, qdot) (4x4) by forward differences of the reduced dynamics."""
+    jacobian = np.zeros((4, 4))
+    jacobian[:2, 2:] = np.eye(2)
+    for column, delta in enumerate(JACOBIAN_DELTAS):
+        shifted = state.copy()
+        shifted[column] += delta
+        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:4], shifted[4:]) - rate[2:4]) / delta
+    return jacobian
+
+
+class _Ros2Stepper:
+    """The two-stage Rosenbrock-W method ROS2 (Verwer et al. 1999), order 2 for any W.
+
+    W = I - gamma h A, with A the mechanical Jacobian (forward differences; a W-method keeps
+    its order with any A, so A is refreshed at every step while activations still change and
+    every ``refresh_steps`` steps once they have settled) and -1/tau on the activations (the
+    activation-to-motion coupling is left out of A, which a W-method allows).
+    """
+
+    def __init__(self, port, step: float, excitation, constants, refresh_steps: int):
+        self.port, self.step, self.excitation, self.constants = port, step, excitation, constants
+        self.refresh_steps, self.steps, self.mechanical = refresh_steps, 0, None
+
+    def __call__(self, state: np.ndarray) -> np.ndarray:
+        port, step, excitation, constants = self.port, self.step, self.excitation, self.constants
+        k1_rate = _derivative(port, state, excitation, constants)
+        settled = np.max(np.abs(k1_rate[4:]), initial=0.0) < SETTLED_ACTIVATION_RATE
+        if self.steps % (self.refresh_steps if settled else 1) == 0:
+            jacobian = _mechanical_jacobian(port, state, k1_rate)
+            self.mechanical = np.linalg.inv(np.eye(4) - ROS2_GAMMA * step * jacobian)
+        self.steps += 1
+        activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(excitation, state[4:], constants)
+
+        def solve(vector):
+            return np.concatenate([self.mechanical @ vector[:4], vector[4:] / activation])
+
+        k1 = solve(k1_rate)
+        k2 = solve(_derivative(port, state + step * k1, excitation, constants) - 2.0 * k1)
+        return state + step * (1.5 * k1 + 0.5 * k2)
+
+
+def _stepper(method: str, port, step: float, excitation, constants):
+    if method == "rk4":
+        return lambda state: rk4_step(_derivative, port, state, step, excitation, constants)
+    if method == "ros2":
+        return _Ros2Stepper(port, step, excitation, constants, JACOBIAN_REFRESH_STEPS)
+    raise ModelError(f"unknown integration method {method!r} (known: {', '.join(METHODS)})")
+
+
+def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
+    rising, falling, minimum = constants
+    a = np.minimum(np.maximum(activation, minimum), 1.0)
+    scale = 0.5 + 1.5 * a
+    return np.where(excitation > a, rising * scale, falling / scale)
+
+
+def activation_constants(spec: DartPortSpec):
+    """Activation and deactivation time constants (s) and minimum activation, one entry a muscle."""
+    millard = [m.millard for m in spec.muscles]
+    return (np.array([p.activation_time_constant_s for p in millard]),
+            np.array([p.deactivation_time_constant_s for p in millard]),
+            np.array([p.minimum_activation for p in millard]))
+
+
+def _sample(port: DartPort, state: np.ndarray, markers) -> tuple[dict, np.ndarray]:
+    port.set_state(state[:2], state[2:4])
+    return port.marker_positions_m(markers), state
+
+
+def _report_times(duration_s: float, step_s: float, report_step_s: float) -> np.ndarray:
+    """Sample times 0, report step, ... up to the duration (the last interval may be shorter)."""
+    if not duration_s > 0:
+        raise ModelError(f"simulation duration must be positive, got {duration_s}")
+    if not (step_s > 0 and 0 < report_step_s <= duration_s):
+        raise ModelError(f"need step ({step_s}) > 0 and 0 < report step ({report_step_s}) <= duration ({duration_s})")
+    count = int(np.ceil(duration_s / report_step_s - 1e-9))
+    return np.minimum(np.arange(count + 1) * report_step_s, duration_s)
+
+
+def _steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
+    """Number and length of equal steps, none longer than ``step_s``, that fill an interval."""
+    count = max(1, int(np.ceil(interval_s / step_s - 1e-9)))
+    return count, interval_s / count
+
+
+def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duration_s: float,
+                       step_s: float = DEFAULT_STEP_S, report_step_s: float = DEFAULT_REPORT_STEP_S,
+                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD) -> DartRun:
+    """Constant excitations from ICP at rest, activations at their minimum.
+
+    ``method`` integrates at fixed steps of at most ``step_s`` that divide each report interval.
+    """
+    times = _report_times(duration_s, step_s, report_step_s)
+    excitation = excitation_vector(port, excitations)
+    constants = activation_constants(port.spec)
+    state = np.concatenate([np.zeros(4), constants[2]])
+    samples, steppers = [_sample(port, state, markers)], {}
+    for interval in np.diff(times):
+        count, step = _steps_within(float(interval), step_s)
+        key = round(step, 15)
+        if key not in steppers:
+            steppers[key] = _stepper(method, port, step, excitation, constants)
+        for _ in range(count):
+            state = steppers[key](state)
+        if not np.all(np.isfinite(state)):
+            raise SolverError(f"DART port integration diverged (step {step:g} s)")
+        samples.append(_sample(port, state, markers))
+    return _run(samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
+
+
+def _run(samples, markers, times: np.ndarray, step_s: float, method: str) -> DartRun:
+    states = np.array([s[1] for s in samples])
+    tracks = {name: np.array([s[0][name] for s in samples]) for name in markers}
+    coordinates = {COORDINATES[0]: states[:, 0], COORDINATES[1]: states[:, 1]}
+    return DartRun(times, tracks, coordinates, states[:, 4:], step_s, method)
+
+
+def step_halving_difference_mm(port: DartPort, excitations: Mapping[str, float], duration_s: float,
+                               step_s: float = DEFAULT_STEP_S, method: str = DEFAULT_METHOD) -> float:
+    """Largest incisor-position difference (mm) between runs at ``step_s`` and ``step_s / 2``."""
+    coarse = simulate_dart_port(port, excitations, duration_s, step_s, method=method)
+    fine = simulate_dart_port(port, excitations, duration_s, step_s / 2, method=method)
+    difference = coarse.markers_m["lowerincisor"] - fine.markers_m["lowerincisor"]
+    return float(np.max(np.linalg.norm(difference, axis=1)) * M_TO_MM)

@@ -1,0 +1,193 @@
+"""Forward simulation of an OpenSim jaw model under constant muscle excitations.
+
+Usage::
+
+    from jawport.porting.engines.opensim import simulate_constant_excitations
+    run = simulate_constant_excitations("out/hannam2008.osim", {"lip": 1.0, "rip": 1.0}, 0.5)
+    run.times_s                      # (n,) s, from 0 to the duration
+    run.markers_m["lowerincisor"]    # (n, 3) m, ground frame (x anterior, y up, z right)
+    run.coordinates["tmj_opening"]   # (n,) rad; translational coordinates in m
+
+    load = MarkerLoad("lowerincisor", (0.0, 4.5, 10.0), ((0, 0, 0), (0, -5.0, 0), (0, 0, 0)))
+    run = simulate_constant_excitations(path, {}, 10.0, load=load)
+
+Every muscle of the model is driven by one ``PrescribedController`` with a constant
+excitation: the value given for its name, 0 for the muscles not named. The model starts at
+its default pose (ICP for jawport's models) with muscle activations at their defaults and
+is integrated by OpenSim's default error-controlled integrator (Runge-Kutta-Merson) to the
+stated accuracy; states are sampled every ``report_step_s``.
+
+An optional :class:`MarkerLoad` adds an external force at a marker's point: an OpenSim
+``PrescribedForce`` on the marker's parent frame with the point fixed in that frame
+(``pointIsGlobal`` false) and the force in ground (``forceIsGlobal`` true), each force
+component a ``PiecewiseLinearFunction`` of time through the load's samples. OpenSim's
+piecewise-linear function continues its end segments linearly, so a flat segment is appended
+after the last sample (and before the first): the load is held at its end values.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jawport.errors import ModelError, SolverError
+
+DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
+DEFAULT_ACCURACY = 1e-6
+DEFAULT_REPORT_STEP_S = 0.005
+LOAD_NAME = "marker_load"
+LOAD_HOLD_S = 1.0
+
+
+@dataclass(frozen=True)
+class MarkerLoad:
+    """A force on a marker's point, linear in time between samples, held after the last.
+
+    ``times_s`` strictly increasing; ``forces_n`` one (x, y, z) force per time, in N in the
+    OpenSim ground frame (x anterior, y up, z right).
+    """
+
+    marker: str
+    times_s: tuple[float, ...]
+    forces_n: tuple[tuple[float, float, float], ...]
+
+    def __post_init__(self) -> None:
+        times = np.asarray(self.times_s, dtype=float)
+        forces = np.asarray(self.forces_n, dtype=float)
+        if times.ndim != 1 or len(times) < 1 or forces.shape != (len(times), 3):
+            raise ModelError(f"a marker load needs one (x, y, z) force per time, got {len(times)} "
+                             f"times and forces of shape {forces.shape}")
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(forces))):
+            raise ModelError("marker load times and forces must be finite")
+        if np.any(np.diff(times) <= 0):
+            raise ModelError("marker load times must be strictly increasing")
+
+    def force_at_n(self, time_s: float) -> np.ndarray:
+        """The load at ``time_s`` (linear between samples, held outside them)."""
+        forces = np.asarray(self.forces_n, dtype=float)
+        return np.array([np.interp(time_s, self.times_s, forces[:, k]) for k in range(3)])
+
+
+@dataclass(frozen=True)
+class ForwardRun:
+    """Sampled results of one forward simulation, SI units, OpenSim ground frame."""
+
+    times_s: np.ndarray
+    markers_m: Mapping[str, np.ndarray]
+    coordinates: Mapping[str, np.ndarray]
+    accuracy: float
+
+    def marker_displacement_m(self, name: str) -> np.ndarray:
+        """(n, 3) displacement of a marker from its position at t = 0."""
+        track = self.markers_m[name]
+        return track - track[0]
+
+
+def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, float], duration_s: float,
+                                  accuracy: float = DEFAULT_ACCURACY,
+                                  report_step_s: float = DEFAULT_REPORT_STEP_S,
+                                  markers: Sequence[str] = DEFAULT_MARKERS,
+                                  load: MarkerLoad | None = None) -> ForwardRun:
+    """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring."""
+    import opensim
+
+    _check_request(duration_s, accuracy, report_step_s)
+    model = opensim.Model(str(osim_path))
+    _add_constant_controller(opensim, model, excitations)
+    if load is not None:
+        model.addForce(marker_load_force(opensim, model, load))
+    state = model.initSystem()
+    marker_objects = _markers(model, markers)
+    coordinates = [model.getCoordinateSet().get(k) for k in range(model.getCoordinateSet().getSize())]
+    manager = opensim.Manager(model)
+    manager.setIntegratorAccuracy(accuracy)
+    state.setTime(0.0)
+    manager.initialize(state)
+    times = _report_times(duration_s, report_step_s)
+    samples = [_sample(model, state, marker_objects, coordinates)]
+    for time in times[1:]:
+        try:
+            state = manager.integrate(float(time))
+        except RuntimeError as error:
+            raise SolverError(f"OpenSim integration failed at t = {time:g} s: {error}") from None
+        samples.append(_sample(model, state, marker_objects, coordinates))
+    return _forward_run(times, samples, markers, [c.getName() for c in coordinates], accuracy)
+
+
+def _check_request(duration_s: float, accuracy: float, report_step_s: float) -> None:
+    if not duration_s > 0:
+        raise ModelError(f"simulation duration must be positive, got {duration_s}")
+    if not 0 < accuracy < 1:
+        raise ModelError(f"integrator accuracy must be in (0, 1), got {accuracy}")
+    if not 0 < report_step_s <= duration_s:
+        raise ModelError(f"report step must be in (0, duration], got {report_step_s}")
+
+
+def _add_constant_controller(opensim, model, excitations: Mapping[str, float]) -> None:
+    muscles = model.getMuscles()
+    names = [muscles.get(k).getName() for k in range(muscles.getSize())]
+    unknown = sorted(set(excitations) - set(names))
+    if unknown:
+        raise ModelError(f"no muscle named {', '.join(unknown)} in the model (muscles: {', '.join(names)})")
+    controller = opensim.PrescribedController()
+    controller.setName("constant_excitations")
+    for name in names:
+        value = float(excitations.get(name, 0.0))
+        if not 0 <= value <= 1:
+            raise ModelError(f"excitation of {name!r} must be in [0, 1], got {value}")
+        controller.addActuator(muscles.get(name))
+        controller.prescribeControlForActuator(name, opensim.Constant(value))
+    model.addController(controller)
+
+
+def marker_load_force(opensim, model, load: MarkerLoad):
+    """The ``PrescribedForce`` (not yet added to ``model``) that applies ``load``."""
+    marker_set = model.getMarkerSet()
+    if not marker_set.contains(load.marker):
+        raise ModelError(f"no marker named {load.marker} in the model to load")
+    marker = marker_set.get(load.marker)
+    force = opensim.PrescribedForce(LOAD_NAME, marker.getParentFrame())
+    force.set_pointIsGlobal(False)
+    force.set_forceIsGlobal(True)
+    location = marker.get_location()
+    force.setPointFunctions(*(opensim.Constant(location.get(k)) for k in range(3)))
+    force.setForceFunctions(*(_piecewise_linear(opensim, load, k) for k in range(3)))
+    return force
+
+
+def _piecewise_linear(opensim, load: MarkerLoad, component: int):
+    function = opensim.PiecewiseLinearFunction()
+    values = [float(f[component]) for f in load.forces_n]
+    times = [load.times_s[0] - LOAD_HOLD_S, *load.times_s, load.times_s[-1] + LOAD_HOLD_S]
+    for time, value in zip(times, values[:1] + values + values[-1:]):
+        function.addPoint(float(time), value)
+    return function
+
+
+def _markers(model, names: Sequence[str]) -> list:
+    marker_set = model.getMarkerSet()
+    missing = [name for name in names if not marker_set.contains(name)]
+    if missing:
+        raise ModelError(f"no marker named {', '.join(missing)} in the model")
+    return [marker_set.get(name) for name in names]
+
+
+def _report_times(duration_s: float, report_step_s: float) -> np.ndarray:
+    count = int(np.ceil(duration_s / report_step_s - 1e-9))
+    return np.linspace(0.0, count * report_step_s, count + 1).clip(max=duration_s)
+
+
+def _sample(model, state, marker_objects, coordinates) -> tuple[list, list]:
+    model.realizePosition(state)
+    points = [np.array(m.getLocationInGround(state).to_numpy()) for m in marker_objects]
+    values = [c.getValue(state) for c in coordinates]
+    return points, values
+
+
+def _forward_run(times, samples, marker_names, coordinate_names, accuracy) -> ForwardRun:
+    markers = {name: np.array([s[0][k] for s in samples]) for k, name in enumerate(marker_names)}
+    coordinates = {name: np.array([s[1][k] for s in samples]) for k, name in enumerate(coordinate_names)}
+    return ForwardRun(np.asarray(times, dtype=float), markers, coordinates, accuracy)

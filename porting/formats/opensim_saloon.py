@@ -1,0 +1,349 @@
+"""The saloon-door TMJ (:mod:`jawport.joints.saloon`) in an OpenSim 4 model document.
+
+:func:`add_saloon_to_document` takes the document of :mod:`jawport.porting.formats.opensim`
+(two-DOF joint ``tmj`` between ground and jaw) and inserts the saloon door in front of it:
+
+- bodies ``tmj_phantom_1`` and ``tmj_phantom_2`` (the phantom bodies between the pins) and
+  ``tmj_lateral_phantom`` (carrier of the phantom coordinate), each with the tiny mass of
+  :class:`~jawport.joints.saloon.PhantomInertia` at its pivot;
+- ``CustomJoint`` s ``tmj_pin_left`` (ground -> phantom 1 about the left condyle point),
+  ``tmj_pin_right`` (phantom 1 -> phantom 2 about the right one; its child frame holds the
+  leak compensation) and ``tmj_lateral`` (ground -> lateral phantom); for ``saloon-path`` each
+  pin's second rotation is the path tilt as a ``SimmSpline`` of the pin angle;
+- two ``CoordinateCouplerConstraint`` s, pin angle = ``SimmSpline`` of ``tmj_lateral``;
+- the ``ExpressionBasedCoordinateForce`` ``tmj_lateral_law`` (soft limits only; the jaw is
+  damped by the writer's ``jaw_damping`` bushing between ground and the jaw, whatever the
+  joints). With vertical pins the jaw's rotation is R_y(yaw) R_z(-opening), whose body-fixed
+  X-Y-Z angle rates (0, yaw rate, -opening rate) carry the same power as the angular velocity,
+  so the bushing's rotational damping is exactly -d_r omega; with the path tilt or tilted pin
+  axes it differs at second order in the angles;
+- the two-DOF joint's parent frame moves from ground to ``tmj_phantom_2``, whose frame is
+  ground's at ``tmj_lateral = 0``, so every other element stays as written.
+
+Coupler functions are ``SimmSpline`` s only: :func:`refuse_coupler_functions` rejects a
+document whose couplers use ``PiecewiseLinearFunction``, ``MultivariatePolynomialFunction`` or
+``ExpressionBasedFunction`` (OpenSim gives them wrong second derivatives inside a coupler).
+:func:`spline_errors` measures each spline against the exact function with OpenSim's own
+``SimmSpline`` evaluation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from lxml import etree
+
+from jawport.errors import ConversionError
+from jawport.joints.saloon import SaloonPin, SaloonTmj
+from jawport.models.ported import PortedModel
+from jawport.models import frames
+from jawport.porting.formats.opensim import (JOINT_NAME, constant_function, coordinate_force,
+                                            coordinate_law_si, format_number, format_vector, linear_function,
+                                            opensim_document, sub_element, transform_axis)
+from jawport.staging import write_bytes_atomically
+
+LATERAL = "tmj_lateral"
+PHANTOM_1 = "tmj_phantom_1"
+PHANTOM_2 = "tmj_phantom_2"
+LATERAL_PHANTOM = "tmj_lateral_phantom"
+REFUSED_COUPLER_FUNCTIONS = ("PiecewiseLinearFunction", "MultivariatePolynomialFunction",
+                             "ExpressionBasedFunction")
+# Knot spacing of the coupler splines: blend width / BAND_KNOTS inside [-w, w], coarse outside
+# (the ramp is exactly 0 or linear there, which a SimmSpline reproduces).
+BAND_KNOTS = 32
+OUTSIDE_STEP_RAD = 0.05
+TILT_STEP_RAD = 0.001
+ERROR_SAMPLES = 8001
+TILT_ERROR_SAMPLES = 2001
+MAX_SPLINE_ERROR_RAD = 1e-6
+
+
+@dataclass(frozen=True)
+class SampledFunction:
+    """Knots of one SimmSpline and the exact function (value, first, second derivative) it stands for."""
+
+    name: str
+    x: np.ndarray
+    y: np.ndarray
+    exact: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    error_samples: int = ERROR_SAMPLES
+
+
+@dataclass(frozen=True)
+class SplineError:
+    """Largest differences, OpenSim's SimmSpline minus the exact function, over the knot range."""
+
+    name: str
+    value_rad: float
+    first: float
+    second: float
+
+
+def coupler_knots(saloon: SaloonTmj) -> np.ndarray:
+    """Phantom-coordinate knots: dense over twice the blend band, coarse outside, past the range."""
+    width = saloon.ramp.width_rad
+    lower, upper = saloon.lateral_range_rad[0] - width, saloon.lateral_range_rad[1] + width
+    band = np.linspace(-width, width, 2 * BAND_KNOTS + 1)
+    left = -width - OUTSIDE_STEP_RAD * np.arange(1, int(math.ceil((-width - lower) / OUTSIDE_STEP_RAD)) + 1)
+    right = width + OUTSIDE_STEP_RAD * np.arange(1, int(math.ceil((upper - width) / OUTSIDE_STEP_RAD)) + 1)
+    return np.concatenate([left[::-1], band, right])
+
+
+def coupler_function(pin: SaloonPin, knots: np.ndarray) -> SampledFunction:
+    coupling = pin.coupling
+    return SampledFunction(f"{pin.name}_coupling", knots, np.asarray(coupling.value(knots)),
+                           lambda x: (coupling.value(x), coupling.first(x), coupling.second(x)))
+
+
+def tilt_function(pin: SaloonPin) -> SampledFunction:
+    """The path tilt of a ``saloon-path`` pin over its angle range."""
+    lower, upper = pin.angle_range_rad
+    knots = np.linspace(lower, upper, int(math.ceil((upper - lower) / TILT_STEP_RAD)) + 1)
+    values = np.array([pin.tilt.angle(float(t)) for t in knots])
+
+    def exact(x):
+        triples = np.array([pin.tilt.angle(float(t)) for t in np.atleast_1d(x)])
+        return triples[:, 0], triples[:, 1], triples[:, 2]
+    return SampledFunction(f"{pin.name}_tilt", knots, values[:, 0], exact, TILT_ERROR_SAMPLES)
+
+
+def saloon_functions(saloon: SaloonTmj) -> tuple[SampledFunction, ...]:
+    """Every SimmSpline the OpenSim realisation writes."""
+    knots = coupler_knots(saloon)
+    functions = [coupler_function(saloon.left, knots), coupler_function(saloon.right, knots)]
+    if saloon.variant == "saloon-path":
+        functions += [tilt_function(saloon.left), tilt_function(saloon.right)]
+    return tuple(functions)
+
+
+def spline_errors(function: SampledFunction) -> SplineError:
+    """Measure ``function``'s SimmSpline with OpenSim against the exact function."""
+    import opensim
+
+    spline = opensim.SimmSpline()
+    for x, y in zip(function.x, function.y):
+        spline.addPoint(float(x), float(y))
+    xs = np.linspace(function.x[0], function.x[-1], function.error_samples)
+    value, first, second = function.exact(xs)
+    got = np.array([_spline_derivatives(opensim, spline, float(x)) for x in xs])
+    return SplineError(function.name, float(np.max(np.abs(got[:, 0] - value))),
+                       float(np.max(np.abs(got[:, 1] - first))), float(np.max(np.abs(got[:, 2] - second))))
+
+
+def _spline_derivatives(opensim, spline, x: float) -> tuple[float, float, float]:
+    point = opensim.Vector(1, x)
+    return (spline.calcValue(point), spline.calcDerivative(opensim.StdVectorInt([0]), point),
+            spline.calcDerivative(opensim.StdVectorInt([0, 0]), point))
+
+
+def check_spline_errors(saloon: SaloonTmj) -> tuple[SplineError, ...]:
+    """Errors of every spline; refuses the joint when a value error reaches 1e-6 rad."""
+    errors = tuple(spline_errors(f) for f in saloon_functions(saloon))
+    bad = [e for e in errors if not e.value_rad < MAX_SPLINE_ERROR_RAD]
+    if bad:
+        raise ConversionError("SimmSpline sampling error too large: " + ", ".join(
+            f"{e.name} {e.value_rad:.3g} rad" for e in bad) + f" (limit {MAX_SPLINE_ERROR_RAD:g} rad)")
+    return errors
+
+
+def transform_to_si(transform_mm: np.ndarray) -> np.ndarray:
+    """A 4x4 rigid transform in ArtiSynth axes and mm to SI axes and m."""
+    rotation = frames.ARTISYNTH_TO_SI_ROTATION
+    result = np.eye(4)
+    result[:3, :3] = rotation @ transform_mm[:3, :3] @ rotation.T
+    result[:3, 3] = frames.point_to_si(transform_mm[:3, 3])
+    return result
+
+
+def body_fixed_xyz(rotation: np.ndarray) -> np.ndarray:
+    """Angles (a, b, c) with rotation = Rx(a) Ry(b) Rz(c): OpenSim's frame orientation."""
+    b = math.asin(max(-1.0, min(1.0, rotation[0, 2])))
+    a = math.atan2(-rotation[1, 2], rotation[2, 2])
+    c = math.atan2(-rotation[0, 1], rotation[0, 0])
+    return np.array([a, b, c])
+
+
+def saloon_opensim_document(ported: PortedModel, saloon: SaloonTmj) -> bytes:
+    """The ``.osim`` document of ``ported`` with the saloon-door TMJ."""
+    two_dof = dataclasses.replace(ported, tmj="two-dof")
+    document = add_saloon_to_document(opensim_document(two_dof, saloon.two_dof), saloon)
+    refuse_coupler_functions(document)
+    return document
+
+
+def write_saloon_opensim_model(ported: PortedModel, saloon: SaloonTmj, osim_path: Path) -> Path:
+    write_bytes_atomically(Path(osim_path), saloon_opensim_document(ported, saloon))
+    return Path(osim_path)
+
+
+def add_saloon_to_document(document: bytes, saloon: SaloonTmj) -> bytes:
+    """Insert the saloon door between ground and the two-DOF joint of a written document."""
+    root = etree.fromstring(document, etree.XMLParser(remove_blank_text=True))
+    model = root.find("Model")
+    _objects(model, "BodySet", "bodyset").extend(_phantom_bodies(saloon))
+    joints = _objects(model, "JointSet", "jointset")
+    two_dof = joints.find(f"CustomJoint[@name='{JOINT_NAME}']")
+    if two_dof is None:
+        raise ConversionError(f"the OpenSim document has no two-DOF joint {JOINT_NAME!r}")
+    _reparent_two_dof(two_dof)
+    functions = {f.name: f for f in saloon_functions(saloon)}
+    for index, joint in enumerate(_saloon_joints(saloon, functions)):
+        joints.insert(index, joint)
+    _objects(model, "ConstraintSet", "constraintset").extend(
+        _coupler(pin, functions[f"{pin.name}_coupling"]) for pin in (saloon.left, saloon.right))
+    law = coordinate_law_si(saloon.lateral_law, 1.0)
+    _objects(model, "ForceSet", "forceset").append(coordinate_force(LATERAL, law))
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+
+
+def refuse_coupler_functions(document: bytes, path: str | Path | None = None) -> None:
+    """Raise ConversionError (path:line) for a coupler whose function is not a SimmSpline."""
+    try:
+        root = etree.fromstring(document)
+    except etree.XMLSyntaxError as error:
+        raise ConversionError(f"not an XML document: {error}", path, error.lineno) from None
+    for coupler in root.iter("CoordinateCouplerConstraint"):
+        holder = coupler.find("coupled_coordinates_function")
+        for function in (holder if holder is not None else []):
+            if not isinstance(function.tag, str):
+                continue
+            if function.tag != "SimmSpline":
+                refused = " (OpenSim returns wrong second derivatives for it in a coupler)" \
+                    if function.tag in REFUSED_COUPLER_FUNCTIONS else ""
+                raise ConversionError(f"coupler {coupler.get('name')!r} uses {function.tag}{refused}; "
+                                      "saloon-door couplers must be SimmSpline", path, function.sourceline)
+
+
+def _objects(model, tag: str, name: str) -> etree._Element:
+    container = model.find(tag)
+    if container is None:
+        container = sub_element(model, tag, name=name)
+        sub_element(container, "objects")
+        sub_element(container, "groups")
+    return container.find("objects")
+
+
+def _reparent_two_dof(joint) -> None:
+    for frame in joint.find("frames"):
+        parent = frame.find("socket_parent")
+        if parent is not None and parent.text == "/ground":
+            parent.text = f"/bodyset/{PHANTOM_2}"
+            return
+    raise ConversionError(f"the two-DOF joint {JOINT_NAME!r} has no frame on ground")
+
+
+def _phantom_bodies(saloon: SaloonTmj) -> list[etree._Element]:
+    centre = saloon.two_dof.centre_mm
+    places = ((PHANTOM_1, saloon.left.pivot_mm), (PHANTOM_2, saloon.right.pivot_mm), (LATERAL_PHANTOM, centre))
+    return [_phantom_body(name, point, saloon) for name, point in places]
+
+
+def _phantom_body(name: str, point_mm, saloon: SaloonTmj) -> etree._Element:
+    body = etree.Element("Body", name=name)
+    sub_element(body, "mass", format_number(saloon.phantom.mass_kg))
+    sub_element(body, "mass_center", format_vector(frames.point_to_si(point_mm)))
+    moment = saloon.phantom.inertia_kg_mm2 * frames.KG_MM2_TO_KG_M2
+    sub_element(body, "inertia", format_vector((moment, moment, moment, 0.0, 0.0, 0.0)))
+    return body
+
+
+def _saloon_joints(saloon: SaloonTmj, functions) -> list[etree._Element]:
+    left, right = saloon.left, saloon.right
+    centre = frames.point_to_si(saloon.two_dof.centre_mm)
+    vertical = frames.vector_to_si((0.0, 0.0, 1.0))
+    lateral = _custom_joint(LATERAL, ("/ground", centre), (f"/bodyset/{LATERAL_PHANTOM}", centre, np.zeros(3)),
+                            _coordinate(LATERAL, saloon.lateral_range_rad), _pin_transform(LATERAL, vertical, None))
+    pins = []
+    for pin, parent, child, child_transform in (
+            (left, "/ground", PHANTOM_1, np.eye(4)),
+            (right, f"/bodyset/{PHANTOM_1}", PHANTOM_2, np.linalg.inv(saloon.compensation))):
+        pivot = frames.point_to_si(pin.pivot_mm)
+        child_frame = transform_to_si(child_transform @ _translation(pin.pivot_mm))
+        pins.append(_custom_joint(pin.name, (parent, pivot),
+                                  (f"/bodyset/{child}", child_frame[:3, 3], body_fixed_xyz(child_frame[:3, :3])),
+                                  _coordinate(pin.name, pin.angle_range_rad),
+                                  _pin_transform(pin.name, frames.vector_to_si(pin.axis), _tilt(pin, functions))))
+    return [lateral, *pins]
+
+
+def _translation(point_mm) -> np.ndarray:
+    transform = np.eye(4)
+    transform[:3, 3] = point_mm
+    return transform
+
+
+def _tilt(pin: SaloonPin, functions):
+    if pin.tilt is None:
+        return None
+    return frames.vector_to_si(pin.tilt.tilt_axis), functions[f"{pin.name}_tilt"]
+
+
+def _custom_joint(name: str, parent, child, coordinate, transform) -> etree._Element:
+    joint = etree.Element("CustomJoint", name=name)
+    sub_element(joint, "socket_parent_frame", f"{name}_parent")
+    sub_element(joint, "socket_child_frame", f"{name}_child")
+    sub_element(joint, "coordinates").append(coordinate)
+    joint_frames = sub_element(joint, "frames")
+    joint_frames.append(_offset_frame(f"{name}_parent", parent[0], parent[1], np.zeros(3)))
+    joint_frames.append(_offset_frame(f"{name}_child", *child))
+    joint.append(transform)
+    return joint
+
+
+def _offset_frame(name: str, parent: str, translation, orientation) -> etree._Element:
+    frame = etree.Element("PhysicalOffsetFrame", name=name)
+    sub_element(frame, "socket_parent", parent)
+    sub_element(frame, "translation", format_vector(translation))
+    sub_element(frame, "orientation", format_vector(orientation))
+    return frame
+
+
+def _coordinate(name: str, value_range) -> etree._Element:
+    coordinate = etree.Element("Coordinate", name=name)
+    sub_element(coordinate, "default_value", "0")
+    sub_element(coordinate, "default_speed_value", "0")
+    sub_element(coordinate, "range", format_vector(value_range))
+    sub_element(coordinate, "clamped", "false")
+    sub_element(coordinate, "locked", "false")
+    return coordinate
+
+
+def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
+    """rotation1 about the pin axis (the coordinate), rotation2 the path tilt or 0, rotation3 0."""
+    axis = np.asarray(axis_si, dtype=float)
+    if tilt is None:
+        spare = np.cross(axis, (1.0, 0.0, 0.0))
+        if np.linalg.norm(spare) < 1e-6:
+            spare = np.cross(axis, (0.0, 1.0, 0.0))
+        second, second_function = spare / np.linalg.norm(spare), constant_function()
+    else:
+        second, second_function = tilt[0], _spline(tilt[1])
+    transform = etree.Element("SpatialTransform")
+    transform.append(transform_axis("rotation1", coordinate, axis, linear_function()))
+    transform.append(transform_axis("rotation2", coordinate if tilt else None, second, second_function))
+    transform.append(transform_axis("rotation3", None, np.cross(axis, second), constant_function()))
+    for index, direction in enumerate(np.eye(3)):
+        transform.append(transform_axis(f"translation{index + 1}", None, direction, constant_function()))
+    return transform
+
+
+def _spline(function: SampledFunction, name: str = "function") -> etree._Element:
+    spline = etree.Element("SimmSpline", name=name)
+    sub_element(spline, "x", format_vector(function.x))
+    sub_element(spline, "y", format_vector(function.y))
+    return spline
+
+
+def _coupler(pin: SaloonPin, function: SampledFunction) -> etree._Element:
+    coupler = etree.Element("CoordinateCouplerConstraint", name=f"{pin.name}_coupler")
+    sub_element(coupler, "isEnforced", "true")
+    sub_element(coupler, "coupled_coordinates_function").append(_spline(function, function.name))
+    sub_element(coupler, "independent_coordinate_names", LATERAL)
+    sub_element(coupler, "dependent_coordinate_name", pin.name)
+    sub_element(coupler, "scale_factor", "1")
+    return coupler
