@@ -13,6 +13,8 @@ for the right lateral pterygoid run.
 
 from __future__ import annotations
 
+import dataclasses
+
 import argparse
 import math
 import tempfile
@@ -20,11 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from jawport.joints.saloon import VARIANTS, saloon_tmj_for
+from jawport.joints.saloon import VARIANTS
+from jawport.porting.tmj import saloon_tmj_of
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.commands.convert import PORTING_METHODS
-from jawport.porting.formats.opensim_saloon import check_spline_errors, saloon_opensim_document
+from jawport.porting.methods.catalogue import port
+from jawport.porting.engines.opensim_functions import check_spline_errors
 from jawport.porting.engines.opensim import simulate_constant_excitations
 from jawport.porting.formats.opensim import opensim_document
 
@@ -63,7 +66,7 @@ def two_dof_figures(runs, two_dof_runs) -> None:
 def dart_figure(ported, saloon, opensim_run) -> None:
     from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
 
-    run = simulate_dart_saloon(DartSaloon.from_ported(ported, saloon), DRIVES["right"], DURATION_S, step_s=2.5e-4)
+    run = simulate_dart_saloon(DartSaloon.from_ported(dataclasses.replace(ported, tmj=saloon)), DRIVES["right"], DURATION_S, step_s=2.5e-4)
     difference = (run.markers_m["lowerincisor"] - opensim_run.markers_m["lowerincisor"]) * 1e3
     print(f"  DART vs OpenSim (right LP): incisor RMSE {math.sqrt(np.mean(np.sum(difference**2, axis=1))):.3g} mm")
 
@@ -73,15 +76,15 @@ def main() -> None:
     parser.add_argument("--no-dart", action="store_true", help="skip the DART runs")
     args = parser.parse_args()
     model = read_artisynth_model(hannam2008_folder())
-    ported = PORTING_METHODS["passive-opening"](model)
+    ported = port(model)
     with tempfile.TemporaryDirectory() as folder:
         two_dof = Path(folder) / "two_dof.osim"
         two_dof.write_bytes(opensim_document(ported))
         two_dof_runs = {d: simulate_constant_excitations(two_dof, DRIVES[d], DURATION_S) for d in ("opening", "protrusion")}
         for variant in VARIANTS:
-            saloon = saloon_tmj_for(model, variant)
+            saloon = saloon_tmj_of(model, variant)
             path = Path(folder) / f"{variant}.osim"
-            path.write_bytes(saloon_opensim_document(ported, saloon))
+            path.write_bytes(opensim_document(dataclasses.replace(ported, tmj=saloon)))
             print(f"{variant}: SimmSpline error at most {max(e.value_rad for e in check_spline_errors(saloon)):.2e} rad, "
                   f"blend leak {saloon.ramp.leak_rad:.3g} rad")
             runs = {d: simulate_constant_excitations(path, e, DURATION_S) for d, e in DRIVES.items()}

@@ -22,6 +22,7 @@ from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_con
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.variables import fmu_variables
 from jawport.models.ported import PortedModel
+from jawport.porting.port_spec import PortSpec, port_spec
 from jawport.staging import write_bytes_atomically
 
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
@@ -100,12 +101,13 @@ def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid:
     return writer(k.model_name, identifier, guid, DESCRIPTION, variables)
 
 
-def build_fmu(ported: PortedModel, output: Path, fmi_version: int = 2,
+def build_fmu(model: PortedModel | PortSpec, output: Path, fmi_version: int = 2,
               internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
-    """Write the co-simulation FMU of ``ported`` to ``output`` (whole or not at all)."""
+    """Write the co-simulation FMU of a ported model (or of its SI description, e.g. read back
+    from a ``.skel``) to ``output`` (whole or not at all)."""
     if fmi_version not in PLATFORM_FOLDER:
         raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
-    k = jaw_constants(ported, internal_step_s)
+    k = jaw_constants(model if isinstance(model, PortSpec) else port_spec(model), internal_step_s)
     generated = generate_sources(k)
     identifier = model_identifier_for(k.model_name)
     variables = fmu_variables(k.muscle_names, _parameter_defaults(k))

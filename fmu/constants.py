@@ -20,12 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, two_dof_tmj_for
+from jawport.joints.two_dof import CoordinateForceLaw, CubicPath
 from jawport.muscles.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
-from jawport.models.ported import PortedModel, PortedMuscle
-from jawport.models.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
+from jawport.models.types import INCISOR, JAW_BODY, LEFT_CONDYLE, RIGHT_CONDYLE, TRACKED_MARKERS
+from jawport.porting.port_spec import PortSpec, SkelMuscle
+from jawport.models.frames import MM_TO_M, point_to_si
 
-JAW_BODY = "jaw"
 MIN_PIECES = 16
 MAX_PIECES = 4096
 PIECE_TOLERANCE = 1e-12
@@ -201,15 +201,6 @@ def path_constants(path: CubicPath) -> PathConstants:
     return PathConstants((a / MM_TO_M**2, b / MM_TO_M, c), end * MM_TO_M, end_drop_mm * MM_TO_M, end_slope)
 
 
-def _attachments(ported: PortedMuscle) -> tuple[Vec3, Vec3]:
-    muscle = ported.muscle
-    if muscle.insertion_body == JAW_BODY:
-        return _vec(point_to_si(muscle.insertion_mm)), _vec(point_to_si(muscle.origin_mm))
-    if muscle.origin_body == JAW_BODY:
-        return _vec(point_to_si(muscle.origin_mm)), _vec(point_to_si(muscle.insertion_mm))
-    raise ModelError(f"muscle {muscle.name!r} does not attach to the jaw")
-
-
 def _curve_key(curve: SegmentedCurve) -> tuple:
     return tuple(np.asarray(getattr(curve, name), dtype=float).tobytes() for name in (
         "control_x", "control_y", "x_start", "x_end", "y_start", "y_end", "slope_start", "slope_end"))
@@ -223,13 +214,13 @@ def _curve_index(curve: SegmentedCurve, curves: dict[tuple, CurveConstants]) -> 
     return list(curves).index(key)
 
 
-def _muscle(ported: PortedMuscle, curves: dict[tuple, CurveConstants]) -> MuscleConstants:
-    millard = millard_muscle(ported.millard)
-    p = ported.millard
-    jaw_point, fixed_point = _attachments(ported)
+def _muscle(muscle: SkelMuscle, curves: dict[tuple, CurveConstants]) -> MuscleConstants:
+    millard = millard_muscle(muscle.millard)
+    p = muscle.millard
+    jaw_point, fixed_point = _vec(muscle.jaw_point_m), _vec(muscle.fixed_point_m)
     pen_min_m = float(millard.pennation_min_fiber_length_mm) * MM_TO_M
     return MuscleConstants(
-        ported.name, jaw_point, fixed_point, p.max_isometric_force_n, p.optimal_fiber_length_mm * MM_TO_M,
+        muscle.name, jaw_point, fixed_point, p.max_isometric_force_n, p.optimal_fiber_length_mm * MM_TO_M,
         p.tendon_slack_length_mm * MM_TO_M, float(millard.fiber_width_mm) * MM_TO_M,
         float(millard.min_fiber_length_mm) * MM_TO_M, pen_min_m * math.cos(float(millard.maximum_pennation_rad)),
         p.max_contraction_velocity, float(millard.fiber_damping), p.activation_time_constant_s,
@@ -238,28 +229,27 @@ def _muscle(ported: PortedMuscle, curves: dict[tuple, CurveConstants]) -> Muscle
         _curve_index(millard.velocity_curve, curves))
 
 
-def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> JawConstants:
-    """The FMU constants of a ported model with the two-DOF TMJ."""
-    if ported.tmj != "two-dof":
-        raise ModelError(f"the FMU generator realises the two-DOF TMJ only, not {ported.tmj!r}")
-    model = ported.source
-    jaw = model.dynamic_body
-    if jaw.name != JAW_BODY:
-        raise ModelError(f"the dynamic body must be named {JAW_BODY!r}, not {jaw.name!r}")
-    tmj = two_dof_tmj_for(model)
-    inertia = inertia_to_si(jaw.inertia_kg_mm2)
+def jaw_constants(spec: PortSpec, internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> JawConstants:
+    """The FMU constants of a ported jaw (SI description) with the two-DOF TMJ."""
+    if spec.tmj.kind != "two-dof":
+        raise ModelError(f"the FMU generator realises the two-DOF TMJ only, not {spec.tmj.kind!r}")
+    jaw = next((b for b in spec.bodies if b.name == JAW_BODY), None)
+    if jaw is None:
+        raise ModelError(f"the ported model has no dynamic body named {JAW_BODY!r}")
+    tmj = spec.tmj
+    inertia = np.asarray(jaw.inertia_kg_m2, dtype=float)
     damping = tmj.jaw_damping
-    gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
+    gravity = np.asarray(spec.gravity_m_s2, dtype=float)
     magnitude = float(np.linalg.norm(gravity))
     curves: dict[tuple, CurveConstants] = {}
-    muscles = tuple(_muscle(m, curves) for m in ported.muscles)
+    muscles = tuple(_muscle(m, curves) for m in spec.muscles)
+    markers = {name: _vec(spec.marker(name).position_m) for name in TRACKED_MARKERS}
     return JawConstants(
-        model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
+        spec.name, jaw.mass_kg, _vec(jaw.com_m), float(inertia[2, 2]), float(inertia[0, 2]),
         float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), path_constants(tmj.path),
         DampingConstants(_vec(point_to_si(damping.point_mm)), float(damping.translational_n_s_per_m),
                          float(damping.rotational_n_m_s_per_rad)),
-        _vec(point_to_si(model.marker("ltmj").position_mm)), _vec(point_to_si(model.marker("rtmj").position_mm)),
-        _vec(point_to_si(model.marker("lowerincisor").position_mm)),
+        markers[LEFT_CONDYLE], markers[RIGHT_CONDYLE], markers[INCISOR],
         _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), magnitude, internal_step_s,
         muscles[0].minimum_activation if muscles else 0.0, _law(tmj.opening_law, 1.0),
         _law(tmj.protrusion_law, MM_TO_M), muscles, tuple(curves.values()))

@@ -19,8 +19,8 @@ of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updateP
   applies. The normal points down and back: the condyle stays below the eminence.
 - Posterior wall: through the ICP condyle point, normal = z axis of Rx(220 deg)*Rx(180 deg)*
   Rx(90 deg) = Rx(130 deg), i.e. (0, -sin 130, cos 130): forward and down (offset 0).
-- Lateral walls: through the condyle point moved 0.1 mm laterally (offset -0.1 mm, negative
-  meaning outward), normal = z axis of Rx(220)*Rz(-1/+1)*Rz(180)*Ry(+90/-90) (left/right):
+- Lateral walls: through the condyle point moved laterally by the configuration's lateral
+  wall offset (JawModel: -0.1 mm, negative meaning outward), normal = z axis of Rx(220)*Rz(-1/+1)*Rz(180)*Ry(+90/-90) (left/right):
   medial, tilted by the 1 degree wall angle and the 40 degree condylar angle.
 - Medial walls: present in ArtiSynth but disabled in the default model: not modelled.
 - Bite planes: through the ICP bite points, normal = z axis of Rx(190 deg): down (and a
@@ -36,7 +36,6 @@ import numpy as np
 
 CONDYLAR_ANGLE_DEG = 40.0
 LATERAL_WALL_ANGLE_DEG = {"left": -1.0, "right": 1.0}
-LATERAL_WALL_OFFSET_MM = -0.1
 POSTERIOR_WALL_OFFSET_MM = 0.0
 BITE_ANGLE_DEG = 10.0
 ARTICULAR_LENGTH_MM = 12.0
@@ -133,11 +132,13 @@ def posterior_wall(name: str, marker: str, condyle_mm) -> PlanarSurface:
     return PlanarSurface(name, marker, tuple(origin.tolist()), tuple(rotation[:, 2].tolist()))
 
 
-def lateral_wall(name: str, marker: str, condyle_mm, side: str) -> PlanarSurface:
+def lateral_wall(name: str, marker: str, condyle_mm, side: str,
+                 offset_mm: float) -> PlanarSurface:
+    """``offset_mm`` < 0 moves the wall outward from the condyle point (ArtiSynth's sign)."""
     flip = 90.0 if side == "left" else -90.0
     rotation = (_rx(180 + CONDYLAR_ANGLE_DEG) @ _rz(LATERAL_WALL_ANGLE_DEG[side]) @ _rz(180)
                 @ _ry(flip))
-    shift = -LATERAL_WALL_OFFSET_MM if side == "left" else LATERAL_WALL_OFFSET_MM
+    shift = -offset_mm if side == "left" else offset_mm
     origin = np.array(condyle_mm, dtype=float) + np.array([shift, 0.0, 0.0])
     return PlanarSurface(name, marker, tuple(origin.tolist()), tuple(rotation[:, 2].tolist()))
 
@@ -147,18 +148,18 @@ def bite_plane(name: str, marker: str, bite_mm) -> PlanarSurface:
     return PlanarSurface(name, marker, tuple(float(v) for v in bite_mm), tuple(rotation[:, 2].tolist()))
 
 
-def artisynth_tmj_for(model, include_bite_planes: bool = True) -> ArtisynthTmj:
-    """The default model's surfaces at the ICP marker positions of ``model`` (a JawModel)."""
+def artisynth_tmj(left_condyle_mm, right_condyle_mm, bites_mm, lateral_wall_offset_mm: float) -> ArtisynthTmj:
+    """The default model's surfaces at the ICP condyle points (``ltmj``, ``rtmj``) and, when
+    ``bites_mm`` holds the (left, right) bite points, the bite planes."""
     surfaces = []
-    for side, marker in (("left", "ltmj"), ("right", "rtmj")):
-        condyle = model.marker(marker).position_mm
+    for side, marker, condyle in (("left", "ltmj", left_condyle_mm), ("right", "rtmj", right_condyle_mm)):
         tag = "L" if side == "left" else "R"
         surfaces.append(articular_surface(f"{tag}TMJ", marker, condyle))
         surfaces.append(posterior_wall(f"{tag}POST", marker, condyle))
-        surfaces.append(lateral_wall(f"{tag}LTRL", marker, condyle, side))
-    if include_bite_planes:
-        surfaces.append(bite_plane("LBITE", "lbite", model.marker("lbite").position_mm))
-        surfaces.append(bite_plane("RBITE", "rbite", model.marker("rbite").position_mm))
+        surfaces.append(lateral_wall(f"{tag}LTRL", marker, condyle, side, lateral_wall_offset_mm))
+    if bites_mm is not None:
+        surfaces.append(bite_plane("LBITE", "lbite", bites_mm[0]))
+        surfaces.append(bite_plane("RBITE", "rbite", bites_mm[1]))
     return ArtisynthTmj(tuple(surfaces))
 
 

@@ -39,16 +39,20 @@ Positions are ArtiSynth world mm (x left, y posterior, z up); angles in rad.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
 import numpy as np
 
 from jawport.errors import ConversionError
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, TwoDofTmj, two_dof_tmj_for
+from jawport.joints.two_dof import OPENING, PROTRUSION, CoordinateForceLaw, CubicPath, TwoDofTmj
 
 VARIANTS: tuple[str, ...] = ("saloon", "saloon-path")
+LATERAL = "tmj_lateral"
+# The bodies between ground and the two-DOF joint, as every engine names them.
+PHANTOM_1 = "tmj_phantom_1"
+PHANTOM_2 = "tmj_phantom_2"
+LATERAL_PHANTOM = "tmj_lateral_phantom"
 UP = np.array([0.0, 0.0, 1.0])
 FORWARD = np.array([0.0, -1.0, 0.0])
 DEFAULT_BLEND_WIDTH_RAD = 0.01
@@ -239,6 +243,12 @@ class SaloonTmj:
     lateral_law: CoordinateForceLaw
     phantom: PhantomInertia = field(default=PhantomInertia())
 
+    coordinates = (OPENING, PROTRUSION, LATERAL)
+
+    @property
+    def kind(self) -> str:
+        """``saloon`` or ``saloon-path``, as ``jawport convert --tmj`` names it."""
+        return self.variant
 
     def pin_angles(self, phi: float) -> tuple[float, float]:
         return float(self.left.coupling.value(phi)), float(self.right.coupling.value(phi))
@@ -305,22 +315,6 @@ def _axis_problems(pin_axis) -> list[str]:
         return [f"pin axis {tuple(axis.tolist())} is {tilt_deg:.1f} degrees from vertical "
                 f"(at most {MAX_AXIS_TILT_DEG:g} allowed)"]
     return []
-
-
-def saloon_tmj_for(model, variant: str = "saloon", blend_width_rad: float = DEFAULT_BLEND_WIDTH_RAD,
-                   path: CubicPath | None = None, pin_axis=(0.0, 0.0, 1.0),
-                   lateral_range_rad=DEFAULT_LATERAL_RANGE_RAD) -> SaloonTmj:
-    """The saloon-door TMJ of a jaw model: pins at its ``ltmj`` and ``rtmj`` markers.
-
-    ``pin_axis`` is the left pin's axis (ArtiSynth axes, mirrored for the right pin); ``path``
-    replaces the fact sheet's articular cubic. Raises
-    :class:`~jawport.errors.ConversionError` listing every bad parameter.
-    """
-    two_dof = two_dof_tmj_for(model)
-    if path is not None:
-        two_dof = dataclasses.replace(two_dof, path=path)
-    return saloon_tmj(two_dof, model.marker("ltmj").position_mm, model.marker("rtmj").position_mm, variant,
-                      blend_width_rad, pin_axis, lateral_range_rad)
 
 
 def saloon_tmj(two_dof: TwoDofTmj, left_mm, right_mm, variant: str = "saloon",

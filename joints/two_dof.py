@@ -21,6 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+JOINT_NAME = "tmj"
+OPENING = "tmj_opening"
+PROTRUSION = "tmj_protrusion"
+
 
 @dataclass(frozen=True)
 class CubicPath:
@@ -129,6 +133,14 @@ class TwoDofTmj:
     protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, PROTRUSION_UPPER_MM, 50.0, 0.0)
     jaw_damping: JawDamping = JawDamping()
 
+    kind = "two-dof"
+    coordinates = (OPENING, PROTRUSION)
+
+    @property
+    def two_dof(self) -> "TwoDofTmj":
+        """The two-DOF joint itself (a saloon-door TMJ holds one behind its pins)."""
+        return self
+
     def jaw_transform(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
         """4x4 pose of the jaw (ArtiSynth world, mm) relative to ICP for the two coordinates."""
         c, s = math.cos(opening_rad), math.sin(opening_rad)
@@ -166,11 +178,3 @@ class TwoDofTmj:
         matrix = damping.translational_n_s_per_m * jacobian.T @ jacobian
         matrix[0, 0] += damping.rotational_n_m_s_per_rad
         return matrix
-
-
-def two_dof_tmj_for(model) -> TwoDofTmj:
-    """The two-DOF TMJ of a jaw model, centred between its ``ltmj`` and ``rtmj`` markers."""
-    left = np.asarray(model.marker("ltmj").position_mm)
-    right = np.asarray(model.marker("rtmj").position_mm)
-    damping = JawDamping((0.0, 0.0, 0.0), float(model.damping_translational), float(model.damping_rotational))
-    return TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2), jaw_damping=damping)

@@ -6,6 +6,8 @@ OpenSim and DART (as jawport builds them): x anterior, y up, z to the subject's 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 MM_TO_M = 1e-3
@@ -33,3 +35,20 @@ def inertia_to_si(inertia_kg_mm2) -> np.ndarray:
 def point_from_si(point_m) -> np.ndarray:
     """Inverse of :func:`point_to_si`: SI metres back to ArtiSynth millimetres."""
     return np.asarray(point_m, dtype=float) @ ARTISYNTH_TO_SI_ROTATION / MM_TO_M
+
+
+def transform_to_si(transform_mm: np.ndarray) -> np.ndarray:
+    """A 4x4 rigid transform in ArtiSynth axes and mm to SI axes and m."""
+    rotation = ARTISYNTH_TO_SI_ROTATION
+    result = np.eye(4)
+    result[:3, :3] = rotation @ transform_mm[:3, :3] @ rotation.T
+    result[:3, 3] = point_to_si(transform_mm[:3, 3])
+    return result
+
+
+def body_fixed_xyz(rotation: np.ndarray) -> np.ndarray:
+    """Angles (a, b, c) with rotation = Rx(a) Ry(b) Rz(c): OpenSim's frame orientation."""
+    b = math.asin(max(-1.0, min(1.0, rotation[0, 2])))
+    a = math.atan2(-rotation[1, 2], rotation[2, 2])
+    c = math.atan2(-rotation[0, 1], rotation[0, 0])
+    return np.array([a, b, c])

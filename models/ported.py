@@ -1,12 +1,16 @@
-"""The ported model: the neutral jaw model plus Millard muscle parameters and a TMJ choice.
+"""The ported model: the neutral jaw model plus Millard muscle parameters and its TMJ.
 
-Lengths in mm, forces in N, times in s, as in :mod:`jawport.models.types`.
+Lengths in mm, forces in N, times in s, as in :mod:`jawport.models.types`. The TMJ is one of
+the typed joints of :mod:`jawport.joints` (the two-DOF joint or a saloon door in front of it),
+built once when the model is ported (:mod:`jawport.porting.tmj`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from jawport.joints.saloon import SaloonTmj
+from jawport.joints.two_dof import TwoDofTmj
 from jawport.models.types import JawModel, Muscle
 
 
@@ -54,14 +58,15 @@ class PortedMuscle:
 class PortedModel:
     """What the OpenSim writer, the DART builder and the FMU generator read.
 
-    ``porting_method`` names how the Millard parameters were found; ``notes`` lists what the
-    porting approximated, for the conversion manifest.
+    ``porting_method`` names how the Millard parameters were found; ``tmj`` is the joint every
+    engine realises; the ArtiSynth configuration is the source model's (``source.artisynth``);
+    ``notes`` lists what the porting approximated, for the conversion manifest.
     """
 
     source: JawModel
     muscles: tuple[PortedMuscle, ...]
     porting_method: str
-    tmj: str = "two-dof"
+    tmj: TwoDofTmj | SaloonTmj
     notes: tuple[str, ...] = field(default=())
 
     def muscle(self, name: str) -> PortedMuscle:

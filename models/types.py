@@ -12,9 +12,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from jawport.models.configuration import JAWMODEL, ArtisynthConfiguration
+
 Vec3 = tuple[float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 Side = Literal["left", "right", "midline"]
+
+# Names every reader, writer and engine shares: the dynamic body and the markers tracked.
+JAW_BODY = "jaw"
+INCISOR = "lowerincisor"
+LEFT_CONDYLE = "ltmj"
+RIGHT_CONDYLE = "rtmj"
+TRACKED_MARKERS = (INCISOR, LEFT_CONDYLE, RIGHT_CONDYLE)
 
 
 @dataclass(frozen=True)
@@ -106,9 +115,8 @@ class SourceFile:
 class JawModel:
     """Bodies, markers, muscles and groups of one jaw model, plus where they came from.
 
-    ``damping_translational`` is in N*s/m and ``damping_rotational`` in N*m*s/rad: ArtiSynth's
-    0.403 and 1089 times its force-unit factor 1000 (kg*mm/s^2 per N), converted to SI. ``notes`` lists what the reader
-    approximated or dropped, for the conversion manifest.
+    ``artisynth`` is how ArtiSynth runs the model (its damping, TMJ surfaces, integrator);
+    ``notes`` lists what the reader approximated or dropped, for the conversion manifest.
     """
 
     name: str
@@ -117,10 +125,19 @@ class JawModel:
     muscles: tuple[Muscle, ...]
     groups: tuple[MuscleGroup, ...]
     gravity_mm_s2: Vec3 = (0.0, 0.0, -9800.0)
-    damping_translational: float = 403.0
-    damping_rotational: float = 1.089
+    artisynth: ArtisynthConfiguration = JAWMODEL
     sources: tuple[SourceFile, ...] = ()
     notes: tuple[str, ...] = field(default=())
+
+    @property
+    def damping_translational(self) -> float:
+        """ArtiSynth's frame damping of the jaw, N*s/m (of the velocity of the jaw frame origin)."""
+        return self.artisynth.damping_translational_n_s_per_m
+
+    @property
+    def damping_rotational(self) -> float:
+        """ArtiSynth's rotary damping of the jaw, N*m*s/rad."""
+        return self.artisynth.damping_rotational_n_m_s_per_rad
 
     def body(self, name: str) -> Body:
         return _by_name(self.bodies, name, "body")

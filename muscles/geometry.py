@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from jawport.joints.two_dof import TwoDofTmj
+from jawport.joints.two_dof import OPENING, PROTRUSION, TwoDofTmj
 from jawport.models.types import JawModel, Muscle
 
-COORDINATES = ("tmj_opening", "tmj_protrusion")
 # Central-difference step (rad or mm): truncation and round-off both stay below 1e-8 mm.
 DIFFERENCE_STEP = 1e-5
 
@@ -44,10 +43,10 @@ def muscle_lengths_mm(model: JawModel, tmj: TwoDofTmj, opening_rad: float,
 def moment_arm(model: JawModel, tmj: TwoDofTmj, muscle: Muscle, coordinate: str, opening_rad: float,
                protrusion_mm: float) -> float:
     """-dL/dq about ``coordinate`` (mm for tmj_opening, mm/mm for tmj_protrusion)."""
-    if coordinate not in COORDINATES:
-        raise ValueError(f"unknown coordinate {coordinate!r}; expected one of {', '.join(COORDINATES)}")
+    if coordinate not in (OPENING, PROTRUSION):
+        raise ValueError(f"unknown coordinate {coordinate!r}; expected one of {', '.join((OPENING, PROTRUSION))}")
     step = DIFFERENCE_STEP
-    shift = np.array([step, 0.0]) if coordinate == "tmj_opening" else np.array([0.0, step])
+    shift = np.array([step, 0.0]) if coordinate == OPENING else np.array([0.0, step])
     pose = np.array([opening_rad, protrusion_mm], dtype=float)
     longer = muscle_length_mm(model, tmj, muscle, *(pose + shift))
     shorter = muscle_length_mm(model, tmj, muscle, *(pose - shift))
@@ -57,5 +56,5 @@ def moment_arm(model: JawModel, tmj: TwoDofTmj, muscle: Muscle, coordinate: str,
 def moment_arms_over_opening(model: JawModel, tmj: TwoDofTmj, muscle: Muscle, openings_rad,
                              protrusion_mm: float = 0.0) -> np.ndarray:
     """Moment arms (mm) about tmj_opening at each opening angle, protrusion held."""
-    return np.array([moment_arm(model, tmj, muscle, "tmj_opening", float(q), protrusion_mm)
+    return np.array([moment_arm(model, tmj, muscle, OPENING, float(q), protrusion_mm)
                      for q in np.asarray(openings_rad, dtype=float)])

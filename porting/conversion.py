@@ -1,88 +1,110 @@
-"""The saloon-door outputs of ``jawport convert --tmj saloon|saloon-path``.
+"""One conversion: a ported jaw model written as every output of ``jawport convert``.
 
-:func:`write_saloon_models` writes the OpenSim model (``<name>.osim``, meshes as the two-DOF
-writer writes them) and the DART model (``<name>.skel``) of a ported jaw with the saloon-door
-TMJ, after checking that every OpenSim SimmSpline stays within 1e-6 rad of the exact
-function; :func:`saloon_manifest_entry` is what the conversion manifest records about the
-joint: variant, parameters and approximation errors.
+:func:`convert` writes ``<name>.osim`` (with ``Geometry/``), ``<name>.skel``,
+``muscle_properties.csv`` and ``manifest.json`` into a folder, whole or not at all; a
+saloon-door TMJ is checked first (every OpenSim ``SimmSpline`` within 1e-6 rad of the exact
+function, measured with OpenSim). :func:`read_conversion` reads a folder written so back: its
+manifest and the files named there; :func:`port_spec_from` the ported jaw that a conversion
+folder, a ``.skel`` file or an ArtiSynth model folder stands for.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from jawport.joints.saloon import SaloonTmj, saloon_tmj_for
+from jawport.errors import ConversionError
 from jawport.models.ported import PortedModel
-from jawport.porting.formats.opensim_saloon import (MAX_SPLINE_ERROR_RAD, SplineError, check_spline_errors,
-                                            write_saloon_opensim_model)
+from jawport.models.shipped import hannam2008_folder
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.porting.engines.opensim_functions import check_spline_errors
+from jawport.porting.formats.manifest import conversion_manifest, manifest_bytes
+from jawport.porting.formats.muscle_table import muscle_properties_csv
 from jawport.porting.formats.opensim import write_opensim_model
+from jawport.porting.formats.skel import read_port_spec, write_skel
+from jawport.porting.methods.catalogue import port
+from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.staging import staged_directory, write_bytes_atomically
 
-TMJ_CHOICES = ("two-dof", "saloon", "saloon-path")
+MUSCLE_TABLE = "muscle_properties.csv"
+MANIFEST = "manifest.json"
 
 
 @dataclass(frozen=True)
-class SaloonOutputs:
-    """Files written for one saloon-door conversion and the manifest entry describing them."""
+class Conversion:
+    """A conversion output folder: its files and what its manifest records."""
 
+    folder: Path
     osim: Path
     skel: Path
-    meshes: tuple[Path, ...]
-    manifest_entry: dict
+    muscle_table: Path
+    manifest: dict
+
+    @property
+    def porting_method(self) -> str:
+        return self.manifest["porting_method"]
+
+    @property
+    def tmj_kind(self) -> str:
+        return self.manifest["tmj"]["kind"]
+
+    @property
+    def artisynth(self) -> str:
+        return self.manifest["artisynth"]
 
 
-def write_saloon_models(ported: PortedModel, variant: str, folder: Path, name: str | None = None,
-                        **joint_parameters) -> SaloonOutputs:
-    """Write ``<folder>/<name>.osim`` (+ meshes) and ``<folder>/<name>.skel`` with the saloon-door TMJ.
+def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict[str, str] | None = None) -> Conversion:
+    """Write every output of one conversion into ``output``, whole or not at all."""
+    spline_errors = () if ported.tmj.kind == "two-dof" else check_spline_errors(ported.tmj)
+    with staged_directory(output) as stage:
+        model_files = write_opensim_model(ported, stage)
+        skel = write_skel(ported, stage / f"{model_files.osim.stem}.skel")
+        table = stage / MUSCLE_TABLE
+        write_bytes_atomically(table, muscle_properties_csv(ported).encode())
+        outputs = [model_files.osim, skel, *model_files.meshes, table]
+        document = conversion_manifest(ported, model_folder, stage, outputs, options, spline_errors)
+        write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
+    output = Path(output)
+    return Conversion(output, output / model_files.osim.name, output / skel.name, output / MUSCLE_TABLE, document)
 
-    ``joint_parameters`` go to :func:`~jawport.joints.saloon.saloon_tmj_for` (blend width,
-    path, pin axis, lateral range); bad ones raise ConversionError before anything is written.
-    """
-    from jawport.porting.engines.dart_saloon import write_saloon_skel
 
-    saloon = saloon_tmj_for(ported.source, variant, **joint_parameters)
-    errors = check_spline_errors(saloon)
+def is_conversion(folder: Path) -> bool:
+    """Whether ``folder`` holds the manifest of a conversion."""
+    return (Path(folder) / MANIFEST).is_file()
+
+
+def read_conversion(folder: Path) -> Conversion:
+    """A folder written by :func:`convert`: its manifest and the model files it names."""
     folder = Path(folder)
-    name = name or ported.source.name
-    two_dof_files = write_opensim_model(_as_two_dof(ported), folder, name)
-    osim = write_saloon_opensim_model(ported, saloon, two_dof_files.osim)
-    skel = write_saloon_skel(ported, saloon, folder / f"{name}.skel")
-    return SaloonOutputs(osim, skel, two_dof_files.meshes, saloon_manifest_entry(saloon, errors))
+    path = folder / MANIFEST
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConversionError("not a conversion output folder (no manifest.json; run `jawport convert`)",
+                              folder) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ConversionError(f"cannot read the manifest ({error})", path) from None
+    files = {entry.get("path", "") for entry in document.get("outputs", []) if isinstance(entry, dict)}
+    found = {suffix: sorted(f for f in files if f.endswith(suffix)) for suffix in (".osim", ".skel")}
+    if len(found[".osim"]) != 1 or len(found[".skel"]) != 1 or not isinstance(document.get("tmj"), dict):
+        raise ConversionError("the manifest does not name one .osim, one .skel and the TMJ", path)
+    return Conversion(folder, folder / found[".osim"][0], folder / found[".skel"][0], folder / MUSCLE_TABLE,
+                      document)
 
 
-def _as_two_dof(ported: PortedModel) -> PortedModel:
-    import dataclasses
+def port_spec_from(source: Path | None) -> PortSpec:
+    """The ported jaw (SI description) that ``source`` stands for.
 
-    return dataclasses.replace(ported, tmj="two-dof")
-
-
-def saloon_manifest_entry(saloon: SaloonTmj, errors: tuple[SplineError, ...]) -> dict:
-    """Variant, parameters and approximation errors of a saloon-door TMJ, JSON-ready."""
-    return {
-        "variant": saloon.variant,
-        "blend_width_rad": saloon.ramp.width_rad,
-        "blend_leak_rad": saloon.ramp.leak_rad,
-        "lateral_range_rad": list(saloon.lateral_range_rad),
-        "pin_axis_left": list(saloon.left.axis),
-        "pin_axis_right": list(saloon.right.axis),
-        "articular_path": {"length_mm": saloon.two_dof.path.length_mm, "drop_mm": saloon.two_dof.path.drop_mm,
-                           "start_slope_deg": saloon.two_dof.path.start_slope_deg,
-                           "end_slope_deg": saloon.two_dof.path.end_slope_deg},
-        "approximation": {
-            "opensim_simmspline_max_error_rad": max(e.value_rad for e in errors),
-            "opensim_simmspline_limit_rad": MAX_SPLINE_ERROR_RAD,
-            "opensim_simmspline_errors": [{"function": e.name, "value_rad": e.value_rad,
-                                           "first_derivative": e.first, "second_derivative": e.second}
-                                          for e in errors],
-            "dart_coupling_error_rad": 0.0,
-            "dart_coupling": "reduced coordinates (opening, protrusion, lateral): pin angles and tilts are "
-                             "evaluated exactly from the lateral coordinate at every step",
-        },
-        "notes": [
-            "the jaw damping (ArtiSynth's frame damping) acts on the jaw body as in the two-DOF port; "
-            "the lateral coordinate law has soft limits only",
-            "with variant 'saloon' (pins translating strictly forward) a forward pull on both condyles "
-            "balanced by the articular path makes lateral = 0 an unstable equilibrium; 'saloon-path' "
-            "keeps it stable",
-        ],
-    }
+    A conversion folder or a ``.skel`` file: the model as converted (its porting method and TMJ);
+    an ArtiSynth model folder (or None: the embedded model): that model ported with the
+    defaults of ``jawport convert``.
+    """
+    if source is not None and Path(source).is_file() and Path(source).suffix == ".skel":
+        return read_port_spec(source)
+    if source is not None and is_conversion(source):
+        return read_port_spec(read_conversion(source).skel)
+    folder = hannam2008_folder() if source is None else Path(source)
+    if not folder.is_dir():
+        raise ConversionError("expected a conversion folder, a .skel file or an ArtiSynth model folder", folder)
+    return port_spec(port(read_artisynth_model(folder)))

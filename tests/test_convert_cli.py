@@ -82,7 +82,7 @@ def test_manifest_lists_inputs_tools_and_what_was_approximated(converted):
     assert "opensim" in manifest["tools"] and "lxml" in manifest["tools"]
     assert any("unilateral" in note and "posterior wall" in note for note in manifest["approximations"])
     assert manifest["passive_opening_lengths"] == "from a passive-opening simulation"
-    assert manifest["tmj"] == "two-dof"
+    assert manifest["tmj"]["kind"] == "two-dof" and manifest["artisynth"] == "jawmodel"
     assert not any("rest (ICP) lengths used" in note for note in manifest["porting_notes"])
     assert {item["path"] for item in manifest["outputs"]} >= {"hannam2008.osim", "Geometry/jaw_smooth.obj"}
 

@@ -16,8 +16,8 @@ from jawport.validation.engines import (
 )
 from jawport.porting.formats.storage import read_storage
 
-dart = pytest.importorskip("dartpy")
-opensim = pytest.importorskip("opensim")
+import dartpy as dart
+import opensim
 
 RMSE_TOLERANCE_MM = 0.5
 FINAL_GAPE_TOLERANCE_MM = 0.5
@@ -83,10 +83,10 @@ def _skeleton_summary(skeleton):
 
 def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory_skeleton(ported, written):
     from jawport.porting.engines.dart_port import build_skeleton, read_skel_skeleton
-    from jawport.porting.formats.skel import dart_port_spec
+    from jawport.porting.port_spec import port_spec
 
     from_file = read_skel_skeleton(written[1])
-    in_memory = build_skeleton(dart_port_spec(ported))
+    in_memory = build_skeleton(port_spec(ported))
     assert _skeleton_summary(from_file) == _skeleton_summary(in_memory)
     assert [from_file.getBodyNode(k).getName() for k in range(4)] == ["cranium", "maxilla", "hyoid", "jaw"]
     assert _skeleton_summary(from_file)[1] == ["tmj_x", "tmj_y", "tmj_rz"]
@@ -97,20 +97,21 @@ def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory
 
 
 def test_skel_file_reads_back_into_the_same_port_description(ported, written):
-    from jawport.porting.formats.skel import dart_port_spec, read_dart_port_spec
+    from jawport.porting.formats.skel import read_port_spec
+    from jawport.porting.port_spec import port_spec
 
-    assert read_dart_port_spec(written[1]) == dart_port_spec(ported)
+    assert read_port_spec(written[1]) == port_spec(ported)
 
 
 def test_skel_reader_names_file_and_line_of_a_bad_attribute(written, tmp_path):
     from jawport.errors import ConversionError
-    from jawport.porting.formats.skel import read_dart_port_spec
+    from jawport.porting.formats.skel import read_port_spec
 
     text = written[1].read_text().replace('jaw_point_m="', 'jaw_point_m="x', 1)
     broken = tmp_path / "broken.skel"
     broken.write_text(text)
     with pytest.raises(ConversionError, match=r"broken\.skel:\d+: <muscle> needs numeric attribute 'jaw_point_m'"):
-        read_dart_port_spec(broken)
+        read_port_spec(broken)
 
 
 def test_tabulated_millard_curves_equal_the_exact_curves(port):
@@ -187,9 +188,9 @@ def test_jaw_damping_wrench_gives_the_neutral_damping_matrix(port):
 
 
 def test_skel_file_keeps_the_jaw_damping_and_the_zero_fibre_damping(ported, port):
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
 
-    assert port.spec.tmj == two_dof_tmj_for(ported.source)
+    assert port.spec.tmj == two_dof_tmj_of(ported.source)
     assert port.spec.tmj.jaw_damping.translational_n_s_per_m == ported.source.damping_translational
     assert all(m.millard.fiber_damping == 0.0 for m in port.spec.muscles)
     assert np.all(port.muscles.muscle.fiber_damping == 0.0)
@@ -209,9 +210,9 @@ def test_gravity_alone_accelerates_the_jaw_as_dart_and_the_mapping_say(ported):
     from dataclasses import replace
 
     from jawport.porting.engines.dart_port import DartPort
-    from jawport.porting.formats.skel import dart_port_spec
+    from jawport.porting.port_spec import port_spec
 
-    spec = dart_port_spec(ported)
+    spec = port_spec(ported)
     no_muscles = DartPort.from_spec(replace(spec, muscles=spec.muscles[:0]))
     q, qdot = np.array([0.2, 0.003]), np.zeros(2)
     jacobian = no_muscles.set_state(q, qdot)

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from jawport.errors import ModelError
-from jawport.joints.artisynth_tmj import artisynth_tmj_for, segment_arrays, signed_distance_mm
+from jawport.joints.artisynth_tmj import segment_arrays, signed_distance_mm
+from jawport.porting.tmj import artisynth_tmj_of
 from jawport.muscles.peck import peck_force_n
 from jawport.porting.engines import replica
 from jawport.porting.methods.thesis import port_thesis_workflow
@@ -18,7 +19,7 @@ from jawport.porting.formats.muscle_table import appendix_a_passive_lengths_mm, 
 from jawport.porting.methods.passive_opening import (
     PassiveOpeningSettings, passive_opening, pose_matching_lengths, static_rest)
 
-pytest.importorskip("dartpy")
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 CONDYLE_SURFACES = ("LTMJ", "RTMJ", "LPOST", "RPOST", "LLTRL", "RLTRL")
 PENETRATION_LIMIT_MM = 0.1
@@ -47,7 +48,7 @@ def test_peck_law_gives_the_fact_sheet_forces(model):
 
 
 def test_tmj_surfaces_hold_the_condyles_from_above_and_behind(model):
-    tmj = artisynth_tmj_for(model)
+    tmj = artisynth_tmj_of(model)
     condyle = np.array(model.marker("ltmj").position_mm)
     articular = tmj.surface("LTMJ")
     assert signed_distance_mm(articular, condyle)[0] == pytest.approx(0.0, abs=1e-12)

@@ -157,13 +157,13 @@ PROTRUDERS = {"lip": 1.0, "rip": 1.0}
 
 
 def test_protrusion_beyond_the_cubic_follows_its_tangent_as_the_dart_port_does(ported, fmus):
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
 
     result = _simulate(fmus[2].path, PROTRUDERS, outputs=(*INCISOR, "tmj_protrusion"))
     rmse, largest, dart = _rmse_vs_dart_mm(ported, PROTRUDERS, _incisor(result))
     reach_mm = float(np.max(result["tmj_protrusion"])) * 1e3
     print(f"protruders: protrusion up to {reach_mm:.2f} mm, incisor RMSE vs DART {rmse:.4f} mm, max {largest:.4f} mm")
-    assert reach_mm > two_dof_tmj_for(ported.source).path.length_mm + 0.5, "the run must leave the cubic"
+    assert reach_mm > two_dof_tmj_of(ported.source).path.length_mm + 0.5, "the run must leave the cubic"
     assert rmse < 0.2
 
 
@@ -200,14 +200,14 @@ RETRACTORS = {"lpt": 1.0, "rpt": 1.0, "lad": 1.0, "rad": 1.0}
 
 def _reaction_run(fmus, ported, excitations):
     """TMJ forces and what the test rebuilds from the coordinates: COM, muscle pulls, jaw damping force."""
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.models.frames import point_to_si
 
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
              *(f"tmj_{side}_force_{axis}" for side in ("left", "right") for axis in "xyz"),
              *(f"{m.name}_force" for m in ported.muscles)]
     result = _simulate(fmus[2].path, excitations, outputs=names, stop_time=0.4)
-    tmj = two_dof_tmj_for(ported.source)
+    tmj = two_dof_tmj_of(ported.source)
     q = np.column_stack([result["tmj_opening"], result["tmj_protrusion"] * 1e3])
     qdot = np.column_stack([result["tmj_opening_speed"], result["tmj_protrusion_speed"] * 1e3])
 
@@ -303,7 +303,7 @@ def fibre_damped(ported, tmp_path_factory):
 
 @pytest.mark.parametrize("fibres", ["port", "fibre-damped"])
 def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmus, ported, fibres):
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.muscles.millard import millard_muscle, tendon_force_n
     from jawport.models.frames import point_to_si
 
@@ -313,7 +313,7 @@ def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmu
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed", *INCISOR,
              *(f"{m}_force" for m in muscles), *(f"{m}_activation" for m in muscles)]
     result = _simulate(path, {**OPENERS, "lat": 0.3, "rmt": 0.6}, outputs=names, stop_time=0.3, step=1e-2)
-    tmj = two_dof_tmj_for(model.source)
+    tmj = two_dof_tmj_of(model.source)
     incisor_mm = model.source.marker("lowerincisor").position_mm
     worst_force = largest_damping = 0.0
     for row in result:
@@ -414,14 +414,14 @@ int main(void)
 def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzipped, ported, tmp_path):
     """The damping's share of d qdd / d (q, qd): the integrator's Jacobian with and without the jaw
     damping, against central differences of qdd, on the cubic and on its tangent extension."""
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
 
     sources = unzipped[2] / "sources"
     (tmp_path / "probe.c").write_text(JACOBIAN_PROBE)
     probe = tmp_path / "probe"
     subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
                     str(sources / "jaw_constants.c"), "-lm"], check=True)
-    damping = two_dof_tmj_for(ported.source).jaw_damping
+    damping = two_dof_tmj_of(ported.source).jaw_damping
     dampings = ((damping.translational_n_s_per_m, damping.rotational_n_m_s_per_rad), (0.0, 0.0))
     states = [np.array(s) for s in ((0.2, 0.005, 1.5, 0.03), (0.35, 0.014, -2.0, 0.05), (-0.05, -0.001, 0.7, -0.02))]
     steps = np.array([1e-6, 1e-8, 1e-5, 1e-7])
@@ -674,5 +674,5 @@ def test_fmu_build_command_writes_a_valid_fmi3_fmu(tmp_path, capsys):
 
 def test_fmu_build_command_reports_a_missing_model_folder(tmp_path, capsys):
     assert main(["fmu", "build", str(tmp_path / "absent"), "-o", str(tmp_path / "x.fmu")]) == 2
-    assert "expected an ArtiSynth model folder" in capsys.readouterr().err
+    assert "expected a conversion folder, a .skel file or an ArtiSynth model folder" in capsys.readouterr().err
     assert not (tmp_path / "x.fmu").exists()

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("cvxpy")
-pytest.importorskip("dartpy")
+import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 from jawport.cli import main  # noqa: E402
 from jawport.porting.formats.storage import read_storage  # noqa: E402
@@ -29,7 +29,7 @@ def test_toy_command_writes_storage_and_plots(tmp_path, capsys):
 
 
 def test_storage_files_load_in_opensim(tmp_path):
-    opensim = pytest.importorskip("opensim")
+    import opensim
     out = tmp_path / "toy"
     assert main(["inverse", "toy", "--step", "0.1", "-o", str(out)]) == 0
     table = opensim.TimeSeriesTable(str(out / "activations.sto"))

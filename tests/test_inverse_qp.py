@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-pytest.importorskip("cvxpy")
-pytest.importorskip("dartpy")
+import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 from cvxpy.reductions.solvers.solving_chain import SolvingChain  # noqa: E402
 

@@ -10,7 +10,7 @@ import pytest
 from jawport.muscles import millard
 from jawport.models.ported import MillardParameters
 
-opensim = pytest.importorskip("opensim")
+import opensim
 
 CURVE_TOLERANCE = 1e-6
 MUSCLE_TOLERANCE = 0.01

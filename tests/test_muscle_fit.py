@@ -95,7 +95,7 @@ def test_fit_is_deterministic(model, fitted, lengths):
 
 
 def test_fitted_passive_curves_evaluate_in_opensim_over_their_whole_domain(fitted):
-    opensim = pytest.importorskip("opensim")
+    import opensim
     for item in fitted.muscles[::2]:
         p = item.millard
         theirs = opensim.FiberForceLengthCurve(
@@ -108,7 +108,7 @@ def test_fitted_passive_curves_evaluate_in_opensim_over_their_whole_domain(fitte
 
 
 def test_fitted_muscle_force_in_opensim_equals_jawport(fitted, lengths):
-    pytest.importorskip("opensim")
+    import opensim  # noqa: F401
     from test_millard import opensim_tendon_force, slider_model
 
     for name in ("lat", "lmp", "lad"):
@@ -123,7 +123,7 @@ def test_fitted_muscle_force_in_opensim_equals_jawport(fitted, lengths):
 
 def test_opensim_evaluates_passive_curves_at_the_fit_bounds():
     """The fit may reach its strain bounds; OpenSim must evaluate such curves everywhere."""
-    opensim = pytest.importorskip("opensim")
+    import opensim
     rng = np.random.default_rng(7)
     low, high = muscle_fit.STRAIN_AT_ONE_BOUNDS[True]
     for strain_at_one in (low, 1.5, high):

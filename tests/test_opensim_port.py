@@ -9,7 +9,7 @@ import pytest
 from lxml import etree
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import two_dof_tmj_for
+from jawport.porting.tmj import two_dof_tmj_of
 from jawport.models.shipped import hannam2008_folder
 from jawport.models import frames
 from jawport.porting.artisynth.model import read_artisynth_model
@@ -18,7 +18,7 @@ from jawport.porting.methods.thesis import port_thesis_workflow
 from jawport.porting.engines.opensim import simulate_constant_excitations
 from jawport.porting.formats.opensim import OPENING, PROTRUSION, write_opensim_model
 
-opensim = pytest.importorskip("opensim")
+import opensim
 
 # Fact sheet (shared/artisynth_dynjaw/README.md): values as written in JawModel.java, then
 # rotated by -90 degrees about z into the model frame.
@@ -33,7 +33,7 @@ def jaw():
 
 @pytest.fixture(scope="module")
 def tmj(jaw):
-    return two_dof_tmj_for(jaw)
+    return two_dof_tmj_of(jaw)
 
 
 @pytest.fixture(scope="module")

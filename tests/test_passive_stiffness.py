@@ -15,8 +15,8 @@ from jawport.porting.methods.fit import port_fit
 from jawport.porting.engines.opensim import MarkerLoad, marker_load_force, simulate_constant_excitations
 from jawport.validation.stiffness import compare_passive_stiffness, opensim_stiffness_load
 
-opensim = pytest.importorskip("opensim")
-pytest.importorskip("dartpy")
+import opensim
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 RMSE_LIMIT_MM = 2.0
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from jawport.errors import ConversionError
-from jawport.joints.two_dof import two_dof_tmj_for
+from jawport.porting.tmj import two_dof_tmj_of
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.artisynth.readers import read_landmarks
@@ -65,7 +65,7 @@ def test_porting_fed_appendix_a_passive_lengths_returns_appendix_a_optimal_fibre
 
 
 def test_jawport_kinematics_give_rest_lengths_at_icp(model):
-    lengths = muscle_lengths_mm(model, two_dof_tmj_for(model), 0.0, 0.0)
+    lengths = muscle_lengths_mm(model, two_dof_tmj_of(model), 0.0, 0.0)
     for muscle in model.muscles:
         assert lengths[muscle.name] == pytest.approx(muscle.rest_length_mm, abs=1e-12)
 
@@ -96,7 +96,7 @@ def test_original_body_list_names_the_missing_maxilla_mesh(tmp_path):
 
 
 def test_moved_jaw_points_keep_their_distances(model):
-    tmj = two_dof_tmj_for(model)
+    tmj = two_dof_tmj_of(model)
     points = np.array([m.insertion_mm for m in model.muscles[:4]])
     moved = tmj.move_points(points, 0.4, 7.0)
     assert np.linalg.norm(moved[0] - moved[2]) == pytest.approx(np.linalg.norm(points[0] - points[2]), abs=1e-12)

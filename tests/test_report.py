@@ -112,7 +112,7 @@ def test_summary_matches_the_model_and_the_installed_tools(sections, model):
 
 
 def test_summary_manifest_is_the_one_convert_writes(sections, ported, tmp_path):
-    from jawport.commands.convert import MANIFEST, convert
+    from jawport.porting.conversion import MANIFEST, convert
 
     manifest = _present(sections, "summary", "manifest")
     convert(ported, hannam2008_folder(), tmp_path)
@@ -160,13 +160,13 @@ def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
 
 
 def test_neutral_lengths_and_moment_arms_are_muscle_geometry_s(sections, model):
-    from jawport.joints.two_dof import two_dof_tmj_for
+    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.muscles.geometry import moment_arm, muscle_length_mm
 
     geometry = _present(sections, "muscle_geometry")
     openings = geometry["opening_rad"]
     assert len(openings) == QUICK.opening_samples
-    tmj = two_dof_tmj_for(model)
+    tmj = two_dof_tmj_of(model)
     for name in ("lat", "rgh", "lip"):
         muscle = model.muscle(name)
         for k in (0, len(openings) // 2, len(openings) - 1):
@@ -460,10 +460,10 @@ def test_report_from_a_broken_partial_output_folder_names_what_is_missing(tmp_pa
     assert "manifest.json is not readable JSON" in summary["manifest"]["missing"]
     assert "hannam2008.fmu not found" in summary["conversion_outputs"]["hannam2008.fmu"]["missing"]
     assert summary["conversion_outputs"]["hannam2008.osim"] == "present"
-    assert "missing" in document["sections"]["muscle_geometry"]["engines"]["opensim"]
+    # without a readable manifest the folder is no conversion: the report makes its own models
+    assert "missing" not in document["sections"]["muscle_geometry"]["engines"]["opensim"]
     wheres = {m["where"] for m in document["missing"]}
-    assert {"summary.manifest", "summary.conversion_outputs.hannam2008.fmu",
-            "muscle_geometry.engines.opensim"} <= wheres
+    assert {"summary.manifest", "summary.conversion_outputs.hannam2008.fmu"} <= wheres
     html = (out / "index.html").read_text()
     assert "manifest.json is not readable JSON" in html
 

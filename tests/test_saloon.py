@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from jawport.errors import ConversionError
-from jawport.joints.saloon import BlendRamp, saloon_tmj_for
+from jawport.joints.saloon import BlendRamp
+from jawport.porting.tmj import saloon_tmj_of
 from jawport.models import frames
 
-opensim = pytest.importorskip("opensim")
+import opensim
 
-from jawport.porting.formats.opensim_saloon import (  # noqa: E402
-    check_spline_errors, refuse_coupler_functions, saloon_opensim_document)
+from jawport.porting.engines.opensim_functions import check_spline_errors  # noqa: E402
+from jawport.porting.formats.opensim_saloon import refuse_coupler_functions  # noqa: E402
 from jawport.porting.engines.opensim import simulate_constant_excitations  # noqa: E402
 from jawport.porting.formats.opensim import opensim_document  # noqa: E402
 
@@ -30,9 +32,13 @@ M_TO_MM = 1e3
 @pytest.fixture(scope="module")
 def ported(model):
     """The ported model ``jawport convert`` writes by default."""
-    from jawport.commands.convert import PORTING_METHODS
+    from jawport.porting.methods.catalogue import port
 
-    return PORTING_METHODS["passive-opening"](model)
+    return port(model)
+
+
+def with_tmj(ported, tmj):
+    return dataclasses.replace(ported, tmj=tmj)
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +48,7 @@ def osim_files(ported, model, tmp_path_factory):
     files["two-dof"].write_bytes(opensim_document(ported))
     for variant in VARIANTS:
         files[variant] = folder / f"{variant}.osim"
-        files[variant].write_bytes(saloon_opensim_document(ported, saloon_tmj_for(model, variant)))
+        files[variant].write_bytes(opensim_document(with_tmj(ported, saloon_tmj_of(model, variant))))
     return files
 
 
@@ -80,7 +86,7 @@ def test_blend_ramp_is_zero_then_linear_outside_the_band_and_c2_inside():
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_simm_splines_match_the_exact_functions_below_1e_6_rad(model, variant):
-    saloon = saloon_tmj_for(model, variant)
+    saloon = saloon_tmj_of(model, variant)
     errors = check_spline_errors(saloon)
     assert len(errors) == (2 if variant == "saloon" else 4)
     assert max(e.value_rad for e in errors) < 1e-6
@@ -91,7 +97,7 @@ def test_simm_splines_match_the_exact_functions_below_1e_6_rad(model, variant):
 def test_a_coupler_with_a_piecewise_linear_function_is_refused(ported, model):
     from lxml import etree
 
-    document = saloon_opensim_document(ported, saloon_tmj_for(model, "saloon"))
+    document = opensim_document(with_tmj(ported, saloon_tmj_of(model, "saloon")))
     root = etree.fromstring(document)
     root.find(".//CoordinateCouplerConstraint/coupled_coordinates_function/SimmSpline").tag = "PiecewiseLinearFunction"
     bad = etree.tostring(root, pretty_print=True)
@@ -104,14 +110,14 @@ def test_a_coupler_with_a_piecewise_linear_function_is_refused(ported, model):
                                             (0.5, "wider than the lateral coordinate range")])
 def test_bad_blend_width_gives_a_conversion_error(model, width, message):
     with pytest.raises(ConversionError, match=message):
-        saloon_tmj_for(model, "saloon", blend_width_rad=width)
+        saloon_tmj_of(model, "saloon", blend_width_rad=width)
 
 
 def test_every_bad_parameter_is_listed_in_one_conversion_error(model):
     from jawport.joints.two_dof import CubicPath
 
     with pytest.raises(ConversionError) as error:
-        saloon_tmj_for(model, "hinge", blend_width_rad=float("nan"), path=CubicPath(length_mm=0.0),
+        saloon_tmj_of(model, "hinge", blend_width_rad=float("nan"), path=CubicPath(length_mm=0.0),
                        pin_axis=(1.0, 0.0, 0.0), lateral_range_rad=(0.1, 0.2))
     message = str(error.value)
     for part in ("'hinge' is not one of saloon, saloon-path", "must contain 0", "blend width must be > 0",
@@ -121,12 +127,12 @@ def test_every_bad_parameter_is_listed_in_one_conversion_error(model):
 
 def test_zero_length_pin_axis_gives_a_conversion_error(model):
     with pytest.raises(ConversionError, match=r"pin axis \(0\.0, 0\.0, 0\.0\) has zero length"):
-        saloon_tmj_for(model, "saloon-path", pin_axis=(0.0, 0.0, 0.0))
+        saloon_tmj_of(model, "saloon-path", pin_axis=(0.0, 0.0, 0.0))
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_opensim_model_places_the_jaw_as_the_joint_spec(model, osim_files, variant):
-    saloon = saloon_tmj_for(model, variant)
+    saloon = saloon_tmj_of(model, variant)
     osim = opensim.Model(str(osim_files[variant]))
     state = osim.initSystem()
     names = ("lowerincisor", "ltmj", "rtmj")
@@ -172,7 +178,7 @@ def test_left_lateral_pterygoid_mirrors_the_movement_within_0_1_mm(runs, variant
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_at_most_one_pin_opens_past_the_leak_and_couplers_hold_below_1e_6_rad(runs, model, variant):
-    saloon = saloon_tmj_for(model, variant)
+    saloon = saloon_tmj_of(model, variant)
     for drive in ("right", "left"):
         coordinates = runs(variant, drive).coordinates
         phi, left, right = (coordinates[n] for n in ("tmj_lateral", "tmj_pin_left", "tmj_pin_right"))
@@ -200,10 +206,11 @@ def test_without_lateral_force_the_saloon_door_moves_as_the_two_dof_joint(runs, 
 
 
 @pytest.fixture(scope="module")
-def converted(ported, tmp_path_factory):
-    from jawport.porting.conversion import write_saloon_models
+def converted(ported, model, tmp_path_factory):
+    from jawport.porting.conversion import convert
 
-    return {variant: write_saloon_models(ported, variant, tmp_path_factory.mktemp(variant)) for variant in VARIANTS}
+    return {variant: convert(with_tmj(ported, saloon_tmj_of(model, variant)), model.sources[0].path.parent,
+                             tmp_path_factory.mktemp(variant)) for variant in VARIANTS}
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -214,8 +221,8 @@ def test_conversion_writes_both_engines_models_and_records_the_approximation(con
     names = {osim.getCoordinateSet().get(k).getName() for k in range(osim.getCoordinateSet().getSize())}
     assert {"tmj_opening", "tmj_protrusion", "tmj_lateral", "tmj_pin_left", "tmj_pin_right"} <= names
     assert osim.getConstraintSet().getSize() == 2
-    entry = outputs.manifest_entry
-    assert entry["variant"] == variant
+    assert outputs.manifest["tmj"]["kind"] == variant
+    entry = outputs.manifest["tmj"]["saloon_door"]
     assert 0 < entry["approximation"]["opensim_simmspline_max_error_rad"] < 1e-6
     assert entry["blend_leak_rad"] == pytest.approx(3 * entry["blend_width_rad"] / 32)
 
@@ -245,8 +252,8 @@ def test_convert_command_writes_the_saloon_door_models_and_records_the_tmj(tmp_p
     output = tmp_path / "out"
     assert main(["convert", "-o", str(output), "--tmj", "saloon"]) == 0
     document = json.loads((output / "manifest.json").read_text())
-    assert document["tmj"] == "saloon" and document["options"]["tmj"] == "saloon"
-    assert document["saloon_door"]["approximation"]["opensim_simmspline_max_error_rad"] < 1e-6
+    assert document["tmj"]["kind"] == "saloon" and document["options"]["tmj"] == "saloon"
+    assert document["tmj"]["saloon_door"]["approximation"]["opensim_simmspline_max_error_rad"] < 1e-6
     osim = opensim.Model(str(output / "hannam2008.osim"))
     osim.initSystem()
     assert osim.getCoordinateSet().contains("tmj_lateral")

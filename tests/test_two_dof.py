@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from jawport.joints.artisynth_tmj import articular_surface
-from jawport.joints.two_dof import PROTRUSION_UPPER_MM, CubicPath, two_dof_tmj_for
+from jawport.joints.two_dof import PROTRUSION_UPPER_MM, CubicPath
+from jawport.porting.tmj import two_dof_tmj_of
 
 
 @pytest.fixture(scope="module")
 def tmj(model):
-    return two_dof_tmj_for(model)
+    return two_dof_tmj_of(model)
 
 
 def test_path_is_the_cubic_up_to_its_length_and_its_end_tangent_beyond():

@@ -1,8 +1,8 @@
 """``jawport fmu build``: the ported jaw as an FMI 2.0 or 3.0 co-simulation FMU.
 
-MODEL is an ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model); it is
-ported as ``jawport convert`` ports it (:func:`jawport.commands.convert.port_thesis`)
-and written with :func:`jawport.fmu.build.build_fmu`.
+MODEL is a ``jawport convert`` output folder or its ``.skel`` (the FMU follows what was
+converted), or an ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model),
+ported with ``jawport convert``'s defaults; written with :func:`jawport.fmu.build.build_fmu`.
 """
 
 from __future__ import annotations
@@ -24,8 +24,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     build = actions.add_parser("build", help="generate, compile and package the FMU",
                                description="Generate C99 sources for MODEL, compile them with gcc and "
                                            "write the FMU.")
-    build.add_argument("model_dir", nargs="?", type=Path, metavar="MODEL",
-                       help="ArtiSynth model folder (default: the embedded hannam2008 model)")
+    build.add_argument("model", nargs="?", type=Path, metavar="MODEL",
+                       help="a convert output folder or .skel (the model as converted), or an ArtiSynth "
+                            "model folder (ported as convert's defaults; default: the embedded hannam2008 model)")
     build.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default: 2)")
     build.add_argument("-o", "--output", type=Path, default=DEFAULT_OUTPUT, metavar="FMU",
                        help=f"FMU file to write (default: {DEFAULT_OUTPUT})")
@@ -39,18 +40,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     from jawport.fmu.build import build_fmu
     from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S
-    from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.artisynth.model import read_artisynth_model
-    from jawport.commands.convert import port_thesis
+    from jawport.porting.conversion import port_spec_from
 
-    folder = args.model_dir or hannam2008_folder()
-    if not Path(folder).is_dir():
-        raise ConversionError("expected an ArtiSynth model folder, found no folder", folder)
     if args.output.is_dir():
         raise ConversionError("the output path is a folder; give an .fmu file name", args.output)
     step = DEFAULT_INTERNAL_STEP_S if args.internal_step is None else args.internal_step
     if not step > 0:
         raise ConversionError(f"--internal-step must be positive, got {step}")
-    result = build_fmu(port_thesis(read_artisynth_model(folder)), args.output, args.fmi, step)
+    result = build_fmu(port_spec_from(args.model), args.output, args.fmi, step)
     print(f"wrote {result.path} (FMI {result.fmi_version}.0 co-simulation, {result.variable_count} variables)")
     return 0

@@ -34,7 +34,7 @@ def compute(context: ReportContext) -> dict:
 
     appendix = read_thesis_appendix_a()
     context.note("passive opening of the replica (thesis workflow)")
-    thesis_method = method_rows(context.ported, appendix)
+    thesis_method = method_rows(context.thesis, appendix)
     context.note("force-length fit of every muscle")
     fit_method = guarded(lambda: method_rows(context.fitted, appendix))
     muscles = []
@@ -44,7 +44,7 @@ def compute(context: ReportContext) -> dict:
         fit = None if is_missing(fit_method) else fit_method[muscle.name]
         muscles.append(_muscle_row(muscle.name, mine, fit, thesis))
     return {
-        "porting_notes": list(context.ported.notes),
+        "porting_notes": list(context.thesis.notes),
         "passive_lengths_source": "rest lengths (no passive opening)" if context.passive_lengths_mm is None
         else "passive opening of the DART replica",
         "fit_method": fit_method if is_missing(fit_method) else {"notes": list(context.fitted.notes)},

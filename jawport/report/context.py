@@ -51,6 +51,7 @@ class ReportContext:
         self.workdir = Path(workdir)
         self.measured_s: dict[str, float] = {}
         self.progress = None
+        self._ports: dict[tuple[str, str], object] = {}
 
     def note(self, label: str) -> None:
         """Announce a long sub-step on the report's progress display, if it has one."""
@@ -64,41 +65,83 @@ class ReportContext:
         return read_artisynth_model(self.model_folder)
 
     @cached_property
-    def tmj(self):
-        from jawport.joints.two_dof import two_dof_tmj_for
+    def conversion(self):
+        """The conversion output the report was given (its manifest and files), or None."""
+        from jawport.errors import ConversionError
+        from jawport.porting.conversion import is_conversion, read_conversion
 
-        return two_dof_tmj_for(self.model)
+        if self.converted_dir is None or not is_conversion(self.converted_dir):
+            return None
+        try:
+            return read_conversion(self.converted_dir)
+        except ConversionError:
+            return None  # the summary names what is wrong with the folder; the report makes its own models
 
     @cached_property
     def passive_lengths_mm(self):
-        """Muscle lengths after the passive opening, as ``jawport convert`` finds them (or None)."""
-        from jawport.commands.convert import passive_opening_lengths
+        """Muscle lengths after the passive opening, as ``jawport convert`` finds them."""
+        from jawport.porting.methods.passive_opening import passive_opening_lengths
 
         began = time.perf_counter()
         lengths = passive_opening_lengths(self.model)
         self.measured_s["passive_opening_lengths"] = time.perf_counter() - began
         return lengths
 
-    @cached_property
+    def port(self, method: str, tmj: str = "two-dof"):
+        """The model ported by ``method`` with the TMJ ``tmj``, from the shared passive lengths (cached)."""
+        from jawport.porting.methods.catalogue import port
+
+        key = (method, tmj)
+        if key not in self._ports:
+            self._ports[key] = port(self.model, method, tmj, self.passive_lengths_mm)
+        return self._ports[key]
+
+    @property
+    def converted_choice(self) -> tuple[str, str]:
+        """(porting method, TMJ) of the conversion, or ``jawport convert``'s defaults without one."""
+        if self.conversion is None:
+            return "passive-opening", "two-dof"
+        return self.conversion.porting_method, self.conversion.tmj_kind
+
+    @property
     def ported(self):
-        """The thesis-workflow port (``jawport convert``'s default) from the passive lengths."""
-        from jawport.porting.methods.thesis import port_thesis_workflow
+        """The converted model: the conversion's porting method and TMJ (default: the thesis workflow)."""
+        return self.port(*self.converted_choice)
 
-        return port_thesis_workflow(self.model, self.passive_lengths_mm)
+    @property
+    def thesis(self):
+        """The thesis-workflow port (two-DOF TMJ)."""
+        return self.port("passive-opening")
 
-    @cached_property
+    @property
     def fitted(self):
-        """The force-length-fit port, composed as ``jawport convert --porting fit`` composes it."""
-        from jawport.porting.methods.fit import port_fit
+        """The force-length-fit port (two-DOF TMJ), composed as ``jawport convert --porting fit`` composes it."""
+        return self.port("fit")
 
-        return port_fit(self.model, self.passive_lengths_mm)
+    @property
+    def two_dof_ported(self):
+        """The converted porting method with the two-DOF TMJ (the FMU's and the two-DOF engines' model)."""
+        return self.port(self.converted_choice[0])
+
+    @property
+    def saloon_ported(self):
+        """The converted model with a saloon-door TMJ (the conversion's, else the plain saloon door)."""
+        method, tmj = self.converted_choice
+        return self.port(method, tmj if tmj != "two-dof" else "saloon")
+
+    @property
+    def tmj(self):
+        """The two-DOF joint of the ported models."""
+        return self.ported.tmj.two_dof
 
     @cached_property
     def osim_path(self) -> Path:
-        """The conversion's ``.osim`` when the conversion output holds one, else one written here."""
+        """The two-DOF OpenSim port of the converted method: the conversion's ``.osim`` when it is one."""
         from jawport.porting.formats.opensim import write_opensim_model
 
-        return self.artifact(CONVERTED_OSIM, lambda: write_opensim_model(self.ported, self.scratch("opensim")).osim)
+        if self.conversion is not None and self.conversion.tmj_kind == "two-dof":
+            return self.conversion.osim
+        return write_opensim_model(self.two_dof_ported, self.scratch("opensim")).osim
 
     @cached_property
     def fit_osim_path(self) -> Path:
@@ -109,20 +152,20 @@ class ReportContext:
 
     @cached_property
     def dart_port(self):
-        """The DART port: from the conversion's ``.skel`` when there is one, else from the ported model."""
+        """The two-DOF DART port of the converted method: from the conversion's ``.skel`` when it is one."""
         from jawport.porting.engines.dart_port import DartPort
 
-        skel = self.converted_file(CONVERTED_SKEL)
-        if skel is not None and skel.is_file():
-            return DartPort.from_skel(skel)
-        return DartPort.from_ported(self.ported)
+        if self.conversion is not None and self.conversion.tmj_kind == "two-dof":
+            return DartPort.from_skel(self.conversion.skel)
+        return DartPort.from_ported(self.two_dof_ported)
 
     @cached_property
     def fmu_path(self) -> Path:
         """The FMU of ``jawport fmu build`` beside the conversion output, else one built here (FMI 2)."""
         from jawport.fmu.build import build_fmu
 
-        return self.artifact(CONVERTED_FMU, lambda: build_fmu(self.ported, self.scratch("fmu") / CONVERTED_FMU).path)
+        return self.artifact(CONVERTED_FMU,
+                             lambda: build_fmu(self.two_dof_ported, self.scratch("fmu") / CONVERTED_FMU).path)
 
     def artifact(self, name: str, make) -> Path:
         """``name`` from the conversion output if it is there, else ``make()`` (a path)."""

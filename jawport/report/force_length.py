@@ -36,12 +36,12 @@ def curves(muscle, parameters_by_method: dict, lengths_mm: np.ndarray) -> dict:
 def compute(context: ReportContext) -> dict:
     from jawport.porting.methods.fit import fit_report
 
-    rows = fit_report(context.model, context.fitted, context.ported, context.tmj)
+    rows = fit_report(context.model, context.fitted, context.thesis, context.tmj)
     muscles = {}
     for row in rows:
         muscle = context.model.muscle(row.muscle)
         lengths = np.linspace(row.min_length_mm, row.max_length_mm, context.settings.force_length_samples)
-        parameters = {"thesis_workflow": context.ported.muscle(row.muscle).millard, "fit": row.fitted}
+        parameters = {"thesis_workflow": context.thesis.muscle(row.muscle).millard, "fit": row.fitted}
         muscles[row.muscle] = {
             "length_range_mm": [row.min_length_mm, row.max_length_mm],
             "error": {"thesis_workflow": _error(row.thesis_error), "fit": _error(row.fit_error)},

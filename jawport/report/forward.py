@@ -99,19 +99,18 @@ def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajecto
 
 def saloon_opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
     from jawport.porting.engines.opensim import simulate_constant_excitations
-    from jawport.porting.conversion import write_saloon_models
+    from jawport.porting.formats.opensim import write_opensim_model
 
-    written = write_saloon_models(context.ported, "saloon", context.scratch("saloon"))
+    written = write_opensim_model(context.saloon_ported, context.scratch("saloon"))
     run = simulate_constant_excitations(written.osim, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
     return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), "OpenSim saloon-door port", run)
 
 
 def saloon_dart_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.joints.saloon import saloon_tmj_for
     from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
 
-    saloon = DartSaloon.from_ported(context.ported, saloon_tmj_for(context.model, "saloon"))
+    saloon = DartSaloon.from_ported(context.saloon_ported)
     run = simulate_dart_saloon(saloon, scenario.excitations, scenario.duration_s,
                                report_step_s=context.settings.report_step_s)
     return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), "DART saloon-door port", run)

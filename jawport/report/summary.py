@@ -62,13 +62,12 @@ def _joints(context: ReportContext) -> list[dict]:
 
 
 def _saloon_joint(context: ReportContext) -> dict:
-    """The saloon-door TMJ the lateral-excursion runs use, as ``jawport convert --tmj saloon`` records it."""
-    from jawport.joints.saloon import saloon_tmj_for
-    from jawport.porting.formats.opensim_saloon import check_spline_errors
-    from jawport.porting.conversion import saloon_manifest_entry
+    """The saloon-door TMJ the lateral-excursion runs use, as ``jawport convert --tmj`` records it."""
+    from jawport.porting.engines.opensim_functions import check_spline_errors
+    from jawport.porting.formats.manifest import tmj_entry
 
-    saloon = saloon_tmj_for(context.model, "saloon")
-    return {"name": f"tmj ({saloon.variant})", **saloon_manifest_entry(saloon, check_spline_errors(saloon))}
+    saloon = context.saloon_ported.tmj
+    return {"name": f"tmj ({saloon.variant})", **tmj_entry(saloon, check_spline_errors(saloon))}
 
 
 def _two_dof_joint(tmj) -> dict:
@@ -102,12 +101,13 @@ def _manifest(context: ReportContext) -> dict:
 
 
 def _computed_manifest(context: ReportContext) -> dict:
-    """The manifest ``jawport convert`` writes, from a conversion into a scratch folder."""
-    from jawport.commands.convert import MANIFEST, convert
+    """The manifest ``jawport convert`` would write for the report's model (without its outputs)."""
+    from jawport.porting.engines.opensim_functions import check_spline_errors
+    from jawport.porting.formats.manifest import model_manifest
 
-    folder = context.scratch("convert")
-    convert(context.ported, context.model_folder, folder)
-    return json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    tmj = context.ported.tmj
+    errors = () if tmj.kind == "two-dof" else check_spline_errors(tmj)
+    return model_manifest(context.ported, context.model_folder, errors)
 
 
 def tables(data: dict) -> list:

@@ -25,7 +25,7 @@ def timed(call, *args) -> dict:
 
 def conversion_timings(context: ReportContext) -> dict:
     from jawport.porting.artisynth.model import read_artisynth_model
-    from jawport.commands.convert import convert
+    from jawport.porting.conversion import convert
     from jawport.porting.methods.thesis import port_thesis_workflow
 
     lengths = context.passive_lengths_mm

@@ -73,22 +73,18 @@ from jawport.errors import ModelError, SolverError
 from jawport.muscles.millard import activation_derivative, millard_muscles
 from jawport.models.ported import PortedModel
 from jawport.muscles.tabulated import TabulatedMillard
-from jawport.porting.formats.skel import (
-    JAW_BODY,
-    PLANAR_DOF_NAMES,
-    TMJ_JOINT,
-    DartPortSpec,
-    dart_port_spec,
-    read_dart_port_spec,
-)
+from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION
+from jawport.models.types import JAW_BODY, TRACKED_MARKERS
+from jawport.porting.formats.skel import PLANAR_DOF_NAMES, read_port_spec
+from jawport.porting.port_spec import PortSpec, port_spec
 from jawport.models.frames import MM_TO_M, point_to_si
 
 DEFAULT_STEP_S = 2.5e-3
 DEFAULT_METHOD = "ros2"
 RK4_STEP_S = 1e-4
 DEFAULT_REPORT_STEP_S = 0.005
-DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
-COORDINATES = ("tmj_opening", "tmj_protrusion")
+DEFAULT_MARKERS = TRACKED_MARKERS
+COORDINATES = (OPENING, PROTRUSION)
 M_TO_MM = 1.0 / MM_TO_M
 ROS2_GAMMA = 1.0 + 1.0 / np.sqrt(2.0)
 # Forward-difference steps for (opening rad, protrusion m, their speeds).
@@ -103,7 +99,7 @@ METHODS = ("ros2", "rk4")
 # ---------------------------------------------------------------- building the skeleton
 
 
-def build_skeleton(spec: DartPortSpec):
+def build_skeleton(spec: PortSpec):
     """A dartpy ``Skeleton`` built in memory from the description (same as the .skel file).
 
     Markers stay in the description: dartpy cannot create ``Marker`` nodes, so only the
@@ -210,7 +206,7 @@ class PlanarMap:
 class DartPort:
     """A DART skeleton of the port plus its muscles, TMJ map and coordinate laws."""
 
-    spec: DartPortSpec
+    spec: PortSpec
     skeleton: object
     jaw: object
     muscles: TabulatedMillard | None
@@ -220,7 +216,9 @@ class DartPort:
     damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
-    def from_spec(cls, spec: DartPortSpec, skeleton=None) -> "DartPort":
+    def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartPort":
+        if spec.tmj.kind != "two-dof":
+            raise ModelError(f"the two-DOF DART port cannot realise the {spec.tmj.kind} TMJ; use DartSaloon")
         skeleton = build_skeleton(spec) if skeleton is None else skeleton
         _check_skeleton(skeleton)
         muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None
@@ -231,12 +229,12 @@ class DartPort:
 
     @classmethod
     def from_ported(cls, ported: PortedModel) -> "DartPort":
-        return cls.from_spec(dart_port_spec(ported))
+        return cls.from_spec(port_spec(ported))
 
     @classmethod
     def from_skel(cls, path: Path) -> "DartPort":
         """The port of a ``.skel`` file, with the skeleton DART's SkelParser reads from it."""
-        return cls.from_spec(read_dart_port_spec(path), read_skel_skeleton(path))
+        return cls.from_spec(read_port_spec(path), read_skel_skeleton(path))
 
     @property
     def muscle_names(self) -> tuple[str, ...]:
@@ -281,7 +279,7 @@ class DartPort:
         Body frame = world frame at ICP, so the damped point's body coordinates are its ICP
         world position.
         """
-        damping = self.spec.tmj.jaw_damping
+        damping = self.spec.tmj.two_dof.jaw_damping
         world_jacobian = self.jaw.getWorldJacobian(self.damping_point_m)
         velocity = world_jacobian @ xdot
         wrench = np.concatenate([-damping.rotational_n_m_s_per_rad * velocity[:3],
@@ -289,7 +287,7 @@ class DartPort:
         return world_jacobian.T @ wrench
 
     def law_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
-        tmj = self.spec.tmj
+        tmj = self.spec.tmj.two_dof
         opening = tmj.opening_law.generalized_force(q[0], qdot[0])
         protrusion = tmj.protrusion_law.generalized_force(q[1] * M_TO_MM, qdot[1] * M_TO_MM)
         return np.array([float(opening), float(protrusion)])
@@ -325,7 +323,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _check_skeleton(skeleton) -> None:
-    joint = skeleton.getJoint(TMJ_JOINT)
+    joint = skeleton.getJoint(JOINT_NAME)
     if joint is None or skeleton.getNumDofs() != 3 or joint.getType() != "PlanarJoint":
         raise ModelError("the DART port needs one planar joint 'tmj' and no other degree of freedom")
     if skeleton.getBodyNode(JAW_BODY) is None:
@@ -440,7 +438,7 @@ def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
     return np.where(excitation > a, rising * scale, falling / scale)
 
 
-def activation_constants(spec: DartPortSpec):
+def activation_constants(spec: PortSpec):
     """Activation and deactivation time constants (s) and minimum activation, one entry a muscle."""
     millard = [m.millard for m in spec.muscles]
     return (np.array([p.activation_time_constant_s for p in millard]),

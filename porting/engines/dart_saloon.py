@@ -39,7 +39,6 @@ Integration: classical RK4 at a fixed step, as the two-DOF DART port.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,18 +46,18 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ConversionError, ModelError, SolverError
-from jawport.joints.saloon import SaloonPin, SaloonTmj, saloon_tmj
+from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
+from jawport.joints.two_dof import JOINT_NAME
 from jawport.muscles.millard import activation_derivative, millard_muscles
 from jawport.models.ported import PortedModel
 from jawport.models import frames
+from jawport.models.frames import transform_to_si
+from jawport.models.types import JAW_BODY
 from jawport.porting.engines.dart_port import (M_TO_MM, DartPort, DartRun, PlanarMap, TabulatedMillard, activation_constants,
                                        excitation_vector, planar_joint_pair, read_skel_skeleton, rk4_step,
                                        set_body_inertia)
-from jawport.porting.formats.skel import (JAW_BODY, TMJ_JOINT, DartPortSpec, dart_port_spec,
-                                              read_dart_port_spec, skel_document)
-from jawport.porting.formats.opensim_saloon import (LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, body_fixed_xyz,
-                                            transform_to_si)
-from jawport.staging import write_bytes_atomically
+from jawport.porting.formats.skel import read_port_spec
+from jawport.porting.port_spec import PortSpec, port_spec
 
 COORDINATES = ("tmj_opening", "tmj_protrusion", LATERAL)
 DEFAULT_STEP_S = 1e-4
@@ -116,17 +115,17 @@ def _lateral_pair(dart, skeleton, saloon: SaloonTmj):
     return joint
 
 
-def _jaw_pair(dart, skeleton, parent, spec: DartPortSpec):
+def _jaw_pair(dart, skeleton, parent, spec: PortSpec):
     body = next(b for b in spec.bodies if b.name == JAW_BODY)
-    frame = _isometry(dart, _translation_si(spec.tmj.centre_mm))
+    frame = _isometry(dart, _translation_si(spec.tmj.two_dof.centre_mm))
     joint, node = planar_joint_pair(dart, skeleton, parent, frame)
-    joint.setName(TMJ_JOINT)
+    joint.setName(JOINT_NAME)
     node.setName(JAW_BODY)
     set_body_inertia(node, body)
     return joint
 
 
-def build_saloon_skeleton(spec: DartPortSpec, saloon: SaloonTmj):
+def build_saloon_skeleton(spec: PortSpec, saloon: SaloonTmj):
     """The dartpy skeleton: fixed bodies welded to the world, then the saloon-door chain and the jaw."""
     import dartpy as dart
 
@@ -167,7 +166,7 @@ class DofLayout:
             joint = skeleton.getJoint(name)
             return tuple(joint.getIndexInSkeleton(k) for k in range(joint.getNumDofs()))
         return cls(indices(LATERAL)[0], indices("tmj_pin_left"), indices("tmj_pin_right"),
-                   indices(TMJ_JOINT), skeleton.getNumDofs())
+                   indices(JOINT_NAME), skeleton.getNumDofs())
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,28 +214,32 @@ class DartSaloon:
     jaw_dofs: np.ndarray
 
     @classmethod
-    def from_ported(cls, ported: PortedModel, saloon: SaloonTmj) -> "DartSaloon":
-        spec = saloon_port_spec(ported, saloon)
-        return cls.from_spec(spec, saloon, build_saloon_skeleton(spec, saloon))
+    def from_ported(cls, ported: PortedModel) -> "DartSaloon":
+        return cls.from_spec(port_spec(ported))
 
     @classmethod
     def from_skel(cls, path: Path) -> "DartSaloon":
         """The saloon-door port of a ``.skel`` file, with the skeleton DART's SkelParser reads."""
-        spec = read_dart_port_spec(path)
-        saloon = read_saloon(path, spec)
+        spec = read_port_spec(path)
+        if spec.tmj.kind == "two-dof":
+            raise ConversionError("not a saloon-door .skel (no <jawport><saloon> element)", path)
         skeleton = read_skel_skeleton(path)
-        for name in (LATERAL, saloon.left.name, saloon.right.name, TMJ_JOINT):
+        for name in (LATERAL, spec.tmj.left.name, spec.tmj.right.name, JOINT_NAME):
             if skeleton.getJoint(name) is None:
                 raise ConversionError(f"the DART skeleton has no joint {name!r}", path)
-        return cls.from_spec(spec, saloon, skeleton)
+        return cls.from_spec(spec, skeleton)
 
     @classmethod
-    def from_spec(cls, spec: DartPortSpec, saloon: SaloonTmj, skeleton) -> "DartSaloon":
+    def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartSaloon":
+        saloon = spec.tmj
+        if saloon.kind == "two-dof":
+            raise ModelError("the DART saloon-door port needs a saloon-door TMJ; use DartPort for the two-DOF TMJ")
+        skeleton = build_saloon_skeleton(spec, saloon) if skeleton is None else skeleton
         muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None
         port = DartPort(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles,
                         np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3),
                         np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3),
-                        PlanarMap.of(saloon.two_dof.path), frames.point_to_si(spec.tmj.jaw_damping.point_mm))
+                        PlanarMap.of(saloon.two_dof.path), frames.point_to_si(saloon.two_dof.jaw_damping.point_mm))
         jaw = port.jaw
         jaw_dofs = np.array([jaw.getDependentGenCoordIndex(k) for k in range(jaw.getNumDependentGenCoords())])
         return cls(saloon, port, SaloonMap(saloon, DofLayout.of(skeleton), port.planar), jaw_dofs)
@@ -338,112 +341,3 @@ def kinematic_error_m(model: DartSaloon, samples) -> float:
         expected = frames.point_to_si(model.saloon.move_points(source_mm, opening, protrusion_mm, phi))
         worst = max(worst, float(np.max(np.linalg.norm(got - expected, axis=1))))
     return worst
-
-
-def saloon_port_spec(ported: PortedModel, saloon: SaloonTmj) -> DartPortSpec:
-    """The two-DOF port description with the saloon door's two-DOF joint (path, laws)."""
-    spec = dart_port_spec(dataclasses.replace(ported, tmj="two-dof"))
-    return dataclasses.replace(spec, tmj=saloon.two_dof)
-
-
-# ---------------------------------------------------------------- the .skel file
-
-
-def _text(values) -> str:
-    return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
-
-
-def _pose_text(transform_si: np.ndarray) -> str:
-    """SKEL's ``x y z a b c`` with rotation Rx(a) Ry(b) Rz(c)."""
-    return _text([*transform_si[:3, 3], *body_fixed_xyz(transform_si[:3, :3])])
-
-
-def _skel_phantom(etree, name: str, pose_si: np.ndarray, saloon: SaloonTmj, point_mm):
-    body = etree.Element("body", name=name)
-    etree.SubElement(body, "transformation").text = _pose_text(pose_si)
-    inertia = etree.SubElement(body, "inertia")
-    etree.SubElement(inertia, "mass").text = _text(saloon.phantom.mass_kg)
-    etree.SubElement(inertia, "offset").text = _text(frames.point_to_si(point_mm))
-    moment = etree.SubElement(inertia, "moment_of_inertia")
-    value = saloon.phantom.inertia_kg_mm2 * frames.KG_MM2_TO_KG_M2
-    for tag in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
-        etree.SubElement(moment, tag).text = _text(value if tag in ("ixx", "iyy", "izz") else 0.0)
-    return body
-
-
-def _skel_joint(etree, kind: str, name: str, parent: str, child: str, child_to_joint_si, axes):
-    joint = etree.Element("joint", type=kind, name=name)
-    etree.SubElement(joint, "parent").text = parent
-    etree.SubElement(joint, "child").text = child
-    etree.SubElement(joint, "transformation").text = _pose_text(child_to_joint_si)
-    for tag, axis in zip(("axis", "axis2"), axes):
-        etree.SubElement(etree.SubElement(joint, tag), "xyz").text = _text(axis)
-    return joint
-
-
-def _pin_axes(pin: SaloonPin):
-    axes = [frames.vector_to_si(pin.axis)]
-    if pin.tilt is not None:
-        axes.append(frames.vector_to_si(pin.tilt.tilt_axis))
-    return axes
-
-
-def saloon_skel_document(ported: PortedModel, saloon: SaloonTmj) -> bytes:
-    """The ``.skel`` of the saloon-door port: the two-DOF port's file with the saloon chain inserted.
-
-    Body transformations are the world poses at zero joint positions (phantom 2 and the jaw at
-    the leak compensation C); joint transformations are DART's child-body-to-joint frames.
-    """
-    from lxml import etree
-
-    spec = saloon_port_spec(ported, saloon)
-    root = etree.fromstring(skel_document(spec), etree.XMLParser(remove_blank_text=True))
-    skeleton = root.find("world/skeleton")
-    compensation = transform_to_si(saloon.compensation)
-    jaw = skeleton.find(f"body[@name='{JAW_BODY}']")
-    jaw.find("transformation").text = _pose_text(compensation)
-    planar = skeleton.find(f"joint[@name='{TMJ_JOINT}']")
-    planar.find("parent").text = PHANTOM_2
-    centre = saloon.two_dof.centre_mm
-    jaw.addprevious(_skel_phantom(etree, LATERAL_PHANTOM, np.eye(4), saloon, centre))
-    jaw.addprevious(_skel_phantom(etree, PHANTOM_1, np.eye(4), saloon, saloon.left.pivot_mm))
-    jaw.addprevious(_skel_phantom(etree, PHANTOM_2, compensation, saloon, saloon.right.pivot_mm))
-    kinds = {True: "revolute", False: "universal"}
-    right_child = np.linalg.inv(compensation) @ _translation_si(saloon.right.pivot_mm)
-    for joint in (_skel_joint(etree, "revolute", LATERAL, "world", LATERAL_PHANTOM, _translation_si(centre),
-                              [frames.vector_to_si((0.0, 0.0, 1.0))]),
-                  _skel_joint(etree, kinds[saloon.left.tilt is None], saloon.left.name, "world", PHANTOM_1,
-                              _translation_si(saloon.left.pivot_mm), _pin_axes(saloon.left)),
-                  _skel_joint(etree, kinds[saloon.right.tilt is None], saloon.right.name, PHANTOM_1, PHANTOM_2,
-                              right_child, _pin_axes(saloon.right))):
-        planar.addprevious(joint)
-    root.find("jawport").append(_saloon_element(etree, saloon))
-    return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
-
-
-def _saloon_element(etree, saloon: SaloonTmj):
-    return etree.Element("saloon", variant=saloon.variant, blend_width_rad=_text(saloon.ramp.width_rad),
-                         lateral_range_rad=_text(saloon.lateral_range_rad), pin_axis=_text(saloon.left.axis),
-                         left_pivot_mm=_text(saloon.left.pivot_mm), right_pivot_mm=_text(saloon.right.pivot_mm))
-
-
-def write_saloon_skel(ported: PortedModel, saloon: SaloonTmj, path: Path) -> Path:
-    write_bytes_atomically(Path(path), saloon_skel_document(ported, saloon))
-    return Path(path)
-
-
-def read_saloon(path: Path, spec: DartPortSpec) -> SaloonTmj:
-    """The saloon door recorded in a ``.skel``'s ``<jawport><saloon>`` element."""
-    from lxml import etree
-
-    element = etree.parse(str(path)).getroot().find("jawport/saloon")
-    if element is None:
-        raise ConversionError("not a saloon-door .skel (no <jawport><saloon> element)", path)
-    try:
-        numbers = {name: [float(v) for v in element.get(name).split()]
-                   for name in ("blend_width_rad", "lateral_range_rad", "pin_axis", "left_pivot_mm", "right_pivot_mm")}
-    except (AttributeError, ValueError):
-        raise ConversionError("<saloon> needs numeric attributes blend_width_rad, lateral_range_rad, pin_axis, "
-                              "left_pivot_mm, right_pivot_mm", path, element.sourceline) from None
-    return saloon_tmj(spec.tmj, numbers["left_pivot_mm"], numbers["right_pivot_mm"], element.get("variant", ""),
-                      numbers["blend_width_rad"][0], numbers["pin_axis"], numbers["lateral_range_rad"])

@@ -65,13 +65,13 @@ from jawport.joints.artisynth_tmj import (
     ArtisynthTmj,
     PlanarSurface,
     SegmentArrays,
-    artisynth_tmj_for,
     segment_arrays,
     segmented_distance_mm,
 )
 from jawport.muscles.peck import PeckArrays, peck_force_n
 from jawport.models.types import JawModel
 from jawport.models import frames
+from jawport.porting.tmj import artisynth_tmj_of
 
 # Step-halving (tests/test_dart_replica.py): maximal opening 2.5e-4 s vs 1.25e-4 s and the
 # passive-stiffness load 2e-3 s vs 1e-3 s differ by a few micrometres along the incisor path.
@@ -163,7 +163,7 @@ def _muscle_geometry(model: JawModel):
 def replica_geometry(model: JawModel, settings: ReplicaSettings) -> ReplicaGeometry:
     """Everything the replica needs, in SI; jaw-local points equal world points at ICP."""
     fixed, moving = _muscle_geometry(model)
-    tmj = artisynth_tmj_for(model, include_bite_planes=settings.include_bite_planes)
+    tmj = artisynth_tmj_of(model, include_bite_planes=settings.include_bite_planes)
     names = set(TRACKED_MARKERS) | set(tmj.markers)
     markers = {name: frames.point_to_si(model.marker(name).position_mm) for name in names}
     return ReplicaGeometry(

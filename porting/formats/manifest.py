@@ -16,12 +16,11 @@ from pathlib import Path
 
 from jawport.version import __version__
 from jawport.models.ported import PortedModel
-from jawport.models.types import JawModel
 from jawport.porting.formats.opensim import OPENSIM_DOCUMENT_VERSION
 
-PORT_APPROXIMATIONS = (
+TWO_DOF_APPROXIMATIONS = (
     "TMJ: ArtiSynth's unilateral constraints at each condyle point (curved articular surface as "
-    "20 planar segments, posterior wall, lateral wall with offset -0.1 mm and +/-1 degree; medial "
+    "20 planar segments, posterior wall, lateral wall with its offset and +/-1 degree; medial "
     "walls disabled) are replaced by the thesis's two-DOF joint: one CustomJoint at the condyle "
     "mid-point, rotation tmj_opening about the intercondylar axis and translation tmj_protrusion "
     "along the cubic articular path (a SimmSpline that reproduces the cubic; beyond 12 mm the path "
@@ -29,16 +28,77 @@ PORT_APPROXIMATIONS = (
     "limits (ExpressionBasedCoordinateForce; protrusion 0 to 20 mm) instead of unilateral planes",
     "TMJ: lateral and asymmetric jaw movements are impossible with the two-DOF joint; both condyles "
     "move together and cannot separate from the articular path",
+)
+SALOON_APPROXIMATIONS = (
+    "TMJ: ArtiSynth's unilateral constraints at each condyle point are replaced by the saloon-door "
+    "TMJ (thesis ch. 6): a pin at each condyle point, coupled to the phantom coordinate tmj_lateral "
+    "through C2 blended SimmSpline couplers, in front of the two-DOF joint (tmj_opening, "
+    "tmj_protrusion along the articular path); the jaw turns about one condyle at a time",
+    "TMJ: the condyles cannot leave the articular path; lateral movement is a turn about a pin, "
+    "not the sliding of ArtiSynth's unilateral surfaces",
+)
+COMMON_APPROXIMATIONS = (
     "bite planes (unilateral, 10 degrees) are dropped",
-    "jaw damping: ArtiSynth's frame damping (translational 0.403, rotary 1089, times 1000) is kept: "
-    "a zero-stiffness BushingForce between ground and the jaw at the jaw frame origin (the world "
-    "origin at ICP); the coordinate force laws carry no damping, and the Millard fibre damping is 0 "
-    "because the Peck muscles have none",
+    "jaw damping: ArtiSynth's frame damping of the configuration is kept: a zero-stiffness "
+    "BushingForce between ground and the jaw at the jaw frame origin (the world origin at ICP); "
+    "the coordinate force laws carry no damping, and the Millard fibre damping is 0 because the "
+    "Peck muscles have none",
     "muscles: ArtiSynth's Peck axial muscles become Millard2012EquilibriumMuscle with rigid tendon, "
     "OpenSim's default curves, first-order activation dynamics (0.01/0.04 s) and minimum "
     "activation 0; straight-line paths from origin to insertion",
-    "integration: ArtiSynth's RK4 at 1e-4 s is not carried over; OpenSim chooses its integrator",
+    "integration: ArtiSynth's integrator and step are not carried over; OpenSim chooses its integrator",
 )
+
+
+def port_approximations(tmj_kind: str) -> list[str]:
+    """What a port with the TMJ ``tmj_kind`` approximates or drops of the ArtiSynth model."""
+    joint = TWO_DOF_APPROXIMATIONS if tmj_kind == "two-dof" else SALOON_APPROXIMATIONS
+    return [*joint, *COMMON_APPROXIMATIONS]
+
+
+def tmj_entry(tmj, spline_errors=()) -> dict:
+    """The TMJ of a ported model, JSON-ready: kind, parameters and (saloon door) approximation errors."""
+    two_dof = tmj.two_dof
+    entry = {
+        "kind": tmj.kind,
+        "coordinates": list(tmj.coordinates),
+        "centre_mm": list(two_dof.centre_mm),
+        "articular_path": {"length_mm": two_dof.path.length_mm, "drop_mm": two_dof.path.drop_mm,
+                           "start_slope_deg": two_dof.path.start_slope_deg,
+                           "end_slope_deg": two_dof.path.end_slope_deg},
+        "jaw_damping": {"point_mm": list(two_dof.jaw_damping.point_mm),
+                        "translational_n_s_per_m": two_dof.jaw_damping.translational_n_s_per_m,
+                        "rotational_n_m_s_per_rad": two_dof.jaw_damping.rotational_n_m_s_per_rad},
+    }
+    if tmj.kind != "two-dof":
+        entry["saloon_door"] = _saloon_entry(tmj, spline_errors)
+    return entry
+
+
+def _saloon_entry(saloon, errors) -> dict:
+    return {
+        "blend_width_rad": saloon.ramp.width_rad,
+        "blend_leak_rad": saloon.ramp.leak_rad,
+        "lateral_range_rad": list(saloon.lateral_range_rad),
+        "pin_axis_left": list(saloon.left.axis),
+        "pin_axis_right": list(saloon.right.axis),
+        "approximation": {
+            "opensim_simmspline_max_error_rad": max((e.value_rad for e in errors), default=None),
+            "opensim_simmspline_errors": [{"function": e.name, "value_rad": e.value_rad,
+                                           "first_derivative": e.first, "second_derivative": e.second}
+                                          for e in errors],
+            "dart_coupling_error_rad": 0.0,
+            "dart_coupling": "reduced coordinates (opening, protrusion, lateral): pin angles and tilts are "
+                             "evaluated exactly from the lateral coordinate at every step",
+        },
+        "notes": [
+            "the jaw damping (ArtiSynth's frame damping) acts on the jaw body as in the two-DOF port; "
+            "the lateral coordinate law has soft limits only",
+            "with variant 'saloon' (pins translating strictly forward) a forward pull on both condyles "
+            "balanced by the articular path makes lateral = 0 an unstable equilibrium; 'saloon-path' "
+            "keeps it stable",
+        ],
+    }
 
 
 def sha256_of(path: Path) -> str:
@@ -57,37 +117,35 @@ def tool_versions() -> dict[str, str]:
     return versions
 
 
-def manifest(ported: PortedModel, model_folder: Path, output_folder: Path, outputs: list[Path],
-             options: dict[str, str] | None = None) -> dict:
+def conversion_manifest(ported: PortedModel, model_folder: Path, output_folder: Path, outputs: list[Path],
+                        options: dict[str, str] | None = None, spline_errors=()) -> dict:
     """The manifest of one conversion; ``outputs`` are files in ``output_folder``."""
-    document = build_manifest(ported.source, ported, model_folder)
+    document = model_manifest(ported, model_folder, spline_errors)
     document["options"] = options or {}
     document["outputs"] = [{"path": _shown(p, output_folder), "sha256": sha256_of(p)} for p in outputs]
     return document
 
 
-def build_manifest(model: JawModel, ported: PortedModel | None = None, model_folder: Path | None = None) -> dict:
-    """Inputs, tools, approximations and notes of a model (and of its port, when given).
+def model_manifest(ported: PortedModel, model_folder: Path | None = None, spline_errors=()) -> dict:
+    """Inputs, tools, approximations, TMJ and notes of a ported model (no outputs).
 
     Input paths are relative to ``model_folder`` (default: the folder holding the inputs).
     """
+    model = ported.source
     if model_folder is None and model.sources:
         model_folder = Path(os.path.commonpath([str(s.path.parent) for s in model.sources]))
-    document = {
+    return {
         "model": model.name,
+        "artisynth": model.artisynth.name,
         "inputs": [{"path": _shown(s.path, model_folder), "sha256": s.sha256} for s in model.sources],
         "tools": tool_versions(),
-        "approximations": list(PORT_APPROXIMATIONS),
+        "approximations": port_approximations(ported.tmj.kind),
         "reader_notes": list(model.notes),
+        "porting_method": ported.porting_method,
+        "passive_opening_lengths": passive_length_source(ported),
+        "tmj": tmj_entry(ported.tmj, spline_errors),
+        "porting_notes": list(ported.notes),
     }
-    if ported is not None:
-        document.update({
-            "porting_method": ported.porting_method,
-            "passive_opening_lengths": passive_length_source(ported),
-            "tmj": ported.tmj,
-            "porting_notes": list(ported.notes),
-        })
-    return document
 
 
 def passive_length_source(ported: PortedModel) -> str:

@@ -25,7 +25,9 @@ Layout of the written model:
   ground z only, where the Z angle rate is the angular velocity and the moment is the Z
   component, so the bushing is F = -d_t v(point), T = -d_r omega exactly;
 - 24 ``Millard2012EquilibriumMuscle`` s with rigid tendon, straight origin-insertion paths,
-  ForceSet groups from the muscle groups.
+  ForceSet groups from the muscle groups;
+- a saloon-door TMJ (:class:`~jawport.joints.saloon.SaloonTmj`) puts its pins and couplers in
+  front of the two-DOF joint (:mod:`jawport.porting.formats.opensim_saloon`).
 
 Meshes are written as OBJ files in SI and the OpenSim frame into ``Geometry/`` next to the
 ``.osim``. Output is deterministic: the same ported model gives the same bytes.
@@ -42,18 +44,19 @@ from lxml import etree
 
 from jawport.version import __version__
 from jawport.errors import ModelError
-from jawport.joints.two_dof import CoordinateForceLaw, JawDamping, TwoDofTmj, two_dof_tmj_for
+from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, JawDamping, TwoDofTmj
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
 from jawport.models import frames
+from jawport.porting.formats.opensim_saloon import add_saloon_to_document, refuse_coupler_functions
+from jawport.porting.formats.opensim_xml import (constant_function, coordinate_element, coordinate_force,
+                                                 coordinate_law_si, format_number, format_vector, linear_function,
+                                                 object_set, offset_frame, simm_spline, sub_element, transform_axis)
 from jawport.staging import write_bytes_atomically
 
 OPENSIM_DOCUMENT_VERSION = "40600"
 GEOMETRY_FOLDER = "Geometry"
-JOINT_NAME = "tmj"
 DAMPING_NAME = "jaw_damping"
-OPENING = "tmj_opening"
-PROTRUSION = "tmj_protrusion"
 # The spline is sampled past both ends of the protrusion span so that soft-limit overshoot
 # stays on the path; OpenSim's SimmSpline reproduces a cubic exactly between samples.
 SPLINE_MARGIN_MM = 2.0
@@ -71,13 +74,12 @@ class WrittenModel:
     meshes: tuple[Path, ...]
 
 
-def write_opensim_model(ported: PortedModel, folder: Path, name: str | None = None,
-                        tmj: TwoDofTmj | None = None) -> WrittenModel:
+def write_opensim_model(ported: PortedModel, folder: Path, name: str | None = None) -> WrittenModel:
     """Write ``<folder>/<name>.osim`` and its meshes in ``<folder>/Geometry/``."""
     folder = Path(folder)
     name = name or ported.source.name
     osim = folder / f"{name}.osim"
-    write_bytes_atomically(osim, opensim_document(ported, tmj))
+    write_bytes_atomically(osim, opensim_document(ported))
     meshes = []
     for body in ported.source.bodies:
         if body.mesh is not None:
@@ -87,10 +89,20 @@ def write_opensim_model(ported: PortedModel, folder: Path, name: str | None = No
     return WrittenModel(osim, tuple(meshes))
 
 
-def opensim_document(ported: PortedModel, tmj: TwoDofTmj | None = None) -> bytes:
-    """The ``.osim`` document of a ported jaw model, as UTF-8 bytes."""
+def opensim_document(ported: PortedModel) -> bytes:
+    """The ``.osim`` document of a ported jaw model (with its TMJ), as UTF-8 bytes."""
+    document = two_dof_document(ported)
+    if ported.tmj.kind == "two-dof":
+        return document
+    document = add_saloon_to_document(document, ported.tmj)
+    refuse_coupler_functions(document)
+    return document
+
+
+def two_dof_document(ported: PortedModel) -> bytes:
+    """The document with the ported model's two-DOF joint between ground and the jaw."""
     check_that_model_is_osimable(ported)
-    tmj = tmj or two_dof_tmj_for(ported.source)
+    tmj = ported.tmj.two_dof
     source = ported.source
     root = etree.Element("OpenSimDocument", Version=OPENSIM_DOCUMENT_VERSION)
     model = sub_element(root, "Model", name=source.name)
@@ -101,9 +113,9 @@ def opensim_document(ported: PortedModel, tmj: TwoDofTmj | None = None) -> bytes
     sub_element(model, "force_units", "N")
     sub_element(model, "gravity", format_vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
     model.append(_ground(source))
-    bodyset = _set(model, "BodySet", "bodyset")
+    bodyset = object_set(model, "BodySet", "bodyset")
     bodyset[0].append(_jaw_body(source.dynamic_body))
-    _set(model, "JointSet", "jointset")[0].append(_tmj_joint(tmj, source.dynamic_body.name))
+    object_set(model, "JointSet", "jointset")[0].append(_tmj_joint(tmj, source.dynamic_body.name))
     model.append(_force_set(ported, tmj))
     model.append(_marker_set(source))
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
@@ -111,8 +123,6 @@ def opensim_document(ported: PortedModel, tmj: TwoDofTmj | None = None) -> bytes
 
 def check_that_model_is_osimable(ported: PortedModel) -> None:
     """Refuse, before writing, what this writer cannot express."""
-    if ported.tmj != "two-dof":
-        raise ModelError(f"the OpenSim writer supports the two-dof TMJ only, got {ported.tmj!r}")
     jaw = ported.source.dynamic_body
     names = {b.name for b in ported.source.bodies}
     for item in ported.muscles:
@@ -146,19 +156,6 @@ def body_frame_path(model: JawModel, body_name: str) -> str:
     return f"/ground/{body_name}"
 
 
-def coordinate_law_si(law: CoordinateForceLaw, metres_per_unit: float) -> CoordinateForceLaw:
-    """A law of a coordinate measured in units of ``metres_per_unit`` m (1 for radians) in SI."""
-    scale = metres_per_unit
-    return CoordinateForceLaw(law.lower * scale, law.upper * scale, law.stiffness / scale**2,
-                              law.damping / scale)
-
-
-def law_expression(law: CoordinateForceLaw) -> str:
-    """Lepton expression of ``law`` in the variables ``q`` and ``qdot`` (no whitespace)."""
-    k, lower, upper, damping = (format_number(v) for v in (law.stiffness, law.lower, law.upper, law.damping))
-    return f"({k})*(max(({lower})-q,0)^2-max(q-({upper}),0)^2)-({damping})*qdot"
-
-
 def protrusion_span_mm(tmj: TwoDofTmj) -> tuple[float, float]:
     """The protrusion range joined with the protrusion law's soft limits (mm)."""
     law = tmj.protrusion_law
@@ -182,32 +179,6 @@ def spline_samples_mm(tmj: TwoDofTmj) -> tuple[np.ndarray, np.ndarray]:
         offsets = SPLINE_STEP_MM * 0.5 ** np.arange(1, SPLINE_END_LEVELS + 1)
         travel = np.unique(np.round(np.concatenate([travel, [end], end - offsets, end + offsets]), 12))
     return travel, np.asarray(tmj.path.height_mm(travel), dtype=float)
-
-
-def sub_element(parent, tag: str, text: str | None = None, **attributes) -> etree._Element:
-    element = etree.SubElement(parent, tag, **attributes)
-    if text is not None:
-        element.text = text
-    return element
-
-
-def _set(parent, tag: str, name: str) -> etree._Element:
-    container = sub_element(parent, tag, name=name)
-    sub_element(container, "objects")
-    sub_element(container, "groups")
-    return container
-
-
-def format_number(value: float) -> str:
-    """A finite number as OpenSim XML text (shortest round-tripping form, no negative zero)."""
-    value = float(value)
-    if not math.isfinite(value):
-        raise ModelError(f"cannot write the non-finite number {value}")
-    return repr(value + 0.0)
-
-
-def format_vector(values) -> str:
-    return " ".join(format_number(v) for v in values)
 
 
 def _mesh_geometry(body: Body) -> etree._Element:
@@ -245,35 +216,17 @@ def _jaw_body(body: Body) -> etree._Element:
     return element
 
 
-def _offset_frame(name: str, parent: str, translation) -> etree._Element:
-    frame = etree.Element("PhysicalOffsetFrame", name=name)
-    sub_element(frame, "socket_parent", parent)
-    sub_element(frame, "translation", format_vector(translation))
-    sub_element(frame, "orientation", "0 0 0")
-    return frame
-
-
-def _coordinate(name: str, value_range, metres_per_unit: float) -> etree._Element:
-    coordinate = etree.Element("Coordinate", name=name)
-    sub_element(coordinate, "default_value", "0")
-    sub_element(coordinate, "default_speed_value", "0")
-    sub_element(coordinate, "range", format_vector(np.asarray(value_range, dtype=float) * metres_per_unit))
-    sub_element(coordinate, "clamped", "false")
-    sub_element(coordinate, "locked", "false")
-    return coordinate
-
-
 def _tmj_joint(tmj: TwoDofTmj, jaw_name: str) -> etree._Element:
     centre = frames.point_to_si(tmj.centre_mm)
     joint = etree.Element("CustomJoint", name=JOINT_NAME)
     sub_element(joint, "socket_parent_frame", "ground_offset")
     sub_element(joint, "socket_child_frame", f"{jaw_name}_offset")
     coordinates = sub_element(joint, "coordinates")
-    coordinates.append(_coordinate(OPENING, tmj.opening_range_rad, 1.0))
-    coordinates.append(_coordinate(PROTRUSION, tmj.protrusion_range_mm, frames.MM_TO_M))
+    coordinates.append(coordinate_element(OPENING, tmj.opening_range_rad))
+    coordinates.append(coordinate_element(PROTRUSION, np.asarray(tmj.protrusion_range_mm) * frames.MM_TO_M))
     joint_frames = sub_element(joint, "frames")
-    joint_frames.append(_offset_frame("ground_offset", "/ground", centre))
-    joint_frames.append(_offset_frame(f"{jaw_name}_offset", f"/bodyset/{jaw_name}", centre))
+    joint_frames.append(offset_frame("ground_offset", "/ground", centre))
+    joint_frames.append(offset_frame(f"{jaw_name}_offset", f"/bodyset/{jaw_name}", centre))
     joint.append(_spatial_transform(tmj))
     return joint
 
@@ -293,37 +246,14 @@ def _spatial_transform(tmj: TwoDofTmj) -> etree._Element:
     return transform
 
 
-def transform_axis(name: str, coordinate: str | None, direction, function) -> etree._Element:
-    axis = etree.Element("TransformAxis", name=name)
-    sub_element(axis, "coordinates", coordinate or "")
-    sub_element(axis, "axis", format_vector(direction))
-    axis.append(function)
-    return axis
-
-
-def linear_function() -> etree._Element:
-    function = etree.Element("LinearFunction", name="function")
-    sub_element(function, "coefficients", "1 0")
-    return function
-
-
-def constant_function() -> etree._Element:
-    function = etree.Element("Constant", name="function")
-    sub_element(function, "value", "0")
-    return function
-
-
 def _path_spline(tmj: TwoDofTmj) -> etree._Element:
     """Height of the joint centre (m) as a function of forward travel (m)."""
     travel_mm, drop_mm = spline_samples_mm(tmj)
-    function = etree.Element("SimmSpline", name="function")
-    sub_element(function, "x", format_vector(travel_mm * frames.MM_TO_M))
-    sub_element(function, "y", format_vector(drop_mm * frames.MM_TO_M))
-    return function
+    return simm_spline(travel_mm * frames.MM_TO_M, drop_mm * frames.MM_TO_M)
 
 
 def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
-    forces = _set(etree.Element("root"), "ForceSet", "forceset")
+    forces = object_set(etree.Element("root"), "ForceSet", "forceset")
     objects, groups = forces[0], forces[1]
     for item in ported.muscles:
         objects.append(_millard_muscle(ported.source, item))
@@ -339,13 +269,6 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
     return forces
 
 
-def coordinate_force(coordinate: str, law_si: CoordinateForceLaw) -> etree._Element:
-    force = etree.Element("ExpressionBasedCoordinateForce", name=f"{coordinate}_law")
-    sub_element(force, "coordinate", coordinate)
-    sub_element(force, "expression", law_expression(law_si))
-    return force
-
-
 def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
     """Zero-stiffness ``BushingForce`` from ground to the jaw at the damped point (module docstring)."""
     point = frames.point_to_si(damping.point_mm)
@@ -353,8 +276,8 @@ def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
     sub_element(force, "socket_frame1", "ground_point")
     sub_element(force, "socket_frame2", f"{jaw_name}_point")
     bushing_frames = sub_element(force, "frames")
-    bushing_frames.append(_offset_frame("ground_point", "/ground", point))
-    bushing_frames.append(_offset_frame(f"{jaw_name}_point", f"/bodyset/{jaw_name}", point))
+    bushing_frames.append(offset_frame("ground_point", "/ground", point))
+    bushing_frames.append(offset_frame(f"{jaw_name}_point", f"/bodyset/{jaw_name}", point))
     sub_element(force, "rotational_stiffness", "0 0 0")
     sub_element(force, "translational_stiffness", "0 0 0")
     sub_element(force, "rotational_damping", format_vector([damping.rotational_n_m_s_per_rad] * 3))
@@ -406,7 +329,7 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
 
 
 def _marker_set(model: JawModel) -> etree._Element:
-    markers = _set(etree.Element("root"), "MarkerSet", "markerset")
+    markers = object_set(etree.Element("root"), "MarkerSet", "markerset")
     for marker in model.markers:
         element = sub_element(markers[0], "Marker", name=marker.name)
         sub_element(element, "socket_parent_frame", body_frame_path(model, marker.body))

@@ -29,28 +29,22 @@ document whose couplers use ``PiecewiseLinearFunction``, ``MultivariatePolynomia
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from lxml import etree
 
 from jawport.errors import ConversionError
-from jawport.joints.saloon import SaloonPin, SaloonTmj
-from jawport.models.ported import PortedModel
+from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
+from jawport.joints.two_dof import JOINT_NAME
 from jawport.models import frames
-from jawport.porting.formats.opensim import (JOINT_NAME, constant_function, coordinate_force,
-                                            coordinate_law_si, format_number, format_vector, linear_function,
-                                            opensim_document, sub_element, transform_axis)
-from jawport.staging import write_bytes_atomically
+from jawport.models.frames import body_fixed_xyz, transform_to_si
+from jawport.porting.formats.opensim_xml import (constant_function, coordinate_element, coordinate_force,
+                                                 coordinate_law_si, format_number, format_vector, linear_function,
+                                                 offset_frame, simm_spline, sub_element, transform_axis)
 
-LATERAL = "tmj_lateral"
-PHANTOM_1 = "tmj_phantom_1"
-PHANTOM_2 = "tmj_phantom_2"
-LATERAL_PHANTOM = "tmj_lateral_phantom"
 REFUSED_COUPLER_FUNCTIONS = ("PiecewiseLinearFunction", "MultivariatePolynomialFunction",
                              "ExpressionBasedFunction")
 # Knot spacing of the coupler splines: blend width / BAND_KNOTS inside [-w, w], coarse outside
@@ -60,7 +54,6 @@ OUTSIDE_STEP_RAD = 0.05
 TILT_STEP_RAD = 0.001
 ERROR_SAMPLES = 8001
 TILT_ERROR_SAMPLES = 2001
-MAX_SPLINE_ERROR_RAD = 1e-6
 
 
 @dataclass(frozen=True)
@@ -72,16 +65,6 @@ class SampledFunction:
     y: np.ndarray
     exact: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
     error_samples: int = ERROR_SAMPLES
-
-
-@dataclass(frozen=True)
-class SplineError:
-    """Largest differences, OpenSim's SimmSpline minus the exact function, over the knot range."""
-
-    name: str
-    value_rad: float
-    first: float
-    second: float
 
 
 def coupler_knots(saloon: SaloonTmj) -> np.ndarray:
@@ -119,66 +102,6 @@ def saloon_functions(saloon: SaloonTmj) -> tuple[SampledFunction, ...]:
     if saloon.variant == "saloon-path":
         functions += [tilt_function(saloon.left), tilt_function(saloon.right)]
     return tuple(functions)
-
-
-def spline_errors(function: SampledFunction) -> SplineError:
-    """Measure ``function``'s SimmSpline with OpenSim against the exact function."""
-    import opensim
-
-    spline = opensim.SimmSpline()
-    for x, y in zip(function.x, function.y):
-        spline.addPoint(float(x), float(y))
-    xs = np.linspace(function.x[0], function.x[-1], function.error_samples)
-    value, first, second = function.exact(xs)
-    got = np.array([_spline_derivatives(opensim, spline, float(x)) for x in xs])
-    return SplineError(function.name, float(np.max(np.abs(got[:, 0] - value))),
-                       float(np.max(np.abs(got[:, 1] - first))), float(np.max(np.abs(got[:, 2] - second))))
-
-
-def _spline_derivatives(opensim, spline, x: float) -> tuple[float, float, float]:
-    point = opensim.Vector(1, x)
-    return (spline.calcValue(point), spline.calcDerivative(opensim.StdVectorInt([0]), point),
-            spline.calcDerivative(opensim.StdVectorInt([0, 0]), point))
-
-
-def check_spline_errors(saloon: SaloonTmj) -> tuple[SplineError, ...]:
-    """Errors of every spline; refuses the joint when a value error reaches 1e-6 rad."""
-    errors = tuple(spline_errors(f) for f in saloon_functions(saloon))
-    bad = [e for e in errors if not e.value_rad < MAX_SPLINE_ERROR_RAD]
-    if bad:
-        raise ConversionError("SimmSpline sampling error too large: " + ", ".join(
-            f"{e.name} {e.value_rad:.3g} rad" for e in bad) + f" (limit {MAX_SPLINE_ERROR_RAD:g} rad)")
-    return errors
-
-
-def transform_to_si(transform_mm: np.ndarray) -> np.ndarray:
-    """A 4x4 rigid transform in ArtiSynth axes and mm to SI axes and m."""
-    rotation = frames.ARTISYNTH_TO_SI_ROTATION
-    result = np.eye(4)
-    result[:3, :3] = rotation @ transform_mm[:3, :3] @ rotation.T
-    result[:3, 3] = frames.point_to_si(transform_mm[:3, 3])
-    return result
-
-
-def body_fixed_xyz(rotation: np.ndarray) -> np.ndarray:
-    """Angles (a, b, c) with rotation = Rx(a) Ry(b) Rz(c): OpenSim's frame orientation."""
-    b = math.asin(max(-1.0, min(1.0, rotation[0, 2])))
-    a = math.atan2(-rotation[1, 2], rotation[2, 2])
-    c = math.atan2(-rotation[0, 1], rotation[0, 0])
-    return np.array([a, b, c])
-
-
-def saloon_opensim_document(ported: PortedModel, saloon: SaloonTmj) -> bytes:
-    """The ``.osim`` document of ``ported`` with the saloon-door TMJ."""
-    two_dof = dataclasses.replace(ported, tmj="two-dof")
-    document = add_saloon_to_document(opensim_document(two_dof, saloon.two_dof), saloon)
-    refuse_coupler_functions(document)
-    return document
-
-
-def write_saloon_opensim_model(ported: PortedModel, saloon: SaloonTmj, osim_path: Path) -> Path:
-    write_bytes_atomically(Path(osim_path), saloon_opensim_document(ported, saloon))
-    return Path(osim_path)
 
 
 def add_saloon_to_document(document: bytes, saloon: SaloonTmj) -> bytes:
@@ -257,7 +180,7 @@ def _saloon_joints(saloon: SaloonTmj, functions) -> list[etree._Element]:
     centre = frames.point_to_si(saloon.two_dof.centre_mm)
     vertical = frames.vector_to_si((0.0, 0.0, 1.0))
     lateral = _custom_joint(LATERAL, ("/ground", centre), (f"/bodyset/{LATERAL_PHANTOM}", centre, np.zeros(3)),
-                            _coordinate(LATERAL, saloon.lateral_range_rad), _pin_transform(LATERAL, vertical, None))
+                            coordinate_element(LATERAL, saloon.lateral_range_rad), _pin_transform(LATERAL, vertical, None))
     pins = []
     for pin, parent, child, child_transform in (
             (left, "/ground", PHANTOM_1, np.eye(4)),
@@ -266,7 +189,7 @@ def _saloon_joints(saloon: SaloonTmj, functions) -> list[etree._Element]:
         child_frame = transform_to_si(child_transform @ _translation(pin.pivot_mm))
         pins.append(_custom_joint(pin.name, (parent, pivot),
                                   (f"/bodyset/{child}", child_frame[:3, 3], body_fixed_xyz(child_frame[:3, :3])),
-                                  _coordinate(pin.name, pin.angle_range_rad),
+                                  coordinate_element(pin.name, pin.angle_range_rad),
                                   _pin_transform(pin.name, frames.vector_to_si(pin.axis), _tilt(pin, functions))))
     return [lateral, *pins]
 
@@ -289,28 +212,10 @@ def _custom_joint(name: str, parent, child, coordinate, transform) -> etree._Ele
     sub_element(joint, "socket_child_frame", f"{name}_child")
     sub_element(joint, "coordinates").append(coordinate)
     joint_frames = sub_element(joint, "frames")
-    joint_frames.append(_offset_frame(f"{name}_parent", parent[0], parent[1], np.zeros(3)))
-    joint_frames.append(_offset_frame(f"{name}_child", *child))
+    joint_frames.append(offset_frame(f"{name}_parent", parent[0], parent[1], np.zeros(3)))
+    joint_frames.append(offset_frame(f"{name}_child", *child))
     joint.append(transform)
     return joint
-
-
-def _offset_frame(name: str, parent: str, translation, orientation) -> etree._Element:
-    frame = etree.Element("PhysicalOffsetFrame", name=name)
-    sub_element(frame, "socket_parent", parent)
-    sub_element(frame, "translation", format_vector(translation))
-    sub_element(frame, "orientation", format_vector(orientation))
-    return frame
-
-
-def _coordinate(name: str, value_range) -> etree._Element:
-    coordinate = etree.Element("Coordinate", name=name)
-    sub_element(coordinate, "default_value", "0")
-    sub_element(coordinate, "default_speed_value", "0")
-    sub_element(coordinate, "range", format_vector(value_range))
-    sub_element(coordinate, "clamped", "false")
-    sub_element(coordinate, "locked", "false")
-    return coordinate
 
 
 def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
@@ -322,7 +227,7 @@ def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
             spare = np.cross(axis, (0.0, 1.0, 0.0))
         second, second_function = spare / np.linalg.norm(spare), constant_function()
     else:
-        second, second_function = tilt[0], _spline(tilt[1])
+        second, second_function = tilt[0], simm_spline(tilt[1].x, tilt[1].y)
     transform = etree.Element("SpatialTransform")
     transform.append(transform_axis("rotation1", coordinate, axis, linear_function()))
     transform.append(transform_axis("rotation2", coordinate if tilt else None, second, second_function))
@@ -332,17 +237,10 @@ def _pin_transform(coordinate: str, axis_si, tilt) -> etree._Element:
     return transform
 
 
-def _spline(function: SampledFunction, name: str = "function") -> etree._Element:
-    spline = etree.Element("SimmSpline", name=name)
-    sub_element(spline, "x", format_vector(function.x))
-    sub_element(spline, "y", format_vector(function.y))
-    return spline
-
-
 def _coupler(pin: SaloonPin, function: SampledFunction) -> etree._Element:
     coupler = etree.Element("CoordinateCouplerConstraint", name=f"{pin.name}_coupler")
     sub_element(coupler, "isEnforced", "true")
-    sub_element(coupler, "coupled_coordinates_function").append(_spline(function, function.name))
+    sub_element(coupler, "coupled_coordinates_function").append(simm_spline(function.x, function.y, function.name))
     sub_element(coupler, "independent_coordinate_names", LATERAL)
     sub_element(coupler, "dependent_coordinate_name", pin.name)
     sub_element(coupler, "scale_factor", "1")

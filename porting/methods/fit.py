@@ -32,11 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import TwoDofTmj, two_dof_tmj_for
 from jawport.muscles import millard
 from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel, Muscle
+from jawport.porting.tmj import Tmj, two_dof_tmj_of
 
 OPENING_SAMPLES = 9
 PROTRUSION_SAMPLES = 5
@@ -96,11 +96,11 @@ class FitReportRow:
     thesis_error: ForceLengthError
 
 
-def muscle_lengths_mm(model: JawModel, tmj: TwoDofTmj | None = None,
+def muscle_lengths_mm(model: JawModel, tmj: Tmj | None = None,
                       opening_samples: int = OPENING_SAMPLES,
                       protrusion_samples: int = PROTRUSION_SAMPLES) -> dict[str, np.ndarray]:
     """Each muscle's length at every pose of an opening x protrusion grid over the TMJ range."""
-    tmj = tmj or two_dof_tmj_for(model)
+    tmj = (tmj or two_dof_tmj_of(model)).two_dof
     jaw = model.dynamic_body.name
     openings = np.linspace(*tmj.opening_range_rad, opening_samples)
     protrusions = np.linspace(*tmj.protrusion_range_mm, protrusion_samples)
@@ -206,8 +206,12 @@ def fit_muscle(muscle: Muscle, lengths_mm, fit_passive_stiffness: bool = True) -
 
 
 def port_fit(model: JawModel, passive_lengths_mm: Mapping[str, float] | None = None,
-             tmj: TwoDofTmj | None = None, fit_passive_stiffness: bool = True) -> PortedModel:
-    """Port every muscle by the force-length fit; passive-opening lengths are only recorded."""
+             tmj: Tmj | None = None, fit_passive_stiffness: bool = True) -> PortedModel:
+    """Port every muscle by the force-length fit; passive-opening lengths are only recorded.
+
+    The fit covers the range of motion of ``tmj``'s two-DOF joint; ``tmj`` (default: the two-DOF
+    TMJ of ``model``) is the joint the ported model carries."""
+    tmj = tmj or two_dof_tmj_of(model)
     passive_lengths_mm = passive_lengths_mm or {m.name: m.rest_length_mm for m in model.muscles}
     missing = [m.name for m in model.muscles if m.name not in passive_lengths_mm]
     if missing:
@@ -218,7 +222,7 @@ def port_fit(model: JawModel, passive_lengths_mm: Mapping[str, float] | None = N
     notes = (f"Millard optimal fibre length, tendon slack and {fitted_curve} fitted to the Peck "
              f"force-length curves over a {OPENING_SAMPLES} x {PROTRUSION_SAMPLES} opening x "
              f"protrusion grid of the two-DOF TMJ range; rigid tendon",)
-    return PortedModel(model, muscles, porting_method="fit", notes=notes)
+    return PortedModel(model, muscles, porting_method="fit", tmj=tmj, notes=notes)
 
 
 def fit_muscles(model: JawModel, lengths_mm: Mapping[str, np.ndarray],
@@ -235,7 +239,7 @@ def fit_muscles(model: JawModel, lengths_mm: Mapping[str, np.ndarray],
 
 
 def fit_report(model: JawModel, fitted: PortedModel, thesis: PortedModel,
-               tmj: TwoDofTmj | None = None) -> tuple[FitReportRow, ...]:
+               tmj: Tmj | None = None) -> tuple[FitReportRow, ...]:
     """Per muscle, both porting methods' force-length errors over the range of motion."""
     lengths = muscle_lengths_mm(model, tmj)
     rows = []

@@ -22,8 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError, SolverError
-from jawport.joints.artisynth_tmj import artisynth_tmj_for, signed_distance_mm
+from jawport.joints.artisynth_tmj import signed_distance_mm
 from jawport.models.types import JawModel
+from jawport.porting.tmj import artisynth_tmj_of
 from jawport.porting.engines.replica import (
     ReplicaResult,
     ReplicaSettings,
@@ -121,7 +122,7 @@ def _potential_energy_j(model: JawModel, moving: np.ndarray, fixed: np.ndarray):
 
 def _surface_clearance(model: JawModel) -> dict:
     """SLSQP inequality: every condyle point on the allowed side of its TMJ surface."""
-    tmj = artisynth_tmj_for(model)
+    tmj = artisynth_tmj_of(model)
     points = np.array([model.marker(s.marker).position_mm for s in tmj.surfaces])
 
     def clearance(pose: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from jawport.errors import ModelError
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel, Muscle
+from jawport.porting.tmj import Tmj, two_dof_tmj_of
 
 DEFAULT_SLACK_FRACTION = 0.1
 
@@ -49,8 +50,10 @@ def port_muscle_thesis(muscle: Muscle, passive_length_mm: float,
 
 
 def port_thesis_workflow(model: JawModel, passive_lengths_mm: Mapping[str, float] | None,
-                         slack_fraction: float = DEFAULT_SLACK_FRACTION) -> PortedModel:
-    """Port every muscle; without passive-opening lengths the rest lengths stand in for them."""
+                         slack_fraction: float = DEFAULT_SLACK_FRACTION, tmj: Tmj | None = None) -> PortedModel:
+    """Port every muscle; without passive-opening lengths the rest lengths stand in for them.
+
+    ``tmj`` is the joint the ported model carries (default: the two-DOF TMJ of ``model``)."""
     notes = []
     if passive_lengths_mm is None:
         passive_lengths_mm = {m.name: m.rest_length_mm for m in model.muscles}
@@ -60,4 +63,5 @@ def port_thesis_workflow(model: JawModel, passive_lengths_mm: Mapping[str, float
         raise ModelError(f"no passive-opening length for muscle(s) {', '.join(missing)}")
     muscles = tuple(port_muscle_thesis(m, passive_lengths_mm[m.name], slack_fraction) for m in model.muscles)
     notes.append(f"tendon slack length = {slack_fraction:g} x rest length; rigid tendon")
-    return PortedModel(model, muscles, porting_method="passive-opening", notes=tuple(notes))
+    return PortedModel(model, muscles, porting_method="passive-opening", tmj=tmj or two_dof_tmj_of(model),
+                       notes=tuple(notes))

@@ -1,0 +1,37 @@
+"""The porting methods by name, and :func:`port`: a jaw model to a ported model.
+
+``passive-opening`` is the thesis workflow (ch. 6): tendon slack 10 % of the rest length,
+optimal fibre length from the muscle's length after a passive opening of the original model
+(the DART replica). ``fit`` fits the Millard parameters to the Peck force-length curves over
+the TMJ's range of motion. Both record the passive-opening lengths.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from jawport.errors import ConversionError
+from jawport.models.ported import PortedModel
+from jawport.models.types import JawModel
+from jawport.porting.methods.fit import port_fit
+from jawport.porting.methods.passive_opening import passive_opening_lengths
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.tmj import tmj_of
+
+PORTING_METHODS = ("passive-opening", "fit")
+DEFAULT_METHOD = "passive-opening"
+
+
+def port(model: JawModel, method: str = DEFAULT_METHOD, tmj: str = "two-dof",
+         passive_lengths_mm: Mapping[str, float] | None = None) -> PortedModel:
+    """Port ``model`` by ``method`` with the TMJ ``tmj`` (see :data:`jawport.porting.tmj.TMJ_KINDS`).
+
+    ``passive_lengths_mm`` (muscle name -> mm) are simulated with the replica when not given.
+    """
+    if method not in PORTING_METHODS:
+        raise ConversionError(f"unknown porting method {method!r}; expected one of {', '.join(PORTING_METHODS)}")
+    joint = tmj_of(model, tmj)
+    lengths = passive_opening_lengths(model) if passive_lengths_mm is None else passive_lengths_mm
+    if method == "fit":
+        return port_fit(model, lengths, tmj=joint)
+    return port_thesis_workflow(model, lengths, tmj=joint)

@@ -1,0 +1,63 @@
+"""The TMJ of a jaw model, built once from its markers when the model is ported.
+
+``jawport convert --tmj`` chooses one of :data:`TMJ_KINDS`; the result is a typed joint of
+:mod:`jawport.joints` that the ported model carries, so that every writer, engine and the FMU
+read the same joint instead of rebuilding it. The joints sit at the model's condyle markers
+(``ltmj``, ``rtmj``); the jaw damping is the model's ArtiSynth configuration's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from jawport.errors import ConversionError
+from jawport.joints.artisynth_tmj import ArtisynthTmj, artisynth_tmj
+from jawport.joints.saloon import (DEFAULT_BLEND_WIDTH_RAD, DEFAULT_LATERAL_RANGE_RAD, VARIANTS, SaloonTmj,
+                                   saloon_tmj)
+from jawport.joints.two_dof import CubicPath, JawDamping, TwoDofTmj
+from jawport.models.types import JawModel
+
+TMJ_KINDS = ("two-dof", *VARIANTS)
+Tmj = TwoDofTmj | SaloonTmj
+
+
+def two_dof_tmj_of(model: JawModel) -> TwoDofTmj:
+    """The thesis's two-DOF TMJ, centred between the ``ltmj`` and ``rtmj`` markers."""
+    left = np.asarray(model.marker("ltmj").position_mm)
+    right = np.asarray(model.marker("rtmj").position_mm)
+    damping = JawDamping((0.0, 0.0, 0.0), float(model.damping_translational), float(model.damping_rotational))
+    return TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2), jaw_damping=damping)
+
+
+def saloon_tmj_of(model: JawModel, variant: str = "saloon", blend_width_rad: float = DEFAULT_BLEND_WIDTH_RAD,
+                  path: CubicPath | None = None, pin_axis=(0.0, 0.0, 1.0),
+                  lateral_range_rad=DEFAULT_LATERAL_RANGE_RAD) -> SaloonTmj:
+    """The saloon-door TMJ with pins at the ``ltmj`` and ``rtmj`` markers.
+
+    ``pin_axis`` is the left pin's axis (ArtiSynth axes, mirrored for the right pin); ``path``
+    replaces the fact sheet's articular cubic. Raises
+    :class:`~jawport.errors.ConversionError` listing every bad parameter.
+    """
+    two_dof = two_dof_tmj_of(model)
+    if path is not None:
+        two_dof = dataclasses.replace(two_dof, path=path)
+    return saloon_tmj(two_dof, model.marker("ltmj").position_mm, model.marker("rtmj").position_mm, variant,
+                      blend_width_rad, pin_axis, lateral_range_rad)
+
+
+def tmj_of(model: JawModel, kind: str = "two-dof") -> Tmj:
+    """The TMJ of ``kind`` (one of :data:`TMJ_KINDS`) with its default parameters."""
+    if kind == "two-dof":
+        return two_dof_tmj_of(model)
+    if kind in VARIANTS:
+        return saloon_tmj_of(model, kind)
+    raise ConversionError(f"unknown TMJ {kind!r}; expected one of {', '.join(TMJ_KINDS)}")
+
+
+def artisynth_tmj_of(model: JawModel, include_bite_planes: bool = True) -> ArtisynthTmj:
+    """ArtiSynth's own TMJ surfaces of ``model`` (its configuration's), at the ICP marker positions."""
+    bites = (model.marker("lbite").position_mm, model.marker("rbite").position_mm) if include_bite_planes else None
+    return artisynth_tmj(model.marker("ltmj").position_mm, model.marker("rtmj").position_mm, bites,
+                         model.artisynth.lateral_wall_offset_mm)
