@@ -24,15 +24,21 @@ def storage_tables(result: InverseResult) -> dict[str, dict[str, np.ndarray]]:
     }
 
 
+UNITS = {"activations": "activation", "reaction_forces": "force [N]", "tracking": "position [m] / goal [N]"}
+
+
 def write_outputs(result: InverseResult, folder: Path) -> list[Path]:
     """activations.sto, reaction_forces.sto, tracking.sto and a .png of each in ``folder``."""
+    return write_tables(result.scenario, result.times_s, storage_tables(result), folder)
+
+
+def write_tables(scenario: str, times, tables: dict[str, dict[str, np.ndarray]], folder: Path,
+                 units: dict[str, str] = UNITS) -> list[Path]:
+    """One ``<stem>.sto`` and ``<stem>.png`` per table (file stem -> columns) in ``folder``."""
     written = []
-    units = {"activations": "activation", "reaction_forces": "force [N]", "tracking": "position [m] / goal [N]"}
-    for stem, columns in storage_tables(result).items():
-        written.append(write_storage(Path(folder) / f"{stem}.sto", f"{result.scenario} {stem}",
-                                     result.times_s, columns))
-        written.append(_plot(Path(folder) / f"{stem}.png", result.times_s, columns,
-                             f"{result.scenario}: {stem}", units[stem]))
+    for stem, columns in tables.items():
+        written.append(write_storage(Path(folder) / f"{stem}.sto", f"{scenario} {stem}", times, columns))
+        written.append(_plot(Path(folder) / f"{stem}.png", times, columns, f"{scenario}: {stem}", units[stem]))
     return written
 
 

@@ -1,7 +1,7 @@
 """The per-step quadratic program, built once as a DPP cvxpy problem.
 
     minimise  ||P_m a + c_m||^2 + ||P_f a + c_f||^2 + ||w2 o a||^2 + w1^T a + k * sum(s)
-    s.t.      0 <= a <= 1,  C a = 0 (preconditions),
+    s.t.      lo <= a <= hi (0 and 1 unless given),  C a = 0 (preconditions),
               P_lo a + c_lo >= -s,  P_hi a + c_hi <= s,  s >= 0 (force bounds)
 
 The movement and force rows are stacked into one parameter and one sum of squares.
@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from jawport.errors import SolverError
 
 BOUND_SLACK_PENALTY = 1e4
 
@@ -59,17 +61,21 @@ class QpSolution:
 class ActivationQp:
     """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
 
-    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP"):
+    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP",
+                 bounds: tuple[np.ndarray, np.ndarray] | None = None):
+        """``bounds``: each activation's (lower, upper) limits; 0 and 1 when None."""
         import cvxpy as cp
 
         self.sizes = sizes
         self.solver = solver
         n = sizes.muscles
+        self.lower, self.upper = (np.zeros(n), np.ones(n)) if bounds is None else (
+            np.asarray(bounds[0], dtype=float), np.asarray(bounds[1], dtype=float))
         self.activations = cp.Variable(n, name="activations")
         self.slack = cp.Variable(sizes.lower_rows + sizes.upper_rows, name="slack")
         self.parameters = self._make_parameters(cp, sizes)
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
-        self.previous = np.zeros(n)
+        self.previous = self.lower.copy()
         self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
 
     @staticmethod
@@ -97,7 +103,7 @@ class ActivationQp:
 
     def _constraints(self, cp, precondition_matrix: np.ndarray) -> list:
         p, a = self.parameters, self.activations
-        constraints = [a >= 0.0, a <= 1.0]
+        constraints = [a >= self.lower, a <= self.upper]
         if precondition_matrix.size:
             constraints.append(precondition_matrix @ a == 0.0)
         lower, upper = self.sizes.lower_rows, self.sizes.upper_rows
@@ -113,9 +119,9 @@ class ActivationQp:
         return self.problem.is_dpp()
 
     def solve(self, values: QpValues) -> QpSolution:
-        for name, value in _parameter_values(values).items():
-            if name in self.parameters:
-                self.parameters[name].value = value
+        named = _parameter_values(values)
+        for name, parameter in self.parameters.items():
+            _assign(parameter, named[name])
         if self.solver == "OSQP":
             return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
@@ -140,7 +146,7 @@ class ActivationQp:
         """The solution, or the previous activations when the solver returned none."""
         if activations is None:
             return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
-        self.previous = np.clip(np.asarray(activations, dtype=float), 0.0, 1.0)
+        self.previous = np.clip(np.asarray(activations, dtype=float), self.lower, self.upper)
         return QpSolution(self.previous.copy(), status, float(np.sum(slack)), solve_time_s)
 
     def _options(self) -> dict:
@@ -151,6 +157,21 @@ class ActivationQp:
     def _solve_time(self) -> float:
         stats = self.problem.solver_stats
         return float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
+
+
+def _assign(parameter, value) -> None:
+    """``parameter.value = value`` without cvxpy's per-assignment validation (most of a re-solve's
+    time for small problems): the shape and finiteness are checked here, the signs by the
+    callers (square roots of non-negative weights)."""
+    value = np.asarray(value, dtype=float)
+    if value.shape != parameter.shape:
+        raise ValueError(f"QP parameter {parameter.name()}: shape {value.shape}, expected {parameter.shape}")
+    if not np.all(np.isfinite(value)):
+        raise SolverError(f"QP parameter {parameter.name()} is not finite (a NaN or infinite target or model value)")
+    if hasattr(parameter, "save_value"):
+        parameter.save_value(value)
+    else:
+        parameter.value = value
 
 
 def _parameter_values(values: QpValues) -> dict[str, np.ndarray]:

@@ -1,15 +1,22 @@
-"""The named studies of thesis ch. 3-5 and how --reg/--weight map onto their regularisation."""
+"""The named studies of thesis ch. 3-5 (the jaw, the toy, the Arm26 handle) and how --reg/--weight
+map onto their regularisation."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from jawport.inverse.scenario import InverseScenario
+from jawport.inverse.studies.handle import HANDLE_SCENARIOS, L2 as HANDLE_L2
 
 SCENARIOS = ("toy", "bruxism-molar-out", "bruxism-molar-in", "bruxism-canine-out",
-             "bruxism-canine-in", "lateral-pterygoid")
-DEFAULT_L2 = {"toy": 1e-3, "lateral-pterygoid": 0.1}
+             "bruxism-canine-in", "lateral-pterygoid", *HANDLE_SCENARIOS)
+DEFAULT_L2 = {"toy": 1e-3, "lateral-pterygoid": 0.1} | {name: HANDLE_L2 for name in HANDLE_SCENARIOS}
 BRUXISM_L2 = 0.01
 DEFAULT_L1 = 0.05
 L2_WITH_L1 = 1e-9
+
+if TYPE_CHECKING:
+    from jawport.inverse.opensim.scenario import OpenSimScenario
 
 
 def regularisation(name: str, reg: str, weight: float | None) -> tuple[float, float]:
@@ -21,8 +28,13 @@ def regularisation(name: str, reg: str, weight: float | None) -> tuple[float, fl
 
 
 def build_scenario(name: str, reg: str = "l2", weight: float | None = None,
-                   step_s: float = 0.01) -> InverseScenario:
+                   step_s: float = 0.01) -> InverseScenario | OpenSimScenario:
+    """The study's InverseScenario (DART plant), or OpenSimScenario for the Arm26 handle."""
     l2, l1 = regularisation(name, reg, weight)
+    if name in HANDLE_SCENARIOS:
+        from jawport.inverse.studies.handle import handle_scenario
+
+        return handle_scenario(name, l2=l2, l1=l1, step_s=step_s)
     if name == "toy":
         from jawport.inverse.studies.toy import toy_scenario
 

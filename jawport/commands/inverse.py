@@ -1,4 +1,5 @@
-"""``jawport inverse``: run one study of thesis ch. 3-5 and write its storage files and plots."""
+"""``jawport inverse``: run one study of thesis ch. 3-5, or the QP on an OpenSim model
+(``--model``, :mod:`jawport.commands.inverse_model`), and write its storage files and plots."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import warnings
 from pathlib import Path
 
+from jawport.commands.inverse_model import add_model_arguments, runs_on_opensim
 from jawport.errors import ModelError
 from jawport.inverse.studies.catalogue import SCENARIOS
 
@@ -13,14 +15,17 @@ from jawport.inverse.studies.catalogue import SCENARIOS
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "inverse", help="inverse dynamics with movement and reaction-force targets",
-        description="Solve a per-step QP (cvxpy) on the DART jaw or toy model and write "
-                    "activations.sto, reaction_forces.sto, tracking.sto and a PNG of each.")
-    parser.add_argument("scenario", choices=SCENARIOS)
+        description="Solve a per-step QP (cvxpy) on the DART jaw or toy model, OpenSim's Arm26 handle "
+                    "or any OpenSim model (--model) and write activations.sto, reaction_forces.sto, "
+                    "tracking.sto and a PNG of each.")
+    parser.add_argument("scenario", nargs="?", choices=SCENARIOS, help="a study of the catalogue (or --model)")
     parser.add_argument("--reg", choices=("l1", "l2"), default="l2", help="regularisation (default l2)")
     parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
-    parser.add_argument("--step", type=float, default=0.01, help="time step in s (default 0.01)")
+    parser.add_argument("--step", type=float, default=None,
+                        help="time step in s (default 0.01; with --model the motion's frame interval)")
     parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    add_model_arguments(parser)
     parser.set_defaults(handler=run)
     return parser
 
@@ -33,7 +38,11 @@ def run(args: argparse.Namespace) -> int:
 
     if args.weight is not None and not args.weight >= 0.0:
         raise ModelError(f"--weight must be a non-negative number, got {args.weight}")
-    scenario = build_scenario(args.scenario, args.reg, args.weight, args.step)
+    if runs_on_opensim(args):
+        from jawport.commands.inverse_model import run_on_opensim
+
+        return run_on_opensim(args)
+    scenario = build_scenario(args.scenario, args.reg, args.weight, 0.01 if args.step is None else args.step)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", InverseWarning)
         result = run_inverse(scenario, solver=args.solver)

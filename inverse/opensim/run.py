@@ -1,0 +1,378 @@
+"""The QP on an OpenSim model: assemble the affine step from OpenSim, solve, let OpenSim simulate.
+
+Per step h from the plant's state (q, u, t), with M, the bias c - f, B = R diag(F), G and the
+constraint errors read from OpenSim (:mod:`jawport.inverse.opensim.plant`), the constrained
+backward-Euler step of :func:`jawport.inverse.step.affine_step` gives the end-of-step speeds
+and constraint impulses affine in the activations. The same :class:`ActivationQp` as the jaw's
+then weighs
+
+* a coordinate goal (rows of u+ against the goal speeds) and/or a station goal (J u+ against
+  the goal velocity of a body point), each with position feedback;
+* reaction-force targets on one-row constraints, in OpenSim's multiplier (its sign:
+  M udot + G^T lambda = f; the jaw's impulses l are -h lambda);
+* L2/L1 regularisation, within each muscle's own [min control, max control].
+
+Forward runs hand the tensions a_i F_i to OpenSim's Manager for the step and read the plant's
+multipliers after it; ``prescribed`` runs set each motion frame's state instead (the problem
+of OpenSim's Static Optimization) and read the multipliers at it.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.errors import ModelError, SolverError
+from jawport.inverse.controller import InverseWarning
+from jawport.inverse.opensim.model_builder import build_model
+from jawport.inverse.opensim.motion import (
+    CoordinateTrajectory, check_coordinates, coordinate_trajectory, read_motion,
+)
+from jawport.inverse.opensim.plant import OpenSimPlant
+from jawport.inverse.opensim.scenario import OpenSimScenario
+from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
+from jawport.inverse.step import AffineStep, affine_step
+
+FORCE_MISS_N = 1.0
+FORCE_MISS_FRACTION = 0.05
+
+
+@dataclass(frozen=True)
+class OpenSimResult:
+    """Time series of one run; rows are the ends of the steps (or the frames, when prescribed)."""
+
+    scenario: str
+    times_s: np.ndarray
+    muscle_names: tuple[str, ...]
+    activations: np.ndarray
+    multiplier_names: tuple[str, ...]
+    reaction_forces_n: np.ndarray
+    coordinate_names: tuple[str, ...]
+    coordinates: np.ndarray
+    coordinate_targets: np.ndarray
+    station_m: np.ndarray
+    station_target_m: np.ndarray
+    force_goal_names: tuple[str, ...]
+    force_goals_n: np.ndarray
+    load_names: tuple[str, ...]
+    loads_n: np.ndarray
+    statuses: tuple[str, ...]
+    assembly_times_s: np.ndarray
+    solve_times_s: np.ndarray
+    plant_times_s: np.ndarray
+    stopped: str | None
+
+    def activation(self, muscle: str) -> np.ndarray:
+        return self.activations[:, self.muscle_names.index(muscle)]
+
+    def force(self, multiplier: str) -> np.ndarray:
+        return self.reaction_forces_n[:, self.multiplier_names.index(multiplier)]
+
+    def coordinate(self, name: str) -> np.ndarray:
+        return self.coordinates[:, self.coordinate_names.index(name)]
+
+    def station_error_m(self) -> np.ndarray:
+        return np.linalg.norm(self.station_m - self.station_target_m, axis=1)
+
+
+@dataclass(frozen=True)
+class OpenSimStep:
+    """One assembled step: the affine response, the muscles' full-activation forces, the goals."""
+
+    affine: AffineStep
+    forces_at_full_activation_n: np.ndarray
+    values: QpValues
+    station_target_m: np.ndarray
+
+
+class OpenSimRun:
+    """A scenario bound to its OpenSim plant, prepared motion and compiled QP."""
+
+    def __init__(self, scenario: OpenSimScenario, solver: str = "OSQP"):
+        self.scenario = scenario
+        self.plant = OpenSimPlant(build_model(scenario.model))
+        self.trajectory = self._trajectory()
+        self.step_s, self.steps = self._time_grid()
+        self.force_rows = [self._force_row(f.constraint) for f in scenario.forces]
+        self.speed_rows = [self.plant.speed_index[name] for name in self.plant.coordinate_names]
+        self._start()
+        self.station_start_m = self.plant.station_position(scenario.station.station) if scenario.station else None
+        movement = (len(self.speed_rows) if self.trajectory is not None else 0) + (3 if scenario.station else 0)
+        sizes = QpSizes(len(self.plant.muscles), movement, len(self.force_rows), 0, 0)
+        self.bounds = self.plant.activation_bounds()
+        self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds)
+        self.frame = 0
+
+    def _trajectory(self) -> CoordinateTrajectory | None:
+        goal = self.scenario.coordinates
+        if goal is None:
+            if self.scenario.prescribed:
+                raise ModelError(f"{self.scenario.name}: a prescribed run needs a motion to follow")
+            return None
+        motion = read_motion(goal.motion)
+        check_coordinates(motion, self.plant.model, self.plant.coordinate_names)
+        return coordinate_trajectory(self.plant.model, self.plant.state, motion, self.plant.coordinates,
+                                     goal.lowpass_hz)
+
+    def _time_grid(self) -> tuple[float, int]:
+        s, trajectory = self.scenario, self.trajectory
+        if s.prescribed:
+            return float(np.median(np.diff(trajectory.times_s))), len(trajectory.times_s)
+        step = s.step_s if s.step_s is not None else (
+            float(np.median(np.diff(trajectory.times_s))) if trajectory is not None else None)
+        if step is None or not step > 0.0:
+            raise ModelError(f"{s.name}: a run without a motion needs a positive step_s")
+        length = trajectory.times_s[-1] - trajectory.times_s[0] if trajectory is not None else None
+        duration = s.duration_s if s.duration_s is not None else length
+        if duration is None or not duration >= step:
+            raise ModelError(f"{s.name}: need 0 < step_s <= duration_s")
+        if length is not None and duration > length + 1e-9:
+            raise ModelError(f"{s.name}: duration {duration:g} s is longer than the motion ({length:g} s)")
+        return step, int(np.floor(duration / step + 1e-9))
+
+    def _force_row(self, name: str) -> int:
+        names = [c.name for c in self.plant.constraints]
+        if name not in names:
+            raise ModelError(f"{self.scenario.name}: model {self.plant.model.getName()!r} has no enforced "
+                             f"constraint named {name!r} (its constraints: {', '.join(names) or 'none'})")
+        rows = self.plant.constraint(name)
+        if rows.rows != 1:
+            raise ModelError(f"{self.scenario.name}: constraint {name!r} has {rows.rows} multipliers; "
+                             "a reaction-force target needs a one-row constraint (e.g. ConstantDistanceConstraint)")
+        return rows.first_row
+
+    def _start(self) -> None:
+        if self.trajectory is not None:
+            self._set_frame(0)
+        else:
+            self.plant.set_state(self.plant.positions(), np.zeros(self.plant.state.getNU()), 0.0)
+
+    def _set_frame(self, k: int) -> None:
+        """The plant at motion frame k (positions and speeds in mobility order)."""
+        trajectory, plant = self.trajectory, self.plant
+        q, u = plant.positions(), np.zeros(plant.state.getNU())
+        q[self.speed_rows] = trajectory.positions[k]
+        u[self.speed_rows] = trajectory.speeds[k]
+        plant.set_state(q, u, trajectory.times_s[k])
+
+    # -- one step ----------------------------------------------------------------------------
+    def assemble(self) -> OpenSimStep:
+        plant, h, s = self.plant, self.step_s, self.scenario
+        mass = plant.mass_matrix()
+        speeds = plant.velocities()
+        columns, full = plant.muscle_columns()
+        rows = plant.constraint_matrix()
+        rhs = mass @ speeds - h * plant.bias_forces()
+        affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
+        movement, station_target = self._movement_rows(affine)
+        force_matrix, force_offset = self._force_rows(affine)
+        n = len(plant.muscles)
+        values = QpValues(
+            movement_matrix=movement[0], movement_offset=movement[1],
+            force_matrix=force_matrix, force_offset=force_offset,
+            l2_sqrt_weights=np.full(n, np.sqrt(s.regularisation.l2)), l1_weights=np.full(n, s.regularisation.l1),
+            lower_matrix=np.zeros((0, n)), lower_offset=np.zeros(0),
+            upper_matrix=np.zeros((0, n)), upper_offset=np.zeros(0))
+        return OpenSimStep(affine, full, values, station_target)
+
+    def _movement_rows(self, affine: AffineStep):
+        parts = []
+        if self.trajectory is not None:
+            parts.append(self._coordinate_rows(affine))
+        station_target = np.full(3, np.nan)
+        if self.scenario.station is not None:
+            matrix, offset, station_target = self._station_rows(affine)
+            parts.append((matrix, offset))
+        n = len(self.plant.muscles)
+        if not parts:
+            return (np.zeros((0, n)), np.zeros(0)), station_target
+        return (np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])), station_target
+
+    def _coordinate_rows(self, affine: AffineStep):
+        goal, trajectory, h, k = self.scenario.coordinates, self.trajectory, self.step_s, self.frame
+        if self.scenario.prescribed:
+            target = trajectory.speeds[k] + h * trajectory.accelerations[k]
+        else:
+            now = self.plant.time_s
+            desired, ahead = self._desired(now), self._desired(now + h)
+            actual = self.plant.positions()[self.speed_rows]
+            target = (ahead - desired) / h + goal.position_gain_per_s * (desired - actual)
+        scale = np.sqrt(goal.weight)
+        rows = self.speed_rows
+        return scale * affine.velocity_matrix[rows], scale * (affine.velocities0[rows] - target)
+
+    def _desired(self, time_s: float) -> np.ndarray:
+        trajectory = self.trajectory
+        near = np.nonzero(np.abs(trajectory.times_s - time_s) < 1e-9)[0]
+        return trajectory.positions[near[0]] if near.size else trajectory.positions_at(time_s)
+
+    def _station_rows(self, affine: AffineStep):
+        goal, plant, h = self.scenario.station, self.plant, self.step_s
+        now = plant.time_s
+        at_now = self._station_goal(now)
+        velocity = (self._station_goal(now + h) - at_now) / h
+        velocity = velocity + goal.position_gain_per_s * (at_now - plant.station_position(goal.station))
+        jacobian = plant.station_jacobian(goal.station)
+        scale = np.sqrt(goal.weight)
+        return (scale * jacobian @ affine.velocity_matrix, scale * (jacobian @ affine.velocities0 - velocity),
+                self._station_goal(now + h))
+
+    def _station_goal(self, time_s: float) -> np.ndarray:
+        goal = self.scenario.station
+        if goal.position_m is None:
+            return self.station_start_m
+        value = np.asarray(goal.position_m(time_s), dtype=float)
+        if value.shape != (3,) or not np.all(np.isfinite(value)):
+            raise ModelError(f"{self.scenario.name}: station goal is not a finite 3-vector at t={time_s:g} s")
+        return value
+
+    def _force_rows(self, affine: AffineStep):
+        """sqrt(w) (lambda(a) - goal) with lambda = -(l0 + Hl a) / h (OpenSim's multiplier)."""
+        h, n = self.step_s, len(self.plant.muscles)
+        if not self.force_rows:
+            return np.zeros((0, n)), np.zeros(0)
+        goals = self.force_goals(self.goal_time_s())
+        scale = np.sqrt([f.weight for f in self.scenario.forces])
+        matrix = -affine.impulse_matrix[self.force_rows] / h
+        offset = -affine.impulses0[self.force_rows] / h - goals
+        return scale[:, None] * matrix, scale * offset
+
+    def goal_time_s(self) -> float:
+        """When this step's force goals apply: its end, or the frame itself when prescribed."""
+        return self.plant.time_s + (0.0 if self.scenario.prescribed else self.step_s)
+
+    def force_goals(self, time_s: float) -> np.ndarray:
+        goals = []
+        for target in self.scenario.forces:
+            value = np.asarray(target.force_n(time_s), dtype=float)
+            if value.size != 1 or not np.all(np.isfinite(value)):
+                raise ModelError(f"{self.scenario.name}: force target on {target.constraint!r} is not one "
+                                 f"finite value at t={time_s:g} s")
+            goals.append(float(value.reshape(())))
+        return np.array(goals)
+
+    def advance(self, step: OpenSimStep, activations: np.ndarray) -> np.ndarray:
+        """Apply the activations over the step (forward) or at the frame (prescribed); multipliers."""
+        tensions = activations * step.forces_at_full_activation_n
+        if self.scenario.prescribed:
+            self.plant.set_tensions(tensions)
+            forces = self.plant.multipliers()
+            self.frame += 1
+            if self.frame < self.steps:
+                self._set_frame(self.frame)
+            return forces
+        self.plant.advance(tensions, self.plant.time_s + self.step_s)
+        self.frame += 1
+        return self.plant.multipliers()
+
+
+def run_opensim_inverse(scenario: OpenSimScenario, solver: str = "OSQP") -> OpenSimResult:
+    """Run a whole scenario; warns (InverseWarning) when targets are missed or the run stops early."""
+    run = OpenSimRun(scenario, solver)
+    records, stopped = [], None
+    for _ in range(run.steps):
+        try:
+            records.append(_one_step(run))
+        except SolverError as error:
+            stopped = str(error)
+            break
+        stopped = _station_stop(run, records[-1])
+        if stopped:
+            break
+    if not records:
+        raise SolverError(f"{scenario.name}: no step could be simulated ({stopped})")
+    result = _collect(run, records, stopped)
+    _warn_if_missed(result)
+    return result
+
+
+def _one_step(run: OpenSimRun) -> dict:
+    began = time.perf_counter()
+    time_s, goal_time_s = run.plant.time_s, run.goal_time_s()
+    step = run.assemble()
+    assembled = time.perf_counter()
+    solution: QpSolution = run.qp.solve(step.values)
+    solved = time.perf_counter()
+    activations = np.clip(solution.activations, *run.bounds)
+    forces = run.advance(step, activations)
+    ended = time.perf_counter()
+    prescribed = run.scenario.prescribed
+    record_time = time_s if prescribed else run.plant.time_s
+    return {"time": record_time, "activations": activations, "forces": forces,
+            "coordinates": _coordinates(run, prescribed, run.frame - 1),
+            "targets": _coordinate_targets(run, record_time, run.frame - 1),
+            "station": (run.plant.station_position(run.scenario.station.station)
+                        if run.scenario.station and not prescribed else np.full(3, np.nan)),
+            "station_target": step.station_target_m, "goals": run.force_goals(goal_time_s),
+            "loads": [load.magnitude_n(record_time) for load in run.scenario.model.loads],
+            "status": solution.status, "assembly": assembled - began, "solve": solved - assembled,
+            "plant": ended - solved}
+
+
+def _coordinates(run: OpenSimRun, prescribed: bool, frame: int) -> np.ndarray:
+    if prescribed:
+        return run.trajectory.positions[frame]
+    return run.plant.positions()[run.speed_rows]
+
+
+def _coordinate_targets(run: OpenSimRun, time_s: float, frame: int) -> np.ndarray:
+    if run.trajectory is None:
+        return np.full(len(run.speed_rows), np.nan)
+    return run.trajectory.positions[frame] if run.scenario.prescribed else run._desired(time_s)
+
+
+def _station_stop(run: OpenSimRun, record: dict) -> str | None:
+    limit = run.scenario.stop_station_error_m
+    if limit is None or run.scenario.station is None:
+        return None
+    error = float(np.linalg.norm(record["station"] - record["station_target"]))
+    if error > limit:
+        return (f"the station left its goal by {1e3 * error:.1f} mm (> {1e3 * limit:g} mm) "
+                f"at t={record['time']:.3f} s")
+    return None
+
+
+def multiplier_names(plant: OpenSimPlant) -> tuple[str, ...]:
+    """One name per multiplier: the constraint's name, or name_k for its rows."""
+    names = []
+    for rows in plant.constraints:
+        names += [rows.name] if rows.rows == 1 else [f"{rows.name}_{k}" for k in range(rows.rows)]
+    return tuple(names)
+
+
+def _collect(run: OpenSimRun, records: list[dict], stopped: str | None) -> OpenSimResult:
+    def stack(key):
+        return np.array([r[key] for r in records])
+
+    s = run.scenario
+    return OpenSimResult(
+        scenario=s.name, times_s=stack("time"), muscle_names=run.plant.muscle_names,
+        activations=stack("activations"), multiplier_names=multiplier_names(run.plant),
+        reaction_forces_n=stack("forces").reshape(len(records), -1),
+        coordinate_names=run.plant.coordinate_names, coordinates=stack("coordinates"),
+        coordinate_targets=stack("targets"), station_m=stack("station"), station_target_m=stack("station_target"),
+        force_goal_names=tuple(f.constraint for f in s.forces),
+        force_goals_n=stack("goals").reshape(len(records), len(s.forces)),
+        load_names=tuple(load.name for load in s.model.loads),
+        loads_n=stack("loads").reshape(len(records), len(s.model.loads)),
+        statuses=tuple(r["status"] for r in records), assembly_times_s=stack("assembly"),
+        solve_times_s=stack("solve"), plant_times_s=stack("plant"), stopped=stopped)
+
+
+def _warn_if_missed(result: OpenSimResult) -> None:
+    bad = sorted({s for s in result.statuses if s != "optimal"})
+    if bad:
+        warnings.warn(f"{result.scenario}: solver status {', '.join(bad)} in some steps; "
+                      "the best activations found were used", InverseWarning, stacklevel=3)
+    if result.stopped:
+        warnings.warn(f"{result.scenario}: run stopped early: {result.stopped}", InverseWarning, stacklevel=3)
+    for k, name in enumerate(result.force_goal_names):
+        miss = np.abs(result.force(name) - result.force_goals_n[:, k])
+        worst = int(np.argmax(miss))
+        if miss[worst] > max(FORCE_MISS_N, FORCE_MISS_FRACTION * abs(result.force_goals_n[worst, k])):
+            warnings.warn(f"{result.scenario}: force target on {name!r} not reached: {result.force(name)[worst]:.1f} N "
+                          f"instead of {result.force_goals_n[worst, k]:.1f} N at t={result.times_s[worst]:.3f} s",
+                          InverseWarning, stacklevel=3)

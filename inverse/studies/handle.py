@@ -1,0 +1,137 @@
+"""Thesis ch. 3's upper-extremity handle on OpenSim's Arm26: a force target beside an external force.
+
+The thesis adds "a planar constraint to the hand of the model, which makes the model act like it
+is holding a handle", keeps the movement goal "static at the initial position" and lets a
+reaction-force target make the arm pull on the handle (9.86 N reached for a 10 N goal); the
+same task posed as a 10 N external force on the original model folds the arm at about 6.5 N.
+It gives no pose, direction, ramp, weights or step; the choices here:
+
+* model: Arm26 (shoulder elevation, elbow flexion, six Thelen muscles as Static Optimization
+  models them), in the last pose of OpenSim's CMC tutorial motion (upper arm down, forearm
+  forward, elbow at 90 degrees);
+* hand: the model's ``r_radius_styloid`` marker (the wrist);
+* handle: a one-row point-on-plane constraint at the hand
+  (:class:`~jawport.inverse.opensim.scenario.HandleConstraint`), normal horizontal, the hand
+  pulling backwards (towards the body: shoulder extension, the arm26 counterpart of the
+  thesis's deltoid and latissimus). A vertical normal would load the handle with the arm's own
+  weight, and the force would not be "solely controlled by the force target";
+* goals: the hand held at its initial position (station goal, weight 1e4 s^2/m^2, gain 20/s),
+  the handle's force ramped from 0 at RAMP_N_PER_S to FINAL_FORCE_N (past what the muscles can
+  hold; weight 1 /N^2); L2 1e-3; steps of 10 ms;
+* external-force version: no handle; the handle's push on the hand applied as an OpenSim
+  PrescribedForce ramped at the same rate (the QP sees it, as ArtiSynth's tracking controller
+  sees external forces); the run stops when the hand leaves its goal by more than 10 mm.
+
+:func:`largest_static_pull_n` is the strength limit at the pose: the largest handle force the
+muscles can hold with the arm at rest (a linear programme on OpenSim's moment arms, forces and
+gravity at the pose).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.inverse.opensim.plant import StationPoint
+from jawport.inverse.opensim.scenario import (
+    HandleConstraint, OpenSimModelSpec, OpenSimScenario, PointLoad, StationGoal,
+)
+from jawport.inverse.scenario import ForceTarget, Regularisation
+from jawport.models.shipped import arm26_folder
+
+HAND_MARKER = "r_radius_styloid"
+HANDLE = "handle"
+LOAD = "hand_load"
+PULL_DIRECTION = (-1.0, 0.0, 0.0)
+RAMP_N_PER_S = 20.0
+FINAL_FORCE_N = 120.0
+STEP_S = 0.01
+STATION_WEIGHT = 1e4
+STATION_GAIN_PER_S = 20.0
+FORCE_WEIGHT = 1.0
+L2 = 1e-3
+FOLD_ERROR_M = 0.010
+THESIS = {"force_target_reached_n": 9.86, "force_goal_n": 10.0, "external_force_fold_n": 6.5,
+          "activations": "deltoid3 81.6 %, latissimus dorsi2 35 %, latissimus dorsi3 32.3 %"}
+HANDLE_SCENARIOS = ("handle-force-target", "handle-external-force")
+
+
+def arm26_model_path():
+    return arm26_folder() / "arm26.osim"
+
+
+def arm26_motion_path():
+    return arm26_folder() / "arm26_InverseKinematics.mot"
+
+
+def handle_pose() -> tuple[tuple[str, float], ...]:
+    """The last frame of the CMC tutorial motion, in radians."""
+    from jawport.inverse.opensim.motion import read_motion
+
+    motion = read_motion(arm26_motion_path())
+    scale = np.pi / 180.0 if motion.in_degrees else 1.0
+    return tuple((label, float(value) * scale) for label, value in zip(motion.labels, motion.values[-1]))
+
+
+def hand_station() -> StationPoint:
+    """The hand point: the model's wrist marker (its body and location in that body)."""
+    from jawport.inverse.opensim.session import load_model
+
+    model = load_model(arm26_model_path())
+    marker = model.getMarkerSet().get(HAND_MARKER)
+    return StationPoint(marker.getParentFrameName().split("/")[-1], tuple(float(v) for v in marker.get_location().to_numpy()))
+
+
+def ramp(time_s: float) -> float:
+    return min(RAMP_N_PER_S * max(time_s, 0.0), FINAL_FORCE_N)
+
+
+def handle_scenario(name: str, l2: float = L2, l1: float = 0.0, step_s: float = STEP_S) -> OpenSimScenario:
+    """``handle-force-target`` or ``handle-external-force``."""
+    hand = hand_station()
+    base = OpenSimModelSpec(arm26_model_path(), pose=handle_pose())
+    common = dict(station=StationGoal(hand, None, STATION_WEIGHT, STATION_GAIN_PER_S),
+                  regularisation=Regularisation(l2=l2, l1=l1), duration_s=FINAL_FORCE_N / RAMP_N_PER_S,
+                  step_s=step_s)
+    if name == "handle-force-target":
+        model = OpenSimModelSpec(base.path, base.pose, handles=(HandleConstraint(HANDLE, hand, PULL_DIRECTION),))
+        return OpenSimScenario(name, model, forces=(ForceTarget(HANDLE, ramp, FORCE_WEIGHT),), **common)
+    if name == "handle-external-force":
+        push = tuple(-v for v in PULL_DIRECTION)
+        model = OpenSimModelSpec(base.path, base.pose, loads=(PointLoad(LOAD, hand, push, RAMP_N_PER_S),))
+        return OpenSimScenario(name, model, stop_station_error_m=FOLD_ERROR_M, **common)
+    raise ValueError(f"unknown handle scenario {name!r}")
+
+
+def applied_force_n(name: str, times_s: np.ndarray, result) -> np.ndarray:
+    """The force on the hand at each row: the handle's multiplier, or the external load's ramp."""
+    if name == "handle-force-target":
+        return result.force(HANDLE)
+    return RAMP_N_PER_S * np.asarray(times_s)
+
+
+@dataclass(frozen=True)
+class StaticStrength:
+    """The largest handle force (N) the muscles hold with the arm at rest, and the activations."""
+
+    force_n: float
+    activations: dict
+
+
+def largest_static_pull_n(step_s: float = STEP_S) -> StaticStrength:
+    """max lambda s.t. B a - (c - g) = G^T lambda (u = 0, udot = 0), min <= a <= max control."""
+    import cvxpy as cp
+
+    from jawport.inverse.opensim.model_builder import build_model
+    from jawport.inverse.opensim.plant import OpenSimPlant
+
+    scenario = handle_scenario("handle-force-target", step_s=step_s)
+    plant = OpenSimPlant(build_model(scenario.model))
+    columns, _ = plant.muscle_columns()
+    rows, bias = plant.constraint_matrix(), plant.bias_forces()
+    low, high = plant.activation_bounds()
+    a, pull = cp.Variable(len(low)), cp.Variable(rows.shape[0])
+    problem = cp.Problem(cp.Maximize(pull[0]), [columns @ a - bias == rows.T @ pull, a >= low, a <= high])
+    problem.solve(solver="CLARABEL")
+    return StaticStrength(float(pull.value[0]), dict(zip(plant.muscle_names, np.round(a.value, 4).tolist())))
