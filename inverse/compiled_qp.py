@@ -7,8 +7,8 @@ OSQP solve itself. :class:`CompiledOsqp` reads data(0) and the columns of M once
 own ``get_problem_data`` (the problem is compiled once; cvxpy caches the compilation and every
 later call only applies parameters), checks the map on a random p, and then, per solve,
 computes the data with one sparse product, updates the nonzero values of one persistent OSQP
-solver (fixed sparsity pattern: the union over the map) and re-solves from the previous
-solution. The data are exactly those cvxpy's OSQP interface would pass (P upper triangle, the
+solver (fixed sparsity pattern: the union over the map; parts that no parameter changes are
+set once) and re-solves from the previous solution. The data are exactly those cvxpy's OSQP interface would pass (P upper triangle, the
 equality and inequality rows stacked, l = (b, -inf), u = (b, G)).
 """
 
@@ -136,6 +136,7 @@ class CompiledOsqp:
         stacked = (layout.shapes["A"][0] + layout.shapes["F"][0], layout.shapes["P"][0])
         matrix_a = sparse.csc_matrix((data[self._a_index], (a_rows, a_columns)), shape=stacked)
         q, lower, upper = self._vectors(data)
+        self._varying = self._varying_parts()
         self.solver = osqp.OSQP()
         self.solver.setup(matrix_p, q, matrix_a, lower, upper, verbose=False, warm_starting=True,
                           **solver_options)
@@ -157,6 +158,15 @@ class CompiledOsqp:
         order = np.lexsort((rows, columns))
         return rows[order], columns[order], index[order]
 
+    def _varying_parts(self) -> frozenset[str]:
+        """Which OSQP arguments depend on the parameters (the others are never updated)."""
+        depends = np.asarray(abs(self.map.matrix).sum(axis=1)).ravel() > 0
+        slices = self.map.layout.slices
+        bounds = depends[slices["b"]].any() or depends[slices["G"]].any()
+        found = {"Px": depends[self._p_index].any(), "Ax": depends[self._a_index].any(),
+                 "q": depends[slices["q"]].any(), "l": bounds, "u": bounds}
+        return frozenset(name for name, varies in found.items() if varies)
+
     def _vectors(self, data: np.ndarray):
         slices = self.map.layout.slices
         b, g = data[slices["b"]], data[slices["G"]]
@@ -168,8 +178,9 @@ class CompiledOsqp:
 
         data = self.map.base + self.map.matrix @ parameter_vector(self.problem)
         q, lower, upper = self._vectors(data)
+        arguments = {"Px": data[self._p_index], "Ax": data[self._a_index], "q": q, "l": lower, "u": upper}
         start = time.perf_counter()
-        self.solver.update(Px=data[self._p_index], Ax=data[self._a_index], q=q, l=lower, u=upper)
+        self.solver.update(**{name: value for name, value in arguments.items() if name in self._varying})
         result = self.solver.solve(raise_error=False)
         elapsed = time.perf_counter() - start
         status = str(OSQP.STATUS_MAP.get(result.info.status_val, "solver_error"))

@@ -23,6 +23,7 @@ import numpy as np
 from jawport.errors import SolverError
 
 BOUND_SLACK_PENALTY = 1e4
+OSQP_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -62,12 +63,15 @@ class ActivationQp:
     """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
 
     def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP",
-                 bounds: tuple[np.ndarray, np.ndarray] | None = None):
-        """``bounds``: each activation's (lower, upper) limits; 0 and 1 when None."""
+                 bounds: tuple[np.ndarray, np.ndarray] | None = None, tolerance: float = OSQP_TOLERANCE):
+        """``bounds``: each activation's (lower, upper) limits, 0 and 1 when None; ``tolerance``:
+        OSQP's absolute and relative tolerance (its polished solutions are exact once the active
+        bounds are found)."""
         import cvxpy as cp
 
         self.sizes = sizes
         self.solver = solver
+        self.tolerance = tolerance
         n = sizes.muscles
         self.lower, self.upper = (np.zeros(n), np.ones(n)) if bounds is None else (
             np.asarray(bounds[0], dtype=float), np.asarray(bounds[1], dtype=float))
@@ -151,7 +155,7 @@ class ActivationQp:
 
     def _options(self) -> dict:
         if self.solver == "OSQP":
-            return {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 200000, "polishing": True}
+            return {"eps_abs": self.tolerance, "eps_rel": self.tolerance, "max_iter": 200000, "polishing": True}
         return {}
 
     def _solve_time(self) -> float:

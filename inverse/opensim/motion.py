@@ -56,6 +56,11 @@ class CoordinateTrajectory:
 
         return CubicSpline(self.times_s, self.positions, axis=0)(float(time_s))
 
+    def speeds_at(self, time_s: float) -> np.ndarray:
+        from scipy.interpolate import CubicSpline
+
+        return CubicSpline(self.times_s, self.speeds, axis=0)(float(time_s))
+
 
 def read_motion(path: Path) -> MotionFile:
     """A motion file's labels and numbers; ConversionError naming the file and line otherwise."""

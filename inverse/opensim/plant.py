@@ -70,6 +70,9 @@ class OpenSimPlant:
         self.speed_index = _speed_indices(model, self.state, self.coordinates)
         self.constraints = _constraint_rows(model, self.state)
         self._general_bias = _has_other_forces(model, self.muscles)
+        self._unit_speeds = [self.opensim.Vector(row) for row in np.eye(self.state.getNU())]
+        self._q_buffer = self.opensim.Vector(self.state.getNQ(), 0.0)
+        self._u_buffer = self.opensim.Vector(self.state.getNU(), 0.0)
         self._bodies: dict[str, object] = {}
         for muscle in self.muscles:
             muscle.overrideActuation(self.state, True)
@@ -93,9 +96,16 @@ class OpenSimPlant:
         """Set q and u (mobility order) and t, and realise velocities."""
         state = self.state
         state.setTime(float(time_s))
-        state.setQ(self.opensim.Vector(np.asarray(positions, dtype=float)))
-        state.setU(self.opensim.Vector(np.asarray(velocities, dtype=float)))
+        state.setQ(self._filled(self._q_buffer, positions))
+        state.setU(self._filled(self._u_buffer, velocities))
         self.model.realizeVelocity(state)
+
+    @staticmethod
+    def _filled(buffer, values):
+        """``buffer`` (an opensim.Vector) holding ``values`` (cheaper than a new Vector)."""
+        for i, value in enumerate(values):
+            buffer.set(i, float(value))
+        return buffer
 
     def set_tensions(self, tensions_n: np.ndarray) -> None:
         """The muscles' tensions (N) until they are set again; realises velocities."""
@@ -142,16 +152,13 @@ class OpenSimPlant:
     def moment_arms(self) -> np.ndarray:
         """R (mobilities x muscles, m): minus each muscle's lengthening speed per unit speed."""
         state, model = self.state, self.model
-        saved = state.getU().to_numpy().copy()
-        nu = saved.size
-        arms = np.zeros((nu, len(self.muscles)))
-        for i in range(nu):
-            unit = np.zeros(nu)
-            unit[i] = 1.0
-            state.setU(self.opensim.Vector(unit))
+        saved = self.opensim.Vector(state.getU())
+        arms = np.empty((len(self._unit_speeds), len(self.muscles)))
+        for i, unit in enumerate(self._unit_speeds):
+            state.setU(unit)
             model.realizeVelocity(state)
             arms[i] = [-m.getLengtheningSpeed(state) for m in self.muscles]
-        state.setU(self.opensim.Vector(saved))
+        state.setU(saved)
         model.realizeVelocity(state)
         return arms
 

@@ -19,6 +19,7 @@ of OpenSim's Static Optimization) and read the multipliers at it.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 from dataclasses import dataclass
@@ -36,6 +37,9 @@ from jawport.inverse.opensim.scenario import OpenSimScenario
 from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.step import AffineStep, affine_step
 
+# OSQP's tolerance: on the CMC tutorial's frames its polished solutions equal those at 1e-9
+# (the jaw's) to rounding, with a third of the iterations.
+OSQP_TOLERANCE = 1e-7
 FORCE_MISS_N = 1.0
 FORCE_MISS_FRACTION = 0.05
 
@@ -97,14 +101,27 @@ class OpenSimRun:
         self.trajectory = self._trajectory()
         self.step_s, self.steps = self._time_grid()
         self.force_rows = [self._force_row(f.constraint) for f in scenario.forces]
-        self.speed_rows = [self.plant.speed_index[name] for name in self.plant.coordinate_names]
+        self.speed_rows = self._speed_rows()
         self._start()
         self.station_start_m = self.plant.station_position(scenario.station.station) if scenario.station else None
-        movement = (len(self.speed_rows) if self.trajectory is not None else 0) + (3 if scenario.station else 0)
+        movement = (len(self.plant.coordinate_names) if self.trajectory is not None else 0) + (3 if scenario.station else 0)
         sizes = QpSizes(len(self.plant.muscles), movement, len(self.force_rows), 0, 0)
         self.bounds = self.plant.activation_bounds()
-        self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds)
+        self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds,
+                               tolerance=OSQP_TOLERANCE)
+        self._constant_values = self._regularisation_values(sizes.muscles)
         self.frame = 0
+
+    def _regularisation_values(self, n: int) -> QpValues:
+        """The parts of every step's QP values that do not change: weights, no force bounds."""
+        regularisation, empty = self.scenario.regularisation, np.zeros((0, n))
+        return QpValues(empty, np.zeros(0), empty, np.zeros(0), np.full(n, np.sqrt(regularisation.l2)),
+                        np.full(n, regularisation.l1), empty, np.zeros(0), empty, np.zeros(0))
+
+    def _speed_rows(self):
+        """The coordinates' mobilities: a slice when they are all of them in order, else an index array."""
+        rows = np.array([self.plant.speed_index[name] for name in self.plant.coordinate_names], dtype=int)
+        return slice(None) if np.array_equal(rows, np.arange(self.plant.state.getNU())) else rows
 
     def _trajectory(self) -> CoordinateTrajectory | None:
         goal = self.scenario.coordinates
@@ -169,13 +186,8 @@ class OpenSimRun:
         affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
         movement, station_target = self._movement_rows(affine)
         force_matrix, force_offset = self._force_rows(affine)
-        n = len(plant.muscles)
-        values = QpValues(
-            movement_matrix=movement[0], movement_offset=movement[1],
-            force_matrix=force_matrix, force_offset=force_offset,
-            l2_sqrt_weights=np.full(n, np.sqrt(s.regularisation.l2)), l1_weights=np.full(n, s.regularisation.l1),
-            lower_matrix=np.zeros((0, n)), lower_offset=np.zeros(0),
-            upper_matrix=np.zeros((0, n)), upper_offset=np.zeros(0))
+        values = dataclasses.replace(self._constant_values, movement_matrix=movement[0], movement_offset=movement[1],
+                                     force_matrix=force_matrix, force_offset=force_offset)
         return OpenSimStep(affine, full, values, station_target)
 
     def _movement_rows(self, affine: AffineStep):
@@ -193,32 +205,42 @@ class OpenSimRun:
 
     def _coordinate_rows(self, affine: AffineStep):
         goal, trajectory, h, k = self.scenario.coordinates, self.trajectory, self.step_s, self.frame
+        rows = self.speed_rows
+        scale = np.sqrt(goal.weight)
         if self.scenario.prescribed:
             target = trajectory.speeds[k] + h * trajectory.accelerations[k]
-        else:
-            now = self.plant.time_s
-            desired, ahead = self._desired(now), self._desired(now + h)
-            actual = self.plant.positions()[self.speed_rows]
-            target = (ahead - desired) / h + goal.position_gain_per_s * (desired - actual)
-        scale = np.sqrt(goal.weight)
-        rows = self.speed_rows
-        return scale * affine.velocity_matrix[rows], scale * (affine.velocities0[rows] - target)
+            return scale * affine.velocity_matrix[rows], scale * (affine.velocities0[rows] - target)
+        # end-of-step error e_u + K e_q, with q+ = q + h (u + u+) / 2 (the step at constant acceleration)
+        gain = goal.position_gain_per_s
+        ahead, speed_ahead = self._desired(self.plant.time_s + h), self._desired_speed(self.plant.time_s + h)
+        q, u = self.plant.positions()[rows], self.plant.velocities()[rows]
+        factor = 1.0 + 0.5 * gain * h
+        offset = gain * (q + 0.5 * h * u - ahead) - speed_ahead
+        return (scale * factor * affine.velocity_matrix[rows],
+                scale * (factor * affine.velocities0[rows] + offset))
 
     def _desired(self, time_s: float) -> np.ndarray:
         trajectory = self.trajectory
         near = np.nonzero(np.abs(trajectory.times_s - time_s) < 1e-9)[0]
         return trajectory.positions[near[0]] if near.size else trajectory.positions_at(time_s)
 
+    def _desired_speed(self, time_s: float) -> np.ndarray:
+        trajectory = self.trajectory
+        near = np.nonzero(np.abs(trajectory.times_s - time_s) < 1e-9)[0]
+        return trajectory.speeds[near[0]] if near.size else trajectory.speeds_at(time_s)
+
     def _station_rows(self, affine: AffineStep):
+        """The end-of-step error as for coordinates: (v+ - v_d) + K (p+ - p_d), p+ = p + h J (u + u+) / 2."""
         goal, plant, h = self.scenario.station, self.plant, self.step_s
         now = plant.time_s
-        at_now = self._station_goal(now)
-        velocity = (self._station_goal(now + h) - at_now) / h
-        velocity = velocity + goal.position_gain_per_s * (at_now - plant.station_position(goal.station))
-        jacobian = plant.station_jacobian(goal.station)
+        ahead = self._station_goal(now + h)
+        goal_velocity = (ahead - self._station_goal(now)) / h
+        jacobian, gain = plant.station_jacobian(goal.station), goal.position_gain_per_s
+        factor = 1.0 + 0.5 * gain * h
+        offset = gain * (plant.station_position(goal.station) + 0.5 * h * jacobian @ plant.velocities() - ahead)
         scale = np.sqrt(goal.weight)
-        return (scale * jacobian @ affine.velocity_matrix, scale * (jacobian @ affine.velocities0 - velocity),
-                self._station_goal(now + h))
+        return (scale * factor * jacobian @ affine.velocity_matrix,
+                scale * (factor * jacobian @ affine.velocities0 + offset - goal_velocity), ahead)
 
     def _station_goal(self, time_s: float) -> np.ndarray:
         goal = self.scenario.station
@@ -258,8 +280,10 @@ class OpenSimRun:
         """Apply the activations over the step (forward) or at the frame (prescribed); multipliers."""
         tensions = activations * step.forces_at_full_activation_n
         if self.scenario.prescribed:
-            self.plant.set_tensions(tensions)
-            forces = self.plant.multipliers()
+            forces = np.zeros(0)
+            if self.plant.constraints:
+                self.plant.set_tensions(tensions)
+                forces = self.plant.multipliers()
             self.frame += 1
             if self.frame < self.steps:
                 self._set_frame(self.frame)
@@ -320,7 +344,7 @@ def _coordinates(run: OpenSimRun, prescribed: bool, frame: int) -> np.ndarray:
 
 def _coordinate_targets(run: OpenSimRun, time_s: float, frame: int) -> np.ndarray:
     if run.trajectory is None:
-        return np.full(len(run.speed_rows), np.nan)
+        return np.full(len(run.plant.coordinate_names), np.nan)
     return run.trajectory.positions[frame] if run.scenario.prescribed else run._desired(time_s)
 
 

@@ -135,3 +135,62 @@ def largest_static_pull_n(step_s: float = STEP_S) -> StaticStrength:
     problem = cp.Problem(cp.Maximize(pull[0]), [columns @ a - bias == rows.T @ pull, a >= low, a <= high])
     problem.solve(solver="CLARABEL")
     return StaticStrength(float(pull.value[0]), dict(zip(plant.muscle_names, np.round(a.value, 4).tolist())))
+
+
+@dataclass(frozen=True)
+class HandleLimits:
+    """Where a handle run stops working (forces in N on the hand, errors in mm)."""
+
+    name: str
+    force_at_10n: float
+    hand_error_at_10n_mm: float
+    activations_at_10n: dict
+    working_up_to_n: float
+    hand_over_1mm_at_n: float | None
+    hand_over_10mm_at_n: float | None
+    largest_force_n: float
+    largest_hand_error_mm: float
+    stopped: str | None
+
+
+def handle_limits(name: str, result) -> HandleLimits:
+    """The run at the 10 N goal, and the largest force held with the force within 2 % of its goal
+    (force target) and the hand within 1 mm of its goal."""
+    applied = applied_force_n(name, result.times_s, result)
+    goal = RAMP_N_PER_S * result.times_s
+    error_mm = 1e3 * result.station_error_m()
+    working = (error_mm <= 1.0) & (np.abs(applied - goal) <= 0.02 * np.maximum(goal, 1.0))
+    failed = np.nonzero(~working)[0]
+    last = (failed[0] - 1) if failed.size else len(applied) - 1
+    at_10 = int(np.argmin(np.abs(goal - 10.0)))
+    return HandleLimits(
+        name=name, force_at_10n=float(applied[at_10]), hand_error_at_10n_mm=float(error_mm[at_10]),
+        activations_at_10n=dict(zip(result.muscle_names, np.round(result.activations[at_10], 4).tolist())),
+        working_up_to_n=float(applied[last]) if last >= 0 else 0.0,
+        hand_over_1mm_at_n=_first_force(applied, error_mm > 1.0),
+        hand_over_10mm_at_n=_first_force(applied, error_mm > 10.0),
+        largest_force_n=float(applied.max()), largest_hand_error_mm=float(error_mm.max()), stopped=result.stopped)
+
+
+def _first_force(applied: np.ndarray, over: np.ndarray) -> float | None:
+    found = np.nonzero(over)[0]
+    return float(applied[found[0]]) if found.size else None
+
+
+def arm_points(coordinates: np.ndarray) -> np.ndarray:
+    """Shoulder, elbow and hand (m, ground) of Arm26 at each row of (shoulder, elbow) angles:
+    rows x 3 points x 3."""
+    from jawport.inverse.opensim.plant import OpenSimPlant
+    from jawport.inverse.opensim.session import load_model
+
+    plant = OpenSimPlant(load_model(arm26_model_path()))
+    hand = hand_station()
+    upper, lower = plant.body("r_humerus"), plant.body(hand.body)
+    points = []
+    for row in np.atleast_2d(coordinates):
+        q = plant.positions()
+        q[[plant.speed_index[n] for n in plant.coordinate_names]] = row
+        plant.set_state(q, np.zeros_like(q), 0.0)
+        points.append([upper.getPositionInGround(plant.state).to_numpy().copy(),
+                       lower.getPositionInGround(plant.state).to_numpy().copy(), plant.station_position(hand)])
+    return np.array(points)
