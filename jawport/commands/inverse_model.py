@@ -118,7 +118,8 @@ def _check_constraints(model_path: Path, texts: list[str], forces) -> None:
         return
     from jawport.inverse.opensim.session import load_model
 
-    constraints = load_model(model_path).getConstraintSet()
+    model = load_model(model_path)  # held: the set below lives inside it
+    constraints = model.getConstraintSet()
     names = [constraints.get(i).getName() for i in range(constraints.getSize())]
     for text, force in zip(texts, forces):
         if force.constraint not in names:

@@ -26,6 +26,7 @@ SECTION_MODULES = (
     ("forward", "jawport.report.forward"),
     ("passive_stiffness", "jawport.report.stiffness"),
     ("inverse", "jawport.report.inverse_studies"),
+    ("opensim_inverse", "jawport.report.opensim_inverse"),
     ("timings", "jawport.report.timings"),
 )
 REPORT_JSON = "report.json"

@@ -32,12 +32,13 @@ class ReportSettings:
     timing_duration_s: float = 1.0
     report_step_s: float = 0.005
     inverse_step_s: float = 0.01
+    cmc_end_s: float | None = None  # OpenSim's CMC beside the QP up to this time (None: the whole motion)
 
     @classmethod
     def quick(cls) -> "ReportSettings":
         return cls(opening_samples=11, force_length_samples=41, passive_duration_s=0.3,
                    maximal_duration_s=0.3, lateral_duration_s=0.2, timing_duration_s=0.2,
-                   inverse_step_s=0.05)
+                   inverse_step_s=0.05, cmc_end_s=0.1)
 
 
 class ReportContext:
