@@ -85,7 +85,8 @@ class InverseRun:
         self.upper = [(scenario.constraint_names.index(b.constraint), b.upper_n)
                       for b in scenario.bounds if b.upper_n is not None]
         self.track_offset = self.plant.offset(scenario.movement.point_m) if scenario.movement else None
-        sizes = QpSizes(len(scenario.muscles), 3 if scenario.movement else 0, len(self.force_rows),
+        self.excitation_map = scenario.excitation_map()
+        sizes = QpSizes(len(scenario.control_names), 3 if scenario.movement else 0, len(self.force_rows),
                         len(self.lower), len(self.upper))
         self.qp = ActivationQp(sizes, precondition_matrix(scenario), solver)
         self.normal_forces_n = np.zeros(len(scenario.constraints))
@@ -101,8 +102,9 @@ class InverseRun:
         rhs = state.mass_matrix @ state.velocities + h * external
         rows = self.constraints.rows()
         row_rhs = -self.scenario.constraint_stabilisation * self.constraints.errors() / h
-        affine = affine_step(system, rhs, frame.active_columns, rows, row_rhs, h, h * unseen)
-        return StepFrame(affine, system, rhs, frame.active_columns, rows, row_rhs, h * unseen)
+        columns = frame.active_columns @ self.excitation_map
+        affine = affine_step(system, rhs, columns, rows, row_rhs, h, h * unseen)
+        return StepFrame(affine, system, rhs, columns, rows, row_rhs, h * unseen)
 
     def _body_damping(self) -> np.ndarray:
         body = self.scenario.body
@@ -140,7 +142,7 @@ class InverseRun:
             s, a.impulse_matrix[self.force_rows], a.impulses0[self.force_rows] - h * goals)
         lower_rows = [k for k, _ in self.lower]
         upper_rows = [k for k, _ in self.upper]
-        n = len(s.muscles)
+        n = len(s.control_names)
         w = np.asarray(s.regularisation.l2_per_muscle or np.ones(n), dtype=float)
         trace = float(w.sum()) if s.normalise_terms else 1.0
         return QpValues(
@@ -197,7 +199,7 @@ def _normalised(scenario: InverseScenario, matrix: np.ndarray, offset: np.ndarra
 
 
 def precondition_matrix(scenario: InverseScenario) -> np.ndarray:
-    names = scenario.muscle_names
+    names = scenario.control_names
     matrix = np.zeros((len(scenario.preconditions), len(names)))
     for row, precondition in enumerate(scenario.preconditions):
         for name, coefficient in precondition.coefficients:
@@ -257,7 +259,7 @@ def _collect(run: InverseRun, rows: list[dict]) -> InverseResult:
         return np.array([r[key] for r in rows])
 
     return InverseResult(
-        scenario=s.name, times_s=stack("time"), muscle_names=s.muscle_names,
+        scenario=s.name, times_s=stack("time"), muscle_names=s.control_names,
         activations=stack("activations"), constraint_names=s.constraint_names,
         constraint_forces_n=stack("forces"), tracked_m=stack("tracked"), target_m=stack("target"),
         force_goal_names=tuple(f.constraint for f in s.forces),

@@ -125,6 +125,19 @@ class FrictionSpec:
 
 
 @dataclass(frozen=True)
+class ExciterSpec:
+    """A control that excites several muscles at once (ArtiSynth's MuscleExciter, gain 1).
+
+    With exciters the QP's variables are their excitations in [0, 1]; each muscle's activation
+    is the sum of its exciters' (ArtiSynth's net excitation, a plain sum). An exciter with no
+    muscles stays a variable that moves nothing.
+    """
+
+    name: str
+    muscles: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Regularisation:
     """Weights of the activation terms: l2 * sum(w_i a_i^2) + l1 * sum(a_i)."""
 
@@ -153,6 +166,7 @@ class InverseScenario:
     preconditions: tuple[LinearPrecondition, ...] = ()
     friction: tuple[FrictionSpec, ...] = ()
     regularisation: Regularisation = field(default_factory=Regularisation)
+    exciters: tuple[ExciterSpec, ...] = ()
     duration_s: float = 1.0
     step_s: float = 0.01
     constraint_stabilisation: float = 0.2
@@ -161,6 +175,22 @@ class InverseScenario:
     @property
     def muscle_names(self) -> tuple[str, ...]:
         return tuple(m.name for m in self.muscles)
+
+    @property
+    def control_names(self) -> tuple[str, ...]:
+        """The QP's variables: the exciters when there are any, else the muscles."""
+        return tuple(e.name for e in self.exciters) if self.exciters else self.muscle_names
+
+    def excitation_map(self) -> np.ndarray:
+        """muscles x controls: each muscle's activation per unit of each control."""
+        if not self.exciters:
+            return np.eye(len(self.muscles))
+        names = self.muscle_names
+        matrix = np.zeros((len(names), len(self.exciters)))
+        for column, exciter in enumerate(self.exciters):
+            for muscle in exciter.muscles:
+                matrix[names.index(muscle), column] += 1.0
+        return matrix
 
     @property
     def constraint_names(self) -> tuple[str, ...]:

@@ -15,9 +15,14 @@ def check_scenario(scenario: InverseScenario) -> None:
     for item in (*scenario.forces, *scenario.bounds, *scenario.friction):
         if item.constraint not in constraints:
             raise ModelError(f"{scenario.name}: target names unknown constraint {item.constraint!r}")
+    for exciter in scenario.exciters:
+        for name in exciter.muscles:
+            if name not in muscles:
+                raise ModelError(f"{scenario.name}: exciter {exciter.name!r} names unknown muscle {name!r}")
+    controls = set(scenario.control_names)
     for row in scenario.preconditions:
         for name, _ in row.coefficients:
-            if name not in muscles:
+            if name not in controls:
                 raise ModelError(f"{scenario.name}: precondition names unknown muscle {name!r}")
     for bound in scenario.bounds:
         if bound.lower_n is None and bound.upper_n is None:

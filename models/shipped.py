@@ -13,3 +13,8 @@ def hannam2008_folder() -> Path:
 def arm26_folder() -> Path:
     """OpenSim's Arm26 and the CMC tutorial's inputs (CC BY 3.0, credits in its LICENSE)."""
     return Path(__file__).resolve().parent / "arm26"
+
+
+def artisynth_recordings_folder() -> Path:
+    """ArtiSynth's own recorded runs of the dynjaw model (ArtiSynth Models licence)."""
+    return Path(__file__).resolve().parent / "artisynth_recordings"

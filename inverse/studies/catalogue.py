@@ -6,11 +6,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from jawport.inverse.scenario import InverseScenario
+from jawport.inverse.studies.artisynth_inverse import L2 as ARTISYNTH_L2
 from jawport.inverse.studies.handle import HANDLE_SCENARIOS, L2 as HANDLE_L2
 
 SCENARIOS = ("toy", "bruxism-molar-out", "bruxism-molar-in", "bruxism-canine-out",
-             "bruxism-canine-in", "lateral-pterygoid", *HANDLE_SCENARIOS)
-DEFAULT_L2 = {"toy": 1e-3, "lateral-pterygoid": 0.1} | {name: HANDLE_L2 for name in HANDLE_SCENARIOS}
+             "bruxism-canine-in", "lateral-pterygoid", "artisynth-inverse", *HANDLE_SCENARIOS)
+DEFAULT_L2 = ({"toy": 1e-3, "lateral-pterygoid": 0.1, "artisynth-inverse": ARTISYNTH_L2}
+              | {name: HANDLE_L2 for name in HANDLE_SCENARIOS})
 BRUXISM_L2 = 0.01
 DEFAULT_L1 = 0.05
 L2_WITH_L1 = 1e-9
@@ -43,6 +45,10 @@ def build_scenario(name: str, reg: str = "l2", weight: float | None = None,
     from jawport.porting.artisynth.model import read_artisynth_model
 
     model = read_artisynth_model(hannam2008_folder())
+    if name == "artisynth-inverse":
+        from jawport.inverse.studies.artisynth_inverse import artisynth_inverse_scenario
+
+        return artisynth_inverse_scenario(model, step_s=step_s, l2=l2, l1=l1)
     if name == "lateral-pterygoid":
         from jawport.inverse.studies.lateral_pterygoid import lateral_pterygoid_scenario
 

@@ -1,0 +1,142 @@
+"""The jaw QP beside ArtiSynth's own inverse run: the same incisor target, the same 25 exciters.
+
+Compared at ArtiSynth's output times (every 10 ms from 0.01 s; its row at t = 0 holds the
+target at the end of the run, not at its start, and is left out), in ArtiSynth's frame (mm):
+the incisor's distance from the target for each run, the two incisor paths, each exciter's
+excitation, and each muscle's net excitation (the sum over its exciters), which does not
+depend on how the redundant exciters share it.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from jawport.models.frames import point_from_si
+from jawport.models.types import JawModel
+
+# The normal of JawDemo's posterior walls (ArtiSynth axes): forward and down along the TMJ plane
+POSTERIOR_WALL_NORMAL = (0.0, -0.76604, -0.64279)
+PLOTTED = ("bi_ip", "bi_pm", "bi_my", "bi_lp", "bi_pro", "bi_open", "bi_sp", "bi_sm")
+
+
+@dataclass(frozen=True)
+class ArtisynthInverseComparison:
+    times_s: np.ndarray
+    exciter_names: tuple[str, ...]
+    qp_excitations: np.ndarray
+    artisynth_excitations: np.ndarray
+    muscle_names: tuple[str, ...]
+    qp_net_excitations: np.ndarray
+    artisynth_net_excitations: np.ndarray
+    target_mm: np.ndarray
+    qp_incisor_mm: np.ndarray
+    artisynth_incisor_mm: np.ndarray
+    artisynth_target_mm: np.ndarray
+    qp_tmj_force_range_n: tuple[float, float]
+    posterior_clearance_mm: tuple[float, float]
+    step_s: float
+
+    def qp_error_mm(self) -> np.ndarray:
+        return np.linalg.norm(self.qp_incisor_mm - self.target_mm, axis=1)
+
+    def artisynth_error_mm(self) -> np.ndarray:
+        return np.linalg.norm(self.artisynth_incisor_mm - self.artisynth_target_mm, axis=1)
+
+    def path_difference_mm(self) -> np.ndarray:
+        return np.linalg.norm(self.qp_incisor_mm - self.artisynth_incisor_mm, axis=1)
+
+    def net_difference(self) -> np.ndarray:
+        return np.abs(self.qp_net_excitations - self.artisynth_net_excitations)
+
+    def summary(self) -> dict:
+        def rms(values):
+            return float(np.sqrt(np.mean(np.square(values))))
+
+        peaks = {n: (float(self.qp_excitations[:, k].max()), float(self.artisynth_excitations[:, k].max()))
+                 for k, n in enumerate(self.exciter_names)}
+        figures = {
+            "incisor off its target, jawport QP: RMS / max [mm]":
+                f"{rms(self.qp_error_mm()):.4f} / {self.qp_error_mm().max():.4f}",
+            "incisor off its target, ArtiSynth: RMS / max [mm]":
+                f"{rms(self.artisynth_error_mm()):.4f} / {self.artisynth_error_mm().max():.4f}",
+            "jawport incisor path vs ArtiSynth's: RMS / max [mm]":
+                f"{rms(self.path_difference_mm()):.4f} / {self.path_difference_mm().max():.4f}",
+            "net muscle excitation, |jawport - ArtiSynth|: RMS / max":
+                f"{rms(self.net_difference()):.4f} / {self.net_difference().max():.4f}",
+            "TMJ plane forces of the QP run, range [N]":
+                f"{self.qp_tmj_force_range_n[0]:.2f} to {self.qp_tmj_force_range_n[1]:.2f}",
+            "condyles in front of JawDemo's posterior walls, range [mm]":
+                f"{self.posterior_clearance_mm[0]:.3f} to {self.posterior_clearance_mm[1]:.2f}",
+            **{f"{n} peak: jawport / ArtiSynth": f"{q:.4f} / {a:.4f}" for n, (q, a) in peaks.items()
+               if max(q, a) > 1e-3},
+        }
+        series = {"times_s": self.times_s, "qp_error_mm": self.qp_error_mm(),
+                  "artisynth_error_mm": self.artisynth_error_mm()}
+        for k, name in enumerate(self.exciter_names):
+            if name in PLOTTED:
+                series[f"qp {name}"] = self.qp_excitations[:, k]
+                series[f"artisynth {name}"] = self.artisynth_excitations[:, k]
+        return {"figures": figures, "series": series, "plotted_exciters": list(PLOTTED),
+                "description": f"25 exciters, flat TMJ planes, JawDemo damping, steps of {1e3 * self.step_s:g} ms",
+                "exciter_peaks": {n: {"jawport": q, "artisynth": a} for n, (q, a) in peaks.items()},
+                "qp_error_rms_mm": rms(self.qp_error_mm()), "artisynth_error_rms_mm": rms(self.artisynth_error_mm()),
+                "path_difference_rms_mm": rms(self.path_difference_mm()),
+                "net_difference_rms": rms(self.net_difference())}
+
+
+def compare_with_artisynth_inverse(model: JawModel, step_s: float | None = None) -> ArtisynthInverseComparison:
+    from jawport.inverse.studies.artisynth_inverse import STEP_S, artisynth_inverse_scenario, inverse_folder
+    from jawport.porting.artisynth.numeric_probe import read_numeric_probe
+
+    step = STEP_S if step_s is None else step_s
+    scenario = artisynth_inverse_scenario(model, step_s=step)
+    run = _run_with_condyles(model, scenario)
+    folder = inverse_folder()
+    excitations = read_numeric_probe(folder / "computed_excitations.txt")
+    source = read_numeric_probe(folder / "source_positions.txt")
+    tracked = read_numeric_probe(folder / "tracked_positions.txt")
+    times = source.knot_times_s[1:]
+    qp = _at(times, run["times"], run["controls"])
+    mapping = scenario.excitation_map()
+    artisynth = excitations.values[1:]
+    return ArtisynthInverseComparison(
+        times, scenario.control_names, qp, artisynth, scenario.muscle_names, qp @ mapping.T, artisynth @ mapping.T,
+        point_from_si(_at(times, run["times"], run["target"])), point_from_si(_at(times, run["times"], run["incisor"])),
+        source.values[1:], tracked.values[1:], (float(run["forces"].min()), float(run["forces"].max())),
+        (float(run["clearance_mm"].min()), float(run["clearance_mm"].max())), step)
+
+
+def _run_with_condyles(model: JawModel, scenario) -> dict:
+    """The scenario's run, step by step, with each condyle's distance in front of its posterior
+    wall (JawDemo's LPOST / RPOST: the plane through the condyle at ICP, perpendicular to the TMJ
+    plane; the condyle may only be on its front side)."""
+    from jawport.inverse.controller import InverseRun, InverseWarning, timed_step
+    from jawport.inverse.studies.jaw import marker_m
+    from jawport.inverse.targets import movement_position
+    from jawport.models.frames import vector_to_si
+
+    walls = [(marker_m(model, name), vector_to_si(POSTERIOR_WALL_NORMAL)) for name in ("ltmj", "rtmj")]
+    run = InverseRun(scenario)
+    condyles = [run.plant.offset(point) for point, _ in walls]
+    incisor = run.track_offset
+    rows = {"times": [], "controls": [], "forces": [], "incisor": [], "target": [], "clearance_mm": []}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InverseWarning)
+        for _ in range(int(round(scenario.duration_s / scenario.step_s))):
+            timed = timed_step(run)
+            rows["times"].append(run.time_s)
+            rows["controls"].append(timed.solution.activations)
+            rows["forces"].append(timed.normal_forces_n)
+            rows["incisor"].append(run.plant.point_position(incisor))
+            rows["target"].append(movement_position(scenario, run.time_s))
+            rows["clearance_mm"].append([1e3 * normal @ (run.plant.point_position(offset) - point)
+                                         for offset, (point, normal) in zip(condyles, walls)])
+    return {key: np.array(value) for key, value in rows.items()}
+
+
+def _at(times: np.ndarray, run_times: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Columns of ``values`` at ``times`` (the run's rows, or linear between them)."""
+    return np.column_stack([np.interp(times, run_times, values[:, k]) for k in range(values.shape[1])])
