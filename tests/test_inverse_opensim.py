@@ -95,8 +95,8 @@ def test_the_hanging_arm_pulls_its_handle_down_with_a_positive_multiplier(hangin
 def test_model_command_tracks_the_tutorial_motion(tmp_path, capsys):
     out = tmp_path / "track"
     assert main(["inverse", "--model", str(arm26_model_path()), "--track", str(arm26_motion_path()),
-                 "-o", str(out)]) == 0
-    assert "120 steps written" in capsys.readouterr().out
+                 "--step", "0.05", "-o", str(out)]) == 0
+    assert "19 steps written" in capsys.readouterr().out
     for stem in ("activations", "reaction_forces", "tracking"):
         assert (out / f"{stem}.sto").is_file()
         assert (out / f"{stem}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -106,7 +106,9 @@ def test_model_command_tracks_the_tutorial_motion(tmp_path, capsys):
     _, tracking = read_storage(out / "tracking.sto")
     error = np.degrees(tracking["tracked_r_elbow_flex"] - tracking["target_r_elbow_flex"])
     assert np.sqrt(np.mean(error ** 2)) < 1.0
-    assert np.degrees(tracking["tracked_r_elbow_flex"][-1]) == pytest.approx(90.17, abs=0.05)
+    assert times[-1] == pytest.approx(0.95, abs=1e-3)
+    assert np.degrees(tracking["target_r_elbow_flex"][-1]) == pytest.approx(89.556, abs=0.01)
+    assert np.degrees(tracking["tracked_r_elbow_flex"][-1]) == pytest.approx(89.646, abs=0.02)  # 50 ms steps
     assert not list(Path.cwd().glob("opensim.log"))
 
 

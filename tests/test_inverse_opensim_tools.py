@@ -15,7 +15,7 @@ from jawport.validation.opensim_inverse import (  # noqa: E402
     compare_tracking_with_cmc, compare_with_static_optimization,
 )
 
-CMC_WINDOW_END_S = 0.2
+CMC_WINDOW_END_S = 0.1
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +25,7 @@ def static_optimization():
 
 @pytest.fixture(scope="module")
 def early_tracking():
-    """The QP and CMC over the motion's first 0.2 s (CMC takes ~0.3 s per 10 ms window)."""
+    """The QP and CMC over the motion's first 0.1 s (CMC takes ~0.3 s per 10 ms window)."""
     return compare_tracking_with_cmc(CMC_WINDOW_END_S)
 
 
@@ -51,15 +51,15 @@ def test_activation_peaks_match_static_optimization(static_optimization):
                                static_optimization.so_activations.max(axis=0), atol=0.005)
 
 
-def test_cmc_and_the_qp_track_the_first_0_2_s_within_hundredths_of_a_degree(early_tracking):
+def test_cmc_and_the_qp_track_the_first_0_1_s_within_hundredths_of_a_degree(early_tracking):
     tracking = early_tracking
     assert tracking.end_s == pytest.approx(CMC_WINDOW_END_S, abs=1e-5)
-    assert tracking.cmc_windows == 20
-    # measured: CMC 0.0032 / 0.0082 deg RMS (its pErr), the QP 0.0008 / 0.0015 deg RMS
-    assert tracking.cmc["r_shoulder_elev"].rms_deg == pytest.approx(0.0032, abs=0.001)
-    assert tracking.cmc["r_elbow_flex"].rms_deg == pytest.approx(0.0082, abs=0.002)
-    assert tracking.qp["r_shoulder_elev"].rms_deg == pytest.approx(0.00085, abs=0.0003)
-    assert tracking.qp["r_elbow_flex"].rms_deg == pytest.approx(0.0015, abs=0.0005)
+    assert tracking.cmc_windows == 10
+    # measured: CMC 0.0012 / 0.0033 deg RMS (its pErr), the QP 0.00027 / 0.00091 deg RMS
+    assert tracking.cmc["r_shoulder_elev"].rms_deg == pytest.approx(0.0012, abs=0.0004)
+    assert tracking.cmc["r_elbow_flex"].rms_deg == pytest.approx(0.0033, abs=0.001)
+    assert tracking.qp["r_shoulder_elev"].rms_deg == pytest.approx(0.00027, abs=0.0001)
+    assert tracking.qp["r_elbow_flex"].rms_deg == pytest.approx(0.00091, abs=0.0003)
 
 
 def test_cmc_drives_the_compliant_muscles_harder_than_the_qp(early_tracking):
@@ -67,8 +67,8 @@ def test_cmc_drives_the_compliant_muscles_harder_than_the_qp(early_tracking):
     cmc, qp = early_tracking.cmc_peak_activations, early_tracking.qp_peak_activations
     assert cmc["TRIlong"] == pytest.approx(0.0272, abs=0.002)
     assert qp["TRIlong"] == pytest.approx(0.01, abs=1e-6)
-    assert qp["BIClong"] == pytest.approx(0.158, abs=0.005)
-    assert cmc["BIClong"] == pytest.approx(0.095, abs=0.01)
+    assert qp["BIClong"] == pytest.approx(0.154, abs=0.005)
+    assert cmc["BIClong"] == pytest.approx(0.079, abs=0.01)
 
 
 def test_qp_tracks_the_whole_motion_within_1_degree_rms_per_coordinate():

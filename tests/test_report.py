@@ -444,6 +444,31 @@ def test_page_names_what_is_missing(rendered, built):
         assert entry["reason"] in rendered.text
 
 
+# ---------------------------------------------------------------- inverse dynamics on OpenSim models
+
+
+def test_opensim_inverse_section_figures_are_the_capabilities_figures(sections):
+    data = sections["opensim_inverse"]
+    assert not list(_missing_reasons(data))  # OpenSim, cvxpy and DART are test dependencies: nothing may be missing
+    force = data["handle"]["handle-force-target"]["limits"]
+    assert force["force_at_10n"] == pytest.approx(10.0, rel=0.02) and force["hand_error_at_10n_mm"] < 1.0
+    assert data["handle"]["handle-external-force"]["limits"]["hand_over_10mm_at_n"] == pytest.approx(101.0, abs=2.0)
+    assert data["handle"]["static_strength"]["force_n"] == pytest.approx(95.31, abs=0.05)
+    assert data["static_optimization"]["frames_over_0_01"] == 0
+    assert all(v["rms_deg"] < 1.0 for v in data["tracking"]["qp"].values())
+    assert data["tracking"]["window_s"][1] == pytest.approx(QUICK.cmc_end_s, abs=1e-5)
+    assert data["artisynth_inverse"]["qp_error_rms_mm"] < data["artisynth_inverse"]["artisynth_error_rms_mm"]
+
+
+def test_opensim_inverse_section_shows_its_tables_and_pictures(built):
+    document = built[0]
+    assert {"opensim-inverse-handle", "opensim-inverse-so", "opensim-inverse-tracking",
+            "opensim-inverse-artisynth"} <= set(document["tables"]["opensim_inverse"])
+    assert [p["id"] for p in document["plots"]["opensim_inverse"]] == [
+        "plot-opensim-inverse-poses", "plot-opensim-inverse-handle", "plot-opensim-inverse-so",
+        "plot-opensim-inverse-tracking", "plot-opensim-inverse-artisynth"]
+
+
 # ---------------------------------------------------------------- broken inputs
 
 
