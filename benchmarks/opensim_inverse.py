@@ -12,8 +12,9 @@
 * OpenSim's CMCTool from 0 to ``--cmc-end`` (default: the whole motion), per motion frame.
 
 Runs alternate (SO, QP, SO, QP, ...) and the fastest of ``--repeats`` counts, so a machine
-shared with other work slows both alike. Printed: each figure, the SO / QP ratio per frame
-(goal: at least 10) and the CMC / QP-tracking ratio. One core (BLAS threads 1).
+shared with other work slows both alike; wall time and CPU time (``time.process_time``, which
+other work on the machine does not inflate) are both printed. Printed: each figure, the SO / QP
+ratio per frame (goal: at least 10) and the CMC / QP-tracking ratio. One core (BLAS threads 1).
 """
 
 from __future__ import annotations
@@ -38,30 +39,35 @@ def pin_to_one_core() -> None:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
 
 
-def static_optimization_pair(motion) -> tuple[float, float, int, int]:
-    """Wall times of SO over the whole motion and over its first SHORT_WINDOW_S, and their frames."""
+def static_optimization_pair(motion) -> dict:
+    """Wall and CPU seconds of SO over the whole motion and over its first SHORT_WINDOW_S, and frames."""
     from jawport.inverse.studies.handle import arm26_model_path, arm26_motion_path
     from jawport.validation.opensim_tools import run_static_optimization
 
     start, end = float(motion.times_s[0]), float(motion.times_s[-1])
     full = run_static_optimization(arm26_model_path(), arm26_motion_path(), start, end)
     short = run_static_optimization(arm26_model_path(), arm26_motion_path(), start, start + SHORT_WINDOW_S)
-    return full.wall_s, short.wall_s, len(full.times_s), len(short.times_s)
+    frames = len(full.times_s) - len(short.times_s)
+    return {"wall": (full.wall_s - short.wall_s) / frames, "cpu": (full.cpu_s - short.cpu_s) / frames,
+            "frames": len(full.times_s), "full_wall_s": full.wall_s}
 
 
-def qp_run(prescribed: bool):
-    """(per-frame in-loop seconds, set-up seconds, result) of one QP run on the tutorial motion."""
+def qp_loop(prescribed: bool) -> dict:
+    """Wall and CPU seconds per frame (or step) of the QP's loop, set-up apart, and the run."""
     from jawport.inverse.controller import InverseWarning
-    from jawport.inverse.opensim.run import run_opensim_inverse
+    from jawport.inverse.opensim.run import OpenSimRun, run_steps
     from jawport.inverse.studies.arm26_tutorial import tutorial_scenario
 
-    began = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", InverseWarning)
-        result = run_opensim_inverse(tutorial_scenario(prescribed=prescribed))
-    wall = time.perf_counter() - began
-    per_frame = result.assembly_times_s + result.solve_times_s + result.plant_times_s
-    return per_frame, wall - per_frame.sum(), result
+        began = time.perf_counter()
+        run = OpenSimRun(tutorial_scenario(prescribed=prescribed))
+        setup = time.perf_counter() - began
+        began, began_cpu = time.perf_counter(), time.process_time()
+        records, _ = run_steps(run)
+        wall, cpu = time.perf_counter() - began, time.process_time() - began_cpu
+    parts = {part: float(np.median([r[part] for r in records])) for part in ("assembly", "solve", "plant")}
+    return {"wall": wall / len(records), "cpu": cpu / len(records), "setup_s": setup, "frames": len(records), **parts}
 
 
 def cmc_run(end_s: float | None, motion):
@@ -70,13 +76,18 @@ def cmc_run(end_s: float | None, motion):
 
     start = float(motion.times_s[0])
     end = float(motion.times_s[-1]) if end_s is None else end_s
+    began_cpu = time.process_time()
     run = run_cmc(arm26_folder(), start, end)
     frames = int(np.sum((motion.times_s > start) & (motion.times_s <= end + 1e-9)))
-    return run, frames
+    return run, frames, time.process_time() - began_cpu
 
 
 def ms(seconds: float) -> str:
     return f"{1e3 * seconds:8.3f} ms"
+
+
+def best(runs: list[dict], key: str) -> float:
+    return min(r[key] for r in runs)
 
 
 def main() -> None:
@@ -89,34 +100,27 @@ def main() -> None:
     from jawport.inverse.studies.handle import arm26_motion_path
 
     motion = read_motion(arm26_motion_path())
-    so_full, so_short, qp_frames, setups = [], [], [], []
+    so, qp = [], []
     for _ in range(args.repeats):
-        full, short, frames_full, frames_short = static_optimization_pair(motion)
-        so_full.append(full)
-        so_short.append(short)
-        per_frame, setup, prescribed = qp_run(prescribed=True)
-        qp_frames.append(per_frame)
-        setups.append(setup)
-    so_per_frame = (min(so_full) - min(so_short)) / (frames_full - frames_short)
-    qp_per_frame = min(float(np.mean(f)) for f in qp_frames)
-    qp_median = min(float(np.median(f)) for f in qp_frames)
-    print(f"Static Optimization: {frames_full} frames in {min(so_full):.3f} s, {frames_short} in {min(so_short):.3f} s; "
-          f"per frame {ms(so_per_frame)}")
-    print(f"QP, prescribed motion (same frames): per frame {ms(qp_per_frame)} mean, {ms(qp_median)} median "
-          f"(assembly {ms(float(np.median(prescribed.assembly_times_s)))}, solve "
-          f"{ms(float(np.median(prescribed.solve_times_s)))}, next frame {ms(float(np.median(prescribed.plant_times_s)))}); "
-          f"set-up {min(setups):.3f} s")
-    print(f"ratio SO / QP per frame: {so_per_frame / qp_per_frame:.1f} (goal: at least {GOAL_RATIO:g})")
-    tracking_frames, _, tracking = qp_run(prescribed=False)
-    print(f"QP tracking, OpenSim simulating forward: per step {ms(float(np.mean(tracking_frames)))} "
-          f"(assembly {ms(float(np.median(tracking.assembly_times_s)))}, solve "
-          f"{ms(float(np.median(tracking.solve_times_s)))}, OpenSim integration "
-          f"{ms(float(np.median(tracking.plant_times_s)))})")
-    cmc, frames = cmc_run(args.cmc_end, motion)
-    cmc_per_frame = cmc.wall_s / frames
-    print(f"CMC: {cmc.wall_s:.2f} s for {frames} motion frames ({cmc.windows} windows): per frame {ms(cmc_per_frame)}, "
-          f"per window {ms(cmc.wall_s / cmc.windows)}")
-    print(f"ratio CMC / QP tracking per frame: {cmc_per_frame / float(np.mean(tracking_frames)):.0f}")
+        so.append(static_optimization_pair(motion))
+        qp.append(qp_loop(prescribed=True))
+    fastest = min(qp, key=lambda r: r["wall"])
+    print(f"Static Optimization, {so[0]['frames']} frames (fastest whole run {best(so, 'full_wall_s'):.3f} s): "
+          f"per frame {ms(best(so, 'wall'))} wall, {ms(best(so, 'cpu'))} CPU")
+    print(f"QP, prescribed motion, the same frames: per frame {ms(best(qp, 'wall'))} wall, {ms(best(qp, 'cpu'))} CPU "
+          f"(medians: assembly {ms(fastest['assembly'])}, solve {ms(fastest['solve'])}, next frame "
+          f"{ms(fastest['plant'])}); set-up {fastest['setup_s']:.3f} s")
+    print(f"ratio SO / QP per frame: {best(so, 'wall') / best(qp, 'wall'):.1f} wall, "
+          f"{best(so, 'cpu') / best(qp, 'cpu'):.1f} CPU (goal: at least {GOAL_RATIO:g})")
+    tracking = qp_loop(prescribed=False)
+    print(f"QP tracking, OpenSim simulating forward: per step {ms(tracking['wall'])} wall, {ms(tracking['cpu'])} CPU "
+          f"(medians: assembly {ms(tracking['assembly'])}, solve {ms(tracking['solve'])}, OpenSim integration "
+          f"{ms(tracking['plant'])})")
+    cmc, frames, cmc_cpu = cmc_run(args.cmc_end, motion)
+    print(f"CMC: {cmc.wall_s:.2f} s wall, {cmc_cpu:.2f} s CPU for {frames} motion frames ({cmc.windows} windows): "
+          f"per frame {ms(cmc.wall_s / frames)} wall, {ms(cmc_cpu / frames)} CPU")
+    print(f"ratio CMC / QP tracking per frame: {cmc.wall_s / frames / tracking['wall']:.0f} wall, "
+          f"{cmc_cpu / frames / tracking['cpu']:.0f} CPU")
 
 
 if __name__ == "__main__":

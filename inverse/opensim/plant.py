@@ -149,8 +149,11 @@ class OpenSimPlant:
         """F_i (N): rigid-tendon active fibre force along the tendon at activation 1."""
         return np.array([m.calcInextensibleTendonActiveFiberForce(self.state, 1.0) for m in self.muscles])
 
-    def moment_arms(self) -> np.ndarray:
-        """R (mobilities x muscles, m): minus each muscle's lengthening speed per unit speed."""
+    def moment_arms(self, realise_after: bool = True) -> np.ndarray:
+        """R (mobilities x muscles, m): minus each muscle's lengthening speed per unit speed.
+
+        The speeds are restored after; without ``realise_after`` the state is left realised to
+        positions only (velocity-level queries then raise until the next realisation)."""
         state, model = self.state, self.model
         saved = self.opensim.Vector(state.getU())
         arms = np.empty((len(self._unit_speeds), len(self.muscles)))
@@ -159,13 +162,14 @@ class OpenSimPlant:
             model.realizeVelocity(state)
             arms[i] = [-m.getLengtheningSpeed(state) for m in self.muscles]
         state.setU(saved)
-        model.realizeVelocity(state)
+        if realise_after:
+            model.realizeVelocity(state)
         return arms
 
-    def muscle_columns(self) -> tuple[np.ndarray, np.ndarray]:
+    def muscle_columns(self, realise_after: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(B = R diag(F), F): generalized force of each muscle at full activation, and F."""
         forces = self.muscle_forces_at_full_activation()
-        return self.moment_arms() * forces[None, :], forces
+        return self.moment_arms(realise_after) * forces[None, :], forces
 
     def activation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Each muscle's min and max control (the bounds OpenSim's SO gives its activations)."""

@@ -180,9 +180,11 @@ class OpenSimRun:
         plant, h, s = self.plant, self.step_s, self.scenario
         mass = plant.mass_matrix()
         speeds = plant.velocities()
-        columns, full = plant.muscle_columns()
-        rows = plant.constraint_matrix()
         rhs = mass @ speeds - h * plant.bias_forces()
+        # last of the velocity-level reads: the state is left realised to positions (the next
+        # frame, or the plant's step, realises it again)
+        columns, full = plant.muscle_columns(realise_after=False)
+        rows = plant.constraint_matrix()
         affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
         movement, station_target = self._movement_rows(affine)
         force_matrix, force_offset = self._force_rows(affine)
@@ -296,21 +298,26 @@ class OpenSimRun:
 def run_opensim_inverse(scenario: OpenSimScenario, solver: str = "OSQP") -> OpenSimResult:
     """Run a whole scenario; warns (InverseWarning) when targets are missed or the run stops early."""
     run = OpenSimRun(scenario, solver)
-    records, stopped = [], None
-    for _ in range(run.steps):
-        try:
-            records.append(_one_step(run))
-        except SolverError as error:
-            stopped = str(error)
-            break
-        stopped = _station_stop(run, records[-1])
-        if stopped:
-            break
+    records, stopped = run_steps(run)
     if not records:
         raise SolverError(f"{scenario.name}: no step could be simulated ({stopped})")
     result = _collect(run, records, stopped)
     _warn_if_missed(result)
     return result
+
+
+def run_steps(run: OpenSimRun) -> tuple[list[dict], str | None]:
+    """Every step (or frame) of a prepared run: one record each, and why it stopped early if it did."""
+    records = []
+    for _ in range(run.steps):
+        try:
+            records.append(_one_step(run))
+        except SolverError as error:
+            return records, str(error)
+        stopped = _station_stop(run, records[-1])
+        if stopped:
+            return records, stopped
+    return records, None
 
 
 def _one_step(run: OpenSimRun) -> dict:

@@ -35,12 +35,13 @@ TOOL_LOG_LEVEL = "Error"
 
 @dataclass(frozen=True)
 class StaticOptimizationRun:
-    """SO's activations per frame (rows) and muscle (columns), and its wall time."""
+    """SO's activations per frame (rows) and muscle (columns), the wall and CPU time of its run."""
 
     times_s: np.ndarray
     muscle_names: tuple[str, ...]
     activations: np.ndarray
     wall_s: float
+    cpu_s: float
 
     def activation(self, muscle: str) -> np.ndarray:
         return self.activations[:, self.muscle_names.index(muscle)]
@@ -84,11 +85,11 @@ def run_static_optimization(model_path: Path, motion_path: Path, start_s: float,
         tool.setLoadModelAndInput(True)
         tool.setResultsDir(folder)
         model.addAnalysis(analysis)
-        began = time.perf_counter()
+        began, began_cpu = time.perf_counter(), time.process_time()
         tool.run()
-        wall = time.perf_counter() - began
+        wall, cpu = time.perf_counter() - began, time.process_time() - began_cpu
         times, columns = read_storage(Path(folder) / f"{SO_NAME}_StaticOptimization_activation.sto")
-    return StaticOptimizationRun(times, tuple(columns), np.column_stack(list(columns.values())), wall)
+    return StaticOptimizationRun(times, tuple(columns), np.column_stack(list(columns.values())), wall, cpu)
 
 
 def _static_optimization(opensim, start_s: float, end_s: float):
