@@ -196,3 +196,53 @@ def test_missing_external_loads_file_is_one_line(tmp_path, capsys):
     found = one_line_error(capsys, model_arguments(None, "--external-loads", str(tmp_path / "loads.xml")),
                            tmp_path / "x")
     assert f"{tmp_path / 'loads.xml'}: file not found" in found
+
+
+EXTERNAL_LOADS = Path(__file__).parent / "fixtures" / "external_loads" / "hand_load.xml"
+
+
+def test_bias_sees_the_forces_of_an_external_loads_file():
+    from jawport.inverse.opensim.plant import StationPoint
+
+    loaded = plant_of(OpenSimModelSpec(arm26_model_path(), pose=POSE, external_loads=EXTERNAL_LOADS))
+    free = plant_of(OpenSimModelSpec(arm26_model_path(), pose=POSE))
+    hand_origin = StationPoint(hand_station().body, (0.0, 0.0, 0.0))
+    expected = free.bias_forces() - free.station_jacobian(hand_origin).T @ np.array([20.0, 0.0, 0.0])
+    np.testing.assert_allclose(loaded.bias_forces(), expected, rtol=1e-9, atol=1e-9)
+
+
+def test_command_with_external_loads_pulls_harder_on_the_shoulder(tmp_path):
+    out = tmp_path / "loaded"
+    assert main([*model_arguments(None, "--external-loads", str(EXTERNAL_LOADS), "--prescribed"), "-o", str(out)]) == 0
+    _, activations = read_storage(out / "activations.sto")
+    assert activations["TRIlong"].max() == pytest.approx(0.197, abs=0.005)  # 0.01 without the 20 N push
+
+
+def held_pose_motion(path: Path, pose, rows: int = 61, step_s: float = 1 / 60) -> Path:
+    """A motion holding ``pose`` (radians) for ``rows`` frames."""
+    names = [name for name, _ in pose]
+    lines = ["held", "version=1", f"nRows={rows}", f"nColumns={len(names) + 1}", "inDegrees=no", "endheader",
+             "\t".join(["time", *names])]
+    lines += ["\t".join([f"{k * step_s:.6f}", *(f"{value:.10f}" for _, value in pose)]) for k in range(rows)]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_command_meets_a_reaction_force_target_on_the_models_handle(tmp_path):
+    from jawport.inverse.studies.handle import PULL_DIRECTION, handle_pose
+
+    model = build_model(OpenSimModelSpec(arm26_model_path(), pose=handle_pose(),
+                                         handles=(HandleConstraint("handle", hand_station(), PULL_DIRECTION),)))
+    model.finalizeConnections()
+    osim = tmp_path / "arm26_handle.osim"
+    model.printToXML(str(osim))
+    motion = held_pose_motion(tmp_path / "held.mot", handle_pose())
+    out = tmp_path / "pull"
+    assert main(["inverse", "--model", str(osim), "--track", str(motion), "--reaction-force", "handle=10",
+                 "-o", str(out)]) == 0
+    _, forces = read_storage(out / "reaction_forces.sto")
+    _, tracking = read_storage(out / "tracking.sto")
+    assert forces["handle"][-1] == pytest.approx(10.0, rel=0.02)
+    assert np.all(tracking["goal_handle"] == 10.0)
+    error = np.degrees(tracking["tracked_r_elbow_flex"] - tracking["target_r_elbow_flex"])
+    assert np.abs(error).max() < 0.1

@@ -290,7 +290,11 @@ def _constraint_rows(model, state) -> tuple[ConstraintRows, ...]:
 
 
 def _has_other_forces(model, muscles) -> bool:
-    """True when the model applies forces besides gravity and the muscles the QP drives."""
-    names = {m.getName() for m in muscles}
-    forces = model.getForceSet()
-    return any(forces.get(i).getName() not in names for i in range(forces.getSize()))
+    """True when the model applies forces besides gravity and the muscles the QP drives (its
+    force set, and forces elsewhere in the model such as ExternalLoads' ExternalForces)."""
+    import opensim
+
+    names = {m.getAbsolutePathString() for m in muscles}
+    forces = [opensim.Force.safeDownCast(c) for c in model.getComponentsList()]  # read whole: the
+    # list's generator must not be left part-way
+    return any(f is not None and f.getAbsolutePathString() not in names for f in forces)
