@@ -183,6 +183,7 @@ def test_a_force_target_on_a_two_row_constraint_is_one_line(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("arguments, expected", [
+    (["inverse"], "expected a study (toy, "),
     (["inverse", "--model", "arm26.osim"], "--model needs --track"),
     (["inverse", "--model", "no/such/model.osim", "--track", "m.mot"], "no/such/model.osim: file not found"),
     (["inverse", "toy", "--model", "arm26.osim", "--track", "m.mot"], "not both"),

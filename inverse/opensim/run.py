@@ -104,7 +104,8 @@ class OpenSimRun:
         self.speed_rows = self._speed_rows()
         self._start()
         self.station_start_m = self.plant.station_position(scenario.station.station) if scenario.station else None
-        movement = (len(self.plant.coordinate_names) if self.trajectory is not None else 0) + (3 if scenario.station else 0)
+        coordinate_rows = len(self.plant.coordinate_names) if self.trajectory is not None else 0
+        movement = coordinate_rows + (3 if scenario.station else 0)
         sizes = QpSizes(len(self.plant.muscles), movement, len(self.force_rows), 0, 0)
         self.bounds = self.plant.activation_bounds()
         self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds,

@@ -24,8 +24,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from jawport.inverse.scenario import (
     ExciterSpec, InverseScenario, MovementTarget, PlaneConstraintSpec, Regularisation,
 )

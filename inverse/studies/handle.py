@@ -80,7 +80,8 @@ def hand_station() -> StationPoint:
 
     model = load_model(arm26_model_path())
     marker = model.getMarkerSet().get(HAND_MARKER)
-    return StationPoint(marker.getParentFrameName().split("/")[-1], tuple(float(v) for v in marker.get_location().to_numpy()))
+    location = tuple(float(v) for v in marker.get_location().to_numpy())
+    return StationPoint(marker.getParentFrameName().split("/")[-1], location)
 
 
 def ramp(time_s: float) -> float:

@@ -42,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
         from jawport.commands.inverse_model import run_on_opensim
 
         return run_on_opensim(args)
+    if args.scenario is None:
+        raise ModelError(f"expected a study ({', '.join(SCENARIOS)}) or --model MODEL.osim --track MOTION.mot")
     scenario = build_scenario(args.scenario, args.reg, args.weight, 0.01 if args.step is None else args.step)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", InverseWarning)

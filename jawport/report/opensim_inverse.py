@@ -82,8 +82,12 @@ def static_optimization_study(context: ReportContext) -> dict:
             "qp_peak": dict(zip(found.muscle_names, found.qp_activations.max(axis=0))),
             "so_wall_per_frame_ms": 1e3 * found.so_wall_s / found.times_s.size,
             "qp_wall_per_frame_ms": 1e3 * found.qp_wall_s / found.times_s.size,
-            "series": _thin(found.times_s, {**{f"so {m}": found.so_activations[:, k] for k, m in enumerate(found.muscle_names)},
-                                            **{f"qp {m}": found.qp_activations[:, k] for k, m in enumerate(found.muscle_names)}})}
+            "series": _thin(found.times_s, _named_columns("so", found.muscle_names, found.so_activations)
+                            | _named_columns("qp", found.muscle_names, found.qp_activations))}
+
+
+def _named_columns(prefix: str, names, values: np.ndarray) -> dict:
+    return {f"{prefix} {name}": values[:, k] for k, name in enumerate(names)}
 
 
 def tracking_study(context: ReportContext) -> dict:
@@ -96,10 +100,13 @@ def tracking_study(context: ReportContext) -> dict:
             "qp_peak_activations": found.qp_peak_activations, "cmc_peak_activations": found.cmc_peak_activations,
             "qp_wall_per_step_ms": 1e3 * found.qp_wall_s / found.qp_steps,
             "cmc_wall_per_window_ms": 1e3 * found.cmc_wall_s / found.cmc_windows,
-            "qp_series": _thin(found.qp_series["times_s"], {**{f"error {n}": e for n, e in found.qp_series["errors_deg"].items()},
-                                                            **found.qp_series["activations"]}),
+            "qp_series": _thin(found.qp_series["times_s"], _errors(found.qp_series) | found.qp_series["activations"]),
             "cmc_series": _thin(found.cmc_series["times_s"], found.cmc_series["activations"]),
-            "cmc_errors": _thin(found.cmc_series["error_times_s"], {f"error {n}": e for n, e in found.cmc_series["errors_deg"].items()})}
+            "cmc_errors": _thin(found.cmc_series["error_times_s"], _errors(found.cmc_series))}
+
+
+def _errors(series: dict) -> dict:
+    return {f"error {name}": error for name, error in series["errors_deg"].items()}
 
 
 def artisynth_study(context: ReportContext) -> dict:
@@ -290,8 +297,8 @@ def _so_plot(so: dict):
 
     s = so["series"]
     muscles = list(so["so_peak"])
-    panels = [Panel(m, (Series("OpenSim SO", s["times_s"], s[f"so {m}"]), Series("QP", s["times_s"], s[f"qp {m}"], "--")),
-                    "time [s]", "activation") for m in muscles]
+    panels = [Panel(m, (Series("OpenSim SO", s["times_s"], s[f"so {m}"]),
+                        Series("QP", s["times_s"], s[f"qp {m}"], "--")), "time [s]", "activation") for m in muscles]
     return panel_plot("plot-opensim-inverse-so", "Activations: OpenSim's Static Optimization and the QP (same problem)",
                       panels, columns=3, panel_width_in=3.6)
 
@@ -328,7 +335,8 @@ def _artisynth_plot(artisynth: dict):
 def plots(data: dict) -> list:
     found = []
     handle = data["handle"]
-    if not is_missing(handle) and not (is_missing(handle["handle-force-target"]) and is_missing(handle["handle-external-force"])):
+    cases = () if is_missing(handle) else (handle["handle-force-target"], handle["handle-external-force"])
+    if any(not is_missing(case) for case in cases):
         found += [_poses_plot(handle), _handle_series_plot(handle)]
     if not is_missing(data["static_optimization"]):
         found.append(_so_plot(data["static_optimization"]))
