@@ -137,6 +137,9 @@ class CompiledOsqp:
         matrix_a = sparse.csc_matrix((data[self._a_index], (a_rows, a_columns)), shape=stacked)
         q, lower, upper = self._vectors(data)
         self._varying = self._varying_parts()
+        from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
+
+        self._status_map = OSQP.STATUS_MAP
         self.solver = osqp.OSQP()
         self.solver.setup(matrix_p, q, matrix_a, lower, upper, verbose=False, warm_starting=True,
                           **solver_options)
@@ -174,8 +177,6 @@ class CompiledOsqp:
 
     def solve(self) -> CompiledSolution:
         """Re-solve with the problem's current parameter values, warm started."""
-        from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
-
         data = self.map.base + self.map.matrix @ parameter_vector(self.problem)
         q, lower, upper = self._vectors(data)
         arguments = {"Px": data[self._p_index], "Ax": data[self._a_index], "q": q, "l": lower, "u": upper}
@@ -183,7 +184,7 @@ class CompiledOsqp:
         self.solver.update(**{name: value for name, value in arguments.items() if name in self._varying})
         result = self.solver.solve(raise_error=False)
         elapsed = time.perf_counter() - start
-        status = str(OSQP.STATUS_MAP.get(result.info.status_val, "solver_error"))
+        status = str(self._status_map.get(result.info.status_val, "solver_error"))
         values = {} if result.x is None or not np.all(np.isfinite(result.x)) else {
             key: np.array(result.x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
         return CompiledSolution(values, status, elapsed)

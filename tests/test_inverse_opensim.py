@@ -247,3 +247,13 @@ def test_command_meets_a_reaction_force_target_on_the_models_handle(tmp_path):
     assert np.all(tracking["goal_handle"] == 10.0)
     error = np.degrees(tracking["tracked_r_elbow_flex"] - tracking["target_r_elbow_flex"])
     assert np.abs(error).max() < 0.1
+
+
+def test_assembling_a_step_twice_gives_the_same_step():
+    from jawport.inverse.opensim.run import OpenSimRun
+    from jawport.inverse.studies.arm26_tutorial import tutorial_scenario
+
+    run = OpenSimRun(tutorial_scenario(prescribed=True))
+    first, second = run.assemble(), run.assemble()
+    np.testing.assert_array_equal(first.values.movement_matrix, second.values.movement_matrix)
+    np.testing.assert_array_equal(first.affine.velocities0, second.affine.velocities0)

@@ -19,7 +19,6 @@ of OpenSim's Static Optimization) and read the multipliers at it.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 import warnings
 from dataclasses import dataclass
@@ -179,6 +178,7 @@ class OpenSimRun:
     # -- one step ----------------------------------------------------------------------------
     def assemble(self) -> OpenSimStep:
         plant, h, s = self.plant, self.step_s, self.scenario
+        plant.model.realizeVelocity(plant.state)  # (a no-op unless an earlier assembly left it at positions)
         mass = plant.mass_matrix()
         speeds = plant.velocities()
         rhs = mass @ speeds - h * plant.bias_forces()
@@ -189,8 +189,10 @@ class OpenSimRun:
         affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
         movement, station_target = self._movement_rows(affine)
         force_matrix, force_offset = self._force_rows(affine)
-        values = dataclasses.replace(self._constant_values, movement_matrix=movement[0], movement_offset=movement[1],
-                                     force_matrix=force_matrix, force_offset=force_offset)
+        constant = self._constant_values
+        values = QpValues(movement[0], movement[1], force_matrix, force_offset, constant.l2_sqrt_weights,
+                          constant.l1_weights, constant.lower_matrix, constant.lower_offset, constant.upper_matrix,
+                          constant.upper_offset)
         return OpenSimStep(affine, full, values, station_target)
 
     def _movement_rows(self, affine: AffineStep):
@@ -328,7 +330,7 @@ def _one_step(run: OpenSimRun) -> dict:
     assembled = time.perf_counter()
     solution: QpSolution = run.qp.solve(step.values)
     solved = time.perf_counter()
-    activations = np.clip(solution.activations, *run.bounds)
+    activations = solution.activations  # within the muscles' bounds (the QP clips its solver's rounding)
     forces = run.advance(step, activations)
     ended = time.perf_counter()
     prescribed = run.scenario.prescribed
