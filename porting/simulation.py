@@ -53,16 +53,35 @@ def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration
     return _simulate_dart(Path(path), excitations, duration_s, report_step_s)
 
 
-def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float):
-    from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
-    from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
+def load_dart_model(path: Path):
+    """A ``.skel`` (or a conversion folder's) in DART with its muscles, TMJ map and force laws.
+
+    DART's own ``SkelParser`` reads the skeleton; the muscles, the TMJ's coordinate mapping, its
+    laws and the jaw damping come from the file's ``<jawport>`` element. Returns a
+    :class:`~jawport.porting.engines.dart_port.DartPort` (two-DOF TMJ) or a
+    :class:`~jawport.porting.engines.dart_saloon.DartSaloon` (saloon door); its ``skeleton`` is
+    the dartpy skeleton.
+    """
+    from jawport.porting.engines.dart_port import DartPort
+    from jawport.porting.engines.dart_saloon import DartSaloon
     from jawport.porting.formats.skel import read_port_spec
 
+    path = model_file(path, "dart")
     if read_port_spec(path).tmj.kind == "two-dof":
-        return simulate_dart_port(DartPort.from_skel(path), excitations, duration_s,
-                                  report_step_s=report_step_s, markers=TRACKED_MARKERS)
-    return simulate_dart_saloon(DartSaloon.from_skel(path), excitations, duration_s,
-                                report_step_s=report_step_s, markers=TRACKED_MARKERS)
+        return DartPort.from_skel(path)
+    return DartSaloon.from_skel(path)
+
+
+def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float):
+    from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
+    from jawport.porting.engines.dart_saloon import simulate_dart_saloon
+
+    model = load_dart_model(path)
+    if isinstance(model, DartPort):
+        return simulate_dart_port(model, excitations, duration_s, report_step_s=report_step_s,
+                                  markers=TRACKED_MARKERS)
+    return simulate_dart_saloon(model, excitations, duration_s, report_step_s=report_step_s,
+                                markers=TRACKED_MARKERS)
 
 
 def tmj_coordinates(run) -> dict:

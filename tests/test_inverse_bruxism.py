@@ -16,6 +16,9 @@ from jawport.models.shipped import hannam2008_folder  # noqa: E402
 from jawport.porting.artisynth.model import read_artisynth_model  # noqa: E402
 
 CLOSERS = ("lat", "rat", "lmt", "rmt", "lpt", "rpt", "lsm", "rsm", "ldm", "rdm", "lmp", "rmp")
+# Mean activations during the molar-out movement, as measured (the masseter does not lead there).
+MOLAR_OUT_LAT_MEAN = 0.820
+MOLAR_OUT_LSM_MEAN = 0.712
 
 
 @pytest.fixture(scope="module")
@@ -56,22 +59,27 @@ def test_masseter_precondition_is_exact(runs, name):
     assert r.activation("lsm")[during_movement(r)].min() > 0.3
 
 
-MOLAR_OUT_TEMPORALIS_LEADS = pytest.mark.xfail(strict=True, reason=(
-    "measured: in molar-out the left anterior temporalis (mean 0.820) leads the left masseter "
-    "(0.712): friction 0.3 x 200 N and the 110 N posterior goal of Table 1 together need it; "
-    "the thesis's own run reached only 74 N on the posterior wall (see models/bruxism.py)"))
+def closer_means(result) -> dict[str, float]:
+    moving = during_movement(result)
+    return {m: float(result.activation(m)[moving].mean()) for m in CLOSERS}
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(name, marks=MOLAR_OUT_TEMPORALIS_LEADS) if name == "bruxism-molar-out" else name
-    for name in CASES
-])
+@pytest.mark.parametrize("name", [name for name in CASES if name != "bruxism-molar-out"])
 def test_working_side_masseter_is_the_most_activated_closer(runs, name):
-    r = runs[name]
-    moving = during_movement(r)
-    means = {m: float(r.activation(m)[moving].mean()) for m in CLOSERS}
+    means = closer_means(runs[name])
     top = max(means, key=means.get)
     assert top in ("lsm", "ldm"), f"{name}: {top} {means[top]:.3f} > left masseter {means['lsm']:.3f}"
+
+
+def test_molar_out_left_anterior_temporalis_leads_the_masseter_at_todays_figures(runs):
+    """A known shortfall (README): friction 0.3 x 200 N and the 110 N posterior goal of Table 1
+    together need the left anterior temporalis; the thesis's own run reached only 74 N on the
+    posterior wall (see inverse/studies/bruxism.py)."""
+    means = closer_means(runs["bruxism-molar-out"])
+    print(f"molar-out: lat {means['lat']:.3f}, lsm {means['lsm']:.3f}")
+    assert max(means, key=means.get) == "lat"
+    assert means["lat"] == pytest.approx(MOLAR_OUT_LAT_MEAN, abs=0.02)
+    assert means["lsm"] == pytest.approx(MOLAR_OUT_LSM_MEAN, abs=0.02)
 
 
 def test_molar_inwards_right_temporalis_rises_while_left_falls(runs):

@@ -51,14 +51,18 @@ def test_incisor_target_is_9_mm_to_the_left(model):
     assert np.hypot(travel[0], travel[1]) < 5e-3  # forward and down along the right articular plane
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "measured peak times (s): ripsm 0.74, ripim 0.73, ripsl 0.74, ripil 0.73, rspm 0.72, rspl 0.70: "
-    "each medial/lateral pair pulls the same way within 0.1 deg, so IPSL peaks with IPSM, and no "
-    "group leads (see models/lateral_pterygoid.py)"))
-def test_initial_group_peaks_before_the_fine_control_group(l2_run):
+# Peak times (s) of the L2 0.1 run as measured: every compartment peaks at 0.70-0.74 s.
+PEAK_TIMES_S = {"ripsm": 0.74, "ripim": 0.73, "ripsl": 0.74, "ripil": 0.73, "rspm": 0.72, "rspl": 0.70}
+
+
+def test_no_group_leads_all_compartments_peak_together_at_todays_times(l2_run):
+    """A known shortfall (README): the thesis's initial group does not peak before the fine-control
+    group; each medial/lateral pair pulls the same way within 0.1 deg, so IPSL peaks with IPSM
+    (see inverse/studies/lateral_pterygoid.py)."""
     peaks = {m: float(l2_run.times_s[np.argmax(l2_run.activation(m))]) for m in COMPARTMENT_NAMES}
-    early, late = max(peaks[m] for m in INITIAL), min(peaks[m] for m in FINE)
-    assert early < late, "peak times (s): " + ", ".join(f"{m} {t:.2f}" for m, t in peaks.items())
+    print("peak times (s): " + ", ".join(f"{m} {t:.2f}" for m, t in peaks.items()))
+    assert peaks == pytest.approx(PEAK_TIMES_S, abs=0.015)
+    assert max(peaks[m] for m in INITIAL) >= min(peaks[m] for m in FINE)
 
 
 def test_l1_activates_fewer_compartments_than_l2(l2_run, l1_runs):

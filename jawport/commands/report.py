@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 from pathlib import Path
 
 from jawport.errors import ConversionError
 from jawport.report.builder import section_names
-from jawport.report.context import CONVERSION_OUTPUTS, ReportContext, ReportSettings
+from jawport.report.context import CONVERSION_OUTPUTS, ReportSettings
 
 DEFAULT_OUT = Path("out/report")
 SECTION_NAMES = section_names()
@@ -51,31 +50,17 @@ def converted_folder(requested: Path | None, output: Path) -> Path | None:
     return parent if any((parent / name).exists() for name in CONVERSION_OUTPUTS) else None
 
 
-def quiet_opensim() -> None:
-    """OpenSim logs every model load and integration at info level, and to opensim.log: warnings only."""
-    try:
-        import opensim
-    except ImportError:
-        return
-    opensim.Logger.setLevelString("warn")
-    opensim.Logger.removeFileSink()
-
-
 def run(args: argparse.Namespace) -> int:
     from jawport.models.shipped import hannam2008_folder
-    from jawport.report.builder import build_sections, report_document, write_report
+    from jawport.report.builder import build_report
     from jawport.report.progress import Progress
 
-    quiet_opensim()
     settings = ReportSettings.quick() if args.quick else ReportSettings()
     model_folder = args.model if args.model is not None else hannam2008_folder()
     if not Path(model_folder).is_dir():
         raise ConversionError("expected an ArtiSynth model folder, found no folder", model_folder)
-    with tempfile.TemporaryDirectory(prefix="jawport-report.") as workdir:
-        context = ReportContext(model_folder, converted_folder(args.converted, args.output), settings, Path(workdir))
-        context.model  # a model that cannot be read is the user's error: one line, exit 2
-        progress = Progress(0, sys.stderr, enabled=not args.no_progress)
-        outcomes = build_sections(context, progress, args.only)
-        index = write_report(args.output, report_document(outcomes, context), outcomes)
+    progress = Progress(0, sys.stderr, enabled=not args.no_progress)
+    index = build_report(args.output, model_folder, converted_folder(args.converted, args.output), settings,
+                         args.only, progress)
     print(index)
     return 0

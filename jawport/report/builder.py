@@ -5,13 +5,14 @@ from __future__ import annotations
 import datetime
 import importlib
 import json
+import tempfile
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from jawport.version import __version__
 from jawport.staging import staged_directory
-from jawport.report.context import ReportContext
+from jawport.report.context import ReportContext, ReportSettings
 from jawport.report.guard import failure_reason, guarded, is_missing, missing
 from jawport.report.jsonable import jsonable, missing_entries
 from jawport.report.plotting import Plot
@@ -91,6 +92,23 @@ def report_document(outcomes: list[SectionOutcome], context: ReportContext) -> d
         "section_seconds": {o.name: round(o.seconds, 3) for o in outcomes},
         "missing": missing_entries(sections),
     }
+
+
+def build_report(output: Path, model_folder: Path, converted_dir: Path | None = None,
+                 settings: ReportSettings | None = None, only: tuple[str, ...] | None = None,
+                 progress: Progress | None = None) -> Path:
+    """Compute every section (or ``only`` those) and write the report into ``output``; returns index.html.
+
+    ``converted_dir`` is a ``jawport convert`` output folder whose models the report uses (and
+    whose choices it follows); without it the report makes every model itself.
+    """
+    settings = settings or ReportSettings()
+    progress = progress or Progress(0, None, enabled=False)
+    with tempfile.TemporaryDirectory(prefix="jawport-report.") as workdir:
+        context = ReportContext(Path(model_folder), converted_dir, settings, Path(workdir))
+        context.model  # a model that cannot be read is the user's error, before any section runs
+        outcomes = build_sections(context, progress, only)
+        return write_report(output, report_document(outcomes, context), outcomes)
 
 
 def write_report(out_dir: Path, document: dict, outcomes: list[SectionOutcome]) -> Path:

@@ -117,11 +117,13 @@ def saloon_dart_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
 
 
 def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
-    from jawport.report.fmu_run import simulate_fmu_scenario
+    from jawport.fmu.simulation import simulate_fmu_incisor
 
     if scenario.name == "lateral_excursion":
         raise Unavailable("not applicable: the FMU has the two-DOF TMJ (no lateral freedom)")
-    return simulate_fmu_scenario(context, scenario.excitations, scenario.duration_s)
+    times, incisor = simulate_fmu_incisor(context.fmu_path, scenario.excitations, scenario.duration_s,
+                                          context.settings.report_step_s)
+    return Trajectory(times, incisor, str(context.fmu_path))
 
 
 ENGINES: tuple[tuple[str, Callable[[ReportContext, Scenario], Trajectory]], ...] = (
@@ -230,7 +232,7 @@ def appendix_a_pose(context: ReportContext) -> dict:
 
 def fmu_gape_after(context: ReportContext, duration_s: float) -> dict:
     """The ported model (as its FMU, the cheapest engine of the port) after the same passive time."""
-    from jawport.report.fmu_run import simulate_fmu_incisor
+    from jawport.fmu.simulation import simulate_fmu_incisor
 
     times, incisor = simulate_fmu_incisor(context.fmu_path, {}, duration_s, 0.1)
     return {"gape_mm": float(-incisor[-1, 1]), "time_s": float(times[-1])}

@@ -34,8 +34,9 @@ def neutral_curves(context: ReportContext, openings_rad) -> dict:
 
 def opensim_curves(context: ReportContext, openings_rad) -> dict:
     """Muscle lengths and opening moment arms that OpenSim computes on the written model."""
-    import opensim
+    from jawport.porting.engines.opensim import opensim_module
 
+    opensim = opensim_module()
     model = opensim.Model(str(context.osim_path))
     state = model.initSystem()
     coordinates = model.getCoordinateSet()

@@ -43,7 +43,7 @@ def forward_calls(context: ReportContext) -> dict:
     from jawport.porting.engines.dart_port import simulate_dart_port
     from jawport.porting.engines.replica import simulate
     from jawport.porting.engines.opensim import simulate_constant_excitations
-    from jawport.report.fmu_run import simulate_fmu_incisor
+    from jawport.fmu.simulation import simulate_fmu_incisor
 
     duration, step = context.settings.timing_duration_s, context.settings.report_step_s
     return {

@@ -1,1 +1,7 @@
-"""(package docstring to be written)"""
+"""Readers of ArtiSynth's dynjaw model files (muscle tables, Amira landmarks, OBJ meshes, body
+and muscle lists) and the assembly of the neutral :class:`~jawport.models.types.JawModel`
+with ArtiSynth's ``JawModel`` conventions.
+
+Every reader refuses bad input with a :class:`~jawport.errors.ConversionError` naming file and
+line. Imports models and errors only.
+"""

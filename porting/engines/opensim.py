@@ -27,6 +27,8 @@ after the last sample (and before the first): the load is held at its end values
 
 from __future__ import annotations
 
+import sys
+
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,13 +88,29 @@ class ForwardRun:
         return track - track[0]
 
 
+def opensim_module():
+    """The ``opensim`` module, with its logger quiet the first time it is imported.
+
+    OpenSim logs every model load and integration at info level, to the terminal and to
+    ``opensim.log`` in the working folder: on first import jawport keeps warnings only, on the
+    terminal only. A caller that wants more sets ``opensim.Logger`` itself afterwards.
+    """
+    first = "opensim" not in sys.modules
+    import opensim
+
+    if first:
+        opensim.Logger.setLevelString("warn")
+        opensim.Logger.removeFileSink()
+    return opensim
+
+
 def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, float], duration_s: float,
                                   accuracy: float = DEFAULT_ACCURACY,
                                   report_step_s: float = DEFAULT_REPORT_STEP_S,
                                   markers: Sequence[str] = DEFAULT_MARKERS,
                                   load: MarkerLoad | None = None) -> ForwardRun:
     """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring."""
-    import opensim
+    opensim = opensim_module()
 
     _check_request(duration_s, accuracy, report_step_s)
     model = opensim.Model(str(osim_path))

@@ -14,6 +14,7 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.joints.saloon import SaloonTmj
+from jawport.porting.engines.opensim import opensim_module
 from jawport.porting.formats.opensim_saloon import SampledFunction, saloon_functions
 
 MAX_SPLINE_ERROR_RAD = 1e-6
@@ -31,7 +32,7 @@ class SplineError:
 
 def spline_errors(function: SampledFunction) -> SplineError:
     """Measure ``function``'s SimmSpline with OpenSim against the exact function."""
-    import opensim
+    opensim = opensim_module()
 
     spline = opensim.SimmSpline()
     for x, y in zip(function.x, function.y):

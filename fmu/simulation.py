@@ -1,7 +1,7 @@
-"""Run the jaw FMU with FMPy under constant excitations; the incisor path comes back in mm.
+"""Run a jaw FMU with FMPy under constant excitations; the incisor path comes back in mm.
 
 The excitations are the inputs' start values (held constant, as ``tests/test_fmu.py`` drives
-the FMU); the communication step is the report step.
+the FMU); the communication step is the caller's.
 """
 
 from __future__ import annotations
@@ -20,10 +20,3 @@ def simulate_fmu_incisor(fmu_path, excitations: dict, duration_s: float, step_s:
                                output=list(INCISOR_OUTPUTS))
     incisor = np.column_stack([result[name] for name in INCISOR_OUTPUTS])
     return np.asarray(result["time"], dtype=float), 1e3 * (incisor - incisor[0])
-
-
-def simulate_fmu_scenario(context, excitations: dict, duration_s: float):
-    from jawport.report.forward import Trajectory
-
-    times, incisor = simulate_fmu_incisor(context.fmu_path, excitations, duration_s, context.settings.report_step_s)
-    return Trajectory(times, incisor, str(context.fmu_path))

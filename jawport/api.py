@@ -1,0 +1,94 @@
+"""The Python API: what the command line does, as functions with typed arguments and results.
+
+::
+
+    import jawport
+
+    model = jawport.read_model()                                 # the embedded Hannam et al. 2008 model
+    ported = jawport.port(model, method="fit", tmj="saloon-path")
+    conversion = jawport.convert(ported, "out-fit")                 # .osim, .skel, tables, manifest
+    run = jawport.simulate("out-fit", engine="dart", excitations={"rip": 1.0, "rsp": 1.0}, duration_s=0.5)
+    jawport.build_fmu("out-fit", "out-fit/jaw.fmu")
+    result = jawport.run_inverse("toy")
+    jawport.build_report("out/report", converted="out-fit", quick=True)
+
+Units follow the model they describe: the neutral and ported models in mm (ArtiSynth's frame),
+engine runs in SI (OpenSim's frame: x anterior, y up, z right).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from jawport.fmu.build import FmuBuild
+from jawport.fmu.build import build_fmu as _build_fmu
+from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S
+from jawport.inverse.controller import InverseResult
+from jawport.inverse.controller import run_inverse as _run_inverse
+from jawport.inverse.scenario import InverseScenario
+from jawport.inverse.studies.catalogue import build_scenario
+from jawport.models.ported import PortedModel
+from jawport.models.shipped import hannam2008_folder
+from jawport.models.types import JawModel
+from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.porting.conversion import Conversion, port_spec_from
+from jawport.porting.conversion import convert as _convert
+from jawport.porting.methods.catalogue import port
+from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, load_dart_model, model_file
+from jawport.porting.simulation import simulate as _simulate
+from jawport.report.builder import build_report as _build_report
+from jawport.report.context import ReportSettings
+
+__all__ = ["read_model", "port", "convert", "simulate", "load_dart_model", "build_fmu", "run_inverse",
+           "build_report"]
+
+
+def read_model(folder: str | Path | None = None, body_list: str | Path | None = None) -> JawModel:
+    """An ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model) as the neutral model."""
+    return read_artisynth_model(Path(folder) if folder else hannam2008_folder(), body_list)
+
+
+def convert(ported: PortedModel, output: str | Path, model_folder: str | Path | None = None) -> Conversion:
+    """Write every output of ``jawport convert`` for ``ported`` into ``output`` (whole or not at all)."""
+    folder = Path(model_folder) if model_folder else _source_folder(ported)
+    return _convert(ported, folder, Path(output), {"model_dir": str(folder), "porting": ported.porting_method,
+                                                   "tmj": ported.tmj.kind})
+
+
+def simulate(model: str | Path, engine: str = "opensim", excitations: Mapping[str, float] | None = None,
+             duration_s: float = 1.0, report_step_s: float = DEFAULT_REPORT_STEP_S):
+    """Forward-simulate a conversion folder, ``.osim`` or ``.skel`` from ICP under constant excitations.
+
+    The run has ``times_s``, ``markers_m`` (SI, OpenSim's frame) and ``coordinates``.
+    """
+    path = model_file(Path(model), engine)
+    return _simulate(path, engine, dict(excitations or {}), duration_s, report_step_s)
+
+
+def build_fmu(model: PortedModel | str | Path | None, output: str | Path, fmi_version: int = 2,
+              internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
+    """The co-simulation FMU of a ported model, a conversion folder or ``.skel``, or an ArtiSynth folder."""
+    source = model if isinstance(model, PortedModel) else port_spec_from(None if model is None else Path(model))
+    return _build_fmu(source, Path(output), fmi_version, internal_step_s)
+
+
+def run_inverse(scenario: str | InverseScenario, reg: str = "l2", weight: float | None = None,
+                step_s: float = 0.01, solver: str = "OSQP") -> InverseResult:
+    """Run one inverse study by catalogue name (``toy``, ``bruxism-molar-out``, ...) or a scenario."""
+    if isinstance(scenario, str):
+        scenario = build_scenario(scenario, reg, weight, step_s)
+    return _run_inverse(scenario, solver=solver)
+
+
+def build_report(output: str | Path, model_folder: str | Path | None = None, converted: str | Path | None = None,
+                 quick: bool = False, only: tuple[str, ...] | None = None) -> Path:
+    """Write the validation report (index.html, report.json) into ``output``; returns index.html."""
+    settings = ReportSettings.quick() if quick else ReportSettings()
+    return _build_report(Path(output), Path(model_folder) if model_folder else hannam2008_folder(),
+                         Path(converted) if converted else None, settings, only)
+
+
+def _source_folder(ported: PortedModel) -> Path:
+    sources = ported.source.sources
+    return sources[0].path.parent if sources else hannam2008_folder()

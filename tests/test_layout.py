@@ -1,0 +1,101 @@
+"""The house: imports run one way, CLI modules stay in their room, every package says what it holds."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import pkgutil
+from collections import defaultdict
+from pathlib import Path
+
+import jawport
+
+COMMANDS = "jawport.commands"
+CLI = "jawport.cli"
+
+
+def jawport_modules() -> dict[str, Path]:
+    """Every module of the installed package, by dotted name, with its file."""
+    found = {"jawport": Path(jawport.__file__)}
+    for info in pkgutil.walk_packages(jawport.__path__, "jawport."):
+        spec = importlib.util.find_spec(info.name)
+        found[info.name] = Path(spec.origin)
+    return found
+
+
+def imported_modules(path: Path, known: set[str]) -> set[str]:
+    """Modules of jawport that ``path`` imports anywhere (module level or inside functions)."""
+    imported = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [f"{node.module}.{alias.name}" for alias in node.names]
+            imported |= {n for n in names if n in known} or ({node.module} & known)
+        elif isinstance(node, ast.Import):
+            imported |= {alias.name for alias in node.names if alias.name in known}
+    return imported
+
+
+def import_graph() -> dict[str, set[str]]:
+    modules = jawport_modules()
+    return {name: imported_modules(path, set(modules)) - {name} for name, path in modules.items()}
+
+
+def package_of(module: str, modules: dict[str, set[str]]) -> str:
+    """The package a module lives in (a package is its own); the modules directly in ``jawport/``
+    (errors, staging, cli, ...) are nodes of their own, apart from the API in ``jawport/__init__``."""
+    if any(other.startswith(module + ".") for other in modules):
+        return module
+    parent = module.rsplit(".", 1)[0]
+    return module if parent == "jawport" else parent
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of ``graph`` as a list of nodes, or None (iterative depth-first search)."""
+    state: dict[str, int] = {}
+    for start in sorted(graph):
+        if state.get(start):
+            continue
+        stack, path = [(start, iter(sorted(graph[start])))], [start]
+        state[start] = 1
+        while stack:
+            node, children = stack[-1]
+            child = next(children, None)
+            if child is None:
+                state[node] = 2
+                stack.pop()
+                path.pop()
+            elif state.get(child) == 1:
+                return path[path.index(child):] + [child]
+            elif not state.get(child):
+                state[child] = 1
+                stack.append((child, iter(sorted(graph.get(child, ())))))
+                path.append(child)
+    return None
+
+
+def test_no_module_imports_itself_back_through_others():
+    assert find_cycle(import_graph()) is None
+
+
+def test_packages_import_one_way():
+    graph = import_graph()
+    packages: dict[str, set[str]] = defaultdict(set)
+    for module, imports in graph.items():
+        source = package_of(module, graph)
+        packages[source] |= {package_of(m, graph) for m in imports} - {source}
+    assert find_cycle(dict(packages)) is None
+
+
+def test_only_the_command_line_imports_command_modules():
+    offenders = {module: sorted(i for i in imports if i.startswith(COMMANDS))
+                 for module, imports in import_graph().items()
+                 if not module.startswith(COMMANDS) and module != CLI}
+    assert {m: i for m, i in offenders.items() if i} == {}
+
+
+def test_every_package_says_what_it_holds():
+    modules = jawport_modules()
+    packages = [name for name, path in modules.items() if path.name == "__init__.py"]
+    undocumented = [name for name in packages
+                    if len((ast.get_docstring(ast.parse(modules[name].read_text())) or "").split()) < 12]
+    assert undocumented == []
