@@ -8,7 +8,9 @@ importer can rebuild it.
 
 from __future__ import annotations
 
+import os
 import re
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -28,6 +30,7 @@ from jawport.staging import write_bytes_atomically
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
+DEFAULT_COMPILER = "cc"
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
 DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
                "ArtiSynth (translational damping at the jaw frame origin, rotational damping); TMJ reaction outputs: "
@@ -75,12 +78,18 @@ def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) 
         shutil.copyfile(fmi_header_folder() / name, folder / name)
 
 
-def compile_library(sources: Path, files, output: Path, compiler: str = "gcc") -> None:
+def c_compiler() -> list[str]:
+    """The C compiler command: ``$CC`` (which may carry arguments, e.g. ``ccache gcc``), else ``cc``."""
+    return shlex.split(os.environ.get("CC", "").strip() or DEFAULT_COMPILER)
+
+
+def compile_library(sources: Path, files, output: Path, compiler: list[str] | None = None) -> None:
     """Compile ``files`` of the folder ``sources`` into the shared library ``output``."""
-    if shutil.which(compiler) is None:
-        raise SolverError(f"no C compiler {compiler!r} on PATH")
+    compiler = compiler or c_compiler()
+    if shutil.which(compiler[0]) is None:
+        raise SolverError(f"no C compiler {compiler[0]!r} on PATH (set CC to choose one)")
     output.parent.mkdir(parents=True, exist_ok=True)
-    command = [compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
+    command = [*compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
                *(str(sources / f) for f in files), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:

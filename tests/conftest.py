@@ -37,14 +37,32 @@ def model_folder_with(tmp_path: Path, case: str) -> Path:
     return folder
 
 
-@pytest.fixture(scope="module")
+# The expensive objects (the passive opening of the replica, the two porting methods' ports)
+# are computed once per test run and shared; they are frozen records.
+@pytest.fixture(scope="session")
 def model():
     return read_artisynth_model(hannam2008_folder())
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def passive_lengths(model):
     """Muscle lengths (mm) after the passive opening of the DART replica."""
     from jawport.porting.methods.passive_opening import passive_opening_lengths
 
     return passive_opening_lengths(model)
+
+
+@pytest.fixture(scope="session")
+def thesis_port(model, passive_lengths):
+    """What ``jawport convert`` ports by default: the thesis workflow, two-DOF TMJ."""
+    from jawport.porting.methods.catalogue import port
+
+    return port(model, "passive-opening", "two-dof", passive_lengths)
+
+
+@pytest.fixture(scope="session")
+def fit_port(model, passive_lengths):
+    """``jawport convert --porting fit``: the force-length fit, two-DOF TMJ."""
+    from jawport.porting.methods.catalogue import port
+
+    return port(model, "fit", "two-dof", passive_lengths)

@@ -29,15 +29,9 @@ TABLE_TOLERANCE = 1e-8
 
 
 @pytest.fixture(scope="module")
-def ported():
+def ported(thesis_port):
     """The thesis workflow with the passive-opening lengths of the DART replica (the real port)."""
-    from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.artisynth.model import read_artisynth_model
-    from jawport.porting.methods.thesis import port_thesis_workflow
-    from jawport.porting.methods.passive_opening import passive_opening_lengths
-
-    model = read_artisynth_model(hannam2008_folder())
-    return port_thesis_workflow(model, passive_opening_lengths(model))
+    return thesis_port
 
 
 @pytest.fixture(scope="module")

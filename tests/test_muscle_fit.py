@@ -21,8 +21,8 @@ def thesis(model):
 
 
 @pytest.fixture(scope="module")
-def fitted(model):
-    return muscle_fit.port_fit(model)
+def fitted(fit_port):
+    return fit_port
 
 
 @pytest.fixture(scope="module")

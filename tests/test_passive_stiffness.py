@@ -11,7 +11,6 @@ import pytest
 from jawport.errors import ModelError
 from jawport.models import frames
 from jawport.porting.engines.replica import stiffness_test_load
-from jawport.porting.methods.fit import port_fit
 from jawport.porting.engines.opensim import MarkerLoad, marker_load_force, simulate_constant_excitations
 from jawport.validation.stiffness import compare_passive_stiffness, opensim_stiffness_load
 
@@ -27,9 +26,8 @@ def folder(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def comparison(model, passive_lengths, folder):
-    result = compare_passive_stiffness(model, passive_lengths, folder,
-                                       fitted=port_fit(model, passive_lengths))
+def comparison(model, passive_lengths, folder, fit_port):
+    result = compare_passive_stiffness(model, passive_lengths, folder, fitted=fit_port)
     print("\n" + result.summary())
     return result
 

@@ -48,10 +48,8 @@ def sections(built):
 
 
 @pytest.fixture(scope="module")
-def ported(model, passive_lengths):
-    from jawport.porting.methods.thesis import port_thesis_workflow
-
-    return port_thesis_workflow(model, passive_lengths)
+def ported(thesis_port):
+    return thesis_port
 
 
 def _present(sections, *path):
@@ -249,16 +247,15 @@ def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
         assert opensim_run["final_gape_mm"] == pytest.approx(-1e3 * run.marker_displacement_m("lowerincisor")[-1, 1])
 
 
-def test_fit_port_runs_are_the_fitted_models_own(sections, model, passive_lengths, tmp_path):
+def test_fit_port_runs_are_the_fitted_models_own(sections, model, fit_port, tmp_path):
     from jawport.models import frames
     from jawport.porting.engines.replica import simulate
-    from jawport.porting.methods.fit import port_fit
     from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.porting.formats.opensim import write_opensim_model
 
     forward = _present(sections, "forward", "passive_opening")
     reported = _present(forward, "runs", "opensim_fit_port")
-    osim = write_opensim_model(port_fit(model, passive_lengths), tmp_path).osim
+    osim = write_opensim_model(fit_port, tmp_path).osim
     run = simulate_constant_excitations(osim, {}, QUICK.passive_duration_s, report_step_s=QUICK.report_step_s)
     np.testing.assert_allclose(reported["incisor_mm"], 1e3 * run.marker_displacement_m("lowerincisor"), atol=1e-9)
     replica = simulate(model, {}, QUICK.passive_duration_s).trajectories_mm["lowerincisor"]

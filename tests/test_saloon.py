@@ -30,11 +30,9 @@ M_TO_MM = 1e3
 
 
 @pytest.fixture(scope="module")
-def ported(model):
+def ported(thesis_port):
     """The ported model ``jawport convert`` writes by default."""
-    from jawport.porting.methods.catalogue import port
-
-    return port(model)
+    return thesis_port
 
 
 def with_tmj(ported, tmj):
