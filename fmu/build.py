@@ -18,7 +18,7 @@ from pathlib import Path
 
 from jawport.errors import ModelError, SolverError
 from jawport.fmu.c_source import GeneratedSources, generate_sources
-from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_constants
+from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.variables import fmu_variables
 from jawport.models.ported import PortedModel
@@ -29,8 +29,10 @@ FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
 DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
-               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); TMJ reaction outputs: "
-               "constraint and coordinate limit forces, without the jaw damping; integrator: "
+               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: muscle "
+               "excitations and an external force at a jaw point; muscle, joint and damping constants are parameters; "
+               "TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and the "
+               "external force; integrator: "
                "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
                "substep internal_step, one model evaluation per substep")
 
@@ -58,12 +60,6 @@ def fmi_header_folder() -> Path:
     except ImportError as error:
         raise ModelError("building an FMU needs the FMI headers of FMPy (pip install fmpy)") from error
     return Path(fmpy.__file__).parent / "c-code"
-
-
-def _parameter_defaults(k: JawConstants) -> dict[str, float]:
-    return {"gravity": k.gravity_m_s2, "translational_damping": k.damping.translational_n_s_per_m,
-            "rotational_damping": k.damping.rotational_n_m_s_per_rad, "internal_step": k.internal_step_s,
-            "initial_activation": k.initial_activation}
 
 
 def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) -> None:
@@ -101,14 +97,20 @@ def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid:
 
 
 def build_fmu(ported: PortedModel, output: Path, fmi_version: int = 2,
-              internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
+              internal_step_s: float = DEFAULT_INTERNAL_STEP_S, max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> FmuBuild:
     """Write the co-simulation FMU of ``ported`` to ``output`` (whole or not at all)."""
     if fmi_version not in PLATFORM_FOLDER:
         raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
-    k = jaw_constants(ported, internal_step_s)
+    return build_fmu_of_constants(jaw_constants(ported, internal_step_s, max_substeps), output, fmi_version)
+
+
+def build_fmu_of_constants(k: JawConstants, output: Path, fmi_version: int = 2) -> FmuBuild:
+    """Write the co-simulation FMU of the constants ``k`` to ``output`` (whole or not at all)."""
+    if fmi_version not in PLATFORM_FOLDER:
+        raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
     generated = generate_sources(k)
     identifier = model_identifier_for(k.model_name)
-    variables = fmu_variables(k.muscle_names, _parameter_defaults(k))
+    variables = fmu_variables(k)
     with tempfile.TemporaryDirectory(prefix="jawport-fmu-") as temporary:
         root = Path(temporary) / "fmu"
         _write_sources(root / "sources", generated, fmi_version)

@@ -1,20 +1,24 @@
 """C99 source of a jaw FMU: the generated files plus the fixed model and FMI layers.
 
-The generator writes ``jaw_generated.h`` (sizes, value references, instantiation token) and
-``jaw_constants.c`` (every number of the model as one constant structure); the physics, the
-integrator and the FMI 2 / FMI 3 layers are the fixed files of ``jawport/fmu/c``.
+The generator writes ``jaw_generated.h`` (sizes, value references, log categories, the
+instantiation token) and ``jaw_constants.c``: the model's fixed data (``JM_DATA``), the
+parameters' defaults (``JM_DEFAULT_PARAMETERS``) and the parameter table (``JM_PARAMETERS``:
+value reference, name, member, variability, rule), all with designated initialisers. The
+physics, the integrator and the FMI 2 / FMI 3 layers are the fixed files of ``jawport/fmu/c``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 
-from jawport.fmu.constants import (CurveConstants, DampingConstants, JawConstants, LawConstants, MuscleConstants,
-                                   PathConstants)
-from jawport.fmu.variables import reference_macros
+from jawport.fmu.constants import CurveConstants, JawConstants, MuscleData
+from jawport.fmu.model_description import LOG_CATEGORIES
+from jawport.fmu.variables import FmuVariable, fmu_variables, reference_macros
 
 MODEL_SOURCES = ("jaw_model.c", "jaw_variables.c", "jaw_constants.c")
 FIXED_FILES = ("jaw_model.h", "jaw_model.c", "jaw_curves.h", "jaw_variables.h", "jaw_variables.c",
@@ -33,12 +37,46 @@ class GeneratedSources:
         return (*MODEL_SOURCES, LAYER_SOURCE[fmi_version])
 
 
+@dataclass(frozen=True)
+class Raw:
+    """C text written as it is (an identifier, an expression)."""
+
+    text: str
+
+
 def _number(value: float) -> str:
     return f"{float(value):.17g}"
 
 
-def _array(values) -> str:
-    return "{" + ", ".join(_number(v) for v in values) + "}"
+def initialiser(value, indent: str = "") -> str:
+    """A C initialiser of ``value``: a dict (member -> value) or a dataclass gives designated
+    members, a sequence of those designated indices, a sequence of numbers a plain list."""
+    if isinstance(value, Raw):
+        return value.text
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return _number(value)
+    if dataclasses.is_dataclass(value):
+        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    inner = indent + "    "
+    if isinstance(value, dict):
+        members = [f".{name} = {initialiser(item, inner)}" for name, item in value.items()]
+        return _braced(members, inner, indent)
+    if all(isinstance(item, (int, float)) and not isinstance(item, bool) for item in value):
+        return "{" + ", ".join(initialiser(float(item)) for item in value) + "}"
+    return _braced([f"[{i}] = {initialiser(item, inner)}" for i, item in enumerate(value)], inner, indent)
+
+
+def _braced(items: Sequence[str], inner: str, indent: str) -> str:
+    text = "{" + ", ".join(items) + "}"
+    if len(text) + len(indent) <= 110:
+        return text
+    return "{\n" + ",\n".join(inner + item for item in items) + "\n" + indent + "}"
 
 
 def _pieces_name(index: int) -> str:
@@ -46,61 +84,61 @@ def _pieces_name(index: int) -> str:
 
 
 def _pieces(curve: CurveConstants, index: int) -> str:
-    rows = ",\n    ".join(_array(row) for segment in curve.segments for row in segment.pieces)
+    rows = ",\n    ".join(initialiser(row) for segment in curve.segments for row in segment.pieces)
     return f"static const double {_pieces_name(index)}[][6] = {{\n    {rows}\n}};\n"
 
 
-def _curve(curve: CurveConstants, index: int) -> str:
+def _curve(curve: CurveConstants, index: int) -> dict:
     segments, first = [], 0
     for s in curve.segments:
         count = len(s.pieces)
-        segments.append(f"{{{_number(s.x_start)}, {_number(s.x_end)}, {_number(count / (s.x_end - s.x_start))}, "
-                        f"{first}, {count}}}")
+        segments.append({"x_start": s.x_start, "x_end": s.x_end, "inverse_spacing": count / (s.x_end - s.x_start),
+                         "first": first, "count": count})
         first += count
-    ends = ", ".join(_number(v) for v in (curve.x0, curve.x1, curve.y0, curve.y1, curve.dydx0, curve.dydx1))
-    return f"{{{len(curve.segments)}, {{{', '.join(segments)}}}, {ends}, {_pieces_name(index)}}}"
+    return {"segment_count": len(curve.segments), "segment": segments, "x0": curve.x0, "x1": curve.x1,
+            "y0": curve.y0, "y1": curve.y1, "dydx0": curve.dydx0, "dydx1": curve.dydx1,
+            "piece": Raw(_pieces_name(index))}
 
 
-def _muscle(m: MuscleConstants) -> str:
-    numbers = ", ".join(_number(v) for v in (
-        m.max_isometric_force_n, m.optimal_fiber_length_m, m.tendon_slack_length_m, m.parallelogram_height_m,
-        m.minimum_fiber_length_m, m.minimum_fiber_length_along_tendon_m, m.max_contraction_velocity,
-        m.fiber_damping, m.activation_time_constant_s, m.deactivation_time_constant_s, m.minimum_activation))
-    return (f'{{"{m.name}", {_array(m.jaw_point_m)}, {_array(m.fixed_point_m)}, {numbers}, '
-            f"{m.active_curve}, {m.passive_curve}, {m.velocity_curve}, {_number(1.0 / m.optimal_fiber_length_m)}, "
-            f"{_number(1.0 / (m.optimal_fiber_length_m * m.max_contraction_velocity))}, "
-            f"{_number(1.0 / m.activation_time_constant_s)}, {_number(1.0 / m.deactivation_time_constant_s)}}}")
+def _muscle(m: MuscleData) -> dict:
+    return {"name": m.name, "jaw_point": m.jaw_point_m, "fixed_point": m.fixed_point_m,
+            "max_contraction_velocity": m.max_contraction_velocity, "fiber_damping": m.fiber_damping,
+            "minimum_activation": m.minimum_activation, "maximum_pennation_angle": m.maximum_pennation_angle_rad,
+            "minimum_active_norm_fiber_length": m.minimum_active_norm_fiber_length,
+            "active_curve": m.active_curve, "passive_curve": m.passive_curve, "velocity_curve": m.velocity_curve}
 
 
-def _law(law: LawConstants) -> str:
-    return _array((law.lower, law.upper, law.stiffness, law.damping))
+def _model_data(k: JawConstants) -> dict:
+    return {"mass": k.mass_kg, "com": k.com_m, "inertia_zz": k.inertia_zz_kg_m2, "inertia_xz": k.inertia_xz_kg_m2,
+            "inertia_yz": k.inertia_yz_kg_m2, "centre": k.centre_m, "damping_point": k.damping_point_m,
+            "left_condyle": k.left_condyle_m, "right_condyle": k.right_condyle_m, "incisor": k.incisor_m,
+            "gravity_direction": k.gravity_direction, "muscle": [_muscle(m) for m in k.muscles],
+            "curve": [_curve(c, i) for i, c in enumerate(k.curves)]}
 
 
-def _path(path: PathConstants) -> str:
-    return f"{{{_array(path.cubic)}, {_number(path.length_m)}, {_number(path.end_drop_m)}, {_number(path.end_slope)}}}"
+def _parameter_entry(variable: FmuVariable) -> dict:
+    return {"reference": variable.value_reference, "name": variable.name,
+            "offset": Raw(f"offsetof(jm_parameters, {variable.member})"),
+            "tunable": variable.variability == "tunable", "rule": Raw(f"JM_RULE_{variable.rule.upper()}")}
 
 
-def _damping(damping: DampingConstants) -> str:
-    return (f"{{{_array(damping.point_m)}, {_number(damping.translational_n_s_per_m)}, "
-            f"{_number(damping.rotational_n_m_s_per_rad)}}}")
+def parameter_table(variables: Sequence[FmuVariable]) -> list[dict]:
+    """The entries of JM_PARAMETERS, in value-reference order (the C code searches it by halves)."""
+    parameters = sorted((v for v in variables if v.causality == "parameter"), key=lambda v: v.value_reference)
+    return [_parameter_entry(v) for v in parameters]
 
 
 def constants_source(k: JawConstants) -> str:
-    """jaw_constants.c: the model's numbers."""
-    muscles = ",\n    ".join(_muscle(m) for m in k.muscles)
-    curves = ",\n    ".join(_curve(c, i) for i, c in enumerate(k.curves))
+    """jaw_constants.c: the model's data, the parameters' defaults and the parameter table."""
     pieces = "\n".join(_pieces(c, i) for i, c in enumerate(k.curves))
-    head = ", ".join([_number(k.mass_kg), _array(k.com_m), _number(k.inertia_zz_kg_m2), _number(k.inertia_xz_kg_m2),
-                      _number(k.inertia_yz_kg_m2), _array(k.centre_m), _path(k.path), _damping(k.damping),
-                      _array(k.left_condyle_m),
-                      _array(k.right_condyle_m), _array(k.incisor_m), _array(k.gravity_direction),
-                      _number(k.gravity_m_s2), _number(k.internal_step_s), _number(k.initial_activation),
-                      _law(k.opening), _law(k.protrusion)])
+    table = parameter_table(fmu_variables(k))
     return (f"/* Constants of the jaw model {k.model_name!r}, written by jawport (SI units). */\n"
-            '#include "jaw_model.h"\n\n'
+            "#include <stddef.h>\n"
+            '#include "jaw_variables.h"\n\n'
             f"{pieces}\n"
-            f"const jm_constants JM_CONSTANTS = {{\n    {head},\n"
-            f"    {{\n    {muscles}\n    }},\n    {{\n    {curves}\n    }}\n}};\n")
+            f"const jm_model_data JM_DATA = {initialiser(_model_data(k))};\n\n"
+            f"const jm_parameters JM_DEFAULT_PARAMETERS = {initialiser(k.parameters)};\n\n"
+            f"const jm_parameter JM_PARAMETERS[JM_PARAMETER_COUNT] = {initialiser(table)};\n")
 
 
 def model_guid(constants_text: str) -> str:
@@ -109,13 +147,17 @@ def model_guid(constants_text: str) -> str:
 
 
 def generated_header(k: JawConstants, guid: str) -> str:
-    """jaw_generated.h: sizes, value references and the instantiation token."""
+    """jaw_generated.h: sizes, value references, log categories and the instantiation token."""
     macros = {"JM_MUSCLE_COUNT": len(k.muscles), "JM_CURVE_COUNT": len(k.curves),
               "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves),
-              **reference_macros()}
+              "JM_PARAMETER_COUNT": len(parameter_table(fmu_variables(k))),
+              "JM_LOG_CATEGORY_COUNT": len(LOG_CATEGORIES), **reference_macros()}
     lines = [f"#define {name} {value}" for name, value in macros.items()]
+    categories = ", ".join(initialiser(name) for name, _ in LOG_CATEGORIES)
     return ("/* Sizes and value references of the jaw FMU, written by jawport. */\n"
             "#ifndef JAW_GENERATED_H\n#define JAW_GENERATED_H\n\n" + "\n".join(lines)
+            + f"\n/* Log categories by status: warning, discard, error (modelDescription.xml lists them). */"
+            + f"\n#define JM_LOG_CATEGORY_NAMES {{{categories}}}"
             + f'\n#define JM_GUID "{guid}"\n\n#endif\n')
 
 

@@ -1,13 +1,19 @@
 """The numbers the jaw FMU is built from, in SI, taken from a ported model.
 
-Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`; the articular
-path is the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to ``path_length_m`` and its
-end tangent beyond; the jaw damping is :class:`~jawport.joints.two_dof.JawDamping` (a force on
-the velocity of one jaw point, a torque on the angular velocity); the curves are
-the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry per distinct
-curve), tabulated for the C code: each quintic Bezier segment of a curve is split into
-equal pieces, and on each piece the quintic Hermite interpolant of millard.py's exact value,
-slope and curvature at its two ends stands in for the curve. A segment gets
+Positions are ICP positions in the SI frame of :mod:`jawport.porting.frames`. What the FMU
+fixes (masses, attachment points, curves) is :class:`JawConstants`; what an importer may set
+is :class:`JawParameters`, its defaults: the muscles' Millard parameters, the coordinate laws,
+the articular path (the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to its length,
+its end tangent beyond), the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, a force
+on the velocity of one jaw point and a torque on the angular velocity), gravity, the point of
+the external force and the integrator's substep limits. The numbers that follow from the
+parameters (the fibre width, the shortest fibre, the path's end, inverse time constants) are
+computed by the C code from the parameters at initialization, and nowhere else.
+
+The curves are the Millard2012 rigid-tendon curves of :mod:`jawport.models.millard` (one entry
+per distinct curve), tabulated for the C code: each quintic Bezier segment of a curve is split
+into equal pieces, and on each piece the quintic Hermite interpolant of millard.py's exact
+value, slope and curvature at its two ends stands in for the curve. A segment gets
 :data:`MIN_PIECES` pieces, doubled until the interpolant agrees with millard.py to
 :data:`PIECE_TOLERANCE` at the quarter, middle and three-quarter point of every piece.
 """
@@ -40,6 +46,7 @@ _QUINTIC_HERMITE = np.array([
     [0.0, 0.0, 0.0, 0.5, -1.0, 0.5],
 ])
 DEFAULT_INTERNAL_STEP_S = 1e-3
+DEFAULT_MAX_SUBSTEPS = 100_000
 
 Vec3 = tuple[float, float, float]
 
@@ -65,29 +72,38 @@ class CurveConstants:
 
 
 @dataclass(frozen=True)
-class MuscleConstants:
+class MuscleData:
+    """What the FMU fixes of one muscle (C ``jm_muscle_data``): attachments, curves and the
+    Millard constants that are not FMU parameters. Positions at ICP, SI."""
+
     name: str
     jaw_point_m: Vec3
     fixed_point_m: Vec3
-    max_isometric_force_n: float
-    optimal_fiber_length_m: float
-    tendon_slack_length_m: float
-    parallelogram_height_m: float
-    minimum_fiber_length_m: float
-    minimum_fiber_length_along_tendon_m: float
     max_contraction_velocity: float
     fiber_damping: float
-    activation_time_constant_s: float
-    deactivation_time_constant_s: float
     minimum_activation: float
+    maximum_pennation_angle_rad: float
+    minimum_active_norm_fiber_length: float
     active_curve: int
     passive_curve: int
     velocity_curve: int
 
 
 @dataclass(frozen=True)
-class LawConstants:
-    """A CoordinateForceLaw in SI (rad or m)."""
+class MuscleParameters:
+    """The FMU parameters of one muscle, SI (C ``jm_muscle_parameters``, same member names)."""
+
+    max_isometric_force: float
+    optimal_fiber_length: float
+    tendon_slack_length: float
+    pennation_angle_at_optimal: float
+    activation_time_constant: float
+    deactivation_time_constant: float
+
+
+@dataclass(frozen=True)
+class LawParameters:
+    """A CoordinateForceLaw in SI (rad or m; C ``jm_coordinate_law``, same member names)."""
 
     lower: float
     upper: float
@@ -96,26 +112,34 @@ class LawConstants:
 
 
 @dataclass(frozen=True)
-class PathConstants:
-    """The articular path in SI: drop = ((a s + b) s + c) s up to length_m, then the end tangent."""
+class JawParameters:
+    """Every FMU parameter's default, SI (C ``jm_parameters``, same member names, so that one
+    member path such as ``muscle[3].tendon_slack_length`` names a parameter in both).
 
-    cubic: Vec3
-    length_m: float
-    end_drop_m: float
-    end_slope: float
+    The articular path drops ((a s + b) s + c) s (``path_cubic`` = (a, b, c)) up to
+    ``path_length`` and follows its end tangent beyond; the jaw damping is a force
+    -translational_damping v(damping point) and a torque -rotational_damping omega; the
+    external force acts at the jaw point whose ICP position is ``external_force_point``.
+    """
 
-
-@dataclass(frozen=True)
-class DampingConstants:
-    """ArtiSynth's frame damping of the jaw: F = -translational v(point_m), T = -rotational omega."""
-
-    point_m: Vec3
-    translational_n_s_per_m: float
-    rotational_n_m_s_per_rad: float
+    gravity: float
+    translational_damping: float
+    rotational_damping: float
+    internal_step: float
+    initial_activation: float
+    max_substeps: float
+    external_force_point: Vec3
+    opening: LawParameters
+    protrusion: LawParameters
+    path_cubic: Vec3
+    path_length: float
+    muscle: tuple[MuscleParameters, ...]
 
 
 @dataclass(frozen=True)
 class JawConstants:
+    """The fixed data of the jaw FMU (C ``jm_model_data``) and its parameters' defaults."""
+
     model_name: str
     mass_kg: float
     com_m: Vec3
@@ -123,19 +147,14 @@ class JawConstants:
     inertia_xz_kg_m2: float
     inertia_yz_kg_m2: float
     centre_m: Vec3
-    path: PathConstants
-    damping: DampingConstants
+    damping_point_m: Vec3
     left_condyle_m: Vec3
     right_condyle_m: Vec3
     incisor_m: Vec3
     gravity_direction: Vec3
-    gravity_m_s2: float
-    internal_step_s: float
-    initial_activation: float
-    opening: LawConstants
-    protrusion: LawConstants
-    muscles: tuple[MuscleConstants, ...]
+    muscles: tuple[MuscleData, ...]
     curves: tuple[CurveConstants, ...]
+    parameters: JawParameters
 
     @property
     def muscle_names(self) -> tuple[str, ...]:
@@ -188,17 +207,15 @@ def curve_constants(curve: SegmentedCurve) -> CurveConstants:
                           float(curve.y_end), float(curve.slope_start), float(curve.slope_end))
 
 
-def _law(law: CoordinateForceLaw, scale: float) -> LawConstants:
+def _law(law: CoordinateForceLaw, scale: float) -> LawParameters:
     """A law written for a coordinate in units u, for the coordinate in u * scale (SI)."""
-    return LawConstants(law.lower * scale, law.upper * scale, law.stiffness / scale**2, law.damping / scale)
+    return LawParameters(law.lower * scale, law.upper * scale, law.stiffness / scale**2, law.damping / scale)
 
 
-def path_constants(path: CubicPath) -> PathConstants:
-    """The articular path in metres (the cubic's coefficients rescaled, its end in metres)."""
+def path_cubic_si(path: CubicPath) -> Vec3:
+    """The articular cubic's coefficients (a, b, c) for the travel and the drop in metres."""
     a, b, c = path.coefficients
-    end = float(path.length_mm)
-    end_drop_mm, end_slope = ((a * end + b) * end + c) * end, (3 * a * end + 2 * b) * end + c
-    return PathConstants((a / MM_TO_M**2, b / MM_TO_M, c), end * MM_TO_M, end_drop_mm * MM_TO_M, end_slope)
+    return (a / MM_TO_M**2, b / MM_TO_M, c)
 
 
 def _attachments(ported: PortedMuscle) -> tuple[Vec3, Vec3]:
@@ -223,22 +240,25 @@ def _curve_index(curve: SegmentedCurve, curves: dict[tuple, CurveConstants]) -> 
     return list(curves).index(key)
 
 
-def _muscle(ported: PortedMuscle, curves: dict[tuple, CurveConstants]) -> MuscleConstants:
+def _muscle_data(ported: PortedMuscle, curves: dict[tuple, CurveConstants]) -> MuscleData:
     millard = millard_muscle(ported.millard)
-    p = ported.millard
     jaw_point, fixed_point = _attachments(ported)
-    pen_min_m = float(millard.pennation_min_fiber_length_mm) * MM_TO_M
-    return MuscleConstants(
-        ported.name, jaw_point, fixed_point, p.max_isometric_force_n, p.optimal_fiber_length_mm * MM_TO_M,
-        p.tendon_slack_length_mm * MM_TO_M, float(millard.fiber_width_mm) * MM_TO_M,
-        float(millard.min_fiber_length_mm) * MM_TO_M, pen_min_m * math.cos(float(millard.maximum_pennation_rad)),
-        p.max_contraction_velocity, float(millard.fiber_damping), p.activation_time_constant_s,
-        p.deactivation_time_constant_s, float(millard.minimum_activation),
-        _curve_index(millard.active_curve, curves), _curve_index(millard.passive_curve, curves),
-        _curve_index(millard.velocity_curve, curves))
+    return MuscleData(
+        ported.name, jaw_point, fixed_point, ported.millard.max_contraction_velocity, float(millard.fiber_damping),
+        float(millard.minimum_activation), float(millard.maximum_pennation_rad),
+        float(millard.min_norm_active_fiber_length), _curve_index(millard.active_curve, curves),
+        _curve_index(millard.passive_curve, curves), _curve_index(millard.velocity_curve, curves))
 
 
-def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> JawConstants:
+def _muscle_parameters(ported: PortedMuscle) -> MuscleParameters:
+    p = ported.millard
+    return MuscleParameters(p.max_isometric_force_n, p.optimal_fiber_length_mm * MM_TO_M,
+                            p.tendon_slack_length_mm * MM_TO_M, math.radians(p.pennation_deg),
+                            p.activation_time_constant_s, p.deactivation_time_constant_s)
+
+
+def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL_STEP_S,
+                  max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> JawConstants:
     """The FMU constants of a ported model with the two-DOF TMJ."""
     if ported.tmj != "two-dof":
         raise ModelError(f"the FMU generator realises the two-DOF TMJ only, not {ported.tmj!r}")
@@ -252,14 +272,16 @@ def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL
     gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
     magnitude = float(np.linalg.norm(gravity))
     curves: dict[tuple, CurveConstants] = {}
-    muscles = tuple(_muscle(m, curves) for m in ported.muscles)
+    muscles = tuple(_muscle_data(m, curves) for m in ported.muscles)
+    incisor = _vec(point_to_si(model.marker("lowerincisor").position_mm))
+    parameters = JawParameters(
+        magnitude, float(damping.translational_n_s_per_m), float(damping.rotational_n_m_s_per_rad), internal_step_s,
+        muscles[0].minimum_activation if muscles else 0.0, float(max_substeps), incisor,
+        _law(tmj.opening_law, 1.0), _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path),
+        tmj.path.length_mm * MM_TO_M, tuple(_muscle_parameters(m) for m in ported.muscles))
     return JawConstants(
         model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
-        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), path_constants(tmj.path),
-        DampingConstants(_vec(point_to_si(damping.point_mm)), float(damping.translational_n_s_per_m),
-                         float(damping.rotational_n_m_s_per_rad)),
+        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), _vec(point_to_si(damping.point_mm)),
         _vec(point_to_si(model.marker("ltmj").position_mm)), _vec(point_to_si(model.marker("rtmj").position_mm)),
-        _vec(point_to_si(model.marker("lowerincisor").position_mm)),
-        _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), magnitude, internal_step_s,
-        muscles[0].minimum_activation if muscles else 0.0, _law(tmj.opening_law, 1.0),
-        _law(tmj.protrusion_law, MM_TO_M), muscles, tuple(curves.values()))
+        incisor, _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), muscles, tuple(curves.values()),
+        parameters)

@@ -7,6 +7,12 @@ from collections.abc import Sequence
 from jawport.fmu.variables import UNITS, FmuVariable
 
 GENERATION_TOOL = "jawport"
+# The categories of the FMU's log messages, one per status it reports (the C layers use these names).
+LOG_CATEGORIES = (
+    ("logStatusWarning", "a value was adjusted (an excitation clamped to [0, 1])"),
+    ("logStatusDiscard", "a communication step was refused and the state left unchanged"),
+    ("logStatusError", "a call was refused: wrong state, bad argument or invalid value"),
+)
 
 
 def _element(parent, tag: str, **attributes):
@@ -42,6 +48,17 @@ def _unit_definitions(root, variables: Sequence[FmuVariable]) -> None:
         _element(unit, "BaseUnit", **{k: str(v) for k, v in UNITS[name].items()})
 
 
+def _log_categories(root) -> None:
+    categories = _element(root, "LogCategories")
+    for name, description in LOG_CATEGORIES:
+        _element(categories, "Category", name=name, description=description)
+
+
+def _bounds(variable: FmuVariable) -> dict[str, str | None]:
+    return {"min": None if variable.minimum is None else _number(variable.minimum),
+            "max": None if variable.maximum is None else _number(variable.maximum)}
+
+
 def _capabilities(model_identifier: str) -> dict[str, str]:
     return {"modelIdentifier": model_identifier, "canHandleVariableCommunicationStepSize": "true",
             "canBeInstantiatedOnlyOncePerProcess": None}
@@ -60,13 +77,14 @@ def model_description_fmi2(model_name: str, model_identifier: str, guid: str, de
     _element(root, "CoSimulation", **_capabilities(model_identifier), canGetAndSetFMUstate="true",
              canSerializeFMUstate="true", canNotUseMemoryManagementFunctions="false")
     _unit_definitions(root, variables)
+    _log_categories(root)
     _element(root, "DefaultExperiment", startTime="0.0", stopTime="1.0", stepSize="0.001")
     scalars = _element(root, "ModelVariables")
     for variable in variables:
         scalar = _element(scalars, "ScalarVariable", name=variable.name, valueReference=str(variable.value_reference),
                           description=variable.description, causality=variable.causality,
                           variability=variable.variability, initial=variable.initial if variable.causality == "parameter" else None)
-        _element(scalar, "Real", unit=variable.unit,
+        _element(scalar, "Real", unit=variable.unit, **_bounds(variable),
                  start=None if variable.start is None else _number(variable.start))
     structure = _element(root, "ModelStructure")
     indices = [str(i + 1) for i, v in enumerate(variables) if v.causality == "output"]
@@ -87,13 +105,15 @@ def model_description_fmi3(model_name: str, model_identifier: str, token: str, d
     _element(root, "CoSimulation", **_capabilities(model_identifier), canGetAndSetFMUState="true",
              canSerializeFMUState="true", hasEventMode="false", providesIntermediateUpdate="false")
     _unit_definitions(root, variables)
+    _log_categories(root)
     _element(root, "DefaultExperiment", startTime="0.0", stopTime="1.0", stepSize="0.001")
     model_variables = _element(root, "ModelVariables")
     for variable in variables:
         _element(model_variables, "Float64", name=variable.name, valueReference=str(variable.value_reference),
                  description=variable.description, causality=variable.causality,
                  variability=variable.variability, initial=variable.initial if variable.causality == "parameter" else None,
-                 start=None if variable.start is None else _number(variable.start), unit=variable.unit)
+                 start=None if variable.start is None else _number(variable.start), unit=variable.unit,
+                 **_bounds(variable))
     structure = _element(root, "ModelStructure")
     outputs = [v for v in variables if v.causality == "output"]
     for variable in outputs:

@@ -1,24 +1,34 @@
 """The variables of the jaw FMU: one table for the C value references and modelDescription.xml.
 
-Inputs are the muscle excitations (named after the muscles, 0..1); outputs are SI values in
-the SI frame of :mod:`jawport.porting.frames` (x anterior, y up, z right). The TMJ reaction
-outputs are the wrench the joint exerts on the jaw (the constraint force of the reduced
-model plus the coordinate force laws, i.e. the soft limits), split between the two condyle
-points: the two forces sum to the wrench's force, their moments about the joint centre equal
-its moment perpendicular to the intercondylar axis, and they share the force along that axis
-equally. The jaw damping is not part of them: as in ArtiSynth it is frame damping, a force at
-a jaw point and a torque that act on the jaw from ground, not through the joint; it is set by
-the parameters ``translational_damping`` and ``rotational_damping``.
+Inputs are the muscle excitations (named after the muscles, 0..1) and an external point force
+on the jaw; outputs are SI values in the SI frame of :mod:`jawport.porting.frames` (x anterior,
+y up, z right). The TMJ reaction outputs are the wrench the joint exerts on the jaw (the
+constraint force of the reduced model plus the coordinate force laws, i.e. the soft limits),
+split between the two condyle points: the two forces sum to the wrench's force, their moments
+about the joint centre equal its moment perpendicular to the intercondylar axis, and they share
+the force along that axis equally. The jaw damping and the external force are not part of
+them: as in ArtiSynth the damping is frame damping, a force at a jaw point and a torque that act
+on the jaw from ground, not through the joint; it is set by the parameters
+``translational_damping`` and ``rotational_damping``.
+
+Every parameter names the member of the C ``jm_parameters`` structure it is stored in (the
+same path reads its default from :class:`~jawport.fmu.constants.JawParameters`) and the rule
+a value set must satisfy (checked by the C code, which also holds the rules' messages).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+from jawport.fmu.constants import JawConstants, JawParameters
+
 Causality = Literal["parameter", "input", "output", "independent"]
 Variability = Literal["fixed", "tunable", "continuous"]
+# Checks of a value set, the C enum jm_rule without its JM_RULE_ prefix (lower case).
+Rule = Literal["finite", "nonnegative", "positive", "unit_interval", "count", "pennation"]
 
 TIME_REFERENCE = 0
 EXCITATION_REFERENCE = 1
@@ -26,6 +36,8 @@ PARAMETER_REFERENCE = 100
 STATE_REFERENCE = 200
 ACTIVATION_REFERENCE = 300
 FORCE_REFERENCE = 400
+EXTERNAL_FORCE_REFERENCE = 500
+MUSCLE_PARAMETER_REFERENCE = 1000  # + MAX_MUSCLES + 1 per muscle parameter, + the muscle's index
 MAX_MUSCLES = 99
 
 # (name, C macro suffix, unit, description); in value-reference order from STATE_REFERENCE.
@@ -39,27 +51,87 @@ VECTOR_OUTPUTS = (
     ("lowerincisor", "INCISOR", "m", "lower-incisor point position"),
     ("tmj_left_force", "LEFT_FORCE", "N",
      "force of the TMJ on the jaw at the left condyle (its share of the joint's resultant wrench: "
-     "constraint and coordinate limit forces, not the jaw damping)"),
+     "constraint and coordinate limit forces, not the jaw damping nor the external force)"),
     ("tmj_right_force", "RIGHT_FORCE", "N",
      "force of the TMJ on the jaw at the right condyle (its share of the joint's resultant wrench: "
-     "constraint and coordinate limit forces, not the jaw damping)"),
+     "constraint and coordinate limit forces, not the jaw damping nor the external force)"),
 )
-# (name, C macro suffix, unit, variability, description)
-PARAMETERS = (
-    ("gravity", "GRAVITY", "m/s2", "tunable", "magnitude of gravity (downwards)"),
-    ("translational_damping", "TRANSLATIONAL_DAMPING", "N.s/m", "tunable",
-     "jaw damping: force -translational_damping times the velocity of the damped jaw point (jaw frame origin)"),
-    ("rotational_damping", "ROTATIONAL_DAMPING", "N.m.s/rad", "tunable",
-     "jaw damping: torque -rotational_damping times the jaw's angular velocity"),
-    ("internal_step", "INTERNAL_STEP", "s", "fixed", "longest internal integration substep"),
-    ("initial_activation", "INITIAL_ACTIVATION", "1", "fixed", "activation of every muscle at the start"),
+EXTERNAL_FORCE_INPUT = ("external_force", "N",
+                        "external force on the jaw at its point external_force_point_* (ground frame: "
+                        "x anterior, y up, z right; z is carried by the joint)")
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One FMU parameter: its name, its member of ``jm_parameters``, unit, variability, rule."""
+
+    name: str
+    member: str
+    unit: str
+    variability: Variability
+    rule: Rule
+    description: str
+
+
+SCALAR_PARAMETERS = (
+    ParameterSpec("gravity", "gravity", "m/s2", "tunable", "finite", "magnitude of gravity (downwards)"),
+    ParameterSpec("translational_damping", "translational_damping", "N.s/m", "tunable", "nonnegative",
+                  "jaw damping: force -translational_damping times the velocity of the damped jaw point "
+                  "(jaw frame origin)"),
+    ParameterSpec("rotational_damping", "rotational_damping", "N.m.s/rad", "tunable", "nonnegative",
+                  "jaw damping: torque -rotational_damping times the jaw's angular velocity"),
+    ParameterSpec("internal_step", "internal_step", "s", "fixed", "positive", "longest internal integration substep"),
+    ParameterSpec("initial_activation", "initial_activation", "1", "fixed", "unit_interval",
+                  "activation of every muscle at the start"),
+    ParameterSpec("max_substeps", "max_substeps", "1", "fixed", "count",
+                  "most internal substeps one communication step may take (a whole number); a longer step is "
+                  "discarded"),
+    *(ParameterSpec(f"external_force_point_{axis}", f"external_force_point[{i}]", "m", "fixed", "finite",
+                    f"ICP position of the jaw point the external force acts at, {axis} (default: the lower incisor)")
+      for i, axis in enumerate("xyz")),
+    ParameterSpec("tmj_opening_lower_limit", "opening.lower", "rad", "fixed", "finite",
+                  "opening below which the opening soft limit pushes back"),
+    ParameterSpec("tmj_opening_upper_limit", "opening.upper", "rad", "fixed", "finite",
+                  "opening above which the opening soft limit pushes back"),
+    ParameterSpec("tmj_opening_limit_stiffness", "opening.stiffness", "N.m/rad2", "fixed", "nonnegative",
+                  "opening soft limit: torque stiffness times the squared excess"),
+    ParameterSpec("tmj_opening_damping", "opening.damping", "N.m.s/rad", "fixed", "nonnegative",
+                  "coordinate damping of the opening (besides the jaw damping)"),
+    ParameterSpec("tmj_protrusion_lower_limit", "protrusion.lower", "m", "fixed", "finite",
+                  "protrusion below which the protrusion soft limit pushes back"),
+    ParameterSpec("tmj_protrusion_upper_limit", "protrusion.upper", "m", "fixed", "finite",
+                  "protrusion above which the protrusion soft limit pushes back"),
+    ParameterSpec("tmj_protrusion_limit_stiffness", "protrusion.stiffness", "N/m2", "fixed", "nonnegative",
+                  "protrusion soft limit: force stiffness times the squared excess"),
+    ParameterSpec("tmj_protrusion_damping", "protrusion.damping", "N.s/m", "fixed", "nonnegative",
+                  "coordinate damping of the protrusion (besides the jaw damping)"),
+    ParameterSpec("tmj_path_cubic_a", "path_cubic[0]", "1/m2", "fixed", "finite",
+                  "articular path: drop ((a s + b) s + c) s over the travel s, coefficient a"),
+    ParameterSpec("tmj_path_cubic_b", "path_cubic[1]", "1/m", "fixed", "finite", "articular path cubic, coefficient b"),
+    ParameterSpec("tmj_path_cubic_c", "path_cubic[2]", "1", "fixed", "finite",
+                  "articular path cubic, coefficient c (the start slope)"),
+    ParameterSpec("tmj_path_length", "path_length", "m", "fixed", "nonnegative",
+                  "articular path: travel up to which the cubic holds; beyond it the path follows the cubic's "
+                  "end tangent"),
+)
+# (member of jm_muscle_parameters, unit, rule, description); variable name "<muscle>_<member>".
+MUSCLE_PARAMETERS = (
+    ("max_isometric_force", "N", "nonnegative", "maximum isometric force"),
+    ("optimal_fiber_length", "m", "positive", "optimal fibre length"),
+    ("tendon_slack_length", "m", "nonnegative", "tendon slack length (rigid tendon)"),
+    ("pennation_angle_at_optimal", "rad", "pennation", "pennation angle at the optimal fibre length"),
+    ("activation_time_constant", "s", "positive", "activation time constant"),
+    ("deactivation_time_constant", "s", "positive", "deactivation time constant"),
 )
 
 UNITS = {  # SI base-unit exponents of each unit used
     "s": {"s": 1}, "m": {"m": 1}, "rad": {"rad": 1}, "m/s": {"m": 1, "s": -1},
     "rad/s": {"rad": 1, "s": -1}, "N": {"kg": 1, "m": 1, "s": -2}, "m/s2": {"m": 1, "s": -2},
     "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1}, "N.s/m": {"kg": 1, "s": -1}, "1": {},
+    "N.m/rad2": {"kg": 1, "m": 2, "s": -2, "rad": -2}, "N/m2": {"kg": 1, "m": -1, "s": -2},
+    "1/m2": {"m": -2}, "1/m": {"m": -1},
 }
+_MEMBER_PART = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
 
 
 @dataclass(frozen=True)
@@ -71,6 +143,10 @@ class FmuVariable:
     unit: str | None
     description: str
     start: float | None = None
+    minimum: float | None = None
+    maximum: float | None = None
+    member: str | None = None  # parameters: the member of jm_parameters
+    rule: Rule | None = None   # parameters: what a value set must satisfy
 
     @property
     def initial(self) -> str | None:
@@ -79,17 +155,47 @@ class FmuVariable:
         return "calculated" if self.causality == "output" else None
 
 
-def fmu_variables(muscle_names: Sequence[str], parameter_defaults: dict[str, float]) -> tuple[FmuVariable, ...]:
-    """Every variable, in value-reference order."""
-    if len(muscle_names) > MAX_MUSCLES:
+def member_value(parameters: JawParameters, member: str) -> float:
+    """The value at a C member path such as ``muscle[2].tendon_slack_length``."""
+    value = parameters
+    for part in member.split("."):
+        name, index = _MEMBER_PART.fullmatch(part).groups()
+        value = getattr(value, name)
+        if index is not None:
+            value = value[int(index)]
+    return float(value)
+
+
+def muscle_parameter_reference(field: int, muscle: int) -> int:
+    return MUSCLE_PARAMETER_REFERENCE + field * (MAX_MUSCLES + 1) + muscle
+
+
+def parameter_specs(muscle_names: Sequence[str]) -> tuple[tuple[int, ParameterSpec], ...]:
+    """(value reference, spec) of every parameter, in value-reference order."""
+    scalars = tuple((PARAMETER_REFERENCE + i, spec) for i, spec in enumerate(SCALAR_PARAMETERS))
+    muscles = tuple((muscle_parameter_reference(f, i),
+                     ParameterSpec(f"{name}_{member}", f"muscle[{i}].{member}", unit, "fixed", rule,
+                                   f"{text} of muscle {name}"))
+                    for f, (member, unit, rule, text) in enumerate(MUSCLE_PARAMETERS)
+                    for i, name in enumerate(muscle_names))
+    return scalars + muscles
+
+
+def fmu_variables(k: JawConstants) -> tuple[FmuVariable, ...]:
+    """Every variable, in the order of modelDescription.xml (time, inputs, parameters, outputs)."""
+    names = k.muscle_names
+    if len(names) > MAX_MUSCLES:
         raise ValueError(f"at most {MAX_MUSCLES} muscles fit the value-reference layout")
     time = FmuVariable("time", TIME_REFERENCE, "independent", "continuous", "s", "simulation time")
-    inputs = tuple(FmuVariable(name, EXCITATION_REFERENCE + i, "input", "continuous", "1",
-                               f"excitation of muscle {name}", 0.0) for i, name in enumerate(muscle_names))
-    parameters = tuple(FmuVariable(name, PARAMETER_REFERENCE + i, "parameter", variability, unit, text,
-                                   float(parameter_defaults[name]))
-                       for i, (name, _, unit, variability, text) in enumerate(PARAMETERS))
-    return (time, *inputs, *parameters, *_outputs(muscle_names))
+    excitations = tuple(FmuVariable(name, EXCITATION_REFERENCE + i, "input", "continuous", "1",
+                                    f"excitation of muscle {name}", 0.0, 0.0, 1.0) for i, name in enumerate(names))
+    name, unit, text = EXTERNAL_FORCE_INPUT
+    forces = tuple(FmuVariable(f"{name}_{axis}", EXTERNAL_FORCE_REFERENCE + i, "input", "continuous", unit,
+                               f"{text}, {axis}", 0.0) for i, axis in enumerate("xyz"))
+    parameters = tuple(FmuVariable(spec.name, reference, "parameter", spec.variability, spec.unit, spec.description,
+                                   member_value(k.parameters, spec.member), member=spec.member, rule=spec.rule)
+                       for reference, spec in parameter_specs(names))
+    return (time, *excitations, *forces, *parameters, *_outputs(names))
 
 
 def _outputs(muscle_names: Sequence[str]) -> tuple[FmuVariable, ...]:
@@ -109,10 +215,10 @@ def _outputs(muscle_names: Sequence[str]) -> tuple[FmuVariable, ...]:
 
 
 def reference_macros() -> dict[str, int]:
-    """The JM_VR_* macros of jaw_generated.h."""
+    """The JM_VR_* macros of jaw_generated.h (the parameters are found through their table)."""
     macros = {"JM_VR_TIME": TIME_REFERENCE, "JM_VR_EXCITATION": EXCITATION_REFERENCE,
-              "JM_VR_ACTIVATION": ACTIVATION_REFERENCE, "JM_VR_FORCE": FORCE_REFERENCE}
-    macros.update({f"JM_VR_{suffix}": PARAMETER_REFERENCE + i for i, (_, suffix, *_) in enumerate(PARAMETERS)})
+              "JM_VR_EXTERNAL_FORCE": EXTERNAL_FORCE_REFERENCE, "JM_VR_ACTIVATION": ACTIVATION_REFERENCE,
+              "JM_VR_FORCE": FORCE_REFERENCE}
     macros.update({f"JM_VR_{suffix}": STATE_REFERENCE + i for i, (_, suffix, *_) in enumerate(STATE_OUTPUTS)})
     first = STATE_REFERENCE + len(STATE_OUTPUTS)
     macros.update({f"JM_VR_{suffix}": first + 3 * i for i, (_, suffix, *_) in enumerate(VECTOR_OUTPUTS)})

@@ -124,8 +124,12 @@ def test_model_description_declares_capabilities_and_muscle_inputs(unzipped, por
         assert cosim.get(getstate) == "true"
         assert cosim.get(getstate.replace("GetAndSet", "Serialize")) == "true"
         tag = "ScalarVariable" if version == 2 else "Float64"
-        inputs = [v.get("name") for v in root.iter(tag) if v.get("causality") == "input"]
-        assert inputs == [m.name for m in ported.muscles]
+        inputs = [v for v in root.iter(tag) if v.get("causality") == "input"]
+        excitations = [m.name for m in ported.muscles]
+        assert [v.get("name") for v in inputs] == [*excitations, "external_force_x", "external_force_y",
+                                                   "external_force_z"]
+        bounds = [v if version == 3 else v.find("Real") for v in inputs[:len(excitations)]]
+        assert {(b.get("min"), b.get("max")) for b in bounds} == {("0.0", "1.0")}
 
 
 # ---------------------------------------------------------------- physics
@@ -280,7 +284,7 @@ def test_jaw_damping_parameters_default_to_the_models_and_act(fmus, ported, vers
     assert caught.value.status == 3
     assert any("rotational_damping" in text and "rejected" in text for status, text in slave.messages)
     assert slave.get(["rotational_damping"])[0] == ported.source.damping_rotational
-    slave.free()
+    slave.free(terminate=False)
 
 
 def _jaw_and_fixed_mm(ported_muscle):
@@ -352,7 +356,7 @@ int main(void)
     int curve;
     double x, value, slope;
     while (scanf("%d %lf", &curve, &x) == 2) {
-        jm_curve_evaluate(&JM_CONSTANTS.curve[curve], x, &value, &slope);
+        jm_curve_evaluate(&JM_DATA.curve[curve], x, &value, &slope);
         printf("%.17g %.17g\n", value, slope);
     }
     return 0;
@@ -399,9 +403,9 @@ int main(void)
     int i;
     jm_model_reset(&model);
     for (i = 0; i < JM_MUSCLE_COUNT; i++) activation[i] = model.state.excitation[i] = 0.5;
-    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], &model.state.translational_damping,
-                 &model.state.rotational_damping) == 6) {
-        evaluate(&JM_CONSTANTS, &model.state, q, qd, activation, &ev);
+    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], &model.state.parameters.translational_damping,
+                 &model.state.parameters.rotational_damping) == 6) {
+        evaluate(&model.constants, &model.state, q, qd, activation, &ev);
         printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", ev.qdd[0], ev.qdd[1],
                ev.damping[0][0], ev.damping[0][1], ev.damping[1][0], ev.damping[1][1],
                ev.stiffness[0][0], ev.stiffness[0][1], ev.stiffness[1][0], ev.stiffness[1][1]);
@@ -547,7 +551,7 @@ class _Slave:
         from fmpy.fmi3 import FMU3Slave
 
         fmu = FMU3Slave(guid=token, unzipDirectory=self.folder, modelIdentifier=identifier, instanceName=name)
-        fmu.instantiate(logMessage=self._log3)
+        fmu.instantiate(loggingOn=True, logMessage=self._log3)
         return fmu
 
     def _initialize(self):
@@ -577,8 +581,10 @@ class _Slave:
             self.step(start + k * STEP_S, STEP_S)
         return self.incisor()
 
-    def free(self):
-        self.fmu.terminate()
+    def free(self, terminate=True):
+        """Terminate (unless an error has already ended the run) and free the instance."""
+        if terminate:
+            self.fmu.terminate()
         self.fmu.freeInstance()
         shutil.rmtree(self.folder, ignore_errors=True)
 
@@ -594,9 +600,7 @@ def test_non_finite_excitation_is_an_error_with_a_logged_message(fmus, version, 
     assert caught.value.status == 3
     assert any(status == 3 and "excitation lat" in text and "non-finite" in text for status, text in slave.messages)
     assert slave.get(["lat"])[0] == 0.0
-    slave.step(0.0, STEP_S)
-    assert np.all(np.isfinite(slave.incisor()))
-    slave.free()
+    slave.free(terminate=False)
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -617,8 +621,8 @@ def test_a_step_that_would_overflow_is_discarded_with_a_logged_message(fmus, ver
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_excitations_outside_unit_interval_are_clamped_with_a_warning(fmus, version):
-    slave = _Slave(fmus, version, {})
-    slave.set({"lip": 1.7, "rip": -0.3})
+    """Outside their min 0 and max 1 the FMU handles the excitations itself, as FMI 2 and 3 allow."""
+    slave = _Slave(fmus, version, {"lip": 1.7, "rip": -0.3})
     assert list(slave.get(["lip", "rip"])) == [1.0, 0.0]
     warnings = [text for status, text in slave.messages if status == 1]
     assert any("lip = 1.7" in text and "clamped" in text for text in warnings)

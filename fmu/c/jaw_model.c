@@ -1,13 +1,16 @@
 /* Reduced-coordinate dynamics of the ported jaw and its fixed-substep integrator.
  *
- * Equations: M(q) qdd = Q_gravity + Q_muscles + Q_laws + Q_damping - m Jc^T b(q, qd), with
+ * Equations: M(q) qdd = Q_gravity + Q_muscles + Q_laws + Q_damping + Q_external - m Jc^T b(q, qd), with
  * M = m Jc^T Jc + diag(Izz, 0) (the jaw turns about the fixed z direction only), Jc the
  * COM Jacobian and b the velocity-product part of the COM acceleration. The articular path
  * is the cubic up to its length and its end tangent beyond (drop slope constant, curvature 0).
  * Q_damping is ArtiSynth's frame damping of the jaw, F = -d_t v(p) at the damped jaw point p
  * and T = -d_r omega: Q_damping = -(d_t Jp^T Jp + d_r e0 e0^T) qd with Jp the point's Jacobian,
- * a damping matrix that depends on q. Muscles are rigid-tendon Millard2012EquilibriumMuscle
+ * a damping matrix that depends on q. Q_external = Je^T F is the importer's force F (ground
+ * frame) at a jaw point with Jacobian Je. Muscles are rigid-tendon Millard2012EquilibriumMuscle
  * (fixed-width pennation, fibre damping), activations follow OpenSim's first-order model.
+ * The dynamics read the working constants of jm_model_derive (JM_DATA with the fixed
+ * parameters and what follows from them) and the tunable parameters of the state.
  *
  * Integrator (state y = (q, qd, activation), substep h no longer than internal_step):
  * the linearly implicit two-step BDF2 of variable step (ratio w = h / previous h), one
@@ -19,8 +22,8 @@
  * evaluations), for the activations, which depend on the excitations only, f* = f(y*)
  * evaluated directly. A is the analytic Jacobian: d qdd / d (q, qd) of the muscles
  * (force-length and force-velocity slopes, the turning of the muscle lines), of the coordinate
- * laws, of the jaw damping (its damping matrix and the turning of Jp), of gravity and of the
- * configuration-dependent mass matrix, d qdd / d activation, and
+ * laws, of the jaw damping (its damping matrix and the turning of Jp), of the external force
+ * (the turning of Je), of gravity and of the configuration-dependent mass matrix, d qdd / d activation, and
  * d activation rate / d activation; only the velocity-product terms and the change of
  * pennation with length are left out. Second order for any A (the error of f* and of A
  * multiplies y_n+1 - y* = O(h^2)); A-stable and stiffly accurate like BDF2 as A approaches the
@@ -65,11 +68,11 @@ static jm_pose pose_of(const jm_constants *k, const double q[2])
 /* Position and Jacobian of a jaw-fixed point (ICP p0). */
 static void point_motion(const jm_constants *k, const jm_pose *pose, const double p0[3], jm_point *point)
 {
-    double rx = p0[0] - k->centre[0], ry = p0[1] - k->centre[1];
+    double rx = p0[0] - k->data->centre[0], ry = p0[1] - k->data->centre[1];
     double turned_x = pose->cos_q * rx + pose->sin_q * ry;
     double turned_y = -pose->sin_q * rx + pose->cos_q * ry;
-    point->position[0] = turned_x + k->centre[0] + pose->travel;
-    point->position[1] = turned_y + k->centre[1] + pose->drop;
+    point->position[0] = turned_x + k->data->centre[0] + pose->travel;
+    point->position[1] = turned_y + k->data->centre[1] + pose->drop;
     point->position[2] = p0[2];
     point->jacobian[0][0] = turned_y;
     point->jacobian[0][1] = 1.0;
@@ -152,10 +155,10 @@ static void tension(const jm_constants *k, const jm_muscle_constants *m, double 
     double fal = 0.0, fal_slope = 0.0, fpe, fpe_slope, fv = 1.0, fv_slope = 0.0, fiber_force, scale;
     pull->force = pull->force_slope_length = pull->force_slope_speed = pull->force_slope_activation = 0.0;
     if ((fiber <= m->minimum_fiber_length && norm_velocity <= 0.0) || fiber < m->minimum_fiber_length) return;
-    jm_curve_evaluate(&k->curve[m->passive_curve], norm_length, &fpe, &fpe_slope);
+    jm_curve_evaluate(&k->data->curve[m->passive_curve], norm_length, &fpe, &fpe_slope);
     if (a > 0.0 || excited) {
-        jm_curve_evaluate(&k->curve[m->active_curve], norm_length, &fal, &fal_slope);
-        if (lines->moving[i]) jm_curve_evaluate(&k->curve[m->velocity_curve], norm_velocity, &fv, &fv_slope);
+        jm_curve_evaluate(&k->data->curve[m->active_curve], norm_length, &fal, &fal_slope);
+        if (lines->moving[i]) jm_curve_evaluate(&k->data->curve[m->velocity_curve], norm_velocity, &fv, &fv_slope);
     }
     fiber_force = m->max_isometric_force * (a * fal * fv + fpe + m->fiber_damping * norm_velocity);
     if (fiber_force <= 0.0) return;
@@ -240,10 +243,10 @@ static void damped_velocity(const jm_point *point, const double qd[2], double v[
 static void add_jaw_damping(const jm_state *st, const jm_point *point, double drop_curvature, const double qd[2],
                             jm_sums *sum)
 {
-    double dt = st->translational_damping;
+    double dt = st->parameters.translational_damping;
     double ty = point->jacobian[0][0], tx = -point->jacobian[1][0], slope = point->jacobian[1][1];
     double u = ty - tx * slope, w = tx + ty * slope, bend = dt * drop_curvature;
-    double d00 = dt * (tx * tx + ty * ty) + st->rotational_damping, d01 = dt * u, d11 = dt * (1.0 + slope * slope);
+    double d00 = dt * (tx * tx + ty * ty) + st->parameters.rotational_damping, d01 = dt * u, d11 = dt * (1.0 + slope * slope);
     sum->q0 -= d00 * qd[0] + d01 * qd[1];
     sum->q1 -= d01 * qd[0] + d11 * qd[1];
     sum->c00 -= d00;
@@ -253,6 +256,21 @@ static void add_jaw_damping(const jm_state *st, const jm_point *point, double dr
     sum->k01 += bend * tx * qd[1];
     sum->k10 += dt * w * qd[0];
     sum->k11 += bend * (tx * qd[0] - 2.0 * slope * qd[1]);
+}
+
+/* Adds the external force F (ground frame, at the jaw point `point`): Q = Jp^T F and its slope
+ * K = dQ/dq = F . d2p/dq2. The arm turns with the opening (d2p/dq0^2 = (j10, -j00), Jp's first
+ * column being (j00, j10) = (ty, -tx)) and the drop slope changes with the protrusion
+ * (d2p/dq1^2 = (0, drop curvature)); d2p/dq0 dq1 = 0. F_z acts on the joint only. */
+static void add_external_force(const jm_point *point, const double force[3], double drop_curvature, jm_sums *sum)
+{
+    double fx = force[0], fy = force[1];
+    double j00 = point->jacobian[0][0], j10 = point->jacobian[1][0], j11 = point->jacobian[1][1];
+    if (fx == 0.0 && fy == 0.0) return;
+    sum->q0 += fx * j00 + fy * j10;
+    sum->q1 += fx + fy * j11;
+    sum->k00 += fx * j10 - fy * j00;
+    sum->k11 += fy * drop_curvature;
 }
 
 static void add_sums(const jm_sums *sum, double Q[2], double C[2][2], double K[2][2])
@@ -297,18 +315,18 @@ static void mass_matrix(const jm_constants *k, const jm_point *com, double M[2][
     int i, j;
     for (i = 0; i < 2; i++) {
         for (j = 0; j < 2; j++) {
-            M[i][j] = k->mass * (com->jacobian[0][i] * com->jacobian[0][j] + com->jacobian[1][i] * com->jacobian[1][j]);
+            M[i][j] = k->data->mass * (com->jacobian[0][i] * com->jacobian[0][j] + com->jacobian[1][i] * com->jacobian[1][j]);
         }
     }
-    M[0][0] += k->inertia_zz;
+    M[0][0] += k->data->inertia_zz;
 }
 
 static void generalized_forces(const jm_constants *k, const jm_state *st, const jm_point *com,
                                const double q[2], const double qd[2], double Q[2], double C[2][2], double K[2][2])
 {
-    double g = st->gravity, slope;
-    double gravity_x = k->mass * g * k->gravity_direction[0] - k->mass * com->bias[0];
-    double gravity_y = k->mass * g * k->gravity_direction[1] - k->mass * com->bias[1];
+    double g = st->parameters.gravity, slope;
+    double gravity_x = k->data->mass * g * k->data->gravity_direction[0] - k->data->mass * com->bias[0];
+    double gravity_y = k->data->mass * g * k->data->gravity_direction[1] - k->data->mass * com->bias[1];
     int j;
     memset(C, 0, 4 * sizeof(double));
     memset(K, 0, 4 * sizeof(double));
@@ -339,15 +357,15 @@ static void add_mass_and_gravity(const jm_constants *k, const jm_state *st, cons
     bend[3] = ev->pose.drop_curvature;
     dJ[0] = turn;
     dJ[1] = bend;
-    weight[0] = k->mass * st->gravity * k->gravity_direction[0] - k->mass * com->bias[0];
-    weight[1] = k->mass * st->gravity * k->gravity_direction[1] - k->mass * com->bias[1];
+    weight[0] = k->data->mass * st->parameters.gravity * k->data->gravity_direction[0] - k->data->mass * com->bias[0];
+    weight[1] = k->data->mass * st->parameters.gravity * k->data->gravity_direction[1] - k->data->mass * com->bias[1];
     for (c = 0; c < 2; c++) {
         for (j = 0; j < 2; j++) {
             double dM_qdd = 0.0;
             for (i = 0; i < 2; i++) {
                 double dM = 0.0;
                 for (r = 0; r < 2; r++) dM += dJ[c][2 * r + j] * com->jacobian[r][i] + com->jacobian[r][j] * dJ[c][2 * r + i];
-                dM_qdd += k->mass * dM * qdd[i];
+                dM_qdd += k->data->mass * dM * qdd[i];
             }
             K[j][c] += dJ[c][j] * weight[0] + dJ[c][2 + j] * weight[1] - dM_qdd;
         }
@@ -364,10 +382,11 @@ static void evaluate(const jm_constants *k, const jm_state *st, const double q[2
     jm_lines lines;
     int i, j;
     ev->pose = pose_of(k, q);
-    point_motion(k, &ev->pose, k->com, &ev->com);
+    point_motion(k, &ev->pose, k->data->com, &ev->com);
     velocity_bias(&ev->pose, qd, &ev->com);
     generalized_forces(k, st, &ev->com, q, qd, Q, C, K);
-    point_motion(k, &ev->pose, k->damping.point, &ev->damped);
+    point_motion(k, &ev->pose, k->data->damping_point, &ev->damped);
+    point_motion(k, &ev->pose, k->external_force_point, &ev->loaded);
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
         point_motion(k, &ev->pose, k->muscle[i].jaw_point, &ev->attachment[i]);
         muscle_line(&k->muscle[i], &ev->attachment[i], qd, &ev->pull[i], &lines.length[i], &lines.inverse_length[i],
@@ -381,6 +400,7 @@ static void evaluate(const jm_constants *k, const jm_state *st, const double q[2
         add_pull(&ev->attachment[i], &ev->pull[i], lines.inverse_length[i], ev->pose.drop_curvature, qd, &sum);
     }
     add_jaw_damping(st, &ev->damped, ev->pose.drop_curvature, qd, &sum);
+    add_external_force(&ev->loaded, st->external_force, ev->pose.drop_curvature, &sum);
     add_sums(&sum, Q, C, K);
     mass_matrix(k, &ev->com, M);
     invert2(&M[0][0], &ev->inverse_mass[0][0]);
@@ -527,57 +547,122 @@ static int state_is_finite(const jm_state *st)
     return finite;
 }
 
-void jm_model_reset(jm_model *model)
+/* The numbers of one muscle the dynamics read, from its fixed data and its parameters: the
+ * fixed-width pennation model of the rigid-tendon Millard2012EquilibriumMuscle as
+ * jawport.models.millard builds it (fibre width l_opt sin(phi_opt); the shortest fibre that of
+ * the maximum pennation angle, or the active curve's start if that is longer). */
+static void derive_muscle(const jm_muscle_data *d, const jm_muscle_parameters *p, jm_muscle_constants *m)
 {
-    const jm_constants *k = &JM_CONSTANTS;
-    memset(model, 0, sizeof(*model));
-    model->state.gravity = k->gravity;
-    model->state.translational_damping = k->damping.translational;
-    model->state.rotational_damping = k->damping.rotational;
-    model->state.internal_step = k->internal_step;
-    model->state.initial_activation = k->initial_activation;
+    double width = p->optimal_fiber_length * sin(p->pennation_angle_at_optimal);
+    double pennated = d->maximum_pennation_angle > JM_SIGNIFICANT_REAL ? width / sin(d->maximum_pennation_angle)
+                                                                       : 0.01 * p->optimal_fiber_length;
+    double active = d->minimum_active_norm_fiber_length * p->optimal_fiber_length;
+    memcpy(m->jaw_point, d->jaw_point, sizeof(m->jaw_point));
+    memcpy(m->fixed_point, d->fixed_point, sizeof(m->fixed_point));
+    m->max_isometric_force = p->max_isometric_force;
+    m->tendon_slack_length = p->tendon_slack_length;
+    m->fiber_damping = d->fiber_damping;
+    m->minimum_activation = d->minimum_activation;
+    m->parallelogram_height = width;
+    m->minimum_fiber_length = fmax(JM_SIGNIFICANT_REAL, fmax(active, pennated));
+    m->minimum_fiber_length_along_tendon = pennated * cos(d->maximum_pennation_angle);
+    m->active_curve = d->active_curve;
+    m->passive_curve = d->passive_curve;
+    m->velocity_curve = d->velocity_curve;
+    m->inverse_optimal_fiber_length = 1.0 / p->optimal_fiber_length;
+    m->inverse_velocity_scale = 1.0 / (p->optimal_fiber_length * d->max_contraction_velocity);
+    m->inverse_activation_time_constant = 1.0 / p->activation_time_constant;
+    m->inverse_deactivation_time_constant = 1.0 / p->deactivation_time_constant;
 }
 
-/* Sets the initial state from the parameters (ICP at rest, no integrator history). */
+/* The articular path of the parameters: the cubic up to its length, and its end (drop, slope). */
+static jm_path path_of(const jm_parameters *p)
+{
+    const double *c = p->path_cubic;
+    double length = p->path_length;
+    jm_path path;
+    memcpy(path.cubic, c, sizeof(path.cubic));
+    path.length = length;
+    path.end_drop = ((c[0] * length + c[1]) * length + c[2]) * length;
+    path.end_slope = (3.0 * c[0] * length + 2.0 * c[1]) * length + c[2];
+    return path;
+}
+
+/* The working constants from the parameters of the state (after any change of a fixed parameter). */
+void jm_model_derive(jm_model *model)
+{
+    const jm_parameters *p = &model->state.parameters;
+    jm_constants *k = &model->constants;
+    int i;
+    k->data = &JM_DATA;
+    k->path = path_of(p);
+    k->opening = p->opening;
+    k->protrusion = p->protrusion;
+    memcpy(k->external_force_point, p->external_force_point, sizeof(k->external_force_point));
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) derive_muscle(&JM_DATA.muscle[i], &p->muscle[i], &k->muscle[i]);
+    model->outputs_valid = 0;
+}
+
+/* A fresh instance: default parameters, the initial state, time 0, no inputs. */
+void jm_model_reset(jm_model *model)
+{
+    memset(model, 0, sizeof(*model));
+    model->state.parameters = JM_DEFAULT_PARAMETERS;
+    jm_model_derive(model);
+    jm_model_start(model);
+}
+
+/* Sets the initial state from the parameters (ICP at rest, no integrator history); keeps the time. */
 void jm_model_start(jm_model *model)
 {
     int i;
     model->state.q[0] = model->state.q[1] = 0.0;
     model->state.qd[0] = model->state.qd[1] = 0.0;
-    for (i = 0; i < JM_MUSCLE_COUNT; i++) model->state.activation[i] = model->state.initial_activation;
+    for (i = 0; i < JM_MUSCLE_COUNT; i++) model->state.activation[i] = model->state.parameters.initial_activation;
     model->state.previous_step = 0.0;
     model->outputs_valid = 0;
 }
 
-/* Advances by `step` seconds in equal substeps no longer than the internal step.
- * Returns 0, or -1 (state unchanged) if the result would not be finite. */
-int jm_model_advance(jm_model *model, double step)
+/* How many equal substeps no longer than the internal step a step of `step` seconds takes. */
+double jm_model_substeps(const jm_model *model, double step)
 {
-    const jm_state before = model->state;
+    double count = ceil(step / model->state.parameters.internal_step - 1e-9);
+    return count < 1.0 ? 1.0 : count;
+}
+
+/* Advances from the time `from` (the state's, as the caller has checked) by `step` seconds in
+ * equal substeps no longer than the internal step; the time is then from + step. The state is
+ * left unchanged if that takes more than max_substeps substeps or the result would not be finite. */
+jm_advance_result jm_model_advance(jm_model *model, double from, double step)
+{
+    const jm_constants *k = &model->constants;
     jm_state *st = &model->state;
+    jm_state before;
     jm_evaluation scratch[2];
     const jm_evaluation *start;
-    long count = (long)ceil(step / st->internal_step - 1e-9), i;
-    double h;
-    if (count < 1) count = 1;
+    double substeps = jm_model_substeps(model, step), h;
+    long count, i;
+    if (substeps > st->parameters.max_substeps) return JM_TOO_MANY_SUBSTEPS;
+    before = *st;
+    count = (long)substeps;
     h = step / count;
     for (i = 0; i < count; i++) {
         if (i == 0 && model->outputs_valid) {
             start = &model->evaluation;
         } else {
-            evaluate(&JM_CONSTANTS, st, st->q, st->qd, st->activation, &scratch[0]);
+            evaluate(k, st, st->q, st->qd, st->activation, &scratch[0]);
             start = &scratch[0];
         }
-        if (st->previous_step > 0.0 && h <= JM_MAX_STEP_RATIO * st->previous_step) bdf2_substep(&JM_CONSTANTS, st, start, h);
-        else ros2_substep(&JM_CONSTANTS, st, start, &scratch[1], h);
+        if (st->previous_step > 0.0 && h <= JM_MAX_STEP_RATIO * st->previous_step) bdf2_substep(k, st, start, h);
+        else ros2_substep(k, st, start, &scratch[1], h);
     }
     if (!state_is_finite(st)) {
-        model->state = before;
-        return -1;
+        *st = before;
+        return JM_NOT_FINITE;
     }
-    st->time = before.time + step;
+    st->time = from + step;
     model->outputs_valid = 0;
-    return 0;
+    return JM_ADVANCED;
 }
 
 static void cross(const double a[3], const double b[3], double c[3])
@@ -594,8 +679,8 @@ static void remove_damping(const jm_state *st, const jm_evaluation *ev, double f
     double v[2], pull[3], arm[3], m_pull[3];
     int j;
     damped_velocity(&ev->damped, st->qd, v);
-    pull[0] = -st->translational_damping * v[0];
-    pull[1] = -st->translational_damping * v[1];
+    pull[0] = -st->parameters.translational_damping * v[0];
+    pull[1] = -st->parameters.translational_damping * v[1];
     pull[2] = 0.0;
     for (j = 0; j < 3; j++) {
         arm[j] = ev->damped.position[j] - ev->com.position[j];
@@ -603,11 +688,24 @@ static void remove_damping(const jm_state *st, const jm_evaluation *ev, double f
     }
     cross(arm, pull, m_pull);
     for (j = 0; j < 3; j++) moment[j] -= m_pull[j];
-    moment[2] -= st->rotational_damping * st->qd[0];  /* torque -d_r omega, omega_z = -qd0 */
+    moment[2] -= st->parameters.rotational_damping * st->qd[0];  /* torque -d_r omega, omega_z = -qd0 */
 }
 
-/* Wrench of the TMJ on the jaw (constraint plus coordinate laws; not the jaw damping, which
- * acts on the jaw from ground): force, moment about the COM. */
+/* Subtracts the external force (at its jaw point) from force and moment (about the COM). */
+static void remove_external_force(const jm_state *st, const jm_evaluation *ev, double force[3], double moment[3])
+{
+    double arm[3], m_push[3];
+    int j;
+    for (j = 0; j < 3; j++) {
+        arm[j] = ev->loaded.position[j] - ev->com.position[j];
+        force[j] -= st->external_force[j];
+    }
+    cross(arm, st->external_force, m_push);
+    for (j = 0; j < 3; j++) moment[j] -= m_push[j];
+}
+
+/* Wrench of the TMJ on the jaw (constraint plus coordinate laws; not the jaw damping nor the
+ * external force, which act on the jaw from outside the joint): force, moment about the COM. */
 static void constraint_wrench(const jm_constants *k, const jm_state *st, const jm_evaluation *ev,
                               double force[3], double moment[3])
 {
@@ -617,12 +715,12 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
         accel[j] = ev->com.jacobian[j][0] * ev->qdd[0] + ev->com.jacobian[j][1] * ev->qdd[1] + ev->com.bias[j];
     }
     accel[2] = 0.0;
-    r_xz = ev->pose.cos_q * k->inertia_xz + ev->pose.sin_q * k->inertia_yz;
-    r_yz = -ev->pose.sin_q * k->inertia_xz + ev->pose.cos_q * k->inertia_yz;
-    for (j = 0; j < 3; j++) force[j] = k->mass * (accel[j] - st->gravity * k->gravity_direction[j]);
+    r_xz = ev->pose.cos_q * k->data->inertia_xz + ev->pose.sin_q * k->data->inertia_yz;
+    r_yz = -ev->pose.sin_q * k->data->inertia_xz + ev->pose.cos_q * k->data->inertia_yz;
+    for (j = 0; j < 3; j++) force[j] = k->data->mass * (accel[j] - st->parameters.gravity * k->data->gravity_direction[j]);
     moment[0] = r_xz * az - wz * wz * r_yz;
     moment[1] = r_yz * az + wz * wz * r_xz;
-    moment[2] = k->inertia_zz * az;
+    moment[2] = k->data->inertia_zz * az;
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
         for (j = 0; j < 3; j++) {
             pull[j] = ev->pull[i].force * ev->pull[i].direction[j];
@@ -633,6 +731,7 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
         for (j = 0; j < 3; j++) moment[j] -= m_pull[j];
     }
     remove_damping(st, ev, force, moment);
+    remove_external_force(st, ev, force, moment);
 }
 
 /* The TMJ wrench as two forces at the condyles: they sum to its force, their moments about
@@ -642,11 +741,11 @@ static void split_between_condyles(const jm_constants *k, const jm_evaluation *e
                                    const double moment_com[3], jm_outputs *out)
 {
     double centre[3], arm[3], shift[3], moment[3], difference[3];
-    double half_width = 0.5 * (k->right_condyle[2] - k->left_condyle[2]);
+    double half_width = 0.5 * (k->data->right_condyle[2] - k->data->left_condyle[2]);
     int j;
-    centre[0] = k->centre[0] + ev->pose.travel;
-    centre[1] = k->centre[1] + ev->pose.drop;
-    centre[2] = k->centre[2];
+    centre[0] = k->data->centre[0] + ev->pose.travel;
+    centre[1] = k->data->centre[1] + ev->pose.drop;
+    centre[2] = k->data->centre[2];
     for (j = 0; j < 3; j++) arm[j] = ev->com.position[j] - centre[j];
     cross(arm, force, shift);
     for (j = 0; j < 3; j++) moment[j] = moment_com[j] + shift[j];
@@ -662,7 +761,7 @@ static void split_between_condyles(const jm_constants *k, const jm_evaluation *e
 /* Outputs at the current state; the TMJ forces are computed by jm_model_reactions only. */
 const jm_outputs *jm_model_outputs(jm_model *model)
 {
-    const jm_constants *k = &JM_CONSTANTS;
+    const jm_constants *k = &model->constants;
     jm_state *st = &model->state;
     jm_outputs *out = &model->outputs;
     jm_evaluation *ev = &model->evaluation;
@@ -670,7 +769,7 @@ const jm_outputs *jm_model_outputs(jm_model *model)
     int i;
     if (model->outputs_valid) return out;
     evaluate(k, st, st->q, st->qd, st->activation, ev);
-    point_motion(k, &ev->pose, k->incisor, &incisor);
+    point_motion(k, &ev->pose, k->data->incisor, &incisor);
     memcpy(out->incisor, incisor.position, sizeof(out->incisor));
     memcpy(out->qdd, ev->qdd, sizeof(out->qdd));
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {
@@ -688,8 +787,8 @@ const jm_outputs *jm_model_reactions(jm_model *model)
     jm_outputs *out = &model->outputs;
     jm_model_outputs(model);
     if (model->reactions_valid) return out;
-    constraint_wrench(&JM_CONSTANTS, &model->state, &model->evaluation, force, moment);
-    split_between_condyles(&JM_CONSTANTS, &model->evaluation, force, moment, out);
+    constraint_wrench(&model->constants, &model->state, &model->evaluation, force, moment);
+    split_between_condyles(&model->constants, &model->evaluation, force, moment, out);
     model->reactions_valid = 1;
     return out;
 }

@@ -1,9 +1,11 @@
 /* The ported jaw in reduced coordinates q = (tmj_opening [rad], tmj_protrusion [m]).
  *
- * SI frame: x anterior, y up, z to the subject's right. All model data are constants of
- * jaw_constants.c (written by the jawport generator), the muscle curves among them as
- * tables of quintic pieces (jaw_curves.h); everything that changes lives in a jm_model
- * instance, so any number of instances can run in one process. */
+ * SI frame: x anterior, y up, z to the subject's right. What the FMU fixes is JM_DATA (masses,
+ * points, the muscle curves as tables of quintic pieces, jaw_curves.h); what an importer may
+ * set is a jm_parameters structure (defaults JM_DEFAULT_PARAMETERS), both in jaw_constants.c
+ * (written by the jawport generator). Everything that changes lives in a jm_model instance,
+ * so any number of instances can run in one process: its state (with its parameters, so that
+ * an FMU state snapshot holds them) and the working constants derived from the parameters. */
 #ifndef JAW_MODEL_H
 #define JAW_MODEL_H
 
@@ -25,22 +27,59 @@ typedef struct {
     const double (*piece)[6];
 } jm_curve;
 
+/* What the FMU fixes of a muscle: attachments at ICP [m], the Millard constants that are not
+ * parameters, its curves (indices into JM_DATA.curve). */
 typedef struct {
     const char *name;
-    double jaw_point[3];     /* attachment on the jaw at ICP [m] */
-    double fixed_point[3];   /* attachment on the fixed body [m] */
-    double max_isometric_force, optimal_fiber_length, tendon_slack_length;
-    double parallelogram_height, minimum_fiber_length, minimum_fiber_length_along_tendon;
-    double max_contraction_velocity, fiber_damping;
-    double activation_time_constant, deactivation_time_constant, minimum_activation;
+    double jaw_point[3], fixed_point[3];
+    double max_contraction_velocity, fiber_damping, minimum_activation;
+    double maximum_pennation_angle;             /* [rad] */
+    double minimum_active_norm_fiber_length;    /* where the active force-length curve starts */
     int active_curve, passive_curve, velocity_curve;
-    double inverse_optimal_fiber_length, inverse_velocity_scale;  /* 1 / optimal fiber length, 1 / (it * vmax) */
-    double inverse_activation_time_constant, inverse_deactivation_time_constant;
-} jm_muscle_constants;
+} jm_muscle_data;
 
 typedef struct {
-    double lower, upper, stiffness, damping;   /* SI: rad or m; damping 0 in the port (the jaw damping acts instead) */
+    double mass;
+    double com[3];              /* at ICP [m] */
+    double inertia_zz;          /* about the COM, axis z [kg m^2] */
+    double inertia_xz, inertia_yz;
+    double centre[3];           /* joint centre at ICP [m] */
+    double damping_point[3];    /* the jaw point ArtiSynth's frame damping acts at, at ICP [m] */
+    double left_condyle[3], right_condyle[3], incisor[3];
+    double gravity_direction[3];
+    jm_muscle_data muscle[JM_MUSCLE_COUNT];
+    jm_curve curve[JM_CURVE_COUNT];
+} jm_model_data;
+
+/* Q(q, qd) = stiffness (max(lower - q, 0)^2 - max(q - upper, 0)^2) - damping qd; SI (rad or m). */
+typedef struct {
+    double lower, upper, stiffness, damping;
 } jm_coordinate_law;
+
+/* The FMU parameters of one muscle (SI). */
+typedef struct {
+    double max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle_at_optimal;
+    double activation_time_constant, deactivation_time_constant;
+} jm_muscle_parameters;
+
+/* Every FMU parameter (the table JM_PARAMETERS names them by member). gravity and the two jaw
+ * dampings are tunable; the others are fixed once initialization ends. */
+typedef struct {
+    double gravity;                 /* magnitude [m/s^2] along JM_DATA.gravity_direction */
+    double translational_damping;   /* [N s/m] */
+    double rotational_damping;      /* [N m s/rad] */
+    double internal_step;           /* longest substep [s] */
+    double initial_activation;
+    double max_substeps;            /* most substeps of one communication step (a whole number) */
+    double external_force_point[3]; /* ICP position of the jaw point the external force acts at [m] */
+    jm_coordinate_law opening, protrusion;
+    double path_cubic[3];           /* drop ((a s + b) s + c) s [m] of the travel s [m] ... */
+    double path_length;             /* ... up to this travel, the end tangent beyond */
+    jm_muscle_parameters muscle[JM_MUSCLE_COUNT];
+} jm_parameters;
+
+extern const jm_model_data JM_DATA;
+extern const jm_parameters JM_DEFAULT_PARAMETERS;
 
 /* The articular path: drop y(s) = ((cubic[0] s + cubic[1]) s + cubic[2]) s [m] for s <= length,
  * end_drop + end_slope (s - length) beyond (the end tangent). */
@@ -49,32 +88,27 @@ typedef struct {
     double length, end_drop, end_slope;
 } jm_path;
 
-/* ArtiSynth's frame damping of the jaw: force -translational v(point), torque -rotational omega. */
+/* The numbers the dynamics read of one muscle: copied from JM_DATA and the parameters, and
+ * derived from them (the rigid-tendon Millard2012EquilibriumMuscle's fixed-width pennation). */
 typedef struct {
-    double point[3];            /* damped jaw point at ICP [m] */
-    double translational;       /* default [N s/m] */
-    double rotational;          /* default [N m s/rad] */
-} jm_damping;
+    double jaw_point[3];     /* attachment on the jaw at ICP [m] */
+    double fixed_point[3];   /* attachment on the fixed body [m] */
+    double max_isometric_force, tendon_slack_length, fiber_damping, minimum_activation;
+    double parallelogram_height, minimum_fiber_length, minimum_fiber_length_along_tendon;
+    int active_curve, passive_curve, velocity_curve;
+    double inverse_optimal_fiber_length, inverse_velocity_scale;  /* 1 / optimal fiber length, 1 / (it * vmax) */
+    double inverse_activation_time_constant, inverse_deactivation_time_constant;
+} jm_muscle_constants;
 
+/* The working constants of one instance: JM_DATA and the fixed parameters, with what follows
+ * from them (jm_model_derive). The tunable parameters are read from the state. */
 typedef struct {
-    double mass;
-    double com[3];              /* at ICP [m] */
-    double inertia_zz;          /* about the COM, axis z [kg m^2] */
-    double inertia_xz, inertia_yz;
-    double centre[3];           /* joint centre at ICP [m] */
+    const jm_model_data *data;
     jm_path path;
-    jm_damping damping;
-    double left_condyle[3], right_condyle[3], incisor[3];
-    double gravity_direction[3];
-    double gravity;             /* default magnitude [m/s^2] */
-    double internal_step;       /* default substep [s] */
-    double initial_activation;
     jm_coordinate_law opening, protrusion;
+    double external_force_point[3];
     jm_muscle_constants muscle[JM_MUSCLE_COUNT];
-    jm_curve curve[JM_CURVE_COUNT];
 } jm_constants;
-
-extern const jm_constants JM_CONSTANTS;
 
 /* Everything an FMU state snapshot needs: plain data, no pointers. previous_* is the state
  * one substep of previous_step seconds back and its acceleration (the two-step history of
@@ -84,10 +118,11 @@ typedef struct {
     double q[2], qd[2];
     double activation[JM_MUSCLE_COUNT];
     double excitation[JM_MUSCLE_COUNT];
-    double gravity, translational_damping, rotational_damping, internal_step, initial_activation;
+    double external_force[3];   /* [N], ground frame, at the point external_force_point */
     double previous_q[2], previous_qd[2], previous_qdd[2];
     double previous_activation[JM_MUSCLE_COUNT];
     double previous_step;
+    jm_parameters parameters;
 } jm_state;
 
 typedef struct {
@@ -123,6 +158,7 @@ typedef struct {
     jm_pose pose;
     jm_point com;
     jm_point damped;            /* the damped jaw point */
+    jm_point loaded;            /* the point of the external force */
     jm_point attachment[JM_MUSCLE_COUNT];
     jm_pull pull[JM_MUSCLE_COUNT];
 } jm_evaluation;
@@ -131,14 +167,19 @@ typedef struct {
  * every change of state or parameter clears it. reactions_valid: so do the TMJ forces. */
 typedef struct {
     jm_state state;
+    jm_constants constants;
     jm_outputs outputs;
     jm_evaluation evaluation;
     int outputs_valid, reactions_valid;
 } jm_model;
 
+typedef enum { JM_ADVANCED = 0, JM_TOO_MANY_SUBSTEPS, JM_NOT_FINITE } jm_advance_result;
+
 void jm_model_reset(jm_model *model);
+void jm_model_derive(jm_model *model);
 void jm_model_start(jm_model *model);
-int jm_model_advance(jm_model *model, double step);
+double jm_model_substeps(const jm_model *model, double step);
+jm_advance_result jm_model_advance(jm_model *model, double from, double step);
 const jm_outputs *jm_model_outputs(jm_model *model);
 const jm_outputs *jm_model_reactions(jm_model *model);
 

@@ -1,11 +1,67 @@
 /* Reads and writes the FMU variables by value reference; checks every value written. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include "jaw_variables.h"
+
+static const char *const LOG_CATEGORY_NAMES[JM_LOG_CATEGORY_COUNT] = JM_LOG_CATEGORY_NAMES;
+
+int jm_log_category(const char *name)
+{
+    int i;
+    for (i = 0; name && i < JM_LOG_CATEGORY_COUNT; i++) {
+        if (strcmp(name, LOG_CATEGORY_NAMES[i]) == 0) return i;
+    }
+    return -1;
+}
 
 static int in_block(unsigned int reference, unsigned int first, unsigned int count)
 {
     return reference >= first && reference < first + count;
+}
+
+/* The parameter of a value reference (a search by halves of the ordered table), or NULL. */
+static const jm_parameter *parameter_of(unsigned int reference)
+{
+    int low = 0, high = JM_PARAMETER_COUNT - 1;
+    while (low <= high) {
+        int middle = (low + high) / 2;
+        if (JM_PARAMETERS[middle].reference == reference) return &JM_PARAMETERS[middle];
+        if (JM_PARAMETERS[middle].reference < reference) low = middle + 1;
+        else high = middle - 1;
+    }
+    return NULL;
+}
+
+static const jm_parameter *parameter_at(size_t offset)
+{
+    int i;
+    for (i = 0; i < JM_PARAMETER_COUNT; i++) {
+        if (JM_PARAMETERS[i].offset == offset) return &JM_PARAMETERS[i];
+    }
+    return NULL;
+}
+
+static double *parameter_value(jm_parameters *parameters, const jm_parameter *p)
+{
+    return (double *)((char *)parameters + p->offset);
+}
+
+static int is_output(unsigned int reference)
+{
+    return in_block(reference, JM_VR_OPENING, 4) || in_block(reference, JM_VR_INCISOR, 3)
+        || in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3)
+        || in_block(reference, JM_VR_ACTIVATION, JM_MUSCLE_COUNT) || in_block(reference, JM_VR_FORCE, JM_MUSCLE_COUNT);
+}
+
+jm_kind jm_variable_kind(unsigned int reference)
+{
+    if (reference == JM_VR_TIME) return JM_KIND_TIME;
+    if (in_block(reference, JM_VR_EXCITATION, JM_MUSCLE_COUNT) || in_block(reference, JM_VR_EXTERNAL_FORCE, 3)) {
+        return JM_KIND_INPUT;
+    }
+    if (parameter_of(reference)) return JM_KIND_PARAMETER;
+    return is_output(reference) ? JM_KIND_OUTPUT : JM_KIND_UNKNOWN;
 }
 
 static int get_vector(const jm_outputs *out, unsigned int reference, double *value)
@@ -19,15 +75,11 @@ static int get_vector(const jm_outputs *out, unsigned int reference, double *val
     return 0;
 }
 
-static int get_state_value(const jm_state *st, unsigned int reference, double *value)
+static int get_state_value(jm_state *st, unsigned int reference, double *value)
 {
+    const jm_parameter *p;
     switch (reference) {
     case JM_VR_TIME: *value = st->time; return 0;
-    case JM_VR_GRAVITY: *value = st->gravity; return 0;
-    case JM_VR_TRANSLATIONAL_DAMPING: *value = st->translational_damping; return 0;
-    case JM_VR_ROTATIONAL_DAMPING: *value = st->rotational_damping; return 0;
-    case JM_VR_INTERNAL_STEP: *value = st->internal_step; return 0;
-    case JM_VR_INITIAL_ACTIVATION: *value = st->initial_activation; return 0;
     case JM_VR_OPENING: *value = st->q[0]; return 0;
     case JM_VR_PROTRUSION: *value = st->q[1]; return 0;
     case JM_VR_OPENING_SPEED: *value = st->qd[0]; return 0;
@@ -38,19 +90,33 @@ static int get_state_value(const jm_state *st, unsigned int reference, double *v
         *value = st->excitation[reference - JM_VR_EXCITATION];
         return 0;
     }
-    return -1;
+    if (in_block(reference, JM_VR_EXTERNAL_FORCE, 3)) {
+        *value = st->external_force[reference - JM_VR_EXTERNAL_FORCE];
+        return 0;
+    }
+    p = parameter_of(reference);
+    if (!p) return -1;
+    *value = *parameter_value(&st->parameters, p);
+    return 0;
 }
 
-int jm_get_real(jm_model *model, unsigned int reference, double *value)
+int jm_get_real(jm_model *model, unsigned int reference, double *value, char *message, size_t size)
 {
     int reaction = in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3);
     if (get_state_value(&model->state, reference, value) == 0) return 0;
+    if (!is_output(reference)) {
+        snprintf(message, size, "value reference %u is not a variable of this FMU", reference);
+        return -1;
+    }
     return get_vector(reaction ? jm_model_reactions(model) : jm_model_outputs(model), reference, value);
 }
 
+/* An excitation outside [0, 1] (its min and max) is clamped with a warning: the FMU handles the
+ * violation itself, as FMI 2.0 leaves to the FMU for inputs and FMI 3.0 allows ("the FMU is able
+ * to handle this situation gracefully"). */
 static jm_set_result set_excitation(jm_model *model, unsigned int index, double value, char *message, size_t size)
 {
-    const char *name = JM_CONSTANTS.muscle[index].name;
+    const char *name = JM_DATA.muscle[index].name;
     double clamped = value < 0.0 ? 0.0 : (value > 1.0 ? 1.0 : value);
     /* The evaluation of the dynamics depends on an excitation only through whether it is positive. */
     if ((clamped > 0.0) != (model->state.excitation[index] > 0.0)) model->outputs_valid = 0;
@@ -60,48 +126,77 @@ static jm_set_result set_excitation(jm_model *model, unsigned int index, double 
     return JM_SET_CLAMPED;
 }
 
-static jm_set_result reject(char *message, size_t size, const char *what, double value)
+static void set_external_force(jm_model *model, unsigned int axis, double value)
 {
-    snprintf(message, size, "%s = %g rejected", what, value);
-    return JM_SET_REJECTED;
+    if (model->state.external_force[axis] != value) model->outputs_valid = 0;
+    model->state.external_force[axis] = value;
 }
 
-static jm_set_result set_parameter(jm_state *st, unsigned int reference, double value, jm_phase phase,
-                                   char *message, size_t size)
+/* The text of a rule a value breaks, or NULL if it keeps it. */
+static const char *broken_rule(const jm_parameter *p, double value, char *text, size_t size)
 {
-    int before_start = phase != JM_PHASE_STEPPING;
-    switch (reference) {
-    case JM_VR_GRAVITY: st->gravity = value; return JM_SET_OK;
-    case JM_VR_TRANSLATIONAL_DAMPING:
-        if (value < 0.0) return reject(message, size, "translational_damping (must be >= 0)", value);
-        st->translational_damping = value;
-        return JM_SET_OK;
-    case JM_VR_ROTATIONAL_DAMPING:
-        if (value < 0.0) return reject(message, size, "rotational_damping (must be >= 0)", value);
-        st->rotational_damping = value;
-        return JM_SET_OK;
-    case JM_VR_INTERNAL_STEP:
-        if (!before_start || value <= 0.0) return reject(message, size, "internal_step (> 0, before initialization ends)", value);
-        st->internal_step = value;
-        return JM_SET_OK;
-    case JM_VR_INITIAL_ACTIVATION:
-        if (!before_start || value < 0.0 || value > 1.0) return reject(message, size, "initial_activation (in [0, 1], before initialization ends)", value);
-        st->initial_activation = value;
-        return JM_SET_OK;
-    default:
-        snprintf(message, size, "value reference %u is not settable", reference);
-        return JM_SET_REJECTED;
+    switch (p->rule) {
+    case JM_RULE_NONNEGATIVE: return value >= 0.0 ? NULL : "must be >= 0";
+    case JM_RULE_POSITIVE: return value > 0.0 ? NULL : "must be > 0";
+    case JM_RULE_UNIT_INTERVAL: return value >= 0.0 && value <= 1.0 ? NULL : "must be in [0, 1]";
+    case JM_RULE_COUNT: return value >= 1.0 && value == floor(value) ? NULL : "must be a whole number >= 1";
+    case JM_RULE_PENNATION: {
+        size_t muscle = (p->offset - offsetof(jm_parameters, muscle)) / sizeof(jm_muscle_parameters);
+        double maximum = JM_DATA.muscle[muscle].maximum_pennation_angle;
+        if (value >= 0.0 && value < maximum) return NULL;
+        snprintf(text, size, "must be in [0, %.6g) rad (below the maximum pennation angle)", maximum);
+        return text;
+    }
+    case JM_RULE_FINITE:
+    default: return NULL;
     }
 }
 
-jm_set_result jm_set_real(jm_model *model, unsigned int reference, double value, jm_phase phase,
+static jm_set_result set_parameter(jm_model *model, unsigned int reference, double value, int initialized,
+                                   char *message, size_t size)
+{
+    const jm_parameter *p = parameter_of(reference);
+    const char *broken;
+    char rule[96];
+    if (!p) {
+        snprintf(message, size, "value reference %u cannot be set (it is %s)", reference,
+                 jm_variable_kind(reference) == JM_KIND_UNKNOWN ? "not a variable of this FMU" : "an output or the time");
+        return JM_SET_REJECTED;
+    }
+    if (initialized && !p->tunable) {
+        snprintf(message, size, "%s is a fixed parameter: it can be set only before initialization ends", p->name);
+        return JM_SET_REJECTED;
+    }
+    broken = broken_rule(p, value, rule, sizeof(rule));
+    if (broken) {
+        snprintf(message, size, "%s = %g rejected: %s", p->name, value, broken);
+        return JM_SET_REJECTED;
+    }
+    *parameter_value(&model->state.parameters, p) = value;
+    model->outputs_valid = 0;
+    if (!p->tunable) {  /* before initialization ends: the initial state follows the parameters */
+        jm_model_derive(model);
+        jm_model_start(model);
+    }
+    return JM_SET_OK;
+}
+
+static const char *name_of(unsigned int reference)
+{
+    const jm_parameter *p = parameter_of(reference);
+    if (in_block(reference, JM_VR_EXCITATION, JM_MUSCLE_COUNT)) return JM_DATA.muscle[reference - JM_VR_EXCITATION].name;
+    return p ? p->name : NULL;
+}
+
+jm_set_result jm_set_real(jm_model *model, unsigned int reference, double value, int initialized,
                           char *message, size_t size)
 {
-    jm_set_result result;
     if (!isfinite(value)) {
+        const char *name = name_of(reference);
         if (in_block(reference, JM_VR_EXCITATION, JM_MUSCLE_COUNT)) {
-            snprintf(message, size, "excitation %s: non-finite value %g rejected",
-                     JM_CONSTANTS.muscle[reference - JM_VR_EXCITATION].name, value);
+            snprintf(message, size, "excitation %s: non-finite value %g rejected", name, value);
+        } else if (name) {
+            snprintf(message, size, "%s: non-finite value %g rejected", name, value);
         } else {
             snprintf(message, size, "value reference %u: non-finite value %g rejected", reference, value);
         }
@@ -110,7 +205,31 @@ jm_set_result jm_set_real(jm_model *model, unsigned int reference, double value,
     if (in_block(reference, JM_VR_EXCITATION, JM_MUSCLE_COUNT)) {
         return set_excitation(model, reference - JM_VR_EXCITATION, value, message, size);
     }
-    result = set_parameter(&model->state, reference, value, phase, message, size);
-    if (result == JM_SET_OK) model->outputs_valid = 0;
-    return result;
+    if (in_block(reference, JM_VR_EXTERNAL_FORCE, 3)) {
+        set_external_force(model, reference - JM_VR_EXTERNAL_FORCE, value);
+        return JM_SET_OK;
+    }
+    return set_parameter(model, reference, value, initialized, message, size);
+}
+
+static int check_law(const jm_coordinate_law *law, size_t lower, size_t upper, char *message, size_t size)
+{
+    if (law->lower <= law->upper) return 0;
+    snprintf(message, size, "%s = %g is above %s = %g", parameter_at(lower)->name, law->lower,
+             parameter_at(upper)->name, law->upper);
+    return -1;
+}
+
+int jm_same_time(double a, double b, double scale)
+{
+    double size = fmax(fmax(fabs(a), fabs(b)), fabs(scale));
+    return fabs(a - b) <= JM_TIME_TOLERANCE * size;
+}
+
+int jm_check_parameters(const jm_parameters *p, char *message, size_t size)
+{
+    if (check_law(&p->opening, offsetof(jm_parameters, opening.lower), offsetof(jm_parameters, opening.upper),
+                  message, size) != 0) return -1;
+    return check_law(&p->protrusion, offsetof(jm_parameters, protrusion.lower),
+                     offsetof(jm_parameters, protrusion.upper), message, size);
 }
