@@ -1,5 +1,11 @@
 """1000 instantiate/step/state/free cycles of the jaw FMUs (FMI 2 and 3) leak nothing (slow).
 
+Two kinds of driver, both C programs without Python: the benchmark host ``jaw_host.c`` (FMI 2:
+excite lat, step, read the incisor, take and free an FMU state, terminate, free), and the cycle
+drivers ``jaw_cycles2.c`` / ``jaw_cycles3.c``, which also set a fixed parameter (the derived
+constants are recomputed), make a call the state machine refuses, restore a serialized FMU
+state, reset the instance and run again. valgrind must report no error and no block left.
+
 Run with ``.venv/bin/python -m pytest -q -m slow tests/test_fmu_valgrind.py``.
 """
 
@@ -19,34 +25,35 @@ from jawport.porting.artisynth_model import read_artisynth_model
 from jawport.porting.muscle_porting import port_thesis_workflow
 
 CYCLES = 1000
+PARAMETER, PARAMETER_VALUE, INPUT = "lat_max_isometric_force", "150.0", "lat"
+DRIVERS = [(2, "jaw_host.c"), (2, "jaw_cycles2.c"), (3, "jaw_cycles3.c")]
 
 
-def _driver(version: int, fmu_path) -> tuple[str, tuple[str, ...]]:
-    """C program and its arguments after LIBRARY TOKEN (FMI 2: excite lat, read the incisor x)."""
-    if version == 3:
-        return "jaw_cycles3.c", (str(CYCLES),)
+def _arguments(source_name: str, fmu_path) -> tuple[str, ...]:
+    """The driver's arguments after LIBRARY TOKEN."""
     from fmpy import read_model_description
 
     table = {v.name: v.valueReference for v in read_model_description(str(fmu_path)).modelVariables}
-    return "jaw_host.c", ("0.002", "0.001", str(CYCLES), str(table["lat"]), str(table["lowerincisor_x"]), "quiet")
+    if source_name == "jaw_host.c":
+        return "0.002", "0.001", str(CYCLES), str(table[INPUT]), str(table["lowerincisor_x"]), "quiet"
+    return str(CYCLES), str(table[PARAMETER]), PARAMETER_VALUE, str(table[INPUT])
 
 
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-@pytest.mark.parametrize("version", [2, 3])
-def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(tmp_path, version):
+@pytest.mark.parametrize("version, source_name", DRIVERS)
+def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(tmp_path, version, source_name):
     ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
     build = build_fmu(ported, tmp_path / "jaw.fmu", version)
     with zipfile.ZipFile(build.path) as archive:
         archive.extractall(tmp_path / "fmu")
-    source_name, arguments = _driver(version, build.path)
     driver = tmp_path / "driver"
     source = resources.files("jawport.fmu").joinpath("c", source_name)
-    subprocess.run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O2", "-g", "-I",
+    subprocess.run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I",
                     str(tmp_path / "fmu" / "sources"), "-o", str(driver), str(source), "-ldl"], check=True)
     library = tmp_path / "fmu" / "binaries" / PLATFORM_FOLDER[version] / f"{build.model_identifier}.so"
     run = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=all", "--error-exitcode=9",
-                          str(driver), str(library), build.guid, *arguments],
+                          str(driver), str(library), build.guid, *_arguments(source_name, build.path)],
                          capture_output=True, text=True, timeout=1200)
     report = run.stderr
     print(report[-900:])
