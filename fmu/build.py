@@ -98,9 +98,8 @@ def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid:
 
 def build_fmu(ported: PortedModel, output: Path, fmi_version: int = 2,
               internal_step_s: float = DEFAULT_INTERNAL_STEP_S, max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> FmuBuild:
-    """Write the co-simulation FMU of ``ported`` to ``output`` (whole or not at all)."""
-    if fmi_version not in PLATFORM_FOLDER:
-        raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
+    """Write the co-simulation FMU of ``ported`` to ``output`` (whole or not at all); the internal
+    step and the most substeps per communication step are the defaults of those parameters."""
     return build_fmu_of_constants(jaw_constants(ported, internal_step_s, max_substeps), output, fmi_version)
 
 

@@ -31,6 +31,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                        help=f"FMU file to write (default: {DEFAULT_OUTPUT})")
     build.add_argument("--internal-step", type=float, default=None, metavar="S",
                        help="internal integration substep in seconds (default: 0.001)")
+    build.add_argument("--max-substeps", type=int, default=None, metavar="N",
+                       help="most internal substeps of one communication step; a longer step is discarded "
+                            "(default: 100000)")
     build.set_defaults(handler=run)
     parser.set_defaults(handler=lambda args: parser.print_help() or 2)
     return parser
@@ -38,7 +41,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from jawport.fmu.build import build_fmu
-    from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S
+    from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS
     from jawport.models.shipped import hannam2008_folder
     from jawport.porting.artisynth_model import read_artisynth_model
     from jawport.porting.convert_command import port_thesis
@@ -51,6 +54,9 @@ def run(args: argparse.Namespace) -> int:
     step = DEFAULT_INTERNAL_STEP_S if args.internal_step is None else args.internal_step
     if not step > 0:
         raise ConversionError(f"--internal-step must be positive, got {step}")
-    result = build_fmu(port_thesis(read_artisynth_model(folder)), args.output, args.fmi, step)
+    substeps = DEFAULT_MAX_SUBSTEPS if args.max_substeps is None else args.max_substeps
+    if substeps < 1:
+        raise ConversionError(f"--max-substeps must be at least 1, got {substeps}")
+    result = build_fmu(port_thesis(read_artisynth_model(folder)), args.output, args.fmi, step, substeps)
     print(f"wrote {result.path} (FMI {result.fmi_version}.0 co-simulation, {result.variable_count} variables)")
     return 0

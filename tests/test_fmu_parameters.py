@@ -214,3 +214,25 @@ def test_samples_run_in_one_instance_through_reset_equal_fresh_instances(fmus, v
     assert np.array_equal(reused[0], reused[-1]), "a reset restores the default parameters"
     assert not np.array_equal(reused[0], reused[1])
     print(f"FMI {version}: {len(samples)} runs through reset equal fresh instances exactly")
+
+
+# ---------------------------------------------------------------- jawport fmu build
+
+
+def test_fmu_build_writes_the_max_substeps_default_it_is_given(tmp_path):
+    from fmpy import read_model_description
+
+    from jawport.cli import main
+
+    output = tmp_path / "jaw.fmu"
+    assert main(["fmu", "build", "--max-substeps", "50", "-o", str(output)]) == 0
+    starts = {v.name: v.start for v in read_model_description(str(output)).modelVariables}
+    assert float(starts["max_substeps"]) == 50.0
+
+
+def test_fmu_build_refuses_a_max_substeps_below_one(tmp_path, capsys):
+    from jawport.cli import main
+
+    assert main(["fmu", "build", "--max-substeps", "0", "-o", str(tmp_path / "jaw.fmu")]) == 2
+    assert "--max-substeps must be at least 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "jaw.fmu").exists()

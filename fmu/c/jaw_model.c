@@ -643,7 +643,7 @@ jm_advance_result jm_model_advance(jm_model *model, double from, double step)
     double substeps = jm_model_substeps(model, step), h;
     long count, i;
     if (substeps > st->parameters.max_substeps) return JM_TOO_MANY_SUBSTEPS;
-    before = *st;
+    memcpy(&before, st, JM_MOTION_SIZE);
     count = (long)substeps;
     h = step / count;
     for (i = 0; i < count; i++) {
@@ -657,7 +657,7 @@ jm_advance_result jm_model_advance(jm_model *model, double from, double step)
         else ros2_substep(k, st, start, &scratch[1], h);
     }
     if (!state_is_finite(st)) {
-        *st = before;
+        memcpy(st, &before, JM_MOTION_SIZE);
         return JM_NOT_FINITE;
     }
     st->time = from + step;

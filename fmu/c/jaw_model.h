@@ -112,18 +112,21 @@ typedef struct {
 
 /* Everything an FMU state snapshot needs: plain data, no pointers. previous_* is the state
  * one substep of previous_step seconds back and its acceleration (the two-step history of
- * the integrator); previous_step = 0 when there is none. */
+ * the integrator); previous_step = 0 when there is none. What jm_model_advance changes comes
+ * first, up to `excitation` (JM_MOTION_SIZE bytes): it saves and restores only that. */
 typedef struct {
     double time;
     double q[2], qd[2];
     double activation[JM_MUSCLE_COUNT];
-    double excitation[JM_MUSCLE_COUNT];
-    double external_force[3];   /* [N], ground frame, at the point external_force_point */
     double previous_q[2], previous_qd[2], previous_qdd[2];
     double previous_activation[JM_MUSCLE_COUNT];
     double previous_step;
+    double excitation[JM_MUSCLE_COUNT];
+    double external_force[3];   /* [N], ground frame, at the point external_force_point */
     jm_parameters parameters;
 } jm_state;
+
+#define JM_MOTION_SIZE offsetof(jm_state, excitation)
 
 typedef struct {
     double qdd[2];

@@ -75,9 +75,9 @@ static int get_vector(const jm_outputs *out, unsigned int reference, double *val
     return 0;
 }
 
-static int get_state_value(jm_state *st, unsigned int reference, double *value)
+/* The value of a variable the state holds (time, coordinates, inputs), else -1. */
+static int get_state_value(const jm_state *st, unsigned int reference, double *value)
 {
-    const jm_parameter *p;
     switch (reference) {
     case JM_VR_TIME: *value = st->time; return 0;
     case JM_VR_OPENING: *value = st->q[0]; return 0;
@@ -94,21 +94,24 @@ static int get_state_value(jm_state *st, unsigned int reference, double *value)
         *value = st->external_force[reference - JM_VR_EXTERNAL_FORCE];
         return 0;
     }
-    p = parameter_of(reference);
-    if (!p) return -1;
-    *value = *parameter_value(&st->parameters, p);
-    return 0;
+    return -1;
 }
 
 int jm_get_real(jm_model *model, unsigned int reference, double *value, char *message, size_t size)
 {
-    int reaction = in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3);
+    const jm_parameter *p;
     if (get_state_value(&model->state, reference, value) == 0) return 0;
-    if (!is_output(reference)) {
+    if (in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3)) {
+        return get_vector(jm_model_reactions(model), reference, value);
+    }
+    if (is_output(reference)) return get_vector(jm_model_outputs(model), reference, value);
+    p = parameter_of(reference);
+    if (!p) {
         snprintf(message, size, "value reference %u is not a variable of this FMU", reference);
         return -1;
     }
-    return get_vector(reaction ? jm_model_reactions(model) : jm_model_outputs(model), reference, value);
+    *value = *parameter_value(&model->state.parameters, p);
+    return 0;
 }
 
 /* An excitation outside [0, 1] (its min and max) is clamped with a warning: the FMU handles the
