@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, two_dof_tmj_for
+from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, TwoDofTmj, two_dof_tmj_for
 from jawport.models.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.porting.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
@@ -257,6 +257,25 @@ def _muscle_parameters(ported: PortedMuscle) -> MuscleParameters:
                             p.activation_time_constant_s, p.deactivation_time_constant_s)
 
 
+def _gravity_si(model) -> tuple[float, Vec3]:
+    """Magnitude (m/s^2) and direction of the model's gravity in the SI frame."""
+    gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
+    magnitude = float(np.linalg.norm(gravity))
+    return magnitude, _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0)
+
+
+def _parameters(ported: PortedModel, tmj: TwoDofTmj, internal_step_s: float, max_substeps: int) -> JawParameters:
+    """The defaults of the FMU parameters: the ported model's, the TMJ's and the integrator's."""
+    damping = tmj.jaw_damping
+    first = millard_muscle(ported.muscles[0].millard) if ported.muscles else None
+    return JawParameters(
+        _gravity_si(ported.source)[0], float(damping.translational_n_s_per_m), float(damping.rotational_n_m_s_per_rad),
+        internal_step_s, float(first.minimum_activation) if first else 0.0, float(max_substeps),
+        _vec(point_to_si(ported.source.marker("lowerincisor").position_mm)), _law(tmj.opening_law, 1.0),
+        _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path), tmj.path.length_mm * MM_TO_M,
+        tuple(_muscle_parameters(m) for m in ported.muscles))
+
+
 def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL_STEP_S,
                   max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> JawConstants:
     """The FMU constants of a ported model with the two-DOF TMJ."""
@@ -268,20 +287,11 @@ def jaw_constants(ported: PortedModel, internal_step_s: float = DEFAULT_INTERNAL
         raise ModelError(f"the dynamic body must be named {JAW_BODY!r}, not {jaw.name!r}")
     tmj = two_dof_tmj_for(model)
     inertia = inertia_to_si(jaw.inertia_kg_mm2)
-    damping = tmj.jaw_damping
-    gravity = vector_to_si(model.gravity_mm_s2) * MM_TO_M
-    magnitude = float(np.linalg.norm(gravity))
     curves: dict[tuple, CurveConstants] = {}
     muscles = tuple(_muscle_data(m, curves) for m in ported.muscles)
-    incisor = _vec(point_to_si(model.marker("lowerincisor").position_mm))
-    parameters = JawParameters(
-        magnitude, float(damping.translational_n_s_per_m), float(damping.rotational_n_m_s_per_rad), internal_step_s,
-        muscles[0].minimum_activation if muscles else 0.0, float(max_substeps), incisor,
-        _law(tmj.opening_law, 1.0), _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path),
-        tmj.path.length_mm * MM_TO_M, tuple(_muscle_parameters(m) for m in ported.muscles))
     return JawConstants(
         model.name, jaw.mass_kg, _vec(point_to_si(jaw.com_mm)), float(inertia[2, 2]), float(inertia[0, 2]),
-        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), _vec(point_to_si(damping.point_mm)),
+        float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), _vec(point_to_si(tmj.jaw_damping.point_mm)),
         _vec(point_to_si(model.marker("ltmj").position_mm)), _vec(point_to_si(model.marker("rtmj").position_mm)),
-        incisor, _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0), muscles, tuple(curves.values()),
-        parameters)
+        _vec(point_to_si(model.marker("lowerincisor").position_mm)), _gravity_si(model)[1], muscles,
+        tuple(curves.values()), _parameters(ported, tmj, internal_step_s, max_substeps))

@@ -395,6 +395,10 @@ def test_a_step_needing_more_than_max_substeps_is_discarded_and_leaves_the_state
                    phrases=("needs 21 substeps", "max_substeps = 20", "step discarded, state unchanged"))
     assert np.array_equal(item.get(names), before)
     if version == 2:  # stepFailed: fmi2DoStep only after fmi2SetFMUstate
+        from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+        assert item.fmu.getRealStatus(fmi2LastSuccessfulTime) == before[0]
+        assert not item.fmu.getBooleanStatus(fmi2Terminated)
         assert status_of(item.step, 0.02, 0.01) == ERROR
         item.set_state(state)
     item.step(0.02, 0.01)
