@@ -1,7 +1,10 @@
 """The ported jaw as an FMI 2.0 / 3.0 co-simulation FMU generated as C99 source.
 
-:mod:`jawport.fmu.constants` takes the numbers from a ported model, :mod:`jawport.fmu.c_source`
-writes the C files (with the fixed model and FMI layers of ``c/``),
-:mod:`jawport.fmu.model_description` the XML, :mod:`jawport.fmu.build` compiles and zips, and
-:mod:`jawport.fmu.command` is ``jawport fmu build``.
+:mod:`jawport.fmu.constants` takes the numbers from a ported model (fixed data and the
+parameters' defaults), :mod:`jawport.fmu.variables` lays out the variables (inputs: muscle
+excitations and an external force; parameters: muscle, joint, damping and integrator
+constants; outputs), :mod:`jawport.fmu.c_source` writes the C files (with the fixed model and
+FMI layers of ``c/``, which hold the FMI state machines), :mod:`jawport.fmu.model_description`
+the XML, :mod:`jawport.fmu.build` compiles and zips, and :mod:`jawport.fmu.command` is
+``jawport fmu build``.
 """
