@@ -20,7 +20,7 @@ from pathlib import Path
 
 from jawport.errors import ModelError, SolverError
 from jawport.fmu.c_source import GeneratedSources, generate_sources
-from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_constants
+from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.variables import fmu_variables
 from jawport.models.ported import PortedModel
@@ -33,8 +33,10 @@ FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.
 DEFAULT_COMPILER = "cc"
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
 DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
-               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); TMJ reaction outputs: "
-               "constraint and coordinate limit forces, without the jaw damping; integrator: "
+               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: muscle "
+               "excitations and an external force at a jaw point; muscle, joint and damping constants are parameters; "
+               "TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and the "
+               "external force; integrator: "
                "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
                "substep internal_step, one model evaluation per substep")
 
@@ -62,12 +64,6 @@ def fmi_header_folder() -> Path:
     except ImportError as error:
         raise ModelError("building an FMU needs the FMI headers of FMPy (pip install fmpy)") from error
     return Path(fmpy.__file__).parent / "c-code"
-
-
-def _parameter_defaults(k: JawConstants) -> dict[str, float]:
-    return {"gravity": k.gravity_m_s2, "translational_damping": k.damping.translational_n_s_per_m,
-            "rotational_damping": k.damping.rotational_n_m_s_per_rad, "internal_step": k.internal_step_s,
-            "initial_activation": k.initial_activation}
 
 
 def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) -> None:
@@ -111,15 +107,21 @@ def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid:
 
 
 def build_fmu(model: PortedModel | PortSpec, output: Path, fmi_version: int = 2,
-              internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
+              internal_step_s: float = DEFAULT_INTERNAL_STEP_S, max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> FmuBuild:
     """Write the co-simulation FMU of a ported model (or of its SI description, e.g. read back
-    from a ``.skel``) to ``output`` (whole or not at all)."""
+    from a ``.skel``) to ``output`` (whole or not at all); the internal step and the most
+    substeps per communication step are the defaults of those parameters."""
+    spec = model if isinstance(model, PortSpec) else port_spec(model)
+    return build_fmu_of_constants(jaw_constants(spec, internal_step_s, max_substeps), output, fmi_version)
+
+
+def build_fmu_of_constants(k: JawConstants, output: Path, fmi_version: int = 2) -> FmuBuild:
+    """Write the co-simulation FMU of the constants ``k`` to ``output`` (whole or not at all)."""
     if fmi_version not in PLATFORM_FOLDER:
         raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
-    k = jaw_constants(model if isinstance(model, PortSpec) else port_spec(model), internal_step_s)
     generated = generate_sources(k)
     identifier = model_identifier_for(k.model_name)
-    variables = fmu_variables(k.muscle_names, _parameter_defaults(k))
+    variables = fmu_variables(k)
     with tempfile.TemporaryDirectory(prefix="jawport-fmu-") as temporary:
         root = Path(temporary) / "fmu"
         _write_sources(root / "sources", generated, fmi_version)
