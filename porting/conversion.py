@@ -53,6 +53,12 @@ class Conversion:
     def artisynth(self) -> str:
         return self.manifest["artisynth"]
 
+    @property
+    def passive_lengths_mm(self) -> dict[str, float] | None:
+        """The passive-opening lengths the conversion ported from (muscle name -> mm)."""
+        lengths = self.manifest.get("passive_opening_lengths_mm")
+        return None if lengths is None else {name: float(value) for name, value in lengths.items()}
+
 
 def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict[str, str] | None = None) -> Conversion:
     """Write every output of one conversion into ``output``, whole or not at all."""

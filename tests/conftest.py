@@ -53,6 +53,16 @@ def passive_lengths(model):
 
 
 @pytest.fixture(scope="session")
+def converted_folder(tmp_path_factory) -> Path:
+    """What ``jawport convert -o OUT`` writes (the embedded model, its defaults); read-only for tests."""
+    from jawport.cli import main
+
+    out = tmp_path_factory.mktemp("convert") / "out"
+    assert main(["convert", "-o", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="session")
 def thesis_port(model, passive_lengths):
     """What ``jawport convert`` ports by default: the thesis workflow, two-DOF TMJ."""
     from jawport.porting.methods.catalogue import port

@@ -27,10 +27,8 @@ def run_cli(*arguments: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def converted(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("convert") / "out"
-    assert main(["convert", "-o", str(out)]) == 0
-    return out
+def converted(converted_folder) -> Path:
+    return converted_folder
 
 
 def assert_one_line_error(stderr: str, path: Path, line: int) -> None:

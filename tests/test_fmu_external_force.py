@@ -27,15 +27,14 @@ INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
 
 
 @pytest.fixture(scope="module")
-def conversion(tmp_path_factory):
-    """The .osim of ``jawport convert`` and the FMUs (FMI 2 and 3) of ``jawport fmu build``."""
-    folder = tmp_path_factory.mktemp("converted")
-    assert main(["convert", "-o", str(folder / "model")]) == 0
+def conversion(converted_folder, tmp_path_factory):
+    """The .osim of ``jawport convert`` and the FMUs (FMI 2 and 3) ``jawport fmu build`` makes of it."""
+    folder = tmp_path_factory.mktemp("fmus")
     fmus = {}
     for version in (2, 3):
         fmus[version] = folder / f"jaw{version}.fmu"
-        assert main(["fmu", "build", "--fmi", str(version), "-o", str(fmus[version])]) == 0
-    return folder / "model" / "hannam2008.osim", fmus
+        assert main(["fmu", "build", str(converted_folder), "--fmi", str(version), "-o", str(fmus[version])]) == 0
+    return converted_folder / "hannam2008.osim", fmus
 
 
 def _ramp_signal():

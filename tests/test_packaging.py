@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -18,11 +19,18 @@ PACKAGE_FOLDERS = {"jawport": "jawport", "porting": "jawport/porting", "models":
 BUILD_NOISE = ("warning", "deprecat", "!!")
 
 
+SOURCE_NOISE = shutil.ignore_patterns(".git", ".venv", "out", "build", "dist", "*.egg-info", "__pycache__",
+                                      ".pytest_cache", "*.fmu", "*.so")
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> tuple[Path, str]:
+    """The wheel pip builds from a copy of the sources (a build leaves nothing in the repository)."""
+    source = tmp_path_factory.mktemp("source") / "jawport"
+    shutil.copytree(REPOSITORY, source, ignore=SOURCE_NOISE)
     folder = tmp_path_factory.mktemp("dist")
     built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", str(folder),
-                            str(REPOSITORY)], capture_output=True, text=True, cwd=folder)
+                            str(source)], capture_output=True, text=True, cwd=folder)
     assert built.returncode == 0, built.stderr
     (path,) = folder.glob("jawport-*.whl")
     return path, built.stdout + built.stderr

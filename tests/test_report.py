@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import shutil
 import tempfile
 from importlib import metadata
 from pathlib import Path
@@ -34,10 +35,13 @@ def _run_report(tmp: Path, *arguments: str) -> tuple[int, dict, Path]:
 
 
 @pytest.fixture(scope="module")
-def built():
+def built(converted_folder):
+    """The quick report beside a conversion, as ``make run`` makes it: it uses the converted models."""
     # a folder of its own: pytest's shared temporary root is pruned by concurrent pytest runs
     with tempfile.TemporaryDirectory(prefix="jawport-test-report.") as folder:
-        code, document, out = _run_report(Path(folder))
+        converted = Path(folder) / "out"
+        shutil.copytree(converted_folder, converted)
+        code, document, out = _run_report(Path(folder), "--converted", str(converted))
         assert code == 0
         yield document, out
 
@@ -109,15 +113,25 @@ def test_summary_matches_the_model_and_the_installed_tools(sections, model):
         assert summary["tool_versions"][tool] == metadata.version(tool)
 
 
-def test_summary_manifest_is_the_one_convert_writes(sections, ported, tmp_path):
+def test_summary_manifest_is_the_conversions(sections, built):
+    manifest = _present(sections, "summary", "manifest")
+    converted = Path(built[0]["converted_dir"])
+    assert manifest["source"] == str(converted / "manifest.json")
+    assert manifest["content"] == json.loads((converted / "manifest.json").read_text())
+
+
+def test_without_a_conversion_the_summary_manifest_is_the_one_convert_writes(ported, tmp_path):
     from jawport.porting.conversion import MANIFEST, convert
 
-    manifest = _present(sections, "summary", "manifest")
-    convert(ported, hannam2008_folder(), tmp_path)
-    expected = json.loads((tmp_path / MANIFEST).read_text())
+    code, document, _ = _run_report(tmp_path, "--only", "summary")
+    assert code == 0
+    manifest = document["sections"]["summary"]["manifest"]
+    convert(ported, hannam2008_folder(), tmp_path / "converted")
+    expected = json.loads((tmp_path / "converted" / MANIFEST).read_text())
     assert manifest["source"] == "computed"
     assert manifest["content"]["approximations"] == expected["approximations"]
     assert manifest["content"]["inputs"] == expected["inputs"]
+    assert manifest["content"]["passive_opening_lengths_mm"] == expected["passive_opening_lengths_mm"]
 
 
 # ---------------------------------------------------------------- Appendix A
@@ -326,7 +340,7 @@ def test_passive_stiffness_rmse_is_the_rms_distance_of_the_reported_paths(sectio
     for key in ("fit", "thesis_workflow"):
         distance = np.linalg.norm(np.array(stiffness[key]["incisor_mm"]) - replica, axis=1)
         assert stiffness[key]["rmse_3d_mm"] == pytest.approx(float(np.sqrt(np.mean(distance**2))), rel=1e-9)
-    assert len(stiffness["times_s"]) == replica.shape[0] and stiffness["times_s"][-1] == pytest.approx(10.0)
+    assert len(stiffness["times_s"]) == replica.shape[0] and stiffness["times_s"][-1] == pytest.approx(QUICK.stiffness_duration_s)
 
 
 # ---------------------------------------------------------------- inverse and timings
@@ -465,8 +479,8 @@ def test_report_from_a_broken_partial_output_folder_names_what_is_missing(tmp_pa
     assert "manifest.json is not readable JSON" in html
 
 
-def test_report_beside_a_conversion_reads_its_manifest(tmp_path, capsys):
-    assert main(["convert", "-o", str(tmp_path / "out")]) == 0
+def test_report_beside_a_conversion_reads_its_manifest(converted_folder, tmp_path, capsys):
+    shutil.copytree(converted_folder, tmp_path / "out")
     code = main(["report", "--quick", "--no-progress", "--only", "summary", "-o", str(tmp_path / "out" / "report")])
     assert code == 0
     document = json.loads((tmp_path / "out" / "report" / "report.json").read_text())

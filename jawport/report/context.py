@@ -30,6 +30,7 @@ class ReportSettings:
     maximal_duration_s: float = 1.0
     lateral_duration_s: float = 0.5
     timing_duration_s: float = 1.0
+    stiffness_duration_s: float = 10.0
     report_step_s: float = 0.005
     inverse_step_s: float = 0.01
 
@@ -37,6 +38,7 @@ class ReportSettings:
     def quick(cls) -> "ReportSettings":
         return cls(opening_samples=11, force_length_samples=41, passive_duration_s=0.3,
                    maximal_duration_s=0.3, lateral_duration_s=0.2, timing_duration_s=0.2,
+                   stiffness_duration_s=1.0,
                    inverse_step_s=0.05)
 
 
@@ -79,9 +81,12 @@ class ReportContext:
 
     @cached_property
     def passive_lengths_mm(self):
-        """Muscle lengths after the passive opening, as ``jawport convert`` finds them."""
+        """Muscle lengths after the passive opening, as ``jawport convert`` finds them (the
+        conversion's, recorded in its manifest, when the report is given one)."""
         from jawport.porting.methods.passive_opening import passive_opening_lengths
 
+        if self.conversion is not None and self.conversion.passive_lengths_mm is not None:
+            return self.conversion.passive_lengths_mm
         began = time.perf_counter()
         lengths = passive_opening_lengths(self.model)
         self.measured_s["passive_opening_lengths"] = time.perf_counter() - began

@@ -27,9 +27,10 @@ def _track(track) -> dict:
 def compute(context: ReportContext) -> dict:
     from jawport.validation.stiffness import compare_passive_stiffness
 
-    context.note("replica and two OpenSim ports, 10 s each")
+    duration = context.settings.stiffness_duration_s
+    context.note(f"replica and two OpenSim ports, {duration:g} s each")
     result = compare_passive_stiffness(context.model, context.passive_lengths_mm, context.scratch("stiffness"),
-                                       fitted=context.fitted)
+                                       fitted=context.fitted, thesis=context.thesis, duration_s=duration)
     return {"times_s": result.times_s, "replica_incisor_mm": 1e3 * np.asarray(result.replica_incisor_m),
             "replica_final_gape_mm": result.replica_final_gape_mm, "replica_wall_s": result.replica_wall_s,
             "replica_min_distance_mm": result.replica_min_distance_mm,
@@ -46,7 +47,7 @@ def tables(data: dict) -> list:
         note = f"target < {data['fit_target_rmse_mm']:g} mm" if key == "fit" else "reported beside it"
         rows.append((f"OpenSim port, {track['porting_method']}", track["rmse_3d_mm"], track["rmse_vertical_mm"],
                      track["max_distance_mm"], track["final_gape_mm"], note))
-    return [table("passive-stiffness", "Incisor path vs the replica under the incisor load (10 s)",
+    return [table("passive-stiffness", f"Incisor path vs the replica under the incisor load ({data['times_s'][-1]:g} s)",
                   ("model", "RMSE 3D [mm]", "RMSE vertical [mm]", "max distance [mm]", "final gape [mm]", "note"),
                   rows)]
 

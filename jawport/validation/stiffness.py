@@ -106,34 +106,37 @@ def port_track(porting_method: str, incisor_m: np.ndarray, replica_m: np.ndarray
                      float(gape_mm(incisor_m)[-1]), wall_s)
 
 
-def run_opensim_port(ported: PortedModel, folder: Path, report_step_s: float = DEFAULT_REPORT_STEP_S):
+def run_opensim_port(ported: PortedModel, folder: Path, report_step_s: float = DEFAULT_REPORT_STEP_S,
+                     duration_s: float = DURATION_S):
     """Write ``ported`` into ``folder`` and run the stiffness work; (ForwardRun, wall s)."""
     from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.porting.formats.opensim import write_opensim_model
 
     written = write_opensim_model(ported, Path(folder))
     start = time.perf_counter()
-    run = simulate_constant_excitations(written.osim, {}, DURATION_S, report_step_s=report_step_s,
+    run = simulate_constant_excitations(written.osim, {}, duration_s, report_step_s=report_step_s,
                                         markers=(INCISOR,), load=opensim_stiffness_load())
     return run, time.perf_counter() - start
 
 
 def compare_passive_stiffness(model: JawModel, passive_lengths_mm: dict[str, float], folder: Path,
-                              fitted: PortedModel | None = None,
-                              report_step_s: float = DEFAULT_REPORT_STEP_S) -> StiffnessComparison:
+                              fitted: PortedModel | None = None, thesis: PortedModel | None = None,
+                              report_step_s: float = DEFAULT_REPORT_STEP_S,
+                              duration_s: float = DURATION_S) -> StiffnessComparison:
     """Replica, fit-method port and thesis-workflow port on the stiffness work; see the module
     docstring. ``fitted`` (a :func:`~jawport.porting.methods.fit.port_fit` result) is computed
-    when not given; the OpenSim models are written into ``folder/fit`` and ``folder/thesis``."""
+    when not given; the OpenSim models are written into ``folder/fit`` and ``folder/thesis``.
+    A ``duration_s`` shorter than the 10 s of the load covers the start of it only."""
     from jawport.porting.engines.replica import passive_stiffness_run
     from jawport.porting.methods.fit import port_fit
     from jawport.porting.methods.thesis import port_thesis_workflow
 
     fitted = fitted or port_fit(model, passive_lengths_mm)
     start = time.perf_counter()
-    replica = passive_stiffness_run(model, DURATION_S)
+    replica = passive_stiffness_run(model, duration_s)
     replica_wall = time.perf_counter() - start
-    thesis = port_thesis_workflow(model, passive_lengths_mm)
-    runs = {key: run_opensim_port(ported, Path(folder) / key, report_step_s)
+    thesis = thesis or port_thesis_workflow(model, passive_lengths_mm)
+    runs = {key: run_opensim_port(ported, Path(folder) / key, report_step_s, duration_s)
             for key, ported in (("fit", fitted), ("thesis", thesis))}
     times = runs["fit"][0].times_s
     replica_m = frames.point_to_si(replica.trajectories_mm[INCISOR][_samples_at(replica.times_s, times)])

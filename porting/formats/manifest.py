@@ -143,6 +143,7 @@ def model_manifest(ported: PortedModel, model_folder: Path | None = None, spline
         "reader_notes": list(model.notes),
         "porting_method": ported.porting_method,
         "passive_opening_lengths": passive_length_source(ported),
+        "passive_opening_lengths_mm": {m.name: m.passive_opening_length_mm for m in ported.muscles},
         "tmj": tmj_entry(ported.tmj, spline_errors),
         "porting_notes": list(ported.notes),
     }
