@@ -29,10 +29,10 @@ def _model_files(folder: Path | None, scratch: Path) -> tuple[Path, Path]:
         return next(folder.glob("*.osim")), next(folder.glob("*.skel"))
     from jawport.models.shipped import hannam2008_folder
     from jawport.porting.artisynth.model import read_artisynth_model
-    from jawport.porting.formats.skel import write_skel
-    from jawport.porting.methods.thesis import port_thesis_workflow
     from jawport.porting.formats.opensim import write_opensim_model
+    from jawport.porting.formats.skel import write_skel
     from jawport.porting.methods.passive_opening import passive_opening_lengths
+    from jawport.porting.methods.thesis import port_thesis_workflow
 
     model = read_artisynth_model(hannam2008_folder())
     ported = port_thesis_workflow(model, passive_opening_lengths(model))

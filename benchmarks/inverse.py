@@ -31,8 +31,8 @@ def pin_to_one_core() -> None:
 
 
 def time_run(scenario_name: str, solver_name: str):
-    from jawport.inverse.studies.catalogue import build_scenario
     from jawport.inverse.controller import InverseRun, InverseWarning, timed_step
+    from jawport.inverse.studies.catalogue import build_scenario
 
     started = time.perf_counter()
     run = InverseRun(build_scenario(scenario_name), solver=solver_name)

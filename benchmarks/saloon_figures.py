@@ -13,9 +13,8 @@ for the right lateral pterygoid run.
 
 from __future__ import annotations
 
-import dataclasses
-
 import argparse
+import dataclasses
 import math
 import tempfile
 from pathlib import Path
@@ -23,13 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from jawport.joints.saloon import VARIANTS
-from jawport.porting.tmj import saloon_tmj_of
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.catalogue import port
-from jawport.porting.engines.opensim_functions import check_spline_errors
 from jawport.porting.engines.opensim import simulate_constant_excitations
+from jawport.porting.engines.opensim_functions import check_spline_errors
 from jawport.porting.formats.opensim import opensim_document
+from jawport.porting.methods.catalogue import port
+from jawport.porting.tmj import saloon_tmj_of
 
 DRIVES = {"right": {"rip": 1.0, "rsp": 1.0}, "left": {"lip": 1.0, "lsp": 1.0},
           "opening": {"lad": 1.0, "rad": 1.0}, "protrusion": {"lip": 1.0, "rip": 1.0, "lsp": 1.0, "rsp": 1.0}}

@@ -156,7 +156,7 @@ def generated_header(k: JawConstants, guid: str) -> str:
     categories = ", ".join(initialiser(name) for name, _ in LOG_CATEGORIES)
     return ("/* Sizes and value references of the jaw FMU, written by jawport. */\n"
             "#ifndef JAW_GENERATED_H\n#define JAW_GENERATED_H\n\n" + "\n".join(lines)
-            + f"\n/* Log categories by status: warning, discard, error (modelDescription.xml lists them). */"
+            + "\n/* Log categories by status: warning, discard, error (modelDescription.xml lists them). */"
             + f"\n#define JM_LOG_CATEGORY_NAMES {{{categories}}}"
             + f'\n#define JM_GUID "{guid}"\n\n#endif\n')
 

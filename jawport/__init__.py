@@ -10,8 +10,7 @@ and ported model records), ``jawport.joints`` (TMJ specifications), ``jawport.mu
 ``jawport.commands`` (the command line).
 """
 
-from jawport.api import (build_fmu, build_report, convert, load_dart_model, port, read_model, run_inverse,
-                         simulate)
+from jawport.api import build_fmu, build_report, convert, load_dart_model, port, read_model, run_inverse, simulate
 from jawport.version import __version__
 
 __all__ = ["__version__", "read_model", "port", "convert", "simulate", "load_dart_model", "build_fmu",

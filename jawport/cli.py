@@ -11,8 +11,8 @@ import argparse
 import importlib
 import sys
 
-from jawport.version import __version__
 from jawport.errors import JawportError
+from jawport.version import __version__
 
 COMMAND_MODULES = (
     "jawport.commands.convert",

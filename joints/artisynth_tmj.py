@@ -34,14 +34,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jawport.joints.two_dof import CubicPath
+
 CONDYLAR_ANGLE_DEG = 40.0
 LATERAL_WALL_ANGLE_DEG = {"left": -1.0, "right": 1.0}
 POSTERIOR_WALL_OFFSET_MM = 0.0
 BITE_ANGLE_DEG = 10.0
-ARTICULAR_LENGTH_MM = 12.0
-ARTICULAR_DROP_MM = 5.0
-ARTICULAR_START_SLOPE_DEG = -40.0
-ARTICULAR_END_SLOPE_DEG = -10.0
 ARTICULAR_SEGMENTS = 20
 
 
@@ -101,22 +99,11 @@ def _rz(deg: float) -> np.ndarray:
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
-def articular_cubic_coefficients() -> tuple[float, float, float, float]:
-    """(a0, a1, a2, a3) of z(s) = a0 + a1 s + a2 s^2 + a3 s^3, slopes in radians as ArtiSynth."""
-    length = ARTICULAR_LENGTH_MM
-    matrix = np.array([[0, 0, 0, 1], [length**3, length**2, length, 1],
-                       [0, 0, 1, 0], [3 * length**2, 2 * length, 1, 0]], dtype=float)
-    rhs = np.array([0.0, -ARTICULAR_DROP_MM, math.radians(ARTICULAR_START_SLOPE_DEG),
-                    math.radians(ARTICULAR_END_SLOPE_DEG)])
-    a3, a2, a1, a0 = np.linalg.solve(matrix, rhs)
-    return float(a0), float(a1), float(a2), float(a3)
-
-
-def articular_surface(name: str, marker: str, condyle_mm) -> SegmentedSurface:
-    a0, a1, a2, a3 = articular_cubic_coefficients()
-    s = np.linspace(0.0, ARTICULAR_LENGTH_MM, ARTICULAR_SEGMENTS + 1)
+def articular_surface(name: str, marker: str, condyle_mm, path: CubicPath = CubicPath()) -> SegmentedSurface:
+    """ArtiSynth's segments of the articular cubic ``path`` behind the ICP condyle point."""
+    s = np.linspace(0.0, path.length_mm, ARTICULAR_SEGMENTS + 1)
     y = condyle_mm[1] - s
-    z = condyle_mm[2] + a0 + a1 * s + a2 * s**2 + a3 * s**3
+    z = condyle_mm[2] + path.height_mm(s)
     points = np.column_stack([y, z])
     chords = np.diff(points, axis=0)
     # ArtiSynth: normal = u x (D-frame y axis = world -x): (0, -u_z, u_y) in world.
@@ -217,10 +204,3 @@ def signed_distance_mm(surface, points_mm) -> tuple[np.ndarray, np.ndarray]:
     if isinstance(surface, (SegmentedSurface, SegmentArrays)):
         return segmented_distance_mm(surface, points_mm)
     return planar_distance_mm(surface, points_mm)
-
-
-def smooth_articular_height_mm(s_mm) -> np.ndarray:
-    """The smooth cubic z(s) the segments sample (for comparison; not used by the replica)."""
-    a0, a1, a2, a3 = articular_cubic_coefficients()
-    s = np.asarray(s_mm, dtype=float)
-    return a0 + a1 * s + a2 * s**2 + a3 * s**3

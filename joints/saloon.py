@@ -42,6 +42,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
+
 import numpy as np
 
 from jawport.errors import ConversionError

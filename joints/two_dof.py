@@ -103,9 +103,9 @@ class JawDamping:
     ``damping_rotational``.
     """
 
-    point_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    translational_n_s_per_m: float = 403.0
-    rotational_n_m_s_per_rad: float = 1.089
+    point_mm: tuple[float, float, float]
+    translational_n_s_per_m: float
+    rotational_n_m_s_per_rad: float
 
 
 # Protrusion upper soft limit (mm): ArtiSynth has no anterior stop (its last articular plane
@@ -126,12 +126,12 @@ class TwoDofTmj:
     """
 
     centre_mm: tuple[float, float, float]
+    jaw_damping: JawDamping
     path: CubicPath = CubicPath()
     opening_range_rad: tuple[float, float] = (math.radians(-5.0), math.radians(40.0))
     protrusion_range_mm: tuple[float, float] = (0.0, 12.0)
     opening_law: CoordinateForceLaw = CoordinateForceLaw(math.radians(-5.0), math.radians(40.0), 2000.0, 0.0)
     protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, PROTRUSION_UPPER_MM, 50.0, 0.0)
-    jaw_damping: JawDamping = JawDamping()
 
     kind = "two-dof"
     coordinates = (OPENING, PROTRUSION)

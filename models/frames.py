@@ -52,3 +52,10 @@ def body_fixed_xyz(rotation: np.ndarray) -> np.ndarray:
     a = math.atan2(-rotation[1, 2], rotation[2, 2])
     c = math.atan2(-rotation[0, 1], rotation[0, 0])
     return np.array([a, b, c])
+
+
+def gape_mm(incisor_m) -> np.ndarray:
+    """The gape of an incisor path (n x 3, m, SI frame): its vertical opening from the first
+    sample, in mm, positive as the mouth opens (the path's y falls)."""
+    track = np.asarray(incisor_m, dtype=float)
+    return (track[0, 1] - track[:, 1]) / MM_TO_M

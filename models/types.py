@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from jawport.errors import ModelError
 from jawport.models.configuration import JAWMODEL, ArtisynthConfiguration
 
 Vec3 = tuple[float, float, float]
@@ -73,6 +74,15 @@ class PeckParameters:
 
 
 @dataclass(frozen=True)
+class MuscleEnds:
+    """A muscle's attachment on the jaw and on the fixed body it pulls from (world mm at ICP)."""
+
+    jaw_mm: Vec3
+    fixed_mm: Vec3
+    fixed_body: str
+
+
+@dataclass(frozen=True)
 class Muscle:
     """A point-to-point muscle from origin to insertion, both points in world mm at ICP."""
 
@@ -86,6 +96,14 @@ class Muscle:
     insertion_mm: Vec3
     peck: PeckParameters
     pennation_deg: float
+
+    def ends(self, jaw: str = JAW_BODY) -> MuscleEnds:
+        """Which end is on ``jaw`` and which on a fixed body; a muscle must join the two."""
+        if self.insertion_body == jaw and self.origin_body != jaw:
+            return MuscleEnds(self.insertion_mm, self.origin_mm, self.origin_body)
+        if self.origin_body == jaw and self.insertion_body != jaw:
+            return MuscleEnds(self.origin_mm, self.insertion_mm, self.insertion_body)
+        raise ModelError(f"muscle {self.name!r} must join the jaw to a fixed body")
 
     @property
     def rest_length_mm(self) -> float:

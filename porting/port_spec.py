@@ -110,14 +110,9 @@ def _skel_body(body, tmj: Tmj) -> SkelBody:
 
 def _skel_muscle(ported_muscle) -> SkelMuscle:
     muscle = ported_muscle.muscle
-    if muscle.insertion_body == JAW_BODY:
-        fixed_body, fixed, jaw = muscle.origin_body, muscle.origin_mm, muscle.insertion_mm
-    elif muscle.origin_body == JAW_BODY:
-        fixed_body, fixed, jaw = muscle.insertion_body, muscle.insertion_mm, muscle.origin_mm
-    else:
-        raise ConversionError(f"muscle {muscle.name!r} does not attach to the jaw")
-    return SkelMuscle(muscle.name, fixed_body, _tuple3(point_to_si(fixed)),
-                      _tuple3(point_to_si(jaw)), ported_muscle.millard)
+    ends = muscle.ends(JAW_BODY)
+    return SkelMuscle(muscle.name, ends.fixed_body, _tuple3(point_to_si(ends.fixed_mm)),
+                      _tuple3(point_to_si(ends.jaw_mm)), ported_muscle.millard)
 
 
 def port_spec(ported: PortedModel) -> PortSpec:

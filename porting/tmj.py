@@ -14,8 +14,7 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.joints.artisynth_tmj import ArtisynthTmj, artisynth_tmj
-from jawport.joints.saloon import (DEFAULT_BLEND_WIDTH_RAD, DEFAULT_LATERAL_RANGE_RAD, VARIANTS, SaloonTmj,
-                                   saloon_tmj)
+from jawport.joints.saloon import DEFAULT_BLEND_WIDTH_RAD, DEFAULT_LATERAL_RANGE_RAD, VARIANTS, SaloonTmj, saloon_tmj
 from jawport.joints.two_dof import CubicPath, JawDamping, TwoDofTmj
 from jawport.models.types import JawModel
 

@@ -12,10 +12,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import BAD_INPUTS, FIXTURES, model_folder_with
 
 from jawport.cli import main
-
-from conftest import BAD_INPUTS, FIXTURES, model_folder_with
 
 SUBPROCESS_CASES = ("original_body_list", "landmark_not_a_number", "pennation_90_degrees")
 SCRIPT = Path(sys.executable).parent / "jawport"

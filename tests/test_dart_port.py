@@ -5,19 +5,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import opensim
 import pytest
 
 from jawport.cli import main
 from jawport.muscles.millard import tendon_force_n
+from jawport.porting.formats.storage import read_storage
 from jawport.validation.engines import (
     OPENER_SET,
     compare_opensim_and_dart,
     maximal_gape_table,
 )
-from jawport.porting.formats.storage import read_storage
-
-import dartpy as dart
-import opensim
 
 RMSE_TOLERANCE_MM = 0.5
 FINAL_GAPE_TOLERANCE_MM = 0.5
@@ -36,8 +34,8 @@ def ported(thesis_port):
 
 @pytest.fixture(scope="module")
 def written(ported, tmp_path_factory):
-    from jawport.porting.formats.skel import write_skel
     from jawport.porting.formats.opensim import write_opensim_model
+    from jawport.porting.formats.skel import write_skel
 
     opensim.Logger.setLevelString("warn")
     folder = tmp_path_factory.mktemp("port")

@@ -6,20 +6,23 @@ passive opening and the one maximal opening are shared by module fixtures.
 
 from __future__ import annotations
 
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
 import pytest
 
 from jawport.errors import ModelError
 from jawport.joints.artisynth_tmj import segment_arrays, signed_distance_mm
-from jawport.porting.tmj import artisynth_tmj_of
 from jawport.muscles.peck import peck_force_n
 from jawport.porting.engines import replica
-from jawport.porting.methods.thesis import port_thesis_workflow
 from jawport.porting.formats.muscle_table import appendix_a_passive_lengths_mm, read_thesis_appendix_a
 from jawport.porting.methods.passive_opening import (
-    PassiveOpeningSettings, passive_opening, pose_matching_lengths, static_rest)
-
-import dartpy  # noqa: F401 - a test dependency: its absence fails the run
+    PassiveOpeningSettings,
+    passive_opening,
+    pose_matching_lengths,
+    static_rest,
+)
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.tmj import artisynth_tmj_of
 
 CONDYLE_SURFACES = ("LTMJ", "RTMJ", "LPOST", "RPOST", "LLTRL", "RLTRL")
 PENETRATION_LIMIT_MM = 0.1

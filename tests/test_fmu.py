@@ -204,8 +204,8 @@ RETRACTORS = {"lpt": 1.0, "rpt": 1.0, "lad": 1.0, "rad": 1.0}
 
 def _reaction_run(fmus, ported, excitations):
     """TMJ forces and what the test rebuilds from the coordinates: COM, muscle pulls, jaw damping force."""
-    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.models.frames import point_to_si
+    from jawport.porting.tmj import two_dof_tmj_of
 
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
              *(f"tmj_{side}_force_{axis}" for side in ("left", "right") for axis in "xyz"),
@@ -307,9 +307,9 @@ def fibre_damped(ported, tmp_path_factory):
 
 @pytest.mark.parametrize("fibres", ["port", "fibre-damped"])
 def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmus, ported, fibres):
-    from jawport.porting.tmj import two_dof_tmj_of
-    from jawport.muscles.millard import millard_muscle, tendon_force_n
     from jawport.models.frames import point_to_si
+    from jawport.muscles.millard import millard_muscle, tendon_force_n
+    from jawport.porting.tmj import two_dof_tmj_of
 
     model, build = (ported, fmus[2]) if fibres == "port" else request.getfixturevalue("fibre_damped")
     path = build.path
@@ -536,8 +536,15 @@ class _Slave:
         identifier = self.description.coSimulation.modelIdentifier
         token = self.description.guid
         if self.version == 2:
-            from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                FMU2Slave,
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
             from fmpy.logging import addLoggerProxy
 
             self.callbacks = fmi2CallbackFunctions()

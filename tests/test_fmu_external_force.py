@@ -57,6 +57,7 @@ def _incisor(result) -> np.ndarray:
 
 def _opensim_incisor(osim_path) -> np.ndarray:
     import opensim  # noqa: F401 - a test dependency
+
     from jawport.porting.engines.opensim import MarkerLoad, simulate_constant_excitations
 
     load = MarkerLoad("lowerincisor", RAMP_TIMES_S, tuple((0.0, f, 0.0) for f in RAMP_FORCE_Y_N))

@@ -104,8 +104,8 @@ def test_muscle_parameters_set_through_fmpy_equal_an_fmu_of_the_changed_model(po
 def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
     """The constants the C code derives at initialization (fibre width, shortest fibre, inverse
     time constants) are those of jawport.muscles.millard for the changed parameters too."""
-    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.muscles.millard import millard_muscle, tendon_force_n
+    from jawport.porting.tmj import two_dof_tmj_of
 
     model = _changed_model(ported)
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
@@ -153,8 +153,8 @@ def _changed_joint(k, tmj):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(ported, fmus, tmp_path, version):
-    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.models.frames import point_to_si
+    from jawport.porting.tmj import two_dof_tmj_of
 
     k, values, tmj = _changed_joint(jaw_constants(port_spec(ported)), two_dof_tmj_of(ported.source))
     changed = build_fmu_of_constants(k, tmp_path / "changed.fmu", version)

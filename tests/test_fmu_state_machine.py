@@ -54,8 +54,15 @@ class Instance:
     def _instantiate(self, logging):
         identifier = self.description.coSimulation.modelIdentifier
         if self.version == 2:
-            from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                   fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                FMU2Slave,
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
             from fmpy.logging import addLoggerProxy
 
             self.callbacks = fmi2CallbackFunctions()

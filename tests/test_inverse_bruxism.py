@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import warnings
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
+import pytest
 
 from jawport.inverse.controller import InverseWarning, run_inverse  # noqa: E402
 from jawport.inverse.studies.bruxism import CASES, INITIATION_S, POSTERIOR_NAME, bruxism_scenario  # noqa: E402

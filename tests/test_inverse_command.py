@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
+import pytest
 
 from jawport.cli import main  # noqa: E402
 from jawport.porting.formats.storage import read_storage  # noqa: E402

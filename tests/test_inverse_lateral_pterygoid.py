@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
+import pytest
 
 from jawport.inverse.controller import run_inverse  # noqa: E402
 from jawport.inverse.studies.lateral_pterygoid import COMPARTMENT_NAMES, lateral_pterygoid_scenario  # noqa: E402

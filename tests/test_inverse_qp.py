@@ -5,18 +5,19 @@ from __future__ import annotations
 import dataclasses
 import warnings
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
-
+import numpy as np
+import pytest
 from cvxpy.reductions.solvers.solving_chain import SolvingChain  # noqa: E402
 
 from jawport.errors import ModelError  # noqa: E402
 from jawport.inverse.controller import InverseRun, InverseWarning, run_inverse  # noqa: E402
 from jawport.inverse.scenario import (  # noqa: E402
-    ForceBound, ForceTarget, LinearPrecondition, MovementTarget,
+    ForceBound,
+    ForceTarget,
+    LinearPrecondition,
+    MovementTarget,
 )
 from jawport.inverse.studies.toy import toy_scenario  # noqa: E402
 

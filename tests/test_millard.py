@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import opensim
 import pytest
 
-from jawport.muscles import millard
 from jawport.models.ported import MillardParameters
-
-import opensim
+from jawport.muscles import millard
 
 CURVE_TOLERANCE = 1e-6
 MUSCLE_TOLERANCE = 0.01

@@ -5,20 +5,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import opensim
 import pytest
 from lxml import etree
 
 from jawport.errors import ModelError
-from jawport.porting.tmj import two_dof_tmj_of
-from jawport.models.shipped import hannam2008_folder
 from jawport.models import frames
-from jawport.porting.artisynth.model import read_artisynth_model
+from jawport.models.shipped import hannam2008_folder
 from jawport.muscles.geometry import moment_arm, moment_arms_over_opening
-from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.engines.opensim import simulate_constant_excitations
 from jawport.porting.formats.opensim import OPENING, PROTRUSION, write_opensim_model
-
-import opensim
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.tmj import two_dof_tmj_of
 
 # Fact sheet (shared/artisynth_dynjaw/README.md): values as written in JawModel.java, then
 # rotated by -90 degrees about z into the model frame.

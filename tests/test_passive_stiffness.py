@@ -5,17 +5,16 @@ from __future__ import annotations
 
 import math
 
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
+import opensim
 import pytest
 
 from jawport.errors import ModelError
 from jawport.models import frames
-from jawport.porting.engines.replica import stiffness_test_load
 from jawport.porting.engines.opensim import MarkerLoad, marker_load_force, simulate_constant_excitations
+from jawport.porting.engines.replica import stiffness_test_load
 from jawport.validation.stiffness import compare_passive_stiffness, opensim_stiffness_load
-
-import opensim
-import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 RMSE_LIMIT_MM = 2.0
 

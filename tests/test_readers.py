@@ -6,17 +6,16 @@ import re
 
 import numpy as np
 import pytest
+from conftest import BAD_INPUTS, model_folder_with
 
 from jawport.errors import ConversionError
-from jawport.porting.tmj import two_dof_tmj_of
 from jawport.models.shipped import hannam2008_folder
+from jawport.muscles.geometry import muscle_lengths_mm
 from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.artisynth.readers import read_landmarks
-from jawport.muscles.geometry import muscle_lengths_mm
-from jawport.porting.methods.thesis import port_thesis_workflow
 from jawport.porting.formats.muscle_table import read_thesis_appendix_a
-
-from conftest import BAD_INPUTS, model_folder_with
+from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.porting.tmj import two_dof_tmj_of
 
 
 @pytest.fixture(scope="module")

@@ -172,8 +172,8 @@ def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
 
 
 def test_neutral_lengths_and_moment_arms_are_muscle_geometry_s(sections, model):
-    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.muscles.geometry import moment_arm, muscle_length_mm
+    from jawport.porting.tmj import two_dof_tmj_of
 
     geometry = _present(sections, "muscle_geometry")
     openings = geometry["opening_rad"]
@@ -263,8 +263,8 @@ def test_opensim_and_fmu_runs_are_the_capabilities_own(sections, built):
 
 def test_fit_port_runs_are_the_fitted_models_own(sections, model, fit_port, tmp_path):
     from jawport.models import frames
-    from jawport.porting.engines.replica import simulate
     from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.engines.replica import simulate
     from jawport.porting.formats.opensim import write_opensim_model
 
     forward = _present(sections, "forward", "passive_opening")

@@ -6,19 +6,17 @@ import dataclasses
 import math
 
 import numpy as np
+import opensim
 import pytest
 
 from jawport.errors import ConversionError
 from jawport.joints.saloon import BlendRamp
-from jawport.porting.tmj import saloon_tmj_of
 from jawport.models import frames
-
-import opensim
-
-from jawport.porting.engines.opensim_functions import check_spline_errors  # noqa: E402
-from jawport.porting.formats.opensim_saloon import refuse_coupler_functions  # noqa: E402
 from jawport.porting.engines.opensim import simulate_constant_excitations  # noqa: E402
+from jawport.porting.engines.opensim_functions import check_spline_errors  # noqa: E402
 from jawport.porting.formats.opensim import opensim_document  # noqa: E402
+from jawport.porting.formats.opensim_saloon import refuse_coupler_functions  # noqa: E402
+from jawport.porting.tmj import saloon_tmj_of
 
 VARIANTS = ("saloon", "saloon-path")
 RIGHT_PTERYGOID = {"rip": 1.0, "rsp": 1.0}
@@ -235,7 +233,12 @@ def test_conversion_writes_both_engines_models_and_records_the_approximation(con
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_dart_saloon_door_follows_opensim_within_0_5_mm_rmse(runs, converted, variant):
-    from jawport.porting.engines.dart_saloon import DartSaloon, coupling_error_rad, kinematic_error_m, simulate_dart_saloon
+    from jawport.porting.engines.dart_saloon import (
+        DartSaloon,
+        coupling_error_rad,
+        kinematic_error_m,
+        simulate_dart_saloon,
+    )
 
     dart_model = DartSaloon.from_skel(converted[variant].skel)
     assert dart_model.saloon.variant == variant

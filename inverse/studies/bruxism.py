@@ -34,14 +34,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jawport.inverse.scenario import (
+    ForceTarget,
+    FrictionSpec,
+    InverseScenario,
+    LinearPrecondition,
+    MovementTarget,
+    Regularisation,
+)
 from jawport.inverse.studies.jaw import (
-    bite_plane, jaw_body, jaw_muscle, marker_m, sagittal_normal, tmj_planes,
+    bite_plane,
+    jaw_body,
+    jaw_muscle,
+    marker_m,
+    sagittal_normal,
+    tmj_planes,
 )
 from jawport.inverse.studies.lateral_path import bite_constrained_pose, point_track, pose_series
-from jawport.inverse.scenario import (
-    ForceTarget, FrictionSpec, InverseScenario, LinearPrecondition, MovementTarget, Regularisation,
-)
-from jawport.models.types import JawModel
+from jawport.models.types import INCISOR, LEFT_CONDYLE, JawModel
 
 INITIATION_S = 0.3
 MOVEMENT_S = 0.7
@@ -95,7 +105,7 @@ def excursion_profile(outwards: bool):
 
 
 def lateral_poses(model: JawModel, tooth_marker: str, excursions: np.ndarray):
-    pivot, incisor = marker_m(model, "ltmj"), marker_m(model, "lowerincisor")
+    pivot, incisor = marker_m(model, LEFT_CONDYLE), marker_m(model, INCISOR)
     planes = [(marker_m(model, "rtmj"), sagittal_normal(40.0)),
               (marker_m(model, tooth_marker), sagittal_normal(10.0))]
     return pose_series(lambda s, guess: bite_constrained_pose(pivot, planes, incisor, s, guess), excursions)
@@ -108,7 +118,7 @@ def bruxism_scenario(model: JawModel, case_name: str, step_s: float = 0.01, l2: 
     excursions = np.linspace(0.0, EXCURSION_M, 11)
     poses = lateral_poses(model, case.tooth_marker, excursions)
     start = poses[0] if case.outwards else poses[-1]
-    incisor = marker_m(model, "lowerincisor")
+    incisor = marker_m(model, INCISOR)
     track = point_track(poses, excursions, incisor)
     excursion = excursion_profile(case.outwards)
     constraints = (*tmj_planes(model, start), bite_plane(BITE_NAME, marker_m(model, case.tooth_marker), start))

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.inverse.scenario import MuscleSpec, PlaneConstraintSpec, RigidBodySpec
-from jawport.models.types import JawModel, Muscle
+from jawport.joints.artisynth_tmj import CONDYLAR_ANGLE_DEG
 from jawport.models.frames import inertia_to_si, point_to_si, vector_to_si
+from jawport.models.types import JawModel, Muscle
 
-ARTICULAR_ANGLE_DEG = 40.0
 BITE_ANGLE_DEG = 10.0
 GRAVITY_SI_M_S2 = (0.0, -9.8, 0.0)
 
@@ -64,18 +64,15 @@ def jaw_body(model: JawModel, pose: JawPose, gravity: bool, damping: tuple[float
 
 def jaw_muscle(muscle: Muscle, pose: JawPose, name: str | None = None) -> MuscleSpec:
     """A cranium-to-jaw muscle of the neutral model with its insertion moved to ``pose``."""
-    if muscle.origin_body == "jaw":
-        jaw_point, fixed_point = muscle.origin_mm, muscle.insertion_mm
-    else:
-        jaw_point, fixed_point = muscle.insertion_mm, muscle.origin_mm
-    return MuscleSpec(name or muscle.name, tuple(point_to_si(fixed_point)),
-                      tuple(pose.apply(point_to_si(jaw_point))), muscle.peck)
+    ends = muscle.ends()
+    return MuscleSpec(name or muscle.name, tuple(point_to_si(ends.fixed_mm)),
+                      tuple(pose.apply(point_to_si(ends.jaw_mm))), muscle.peck)
 
 
 def tmj_planes(model: JawModel, pose: JawPose) -> tuple[PlaneConstraintSpec, ...]:
     """Left articular, posterior and lateral planes; right articular plane (ICP anchors)."""
     left, right = marker_m(model, "ltmj"), marker_m(model, "rtmj")
-    articular = sagittal_normal(ARTICULAR_ANGLE_DEG)
+    articular = sagittal_normal(CONDYLAR_ANGLE_DEG)
     return (
         _plane("l_articular", pose.apply(left), left, articular),
         _plane("l_posterior", pose.apply(left), left, vector_to_si((0.0, -1.0, 0.0))),

@@ -54,11 +54,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from jawport.inverse.scenario import InverseScenario, MovementTarget, MuscleSpec, Regularisation
 from jawport.inverse.studies.jaw import identity_pose, jaw_body, marker_m, sagittal_normal, scaled_peck, tmj_planes
 from jawport.inverse.studies.lateral_path import point_track, smooth_excursion, turn_about_normal
-from jawport.inverse.scenario import InverseScenario, MovementTarget, MuscleSpec, Regularisation
-from jawport.models.types import JawModel, Muscle
 from jawport.models.frames import point_to_si
+from jawport.models.types import INCISOR, LEFT_CONDYLE, JawModel, Muscle
 
 EXCURSION_M = 9e-3
 MOVE_S = 1.0
@@ -102,7 +102,7 @@ def compartments(model: JawModel) -> tuple[MuscleSpec, ...]:
 
 def incisor_target(model: JawModel):
     """Time (s) -> lower incisor position (m) along the admissible 9 mm left excursion."""
-    pivot, incisor = marker_m(model, "ltmj"), marker_m(model, "lowerincisor")
+    pivot, incisor = marker_m(model, LEFT_CONDYLE), marker_m(model, INCISOR)
     excursions = np.linspace(0.0, EXCURSION_M, 19)
     poses = [turn_about_normal(pivot, sagittal_normal(40.0), incisor, s) for s in excursions]
     track = point_track(poses, excursions, incisor)
@@ -111,8 +111,8 @@ def incisor_target(model: JawModel):
 
 def lateral_pterygoid_scenario(model: JawModel, l2: float = 0.1, l1: float = 0.0,
                                step_s: float = 0.01, duration_s: float = MOVE_S) -> InverseScenario:
-    pose = identity_pose(marker_m(model, "ltmj"))
-    movement = MovementTarget(tuple(marker_m(model, "lowerincisor")), incisor_target(model),
+    pose = identity_pose(marker_m(model, LEFT_CONDYLE))
+    movement = MovementTarget(tuple(marker_m(model, INCISOR)), incisor_target(model),
                               velocity_scale=1e3, position_gain_per_s=1.0 / step_s)
     return InverseScenario(
         name="lateral-pterygoid", body=jaw_body(model, pose, gravity=False, damping=DAMPING),

@@ -16,8 +16,14 @@ from __future__ import annotations
 import numpy as np
 
 from jawport.inverse.scenario import (
-    ForceTarget, InverseScenario, LinearMuscleLaw, MovementTarget, PlaneConstraintSpec,
-    Regularisation, RigidBodySpec, MuscleSpec,
+    ForceTarget,
+    InverseScenario,
+    LinearMuscleLaw,
+    MovementTarget,
+    MuscleSpec,
+    PlaneConstraintSpec,
+    Regularisation,
+    RigidBodySpec,
 )
 
 ORIGIN_DISTANCE_M = 5.0

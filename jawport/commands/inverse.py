@@ -26,9 +26,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from jawport.inverse.studies.catalogue import build_scenario
     from jawport.inverse.controller import InverseWarning, run_inverse
     from jawport.inverse.outputs import write_outputs
+    from jawport.inverse.studies.catalogue import build_scenario
     from jawport.staging import staged_directory
 
     if args.weight is not None and not args.weight >= 0.0:

@@ -10,14 +10,14 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from jawport.version import __version__
-from jawport.staging import staged_directory
 from jawport.report.context import ReportContext, ReportSettings
 from jawport.report.guard import failure_reason, guarded, is_missing, missing
 from jawport.report.jsonable import jsonable, missing_entries
 from jawport.report.plotting import Plot
 from jawport.report.progress import Progress
 from jawport.report.tables import Table
+from jawport.staging import staged_directory
+from jawport.version import __version__
 
 SECTION_MODULES = (
     ("summary", "jawport.report.summary"),

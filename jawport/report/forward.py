@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jawport.models.types import INCISOR
 from jawport.report.context import ReportContext
 from jawport.report.guard import Unavailable, failure_reason, guarded, is_missing, missing
 
@@ -61,7 +62,7 @@ def replica_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
     from jawport.porting.engines.replica import simulate
 
     result = simulate(context.model, scenario.excitations, scenario.duration_s)
-    track = result.trajectories_mm["lowerincisor"]
+    track = result.trajectories_mm[INCISOR]
     return Trajectory(result.times_s, frames.vector_to_si(track - track[0]), "DART replica (Peck, ArtiSynth TMJ)",
                       result)
 
@@ -73,7 +74,7 @@ def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
         return saloon_opensim_trajectory(context, scenario)
     run = simulate_constant_excitations(context.osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), str(context.osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.osim_path), run)
 
 
 def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -84,7 +85,7 @@ def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
         raise Unavailable("not run: the lateral excursion compares the saloon-door ports")
     run = simulate_constant_excitations(context.fit_osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), str(context.fit_osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.fit_osim_path), run)
 
 
 def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -94,7 +95,7 @@ def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajecto
         return saloon_dart_trajectory(context, scenario)
     run = simulate_dart_port(context.dart_port, scenario.excitations, scenario.duration_s,
                              report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), "DART port", run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), "DART port", run)
 
 
 def saloon_opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -104,7 +105,7 @@ def saloon_opensim_trajectory(context: ReportContext, scenario: Scenario) -> Tra
     written = write_opensim_model(context.saloon_ported, context.scratch("saloon"))
     run = simulate_constant_excitations(written.osim, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), "OpenSim saloon-door port", run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), "OpenSim saloon-door port", run)
 
 
 def saloon_dart_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -113,7 +114,7 @@ def saloon_dart_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
     saloon = DartSaloon.from_ported(context.saloon_ported)
     run = simulate_dart_saloon(saloon, scenario.excitations, scenario.duration_s,
                                report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m("lowerincisor"), "DART saloon-door port", run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), "DART saloon-door port", run)
 
 
 def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:

@@ -78,8 +78,8 @@ def bruxism_study(context: ReportContext) -> dict:
 
 
 def _bruxism_case(context: ReportContext, name: str) -> dict:
-    from jawport.inverse.studies.catalogue import regularisation
     from jawport.inverse.studies.bruxism import BITE_NAME, bruxism_scenario
+    from jawport.inverse.studies.catalogue import regularisation
 
     l2, l1 = regularisation(name, "l2", None)
     result, notes = run_recorded(bruxism_scenario(context.model, name, step_s=context.settings.inverse_step_s,

@@ -7,8 +7,8 @@ The table goes between the marker comments ``<!-- results:start -->`` and
 from __future__ import annotations
 
 import json
-from types import MappingProxyType
 from pathlib import Path
+from types import MappingProxyType
 
 from jawport.errors import ConversionError
 

@@ -40,10 +40,10 @@ def conversion_timings(context: ReportContext) -> dict:
 
 def forward_calls(context: ReportContext) -> dict:
     """One zero-argument call per engine, each simulating the passive opening."""
-    from jawport.porting.engines.dart_port import simulate_dart_port
-    from jawport.porting.engines.replica import simulate
-    from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.fmu.simulation import simulate_fmu_incisor
+    from jawport.porting.engines.dart_port import simulate_dart_port
+    from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.engines.replica import simulate
 
     duration, step = context.settings.timing_duration_s, context.settings.report_step_s
     return {

@@ -20,16 +20,17 @@ from pathlib import Path
 
 import numpy as np
 
+from jawport.models import frames
+from jawport.models.types import INCISOR
+
 OPENER_SET = tuple(f"{side}{abbrev}" for abbrev in ("ip", "sp", "ad", "gh") for side in "lr")
 # Maximal gape (mm) of the thesis's references for the opener set at full excitation.
 THESIS_MAXIMAL_GAPE_MM = (("thesis OpenSim port", 44.6), ("ArtiSynth", 38.0), ("literature", 50.0))
-INCISOR = "lowerincisor"
 
 
 def gape_mm(run) -> np.ndarray:
     """Vertical incisor opening (mm) of a run with ``markers_m`` (y up, metres)."""
-    track = run.markers_m[INCISOR]
-    return -(track[:, 1] - track[0, 1]) * 1e3
+    return frames.gape_mm(run.markers_m[INCISOR])
 
 
 @dataclass(frozen=True)

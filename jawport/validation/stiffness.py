@@ -30,11 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.models.ported import PortedModel
-from jawport.models.types import JawModel
 from jawport.models import frames
+from jawport.models.ported import PortedModel
+from jawport.models.types import INCISOR, JawModel
 
-INCISOR = "lowerincisor"
 DURATION_S = 10.0
 # Corners of the replica's stiffness_test_load: 0 N at 0 s, 5 N at 4.5 s, 0 N at 10 s.
 LOAD_CORNERS_S = (0.0, 4.5, 10.0)
@@ -79,16 +78,11 @@ class StiffnessComparison:
 
 def opensim_stiffness_load():
     """The replica's :func:`stiffness_test_load` as an OpenSim marker load (ground frame, N)."""
-    from jawport.porting.engines.replica import stiffness_test_load
     from jawport.porting.engines.opensim import MarkerLoad
+    from jawport.porting.engines.replica import stiffness_test_load
 
     forces = tuple(tuple(float(v) for v in frames.vector_to_si(stiffness_test_load(t))) for t in LOAD_CORNERS_S)
     return MarkerLoad(INCISOR, LOAD_CORNERS_S, forces)
-
-
-def gape_mm(incisor_m: np.ndarray) -> np.ndarray:
-    """Vertical opening (mm, positive down) of an incisor path from its first sample."""
-    return (incisor_m[0, 1] - incisor_m[:, 1]) / frames.MM_TO_M
 
 
 def _samples_at(times_s: np.ndarray, wanted_s: np.ndarray) -> np.ndarray:
@@ -103,7 +97,7 @@ def port_track(porting_method: str, incisor_m: np.ndarray, replica_m: np.ndarray
     distance = np.linalg.norm(difference_mm, axis=1)
     return PortTrack(porting_method, incisor_m, float(np.sqrt(np.mean(distance**2))),
                      float(np.sqrt(np.mean(difference_mm[:, 1] ** 2))), float(distance.max()),
-                     float(gape_mm(incisor_m)[-1]), wall_s)
+                     float(frames.gape_mm(incisor_m)[-1]), wall_s)
 
 
 def run_opensim_port(ported: PortedModel, folder: Path, report_step_s: float = DEFAULT_REPORT_STEP_S,
@@ -143,5 +137,5 @@ def compare_passive_stiffness(model: JawModel, passive_lengths_mm: dict[str, flo
     fit_track, thesis_track = (
         port_track(ported.porting_method, runs[key][0].markers_m[INCISOR], replica_m, runs[key][1])
         for key, ported in (("fit", fitted), ("thesis", thesis)))
-    return StiffnessComparison(times, replica_m, float(gape_mm(replica_m)[-1]), replica.min_distance_mm,
+    return StiffnessComparison(times, replica_m, float(frames.gape_mm(replica_m)[-1]), replica.min_distance_mm,
                                replica_wall, fit_track, thesis_track)

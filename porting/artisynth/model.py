@@ -18,6 +18,7 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.models.types import (
+    INCISOR,
     Body,
     JawModel,
     Marker,
@@ -272,7 +273,7 @@ def _body_markers(body: str, points: list[Vec3]) -> list[Marker]:
 
 def _midline_marker(body: str, index: int, point: Vec3) -> Marker:
     if body == "jaw":
-        return Marker("lowerincisor", body, (0.0, point[1] - INCISOR_FORWARD_SHIFT_MM, point[2]))
+        return Marker(INCISOR, body, (0.0, point[1] - INCISOR_FORWARD_SHIFT_MM, point[2]))
     if body == "maxilla":
         return Marker("upperincisor", body, point)
     return Marker(f"{body}{index}", body, point)

@@ -70,14 +70,14 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ModelError, SolverError
-from jawport.muscles.millard import activation_derivative, millard_muscles
-from jawport.models.ported import PortedModel
-from jawport.muscles.tabulated import TabulatedMillard
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION
-from jawport.models.types import JAW_BODY, TRACKED_MARKERS
+from jawport.models.frames import MM_TO_M, gape_mm, point_to_si
+from jawport.models.ported import PortedModel
+from jawport.models.types import INCISOR, JAW_BODY, TRACKED_MARKERS
+from jawport.muscles.millard import activation_derivative, millard_muscles
+from jawport.muscles.tabulated import TabulatedMillard
 from jawport.porting.formats.skel import PLANAR_DOF_NAMES, read_port_spec
 from jawport.porting.port_spec import PortSpec, port_spec
-from jawport.models.frames import MM_TO_M, point_to_si
 
 DEFAULT_STEP_S = 2.5e-3
 DEFAULT_METHOD = "ros2"
@@ -350,7 +350,7 @@ class DartRun:
 
     def gape_mm(self) -> np.ndarray:
         """Vertical opening of the lower incisor from its start (mm, positive down)."""
-        return -self.marker_displacement_m("lowerincisor")[:, 1] * M_TO_MM
+        return gape_mm(self.markers_m[INCISOR])
 
 
 def excitation_vector(port: DartPort, excitations: Mapping[str, float]) -> np.ndarray:
@@ -504,5 +504,5 @@ def step_halving_difference_mm(port: DartPort, excitations: Mapping[str, float],
     """Largest incisor-position difference (mm) between runs at ``step_s`` and ``step_s / 2``."""
     coarse = simulate_dart_port(port, excitations, duration_s, step_s, method=method)
     fine = simulate_dart_port(port, excitations, duration_s, step_s / 2, method=method)
-    difference = coarse.markers_m["lowerincisor"] - fine.markers_m["lowerincisor"]
+    difference = coarse.markers_m[INCISOR] - fine.markers_m[INCISOR]
     return float(np.max(np.linalg.norm(difference, axis=1)) * M_TO_MM)

@@ -48,21 +48,31 @@ import numpy as np
 from jawport.errors import ConversionError, ModelError, SolverError
 from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
 from jawport.joints.two_dof import JOINT_NAME
-from jawport.muscles.millard import activation_derivative, millard_muscles
-from jawport.models.ported import PortedModel
 from jawport.models import frames
 from jawport.models.frames import transform_to_si
-from jawport.models.types import JAW_BODY
-from jawport.porting.engines.dart_port import (M_TO_MM, DartPort, DartRun, PlanarMap, TabulatedMillard, activation_constants,
-                                       excitation_vector, planar_joint_pair, read_skel_skeleton, rk4_step,
-                                       set_body_inertia)
+from jawport.models.ported import PortedModel
+from jawport.models.types import JAW_BODY, TRACKED_MARKERS
+from jawport.muscles.millard import activation_derivative, millard_muscles
+from jawport.porting.engines.dart_port import (
+    M_TO_MM,
+    DartPort,
+    DartRun,
+    PlanarMap,
+    TabulatedMillard,
+    activation_constants,
+    excitation_vector,
+    planar_joint_pair,
+    read_skel_skeleton,
+    rk4_step,
+    set_body_inertia,
+)
 from jawport.porting.formats.skel import read_port_spec
 from jawport.porting.port_spec import PortSpec, port_spec
 
 COORDINATES = ("tmj_opening", "tmj_protrusion", LATERAL)
 DEFAULT_STEP_S = 1e-4
 DEFAULT_REPORT_STEP_S = 0.005
-DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
+DEFAULT_MARKERS = TRACKED_MARKERS
 
 
 def _isometry(dart, transform: np.ndarray):
@@ -331,7 +341,7 @@ def coupling_error_rad(model: DartSaloon, phi_values) -> float:
 
 def kinematic_error_m(model: DartSaloon, samples) -> float:
     """Largest marker distance, DART skeleton vs the neutral spec, over (opening, protrusion mm, phi) samples."""
-    names = ("lowerincisor", "ltmj", "rtmj")
+    names = TRACKED_MARKERS
     source = [model.port.spec.marker(n).position_m for n in names]
     source_mm = frames.point_from_si(np.array(source))
     worst = 0.0

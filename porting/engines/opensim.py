@@ -28,7 +28,6 @@ after the last sample (and before the first): the load is held at its end values
 from __future__ import annotations
 
 import sys
-
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,8 +35,9 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ModelError, SolverError
+from jawport.models.types import TRACKED_MARKERS
 
-DEFAULT_MARKERS = ("lowerincisor", "ltmj", "rtmj")
+DEFAULT_MARKERS = TRACKED_MARKERS
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_REPORT_STEP_S = 0.005
 LOAD_NAME = "marker_load"

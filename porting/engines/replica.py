@@ -68,16 +68,15 @@ from jawport.joints.artisynth_tmj import (
     segment_arrays,
     segmented_distance_mm,
 )
-from jawport.muscles.peck import PeckArrays, peck_force_n
-from jawport.models.types import JawModel
 from jawport.models import frames
+from jawport.models.types import INCISOR, TRACKED_MARKERS, JawModel
+from jawport.muscles.peck import PeckArrays, peck_force_n
 from jawport.porting.tmj import artisynth_tmj_of
 
 # Step-halving (tests/test_dart_replica.py): maximal opening 2.5e-4 s vs 1.25e-4 s and the
 # passive-stiffness load 2e-3 s vs 1e-3 s differ by a few micrometres along the incisor path.
 DEFAULT_TIME_STEP_S = 2.5e-4
 STIFFNESS_TIME_STEP_S = 2e-3
-TRACKED_MARKERS = ("lowerincisor", "ltmj", "rtmj")
 CONSTRAINT_MARGIN_MM = 2.0
 LCP_REGULARISATION = 1e-10
 
@@ -143,21 +142,14 @@ class ReplicaResult:
 
     def gape_mm(self) -> np.ndarray:
         """Vertical opening of the lower incisor from its first sample (positive opens)."""
-        z = self.trajectories_mm["lowerincisor"][:, 2]
+        z = self.trajectories_mm[INCISOR][:, 2]
         return z[0] - z
 
 
 def _muscle_geometry(model: JawModel):
-    jaw = model.dynamic_body.name
-    fixed, moving = [], []
-    for muscle in model.muscles:
-        if muscle.insertion_body == jaw and muscle.origin_body != jaw:
-            fixed.append(muscle.origin_mm), moving.append(muscle.insertion_mm)
-        elif muscle.origin_body == jaw and muscle.insertion_body != jaw:
-            fixed.append(muscle.insertion_mm), moving.append(muscle.origin_mm)
-        else:
-            raise ModelError(f"muscle {muscle.name} must join the jaw to a fixed body")
-    return frames.point_to_si(np.array(fixed)), frames.point_to_si(np.array(moving))
+    ends = [m.ends(model.dynamic_body.name) for m in model.muscles]
+    return (frames.point_to_si(np.array([e.fixed_mm for e in ends])),
+            frames.point_to_si(np.array([e.jaw_mm for e in ends])))
 
 
 def replica_geometry(model: JawModel, settings: ReplicaSettings) -> ReplicaGeometry:
@@ -348,7 +340,7 @@ def step_forces(replica: Replica, state: BodyState, activation: np.ndarray,
     bias = replica.skeleton.getCoriolisAndGravityForces()
     wrench = muscle_wrench(replica, state, activation)
     if load_n is not None:
-        incisor = world_points(state, replica.geometry.marker_local_m["lowerincisor"])
+        incisor = world_points(state, replica.geometry.marker_local_m[INCISOR])
         wrench = wrench + point_wrench(state, incisor, load_n)
     applied = state.jacobian.T @ wrench
     damping = damping_matrix(replica, state)

@@ -14,9 +14,9 @@ import platform
 from importlib import metadata
 from pathlib import Path
 
-from jawport.version import __version__
 from jawport.models.ported import PortedModel
 from jawport.porting.formats.opensim import OPENSIM_DOCUMENT_VERSION
+from jawport.version import __version__
 
 TWO_DOF_APPROXIMATIONS = (
     "TMJ: ArtiSynth's unilateral constraints at each condyle point (curved articular surface as "

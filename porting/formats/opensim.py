@@ -42,17 +42,28 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from jawport.version import __version__
 from jawport.errors import ModelError
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, JawDamping, TwoDofTmj
+from jawport.models import frames
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
-from jawport.models import frames
 from jawport.porting.formats.opensim_saloon import add_saloon_to_document, refuse_coupler_functions
-from jawport.porting.formats.opensim_xml import (constant_function, coordinate_element, coordinate_force,
-                                                 coordinate_law_si, format_number, format_vector, linear_function,
-                                                 object_set, offset_frame, simm_spline, sub_element, transform_axis)
+from jawport.porting.formats.opensim_xml import (
+    constant_function,
+    coordinate_element,
+    coordinate_force,
+    coordinate_law_si,
+    format_number,
+    format_vector,
+    linear_function,
+    object_set,
+    offset_frame,
+    simm_spline,
+    sub_element,
+    transform_axis,
+)
 from jawport.staging import write_bytes_atomically
+from jawport.version import __version__
 
 OPENSIM_DOCUMENT_VERSION = "40600"
 GEOMETRY_FOLDER = "Geometry"

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from lxml import etree
@@ -41,9 +42,19 @@ from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2
 from jawport.joints.two_dof import JOINT_NAME
 from jawport.models import frames
 from jawport.models.frames import body_fixed_xyz, transform_to_si
-from jawport.porting.formats.opensim_xml import (constant_function, coordinate_element, coordinate_force,
-                                                 coordinate_law_si, format_number, format_vector, linear_function,
-                                                 offset_frame, simm_spline, sub_element, transform_axis)
+from jawport.porting.formats.opensim_xml import (
+    constant_function,
+    coordinate_element,
+    coordinate_force,
+    coordinate_law_si,
+    format_number,
+    format_vector,
+    linear_function,
+    offset_frame,
+    simm_spline,
+    sub_element,
+    transform_axis,
+)
 
 REFUSED_COUPLER_FUNCTIONS = ("PiecewiseLinearFunction", "MultivariatePolynomialFunction",
                              "ExpressionBasedFunction")

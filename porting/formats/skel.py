@@ -19,7 +19,7 @@ import numpy as np
 from lxml import etree
 
 from jawport.errors import ConversionError
-from jawport.joints.two_dof import JOINT_NAME, CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
+from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.porting.formats.skel_saloon import add_saloon_to_skel, read_saloon_element
 from jawport.porting.port_spec import PortSpec, SkelBody, SkelMarker, SkelMuscle, port_spec
@@ -160,12 +160,12 @@ def _read_tmj(extension, path: Path) -> TwoDofTmj:
     tmj = _child(extension, "tmj", path)
     return TwoDofTmj(
         centre_mm=_floats(tmj, "centre_mm", path),
+        jaw_damping=_read_jaw_damping(_child(extension, "jaw_damping", path), path),
         path=_record(CubicPath, _child(extension, "path", path), path),
         opening_range_rad=_floats(tmj, "opening_range_rad", path),
         protrusion_range_mm=_floats(tmj, "protrusion_range_mm", path),
         opening_law=_record(CoordinateForceLaw, _child(extension, "opening_law", path), path),
         protrusion_law=_record(CoordinateForceLaw, _child(extension, "protrusion_law", path), path),
-        jaw_damping=_read_jaw_damping(_child(extension, "jaw_damping", path), path),
     )
 
 

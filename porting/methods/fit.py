@@ -32,10 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.muscles import millard
-from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel, Muscle
+from jawport.muscles import millard
+from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 from jawport.porting.tmj import Tmj, two_dof_tmj_of
 
 OPENING_SAMPLES = 9
@@ -101,19 +101,12 @@ def muscle_lengths_mm(model: JawModel, tmj: Tmj | None = None,
                       protrusion_samples: int = PROTRUSION_SAMPLES) -> dict[str, np.ndarray]:
     """Each muscle's length at every pose of an opening x protrusion grid over the TMJ range."""
     tmj = (tmj or two_dof_tmj_of(model)).two_dof
-    jaw = model.dynamic_body.name
+    ends = [m.ends(model.dynamic_body.name) for m in model.muscles]
+    jaw_points, fixed_points = np.array([e.jaw_mm for e in ends]), np.array([e.fixed_mm for e in ends])
     openings = np.linspace(*tmj.opening_range_rad, opening_samples)
     protrusions = np.linspace(*tmj.protrusion_range_mm, protrusion_samples)
-    origins = np.array([m.origin_mm for m in model.muscles])
-    insertions = np.array([m.insertion_mm for m in model.muscles])
-    origin_moves = np.array([m.origin_body == jaw for m in model.muscles])[:, None]
-    insertion_moves = np.array([m.insertion_body == jaw for m in model.muscles])[:, None]
-    lengths = []
-    for opening in openings:
-        for protrusion in protrusions:
-            o = np.where(origin_moves, tmj.move_points(origins, opening, protrusion), origins)
-            i = np.where(insertion_moves, tmj.move_points(insertions, opening, protrusion), insertions)
-            lengths.append(np.linalg.norm(o - i, axis=1))
+    lengths = [np.linalg.norm(tmj.move_points(jaw_points, opening, protrusion) - fixed_points, axis=1)
+               for opening in openings for protrusion in protrusions]
     table = np.array(lengths).T
     return {m.name: table[k] for k, m in enumerate(model.muscles)}
 

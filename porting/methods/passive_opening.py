@@ -23,8 +23,7 @@ import numpy as np
 
 from jawport.errors import ModelError, SolverError
 from jawport.joints.artisynth_tmj import signed_distance_mm
-from jawport.models.types import JawModel
-from jawport.porting.tmj import artisynth_tmj_of
+from jawport.models.types import INCISOR, JawModel
 from jawport.porting.engines.replica import (
     ReplicaResult,
     ReplicaSettings,
@@ -32,6 +31,7 @@ from jawport.porting.engines.replica import (
     build_replica,
     run_replica,
 )
+from jawport.porting.tmj import artisynth_tmj_of
 
 PASSIVE_TIME_STEP_S = 1e-2
 
@@ -92,10 +92,8 @@ class StaticRest:
 
 
 def _jaw_ends(model: JawModel) -> tuple[np.ndarray, np.ndarray]:
-    jaw = model.dynamic_body.name
-    moving = [m.insertion_mm if m.insertion_body == jaw else m.origin_mm for m in model.muscles]
-    fixed = [m.origin_mm if m.insertion_body == jaw else m.insertion_mm for m in model.muscles]
-    return np.array(moving), np.array(fixed)
+    ends = [m.ends(model.dynamic_body.name) for m in model.muscles]
+    return np.array([e.jaw_mm for e in ends]), np.array([e.fixed_mm for e in ends])
 
 
 def _moved(pose: np.ndarray, points_mm: np.ndarray) -> np.ndarray:
@@ -134,7 +132,7 @@ def _surface_clearance(model: JawModel) -> dict:
 
 def _rest_at(model: JawModel, pose: np.ndarray) -> StaticRest:
     moving, fixed = _jaw_ends(model)
-    incisor = np.array([model.marker("lowerincisor").position_mm])
+    incisor = np.array([model.marker(INCISOR).position_mm])
     lengths = np.linalg.norm(_moved(pose, moving) - fixed, axis=1)
     return StaticRest(
         gape_mm=float(incisor[0, 2] - _moved(pose, incisor)[0, 2]),
