@@ -7,15 +7,16 @@ OUT ?= out
 
 .PHONY: run test test-slow results-table clean
 
-$(VENV)/.installed: pyproject.toml
+# The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
+$(VENV)/.installed: pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	PYTHONWARNINGS=ignore::UserWarning $(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
 run: $(VENV)/.installed
 	$(JAWPORT) convert -o $(OUT)
-	$(JAWPORT) fmu build -o $(OUT)/hannam2008.fmu
+	$(JAWPORT) fmu build $(OUT) -o $(OUT)/hannam2008.fmu
 	$(JAWPORT) report -o $(OUT)/report
 
 test: $(VENV)/.installed
