@@ -8,7 +8,9 @@ importer can rebuild it.
 
 from __future__ import annotations
 
+import os
 import re
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -18,7 +20,7 @@ from pathlib import Path
 
 from jawport.errors import ModelError, SolverError
 from jawport.fmu.c_source import GeneratedSources, generate_sources
-from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, JawConstants, jaw_constants
+from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.variables import fmu_variables
 from jawport.models.ported import PortedModel
@@ -28,10 +30,13 @@ from jawport.staging import write_bytes_atomically
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
+DEFAULT_COMPILER = "cc"
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
 DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
-               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); TMJ reaction outputs: "
-               "constraint and coordinate limit forces, without the jaw damping; integrator: "
+               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: muscle "
+               "excitations and an external force at a jaw point; muscle, joint and damping constants are parameters; "
+               "TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and the "
+               "external force; integrator: "
                "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
                "substep internal_step, one model evaluation per substep")
 
@@ -61,12 +66,6 @@ def fmi_header_folder() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def _parameter_defaults(k: JawConstants) -> dict[str, float]:
-    return {"gravity": k.gravity_m_s2, "translational_damping": k.damping.translational_n_s_per_m,
-            "rotational_damping": k.damping.rotational_n_m_s_per_rad, "internal_step": k.internal_step_s,
-            "initial_activation": k.initial_activation}
-
-
 def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) -> None:
     folder.mkdir(parents=True)
     for name, text in generated.files.items():
@@ -75,12 +74,18 @@ def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) 
         shutil.copyfile(fmi_header_folder() / name, folder / name)
 
 
-def compile_library(sources: Path, files, output: Path, compiler: str = "gcc") -> None:
+def c_compiler() -> list[str]:
+    """The C compiler command: ``$CC`` (which may carry arguments, e.g. ``ccache gcc``), else ``cc``."""
+    return shlex.split(os.environ.get("CC", "").strip() or DEFAULT_COMPILER)
+
+
+def compile_library(sources: Path, files, output: Path, compiler: list[str] | None = None) -> None:
     """Compile ``files`` of the folder ``sources`` into the shared library ``output``."""
-    if shutil.which(compiler) is None:
-        raise SolverError(f"no C compiler {compiler!r} on PATH")
+    compiler = compiler or c_compiler()
+    if shutil.which(compiler[0]) is None:
+        raise SolverError(f"no C compiler {compiler[0]!r} on PATH (set CC to choose one)")
     output.parent.mkdir(parents=True, exist_ok=True)
-    command = [compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
+    command = [*compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
                *(str(sources / f) for f in files), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
@@ -102,15 +107,21 @@ def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid:
 
 
 def build_fmu(model: PortedModel | PortSpec, output: Path, fmi_version: int = 2,
-              internal_step_s: float = DEFAULT_INTERNAL_STEP_S) -> FmuBuild:
+              internal_step_s: float = DEFAULT_INTERNAL_STEP_S, max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> FmuBuild:
     """Write the co-simulation FMU of a ported model (or of its SI description, e.g. read back
-    from a ``.skel``) to ``output`` (whole or not at all)."""
+    from a ``.skel``) to ``output`` (whole or not at all); the internal step and the most
+    substeps per communication step are the defaults of those parameters."""
+    spec = model if isinstance(model, PortSpec) else port_spec(model)
+    return build_fmu_of_constants(jaw_constants(spec, internal_step_s, max_substeps), output, fmi_version)
+
+
+def build_fmu_of_constants(k: JawConstants, output: Path, fmi_version: int = 2) -> FmuBuild:
+    """Write the co-simulation FMU of the constants ``k`` to ``output`` (whole or not at all)."""
     if fmi_version not in PLATFORM_FOLDER:
         raise ModelError(f"FMI version must be 2 or 3, not {fmi_version}")
-    k = jaw_constants(model if isinstance(model, PortSpec) else port_spec(model), internal_step_s)
     generated = generate_sources(k)
     identifier = model_identifier_for(k.model_name)
-    variables = fmu_variables(k.muscle_names, _parameter_defaults(k))
+    variables = fmu_variables(k)
     with tempfile.TemporaryDirectory(prefix="jawport-fmu-") as temporary:
         root = Path(temporary) / "fmu"
         _write_sources(root / "sources", generated, fmi_version)

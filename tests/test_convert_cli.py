@@ -12,10 +12,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import BAD_INPUTS, FIXTURES, model_folder_with
 
 from jawport.cli import main
-
-from conftest import BAD_INPUTS, FIXTURES, model_folder_with
 
 SUBPROCESS_CASES = ("original_body_list", "landmark_not_a_number", "pennation_90_degrees")
 SCRIPT = Path(sys.executable).parent / "jawport"
@@ -27,10 +26,8 @@ def run_cli(*arguments: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def converted(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("convert") / "out"
-    assert main(["convert", "-o", str(out)]) == 0
-    return out
+def converted(converted_folder) -> Path:
+    return converted_folder
 
 
 def assert_one_line_error(stderr: str, path: Path, line: int) -> None:

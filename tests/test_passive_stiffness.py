@@ -5,18 +5,16 @@ from __future__ import annotations
 
 import math
 
+import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
+import opensim
 import pytest
 
 from jawport.errors import ModelError
 from jawport.models import frames
-from jawport.porting.engines.replica import stiffness_test_load
-from jawport.porting.methods.fit import port_fit
 from jawport.porting.engines.opensim import MarkerLoad, marker_load_force, simulate_constant_excitations
+from jawport.porting.engines.replica import stiffness_test_load
 from jawport.validation.stiffness import compare_passive_stiffness, opensim_stiffness_load
-
-import opensim
-import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 
 RMSE_LIMIT_MM = 2.0
 
@@ -27,9 +25,8 @@ def folder(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def comparison(model, passive_lengths, folder):
-    result = compare_passive_stiffness(model, passive_lengths, folder,
-                                       fitted=port_fit(model, passive_lengths))
+def comparison(model, passive_lengths, folder, fit_port):
+    result = compare_passive_stiffness(model, passive_lengths, folder, fitted=fit_port)
     print("\n" + result.summary())
     return result
 

@@ -30,11 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ModelError
-from jawport.models.ported import PortedModel
-from jawport.models.types import JawModel
 from jawport.models import frames
+from jawport.models.ported import PortedModel
+from jawport.models.types import INCISOR, JawModel
 
-INCISOR = "lowerincisor"
 DURATION_S = 10.0
 # Corners of the replica's stiffness_test_load: 0 N at 0 s, 5 N at 4.5 s, 0 N at 10 s.
 LOAD_CORNERS_S = (0.0, 4.5, 10.0)
@@ -79,16 +78,11 @@ class StiffnessComparison:
 
 def opensim_stiffness_load():
     """The replica's :func:`stiffness_test_load` as an OpenSim marker load (ground frame, N)."""
-    from jawport.porting.engines.replica import stiffness_test_load
     from jawport.porting.engines.opensim import MarkerLoad
+    from jawport.porting.engines.replica import stiffness_test_load
 
     forces = tuple(tuple(float(v) for v in frames.vector_to_si(stiffness_test_load(t))) for t in LOAD_CORNERS_S)
     return MarkerLoad(INCISOR, LOAD_CORNERS_S, forces)
-
-
-def gape_mm(incisor_m: np.ndarray) -> np.ndarray:
-    """Vertical opening (mm, positive down) of an incisor path from its first sample."""
-    return (incisor_m[0, 1] - incisor_m[:, 1]) / frames.MM_TO_M
 
 
 def _samples_at(times_s: np.ndarray, wanted_s: np.ndarray) -> np.ndarray:
@@ -103,42 +97,45 @@ def port_track(porting_method: str, incisor_m: np.ndarray, replica_m: np.ndarray
     distance = np.linalg.norm(difference_mm, axis=1)
     return PortTrack(porting_method, incisor_m, float(np.sqrt(np.mean(distance**2))),
                      float(np.sqrt(np.mean(difference_mm[:, 1] ** 2))), float(distance.max()),
-                     float(gape_mm(incisor_m)[-1]), wall_s)
+                     float(frames.gape_mm(incisor_m)[-1]), wall_s)
 
 
-def run_opensim_port(ported: PortedModel, folder: Path, report_step_s: float = DEFAULT_REPORT_STEP_S):
+def run_opensim_port(ported: PortedModel, folder: Path, report_step_s: float = DEFAULT_REPORT_STEP_S,
+                     duration_s: float = DURATION_S):
     """Write ``ported`` into ``folder`` and run the stiffness work; (ForwardRun, wall s)."""
     from jawport.porting.engines.opensim import simulate_constant_excitations
     from jawport.porting.formats.opensim import write_opensim_model
 
     written = write_opensim_model(ported, Path(folder))
     start = time.perf_counter()
-    run = simulate_constant_excitations(written.osim, {}, DURATION_S, report_step_s=report_step_s,
+    run = simulate_constant_excitations(written.osim, {}, duration_s, report_step_s=report_step_s,
                                         markers=(INCISOR,), load=opensim_stiffness_load())
     return run, time.perf_counter() - start
 
 
 def compare_passive_stiffness(model: JawModel, passive_lengths_mm: dict[str, float], folder: Path,
-                              fitted: PortedModel | None = None,
-                              report_step_s: float = DEFAULT_REPORT_STEP_S) -> StiffnessComparison:
+                              fitted: PortedModel | None = None, thesis: PortedModel | None = None,
+                              report_step_s: float = DEFAULT_REPORT_STEP_S,
+                              duration_s: float = DURATION_S) -> StiffnessComparison:
     """Replica, fit-method port and thesis-workflow port on the stiffness work; see the module
     docstring. ``fitted`` (a :func:`~jawport.porting.methods.fit.port_fit` result) is computed
-    when not given; the OpenSim models are written into ``folder/fit`` and ``folder/thesis``."""
+    when not given; the OpenSim models are written into ``folder/fit`` and ``folder/thesis``.
+    A ``duration_s`` shorter than the 10 s of the load covers the start of it only."""
     from jawport.porting.engines.replica import passive_stiffness_run
     from jawport.porting.methods.fit import port_fit
     from jawport.porting.methods.thesis import port_thesis_workflow
 
     fitted = fitted or port_fit(model, passive_lengths_mm)
     start = time.perf_counter()
-    replica = passive_stiffness_run(model, DURATION_S)
+    replica = passive_stiffness_run(model, duration_s)
     replica_wall = time.perf_counter() - start
-    thesis = port_thesis_workflow(model, passive_lengths_mm)
-    runs = {key: run_opensim_port(ported, Path(folder) / key, report_step_s)
+    thesis = thesis or port_thesis_workflow(model, passive_lengths_mm)
+    runs = {key: run_opensim_port(ported, Path(folder) / key, report_step_s, duration_s)
             for key, ported in (("fit", fitted), ("thesis", thesis))}
     times = runs["fit"][0].times_s
     replica_m = frames.point_to_si(replica.trajectories_mm[INCISOR][_samples_at(replica.times_s, times)])
     fit_track, thesis_track = (
         port_track(ported.porting_method, runs[key][0].markers_m[INCISOR], replica_m, runs[key][1])
         for key, ported in (("fit", fitted), ("thesis", thesis)))
-    return StiffnessComparison(times, replica_m, float(gape_mm(replica_m)[-1]), replica.min_distance_mm,
+    return StiffnessComparison(times, replica_m, float(frames.gape_mm(replica_m)[-1]), replica.min_distance_mm,
                                replica_wall, fit_track, thesis_track)

@@ -14,9 +14,9 @@ import platform
 from importlib import metadata
 from pathlib import Path
 
-from jawport.version import __version__
 from jawport.models.ported import PortedModel
 from jawport.porting.formats.opensim import OPENSIM_DOCUMENT_VERSION
+from jawport.version import __version__
 
 TWO_DOF_APPROXIMATIONS = (
     "TMJ: ArtiSynth's unilateral constraints at each condyle point (curved articular surface as "
@@ -143,6 +143,7 @@ def model_manifest(ported: PortedModel, model_folder: Path | None = None, spline
         "reader_notes": list(model.notes),
         "porting_method": ported.porting_method,
         "passive_opening_lengths": passive_length_source(ported),
+        "passive_opening_lengths_mm": {m.name: m.passive_opening_length_mm for m in ported.muscles},
         "tmj": tmj_entry(ported.tmj, spline_errors),
         "porting_notes": list(ported.notes),
     }
