@@ -8,8 +8,9 @@ own ``get_problem_data`` (the problem is compiled once; cvxpy caches the compila
 later call only applies parameters), checks the map on a random p, and then, per solve,
 computes the data with one sparse product, updates the nonzero values of one persistent OSQP
 solver (fixed sparsity pattern: the union over the map; parts that no parameter changes are
-set once) and re-solves from the previous solution. The data are exactly those cvxpy's OSQP interface would pass (P upper triangle, the
-equality and inequality rows stacked, l = (b, -inf), u = (b, G)).
+set once) and re-solves from the previous solution. The data are exactly those cvxpy's OSQP
+interface would pass (P upper triangle, the equality and inequality rows stacked,
+l = (b, -inf), u = (b, G)).
 """
 
 from __future__ import annotations

@@ -3,11 +3,10 @@ and excitations beside what ArtiSynth computed (models/artisynth_recordings/inve
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
+import pytest
 
 from jawport.errors import ConversionError  # noqa: E402
 from jawport.inverse.studies.artisynth_inverse import exciters, incisor_target, inverse_folder  # noqa: E402

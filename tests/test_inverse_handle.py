@@ -5,17 +5,20 @@ from __future__ import annotations
 
 import warnings
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
 import opensim  # noqa: F401 - a test dependency: its absence fails the run
+import pytest
 
 from jawport.cli import main  # noqa: E402
 from jawport.inverse.controller import InverseWarning  # noqa: E402
 from jawport.inverse.opensim.run import run_opensim_inverse  # noqa: E402
 from jawport.inverse.studies.handle import (  # noqa: E402
-    HANDLE, arm_points, handle_limits, handle_scenario, largest_static_pull_n,
+    HANDLE,
+    arm_points,
+    handle_limits,
+    handle_scenario,
+    largest_static_pull_n,
 )
 from jawport.porting.formats.storage import read_storage  # noqa: E402
 

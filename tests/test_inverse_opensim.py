@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-import pytest
-
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
+import numpy as np
 import opensim  # noqa: F401 - a test dependency: its absence fails the run
+import pytest
 
 from jawport.cli import main  # noqa: E402
 from jawport.inverse.opensim.model_builder import build_model  # noqa: E402

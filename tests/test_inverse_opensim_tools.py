@@ -5,14 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
+import opensim  # noqa: F401 - a test dependency: its absence fails the run
 import pytest
 
-import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
-import opensim  # noqa: F401 - a test dependency: its absence fails the run
-
 from jawport.validation.opensim_inverse import (  # noqa: E402
-    compare_tracking_with_cmc, compare_with_static_optimization,
+    compare_tracking_with_cmc,
+    compare_with_static_optimization,
 )
 
 CMC_WINDOW_END_S = 0.1

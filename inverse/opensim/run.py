@@ -29,7 +29,10 @@ from jawport.errors import ModelError, SolverError
 from jawport.inverse.controller import InverseWarning
 from jawport.inverse.opensim.model_builder import build_model
 from jawport.inverse.opensim.motion import (
-    CoordinateTrajectory, check_coordinates, coordinate_trajectory, read_motion,
+    CoordinateTrajectory,
+    check_coordinates,
+    coordinate_trajectory,
+    read_motion,
 )
 from jawport.inverse.opensim.plant import OpenSimPlant
 from jawport.inverse.opensim.scenario import OpenSimScenario

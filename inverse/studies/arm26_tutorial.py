@@ -7,10 +7,9 @@ forward and the QP tracks the motion step by step (one step per motion frame), a
 
 from __future__ import annotations
 
-from jawport.inverse.opensim.scenario import CoordinateGoal, OpenSimModelSpec, OpenSimScenario
+from jawport.inverse.opensim.scenario import DEFAULT_L2, CoordinateGoal, OpenSimModelSpec, OpenSimScenario
 from jawport.inverse.scenario import Regularisation
 from jawport.inverse.studies.handle import arm26_model_path, arm26_motion_path
-from jawport.inverse.opensim.scenario import DEFAULT_L2
 
 LOWPASS_HZ = 6.0
 

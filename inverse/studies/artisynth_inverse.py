@@ -25,7 +25,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from jawport.inverse.scenario import (
-    ExciterSpec, InverseScenario, MovementTarget, PlaneConstraintSpec, Regularisation,
+    ExciterSpec,
+    InverseScenario,
+    MovementTarget,
+    PlaneConstraintSpec,
+    Regularisation,
 )
 from jawport.inverse.studies.jaw import identity_pose, jaw_body, jaw_muscle, marker_m, tmj_planes
 from jawport.models.frames import point_to_si

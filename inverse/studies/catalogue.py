@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING
 
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.studies.artisynth_inverse import L2 as ARTISYNTH_L2
-from jawport.inverse.studies.handle import HANDLE_SCENARIOS, L2 as HANDLE_L2
+from jawport.inverse.studies.handle import HANDLE_SCENARIOS
+from jawport.inverse.studies.handle import L2 as HANDLE_L2
 
 SCENARIOS = ("toy", "bruxism-molar-out", "bruxism-molar-in", "bruxism-canine-out",
              "bruxism-canine-in", "lateral-pterygoid", "artisynth-inverse", *HANDLE_SCENARIOS)

@@ -35,7 +35,11 @@ import numpy as np
 
 from jawport.inverse.opensim.plant import StationPoint
 from jawport.inverse.opensim.scenario import (
-    HandleConstraint, OpenSimModelSpec, OpenSimScenario, PointLoad, StationGoal,
+    HandleConstraint,
+    OpenSimModelSpec,
+    OpenSimScenario,
+    PointLoad,
+    StationGoal,
 )
 from jawport.inverse.scenario import ForceTarget, Regularisation
 from jawport.models.shipped import arm26_folder

@@ -71,7 +71,10 @@ def _catalogue_scenario(args: argparse.Namespace):
 
 def _model_scenario(args: argparse.Namespace):
     from jawport.inverse.opensim.scenario import (
-        CoordinateGoal, OpenSimModelSpec, OpenSimScenario, model_regularisation,
+        CoordinateGoal,
+        OpenSimModelSpec,
+        OpenSimScenario,
+        model_regularisation,
     )
 
     if args.scenario is not None:

@@ -40,7 +40,11 @@ def _quiet(run, *args):
 def handle_case(context: ReportContext, name: str) -> dict:
     from jawport.inverse.opensim.run import run_opensim_inverse
     from jawport.inverse.studies.handle import (
-        RAMP_N_PER_S, applied_force_n, arm_points, handle_limits, handle_scenario,
+        RAMP_N_PER_S,
+        applied_force_n,
+        arm_points,
+        handle_limits,
+        handle_scenario,
     )
 
     result = _quiet(run_opensim_inverse, handle_scenario(name, step_s=context.settings.inverse_step_s))

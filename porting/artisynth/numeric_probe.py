@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jawport.text_lines import read_text
 from jawport.errors import ConversionError
+from jawport.text_lines import read_text
 
 NANOSECONDS = 1e-9
 ORDERS = ("step", "linear", "cubic")
