@@ -26,6 +26,8 @@ from jawport.fmu.build import build_fmu as _build_fmu
 from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S
 from jawport.inverse.controller import InverseResult
 from jawport.inverse.controller import run_inverse as _run_inverse
+from jawport.inverse.opensim.run import OpenSimResult, run_opensim_inverse
+from jawport.inverse.opensim.scenario import OpenSimScenario
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.studies.catalogue import build_scenario
 from jawport.models.ported import PortedModel
@@ -73,11 +75,14 @@ def build_fmu(model: PortedModel | str | Path | None, output: str | Path, fmi_ve
     return _build_fmu(source, Path(output), fmi_version, internal_step_s)
 
 
-def run_inverse(scenario: str | InverseScenario, reg: str = "l2", weight: float | None = None,
-                step_s: float = 0.01, solver: str = "OSQP") -> InverseResult:
-    """Run one inverse study by catalogue name (``toy``, ``bruxism-molar-out``, ...) or a scenario."""
+def run_inverse(scenario: str | InverseScenario | OpenSimScenario, reg: str = "l2", weight: float | None = None,
+                step_s: float = 0.01, solver: str = "OSQP") -> InverseResult | OpenSimResult:
+    """Run one inverse study by catalogue name (``toy``, ``bruxism-molar-out``, ...) or a scenario;
+    the Arm26 handle studies and any OpenSimScenario run on OpenSim (an OpenSimResult)."""
     if isinstance(scenario, str):
         scenario = build_scenario(scenario, reg, weight, step_s)
+    if isinstance(scenario, OpenSimScenario):
+        return run_opensim_inverse(scenario, solver=solver)
     return _run_inverse(scenario, solver=solver)
 
 

@@ -117,3 +117,14 @@ def test_handle_command_writes_the_jaw_scenarios_outputs(tmp_path, capsys):
     assert list(forces) == [HANDLE]
     at_10 = int(np.argmin(np.abs(tracking[f"goal_{HANDLE}"] - 10.0)))
     assert forces[HANDLE][at_10] == pytest.approx(10.0, rel=0.02)
+
+
+def test_the_api_runs_a_handle_study_on_opensim():
+    import jawport
+    from jawport.inverse.opensim.run import OpenSimResult
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InverseWarning)
+        result = jawport.run_inverse("handle-external-force", step_s=0.1)
+    assert isinstance(result, OpenSimResult)
+    assert result.load_names == ("hand_load",) and "left its goal" in result.stopped
