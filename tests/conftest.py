@@ -37,6 +37,13 @@ def model_folder_with(tmp_path: Path, case: str) -> Path:
     return folder
 
 
+def pytest_configure(config):
+    """OpenSim quiet for the whole run (tests import it directly too): warnings only, no log file."""
+    from jawport.porting.engines.opensim import opensim_module
+
+    opensim_module().Logger.setLevelString("warn")
+
+
 # The expensive objects (the passive opening of the replica, the two porting methods' ports)
 # are computed once per test run and shared; they are frozen records.
 @pytest.fixture(scope="session")

@@ -92,15 +92,15 @@ def opensim_module():
     """The ``opensim`` module, with its logger quiet the first time it is imported.
 
     OpenSim logs every model load and integration at info level, to the terminal and to
-    ``opensim.log`` in the working folder: on first import jawport keeps warnings only, on the
-    terminal only. A caller that wants more sets ``opensim.Logger`` itself afterwards.
+    ``opensim.log`` in the working folder: jawport never writes that file, and on first import
+    it keeps warnings only. A caller that wants more sets ``opensim.Logger``'s level afterwards.
     """
     first = "opensim" not in sys.modules
     import opensim
 
     if first:
         opensim.Logger.setLevelString("warn")
-        opensim.Logger.removeFileSink()
+    opensim.Logger.removeFileSink()
     return opensim
 
 
