@@ -32,13 +32,31 @@ FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 DEFAULT_COMPILER = "cc"
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
-DESCRIPTION = ("ArtiSynth Hannam 2008 jaw ported to Millard muscles and a two-DOF TMJ (jawport), damped as in "
-               "ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: muscle "
-               "excitations and an external force at a jaw point; muscle, joint and damping constants are parameters; "
-               "TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and the "
-               "external force; integrator: "
-               "linearly implicit variable-step BDF2 (first substep ROS2) with the analytic Jacobian, fixed "
-               "substep internal_step, one model evaluation per substep")
+# What the model description says of each TMJ (PortSpec.tmj.kind), and of the rest of the FMU.
+TMJ_DESCRIPTIONS = {
+    "two-dof": "a two-DOF TMJ",
+    "saloon": "the saloon-door TMJ (two coordinates of the two-DOF TMJ behind condyle pins on near-vertical axes, "
+              "coupled to the lateral coordinate tmj_lateral by a C2 blend ramp, with leak compensation)",
+    "saloon-path": "the saloon-door TMJ with the path tilt (two coordinates of the two-DOF TMJ behind condyle pins "
+                   "on near-vertical axes, coupled to the lateral coordinate tmj_lateral by a C2 blend ramp, with "
+                   "leak compensation; each pin tilts so that the other condyle follows the articular path)",
+}
+FORWARD_DIFFERENCES = ("a forward-difference Jacobian, fixed substep internal_step, one model evaluation (the dynamics "
+                       "and their six differences) per substep")
+SUBSTEP_DESCRIPTIONS = {
+    "two-dof": "the analytic Jacobian, fixed substep internal_step, one model evaluation per substep",
+    "saloon": FORWARD_DIFFERENCES, "saloon-path": FORWARD_DIFFERENCES,
+}
+
+
+def description_of(tmj_kind: str) -> str:
+    """The modelDescription.xml description of an FMU with the TMJ ``tmj_kind``."""
+    return (f"ArtiSynth Hannam 2008 jaw ported to Millard muscles and {TMJ_DESCRIPTIONS[tmj_kind]} (jawport), "
+            "damped as in ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: "
+            "muscle excitations and an external force at a jaw point; muscle, joint and damping constants are "
+            "parameters; TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and "
+            "the external force; integrator: linearly implicit variable-step BDF2 (first substep ROS2) with "
+            f"{SUBSTEP_DESCRIPTIONS[tmj_kind]}")
 
 
 @dataclass(frozen=True)
@@ -103,7 +121,7 @@ def _zip_folder(folder: Path) -> bytes:
 
 def _model_description(fmi_version: int, k: JawConstants, identifier: str, guid: str, variables) -> bytes:
     writer = model_description_fmi2 if fmi_version == 2 else model_description_fmi3
-    return writer(k.model_name, identifier, guid, DESCRIPTION, variables)
+    return writer(k.model_name, identifier, guid, description_of(k.tmj_kind), variables)
 
 
 def build_fmu(model: PortedModel | PortSpec, output: Path, fmi_version: int = 2,

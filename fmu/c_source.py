@@ -4,7 +4,9 @@ The generator writes ``jaw_generated.h`` (sizes, value references, log categorie
 instantiation token) and ``jaw_constants.c``: the model's fixed data (``JM_DATA``), the
 parameters' defaults (``JM_DEFAULT_PARAMETERS``) and the parameter table (``JM_PARAMETERS``:
 value reference, name, member, variability, rule), all with designated initialisers. The
-physics, the integrator and the FMI 2 / FMI 3 layers are the fixed files of ``jawport/fmu/c``.
+physics, the integrator and the FMI 2 / FMI 3 layers are the fixed files of ``jawport/fmu/c``:
+one model file per TMJ (``jaw_model.c`` the two-DOF joint, ``jaw_saloon.c`` the saloon door, each
+with the header of its working constants), the rest shared.
 """
 
 from __future__ import annotations
@@ -20,9 +22,11 @@ from jawport.fmu.constants import CurveConstants, JawConstants, MuscleData
 from jawport.fmu.model_description import LOG_CATEGORIES
 from jawport.fmu.variables import FmuVariable, fmu_variables, reference_macros
 
-MODEL_SOURCES = ("jaw_model.c", "jaw_variables.c", "jaw_constants.c")
-FIXED_FILES = ("jaw_model.h", "jaw_model.c", "jaw_curves.h", "jaw_variables.h", "jaw_variables.c",
-               "fmi2_layer.c", "fmi3_layer.c")
+COMMON_FILES = ("jaw_model.h", "jaw_curves.h", "jaw_joint.h", "jaw_linear.h", "jaw_muscles.h", "jaw_integrator.h",
+                "jaw_variables.h", "jaw_variables.c", "fmi2_layer.c", "fmi3_layer.c")
+# The model file and the header of its working constants, per TMJ kind (PortSpec.tmj.kind).
+MODEL_FILES = {"two-dof": ("jaw_model.c", "jaw_two_dof.h"), "saloon": ("jaw_saloon.c", "jaw_saloon.h"),
+               "saloon-path": ("jaw_saloon.c", "jaw_saloon.h")}
 LAYER_SOURCE = {2: "fmi2_layer.c", 3: "fmi3_layer.c"}
 
 
@@ -32,9 +36,10 @@ class GeneratedSources:
 
     files: dict[str, str]
     guid: str
+    model_source: str
 
     def sources_for(self, fmi_version: int) -> tuple[str, ...]:
-        return (*MODEL_SOURCES, LAYER_SOURCE[fmi_version])
+        return (self.model_source, "jaw_variables.c", "jaw_constants.c", LAYER_SOURCE[fmi_version])
 
 
 @dataclass(frozen=True)
@@ -61,8 +66,8 @@ def initialiser(value, indent: str = "") -> str:
         return str(value)
     if isinstance(value, float):
         return _number(value)
-    if dataclasses.is_dataclass(value):
-        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    if dataclasses.is_dataclass(value):  # a member that is None the C structure has not (another TMJ's)
+        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value) if getattr(value, f.name) is not None}
     inner = indent + "    "
     if isinstance(value, dict):
         members = [f".{name} = {initialiser(item, inner)}" for name, item in value.items()]
@@ -109,11 +114,12 @@ def _muscle(m: MuscleData) -> dict:
 
 
 def _model_data(k: JawConstants) -> dict:
-    return {"mass": k.mass_kg, "com": k.com_m, "inertia_zz": k.inertia_zz_kg_m2, "inertia_xz": k.inertia_xz_kg_m2,
+    data = {"mass": k.mass_kg, "com": k.com_m, "inertia_zz": k.inertia_zz_kg_m2, "inertia_xz": k.inertia_xz_kg_m2,
             "inertia_yz": k.inertia_yz_kg_m2, "centre": k.centre_m, "damping_point": k.damping_point_m,
             "left_condyle": k.left_condyle_m, "right_condyle": k.right_condyle_m, "incisor": k.incisor_m,
             "gravity_direction": k.gravity_direction, "muscle": [_muscle(m) for m in k.muscles],
             "curve": [_curve(c, i) for i, c in enumerate(k.curves)]}
+    return data if k.saloon is None else {**data, "saloon": k.saloon}
 
 
 def _parameter_entry(variable: FmuVariable) -> dict:
@@ -148,10 +154,11 @@ def model_guid(constants_text: str) -> str:
 
 def generated_header(k: JawConstants, guid: str) -> str:
     """jaw_generated.h: sizes, value references, log categories and the instantiation token."""
-    macros = {"JM_MUSCLE_COUNT": len(k.muscles), "JM_CURVE_COUNT": len(k.curves),
-              "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves),
+    saloon = k.saloon is not None
+    macros = {"JM_COORDINATE_COUNT": 3 if saloon else 2, "JM_SALOON": int(saloon), "JM_MUSCLE_COUNT": len(k.muscles),
+              "JM_CURVE_COUNT": len(k.curves), "JM_MAX_SEGMENTS": max(len(c.segments) for c in k.curves),
               "JM_PARAMETER_COUNT": len(parameter_table(fmu_variables(k))),
-              "JM_LOG_CATEGORY_COUNT": len(LOG_CATEGORIES), **reference_macros()}
+              "JM_LOG_CATEGORY_COUNT": len(LOG_CATEGORIES), **reference_macros(saloon)}
     lines = [f"#define {name} {value}" for name, value in macros.items()]
     categories = ", ".join(initialiser(name) for name, _ in LOG_CATEGORIES)
     return ("/* Sizes and value references of the jaw FMU, written by jawport. */\n"
@@ -169,9 +176,11 @@ def generate_sources(k: JawConstants) -> GeneratedSources:
     """All C files of the FMU of ``k``."""
     if not k.muscles:
         raise ValueError("a jaw FMU needs at least one muscle")
+    if k.tmj_kind not in MODEL_FILES:
+        raise ValueError(f"no jaw FMU model for the TMJ {k.tmj_kind!r}")
     constants = constants_source(k)
     guid = model_guid(constants)
-    files = {name: fixed_file(name) for name in FIXED_FILES}
+    files = {name: fixed_file(name) for name in (*COMMON_FILES, *MODEL_FILES[k.tmj_kind])}
     files["jaw_constants.c"] = constants
     files["jaw_generated.h"] = generated_header(k, guid)
-    return GeneratedSources(files, guid)
+    return GeneratedSources(files, guid, MODEL_FILES[k.tmj_kind][0])

@@ -8,8 +8,14 @@ the articular path (the cubic of :class:`~jawport.joints.two_dof.CubicPath` up t
 its end tangent beyond), the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, a force
 on the velocity of one jaw point and a torque on the angular velocity), gravity, the point of
 the external force and the integrator's substep limits. The numbers that follow from the
-parameters (the fibre width, the shortest fibre, the path's end, inverse time constants) are
-computed by the C code from the parameters at initialization, and nowhere else.
+parameters (the fibre width, the shortest fibre, the path's end, inverse time constants, the
+saloon door's leak compensation) are computed by the C code from the parameters at
+initialization, and nowhere else.
+
+The TMJ is the ported model's (:attr:`PortSpec.tmj <jawport.porting.port_spec.PortSpec>`):
+the two-DOF joint, or the saloon door in front of it (:class:`~jawport.joints.saloon.SaloonTmj`,
+variants ``saloon`` and ``saloon-path``), whose pins, blend ramp width and path tilt axes
+:class:`SaloonData` carries to the C code (SI) and whose lateral coordinate law is a parameter.
 
 The curves are the Millard2012 rigid-tendon curves of :mod:`jawport.muscles.millard` (one entry
 per distinct curve), tabulated for the C code: each quintic Bezier segment of a curve is split
@@ -27,8 +33,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError
+from jawport.joints.saloon import SaloonPin, SaloonTmj
 from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, TwoDofTmj
-from jawport.models.frames import MM_TO_M, point_to_si
+from jawport.models.frames import MM_TO_M, point_to_si, vector_to_si
 from jawport.models.types import INCISOR, JAW_BODY, LEFT_CONDYLE, RIGHT_CONDYLE, TRACKED_MARKERS
 from jawport.muscles.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.porting.port_spec import PortSpec, SkelMuscle
@@ -135,6 +142,35 @@ class JawParameters:
     path_cubic: Vec3
     path_length: float
     muscle: tuple[MuscleParameters, ...]
+    lateral: LawParameters | None = None  # the saloon door's lateral coordinate (rad); None: two-DOF TMJ
+
+
+@dataclass(frozen=True)
+class PinData:
+    """One pin of the saloon door (C ``jm_pin_data``, same member names), SI at ICP: a rotation
+    about ``axis`` through ``pivot`` (a condyle point) by ``sign * ramp(sign * lateral)``; with the
+    path tilt also a turn about ``tilt_axis`` that keeps ``other`` (the other condyle) on the
+    articular path (both zero without the tilt)."""
+
+    pivot: Vec3
+    other: Vec3
+    axis: Vec3
+    tilt_axis: Vec3
+    sign: float
+
+
+@dataclass(frozen=True)
+class SaloonData:
+    """What the FMU fixes of the saloon-door TMJ (C ``jm_saloon_data``): the pins (left, right,
+    in the order of the chain), the blend ramp's width (rad), whether the pins tilt
+    (``saloon-path``), and the jaw's inertia components the two-DOF jaw does not need (kg m^2)."""
+
+    pin: tuple[PinData, PinData]
+    blend_width: float
+    path_tilt: bool
+    inertia_xx: float
+    inertia_yy: float
+    inertia_xy: float
 
 
 @dataclass(frozen=True)
@@ -156,6 +192,8 @@ class JawConstants:
     muscles: tuple[MuscleData, ...]
     curves: tuple[CurveConstants, ...]
     parameters: JawParameters
+    tmj_kind: str = "two-dof"
+    saloon: SaloonData | None = None
 
     @property
     def muscle_names(self) -> tuple[str, ...]:
@@ -255,33 +293,52 @@ def _gravity_si(spec: PortSpec) -> tuple[float, Vec3]:
     return magnitude, _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0)
 
 
-def _parameters(spec: PortSpec, tmj: TwoDofTmj, internal_step_s: float, max_substeps: int) -> JawParameters:
+def _parameters(spec: PortSpec, internal_step_s: float, max_substeps: int) -> JawParameters:
     """The defaults of the FMU parameters: the ported model's, the TMJ's and the integrator's."""
+    tmj = spec.tmj.two_dof
     damping = tmj.jaw_damping
     first = millard_muscle(spec.muscles[0].millard) if spec.muscles else None
+    lateral = _law(spec.tmj.lateral_law, 1.0) if isinstance(spec.tmj, SaloonTmj) else None
     return JawParameters(
         _gravity_si(spec)[0], float(damping.translational_n_s_per_m), float(damping.rotational_n_m_s_per_rad),
         internal_step_s, float(first.minimum_activation) if first else 0.0, float(max_substeps),
         _vec(spec.marker(INCISOR).position_m), _law(tmj.opening_law, 1.0),
         _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path), tmj.path.length_mm * MM_TO_M,
-        tuple(_muscle_parameters(m) for m in spec.muscles))
+        tuple(_muscle_parameters(m) for m in spec.muscles), lateral)
+
+
+def _pin_data(pin: SaloonPin) -> PinData:
+    none = (0.0, 0.0, 0.0)
+    other = none if pin.tilt is None else _vec(point_to_si(pin.tilt.other_mm))
+    tilt_axis = none if pin.tilt is None else _vec(vector_to_si(pin.tilt.tilt_axis))
+    return PinData(_vec(point_to_si(pin.pivot_mm)), other, _vec(vector_to_si(pin.axis)), tilt_axis,
+                   float(pin.coupling.sign))
+
+
+def saloon_data(saloon: SaloonTmj, inertia_kg_m2) -> SaloonData:
+    """The C data of a saloon-door TMJ (SI) for a jaw of inertia ``inertia_kg_m2`` (SI axes)."""
+    inertia = np.asarray(inertia_kg_m2, dtype=float)
+    return SaloonData((_pin_data(saloon.left), _pin_data(saloon.right)),
+                      float(saloon.ramp.width_rad), saloon.variant == "saloon-path", float(inertia[0, 0]),
+                      float(inertia[1, 1]), float(inertia[0, 1]))
 
 
 def jaw_constants(spec: PortSpec, internal_step_s: float = DEFAULT_INTERNAL_STEP_S,
                   max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> JawConstants:
-    """The FMU constants of a ported jaw (its SI description) with the two-DOF TMJ."""
-    if spec.tmj.kind != "two-dof":
-        raise ModelError(f"the FMU generator realises the two-DOF TMJ only, not {spec.tmj.kind!r}")
+    """The FMU constants of a ported jaw (its SI description) with its TMJ: two-DOF or saloon door."""
+    if not isinstance(spec.tmj, (TwoDofTmj, SaloonTmj)):
+        raise ModelError(f"the FMU generator realises the two-DOF and saloon-door TMJs, not {spec.tmj.kind!r}")
     jaw = next((b for b in spec.bodies if b.name == JAW_BODY), None)
     if jaw is None:
         raise ModelError(f"the ported model has no dynamic body named {JAW_BODY!r}")
-    tmj = spec.tmj
+    tmj = spec.tmj.two_dof
     inertia = np.asarray(jaw.inertia_kg_m2, dtype=float)
     markers = {name: _vec(spec.marker(name).position_m) for name in TRACKED_MARKERS}
     curves: dict[tuple, CurveConstants] = {}
     muscles = tuple(_muscle_data(m, curves) for m in spec.muscles)
+    saloon = saloon_data(spec.tmj, inertia) if isinstance(spec.tmj, SaloonTmj) else None
     return JawConstants(
         spec.name, jaw.mass_kg, _vec(jaw.com_m), float(inertia[2, 2]), float(inertia[0, 2]),
         float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), _vec(point_to_si(tmj.jaw_damping.point_mm)),
         markers[LEFT_CONDYLE], markers[RIGHT_CONDYLE], markers[INCISOR], _gravity_si(spec)[1], muscles,
-        tuple(curves.values()), _parameters(spec, tmj, internal_step_s, max_substeps))
+        tuple(curves.values()), _parameters(spec, internal_step_s, max_substeps), spec.tmj.kind, saloon)

@@ -11,6 +11,11 @@ them: as in ArtiSynth the damping is frame damping, a force at a jaw point and a
 on the jaw from ground, not through the joint; it is set by the parameters
 ``translational_damping`` and ``rotational_damping``.
 
+With the saloon-door TMJ the outputs gain the lateral coordinate ``tmj_lateral`` and its rate
+(:data:`LATERAL_OUTPUTS`), the parameters the lateral coordinate's law (:data:`SALOON_PARAMETERS`);
+the joint centre and the intercondylar axis of the split are then those of the condyle points
+where the jaw has taken them.
+
 Every parameter names the member of the C ``jm_parameters`` structure it is stored in (the
 same path reads its default from :class:`~jawport.fmu.constants.JawParameters`) and the rule
 a value set must satisfy (checked by the C code, which also holds the rules' messages).
@@ -37,6 +42,7 @@ STATE_REFERENCE = 200
 ACTIVATION_REFERENCE = 300
 FORCE_REFERENCE = 400
 EXTERNAL_FORCE_REFERENCE = 500
+LATERAL_REFERENCE = 220  # the saloon door's lateral coordinate and its rate
 MUSCLE_PARAMETER_REFERENCE = 1000  # + MAX_MUSCLES + 1 per muscle parameter, + the muscle's index
 MAX_MUSCLES = 99
 
@@ -46,6 +52,12 @@ STATE_OUTPUTS = (
     ("tmj_protrusion", "PROTRUSION", "m", "forward travel of the TMJ centre along its path"),
     ("tmj_opening_speed", "OPENING_SPEED", "rad/s", "rate of tmj_opening"),
     ("tmj_protrusion_speed", "PROTRUSION_SPEED", "m/s", "rate of tmj_protrusion"),
+)
+# The saloon door's outputs, from LATERAL_REFERENCE (listed after STATE_OUTPUTS).
+LATERAL_OUTPUTS = (
+    ("tmj_lateral", "LATERAL", "rad", "saloon-door lateral coordinate (positive moves the lower incisor to the "
+                                      "subject's left)"),
+    ("tmj_lateral_speed", "LATERAL_SPEED", "rad/s", "rate of tmj_lateral"),
 )
 VECTOR_OUTPUTS = (
     ("lowerincisor", "INCISOR", "m", "lower-incisor point position"),
@@ -58,7 +70,9 @@ VECTOR_OUTPUTS = (
 )
 EXTERNAL_FORCE_INPUT = ("external_force", "N",
                         "external force on the jaw at its point external_force_point_* (ground frame: "
-                        "x anterior, y up, z right; z is carried by the joint)")
+                        "x anterior, y up, z right")
+# How the TMJ takes the force's z component, per TMJ (the saloon door turns under it).
+EXTERNAL_FORCE_Z = {False: "; z is carried by the joint)", True: ")"}
 
 
 @dataclass(frozen=True)
@@ -113,6 +127,17 @@ SCALAR_PARAMETERS = (
     ParameterSpec("tmj_path_length", "path_length", "m", "fixed", "nonnegative",
                   "articular path: travel up to which the cubic holds; beyond it the path follows the cubic's "
                   "end tangent"),
+)
+# The saloon door's parameters, after SCALAR_PARAMETERS.
+SALOON_PARAMETERS = (
+    ParameterSpec("tmj_lateral_lower_limit", "lateral.lower", "rad", "fixed", "finite",
+                  "lateral coordinate below which the lateral soft limit pushes back"),
+    ParameterSpec("tmj_lateral_upper_limit", "lateral.upper", "rad", "fixed", "finite",
+                  "lateral coordinate above which the lateral soft limit pushes back"),
+    ParameterSpec("tmj_lateral_limit_stiffness", "lateral.stiffness", "N.m/rad2", "fixed", "nonnegative",
+                  "lateral soft limit: torque stiffness times the squared excess"),
+    ParameterSpec("tmj_lateral_damping", "lateral.damping", "N.m.s/rad", "fixed", "nonnegative",
+                  "coordinate damping of the lateral coordinate (besides the jaw damping)"),
 )
 # (member of jm_muscle_parameters, unit, rule, description); variable name "<muscle>_<member>".
 MUSCLE_PARAMETERS = (
@@ -170,9 +195,11 @@ def muscle_parameter_reference(field: int, muscle: int) -> int:
     return MUSCLE_PARAMETER_REFERENCE + field * (MAX_MUSCLES + 1) + muscle
 
 
-def parameter_specs(muscle_names: Sequence[str]) -> tuple[tuple[int, ParameterSpec], ...]:
-    """(value reference, spec) of every parameter, in value-reference order."""
-    scalars = tuple((PARAMETER_REFERENCE + i, spec) for i, spec in enumerate(SCALAR_PARAMETERS))
+def parameter_specs(muscle_names: Sequence[str], saloon: bool = False) -> tuple[tuple[int, ParameterSpec], ...]:
+    """(value reference, spec) of every parameter, in value-reference order (``saloon``: with the
+    saloon door's)."""
+    joint = (*SCALAR_PARAMETERS, *SALOON_PARAMETERS) if saloon else SCALAR_PARAMETERS
+    scalars = tuple((PARAMETER_REFERENCE + i, spec) for i, spec in enumerate(joint))
     muscles = tuple((muscle_parameter_reference(f, i),
                      ParameterSpec(f"{name}_{member}", f"muscle[{i}].{member}", unit, "fixed", rule,
                                    f"{text} of muscle {name}"))
@@ -183,7 +210,7 @@ def parameter_specs(muscle_names: Sequence[str]) -> tuple[tuple[int, ParameterSp
 
 def fmu_variables(k: JawConstants) -> tuple[FmuVariable, ...]:
     """Every variable, in the order of modelDescription.xml (time, inputs, parameters, outputs)."""
-    names = k.muscle_names
+    names, saloon = k.muscle_names, k.saloon is not None
     if len(names) > MAX_MUSCLES:
         raise ValueError(f"at most {MAX_MUSCLES} muscles fit the value-reference layout")
     time = FmuVariable("time", TIME_REFERENCE, "independent", "continuous", "s", "simulation time")
@@ -191,16 +218,19 @@ def fmu_variables(k: JawConstants) -> tuple[FmuVariable, ...]:
                                     f"excitation of muscle {name}", 0.0, 0.0, 1.0) for i, name in enumerate(names))
     name, unit, text = EXTERNAL_FORCE_INPUT
     forces = tuple(FmuVariable(f"{name}_{axis}", EXTERNAL_FORCE_REFERENCE + i, "input", "continuous", unit,
-                               f"{text}, {axis}", 0.0) for i, axis in enumerate("xyz"))
+                               f"{text}{EXTERNAL_FORCE_Z[saloon]}, {axis}", 0.0) for i, axis in enumerate("xyz"))
     parameters = tuple(FmuVariable(spec.name, reference, "parameter", spec.variability, spec.unit, spec.description,
                                    member_value(k.parameters, spec.member), member=spec.member, rule=spec.rule)
-                       for reference, spec in parameter_specs(names))
-    return (time, *excitations, *forces, *parameters, *_outputs(names))
+                       for reference, spec in parameter_specs(names, saloon))
+    return (time, *excitations, *forces, *parameters, *_outputs(names, saloon))
 
 
-def _outputs(muscle_names: Sequence[str]) -> tuple[FmuVariable, ...]:
+def _outputs(muscle_names: Sequence[str], saloon: bool) -> tuple[FmuVariable, ...]:
     states = [FmuVariable(name, STATE_REFERENCE + i, "output", "continuous", unit, text)
               for i, (name, _, unit, text) in enumerate(STATE_OUTPUTS)]
+    if saloon:
+        states += [FmuVariable(name, LATERAL_REFERENCE + i, "output", "continuous", unit, text)
+                   for i, (name, _, unit, text) in enumerate(LATERAL_OUTPUTS)]
     reference = STATE_REFERENCE + len(STATE_OUTPUTS)
     vectors = []
     for name, _, unit, text in VECTOR_OUTPUTS:
@@ -214,12 +244,15 @@ def _outputs(muscle_names: Sequence[str]) -> tuple[FmuVariable, ...]:
     return (*states, *vectors, *activations, *forces)
 
 
-def reference_macros() -> dict[str, int]:
-    """The JM_VR_* macros of jaw_generated.h (the parameters are found through their table)."""
+def reference_macros(saloon: bool = False) -> dict[str, int]:
+    """The JM_VR_* macros of jaw_generated.h (the parameters are found through their table;
+    ``saloon``: with the lateral coordinate's)."""
     macros = {"JM_VR_TIME": TIME_REFERENCE, "JM_VR_EXCITATION": EXCITATION_REFERENCE,
               "JM_VR_EXTERNAL_FORCE": EXTERNAL_FORCE_REFERENCE, "JM_VR_ACTIVATION": ACTIVATION_REFERENCE,
               "JM_VR_FORCE": FORCE_REFERENCE}
     macros.update({f"JM_VR_{suffix}": STATE_REFERENCE + i for i, (_, suffix, *_) in enumerate(STATE_OUTPUTS)})
     first = STATE_REFERENCE + len(STATE_OUTPUTS)
     macros.update({f"JM_VR_{suffix}": first + 3 * i for i, (_, suffix, *_) in enumerate(VECTOR_OUTPUTS)})
+    if saloon:
+        macros.update({f"JM_VR_{suffix}": LATERAL_REFERENCE + i for i, (_, suffix, *_) in enumerate(LATERAL_OUTPUTS)})
     return macros

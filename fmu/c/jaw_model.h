@@ -1,11 +1,16 @@
-/* The ported jaw in reduced coordinates q = (tmj_opening [rad], tmj_protrusion [m]).
+/* The ported jaw in reduced coordinates q = (tmj_opening [rad], tmj_protrusion [m]) with the
+ * two-DOF TMJ, and q = (tmj_opening, tmj_protrusion, tmj_lateral [rad]) with the saloon-door TMJ
+ * (JM_SALOON; JM_COORDINATE_COUNT coordinates, both in jaw_generated.h).
  *
  * SI frame: x anterior, y up, z to the subject's right. What the FMU fixes is JM_DATA (masses,
  * points, the muscle curves as tables of quintic pieces, jaw_curves.h); what an importer may
  * set is a jm_parameters structure (defaults JM_DEFAULT_PARAMETERS), both in jaw_constants.c
  * (written by the jawport generator). Everything that changes lives in a jm_model instance,
  * so any number of instances can run in one process: its state (with its parameters, so that
- * an FMU state snapshot holds them) and the working constants derived from the parameters. */
+ * an FMU state snapshot holds them) and the working constants derived from the parameters.
+ * The working constants and the evaluation of the dynamics are the TMJ model's own
+ * (jaw_two_dof.h with jaw_model.c, jaw_saloon.h with jaw_saloon.c); the integrator
+ * (jaw_integrator.h) and the FMI layers are the same for both. */
 #ifndef JAW_MODEL_H
 #define JAW_MODEL_H
 
@@ -38,6 +43,26 @@ typedef struct {
     int active_curve, passive_curve, velocity_curve;
 } jm_muscle_data;
 
+#if JM_SALOON
+/* A pin of the saloon door (joints/saloon.py, SaloonPin): a rotation by theta about `axis`
+ * through `pivot`, theta = sign * ramp(sign * tmj_lateral); with the path tilt also a turn by
+ * gamma(theta) about `tilt_axis` (perpendicular to the axis and to other - pivot) that keeps
+ * the other condyle `other` on the articular path. Positions at ICP [m], unit axes. */
+typedef struct {
+    double pivot[3], other[3], axis[3], tilt_axis[3];
+    double sign;
+} jm_pin_data;
+
+/* The saloon door in front of the two-DOF joint: ground -> pin[0] (left) -> pin[1] (right) ->
+ * leak compensation -> two-DOF joint -> jaw. */
+typedef struct {
+    jm_pin_data pin[2];
+    double blend_width;         /* [rad]: the blend ramp's band is (-blend_width/2, blend_width/2) */
+    int path_tilt;              /* variant saloon-path: the pins tilt */
+    double inertia_xx, inertia_yy, inertia_xy;  /* the rest of the jaw's inertia tensor (3D turns) */
+} jm_saloon_data;
+#endif
+
 typedef struct {
     double mass;
     double com[3];              /* at ICP [m] */
@@ -49,6 +74,9 @@ typedef struct {
     double gravity_direction[3];
     jm_muscle_data muscle[JM_MUSCLE_COUNT];
     jm_curve curve[JM_CURVE_COUNT];
+#if JM_SALOON
+    jm_saloon_data saloon;
+#endif
 } jm_model_data;
 
 /* Q(q, qd) = stiffness (max(lower - q, 0)^2 - max(q - upper, 0)^2) - damping qd; SI (rad or m). */
@@ -73,6 +101,9 @@ typedef struct {
     double max_substeps;            /* most substeps of one communication step (a whole number) */
     double external_force_point[3]; /* ICP position of the jaw point the external force acts at [m] */
     jm_coordinate_law opening, protrusion;
+#if JM_SALOON
+    jm_coordinate_law lateral;
+#endif
     double path_cubic[3];           /* drop ((a s + b) s + c) s [m] of the travel s [m] ... */
     double path_length;             /* ... up to this travel, the end tangent beyond */
     jm_muscle_parameters muscle[JM_MUSCLE_COUNT];
@@ -100,25 +131,15 @@ typedef struct {
     double inverse_activation_time_constant, inverse_deactivation_time_constant;
 } jm_muscle_constants;
 
-/* The working constants of one instance: JM_DATA and the fixed parameters, with what follows
- * from them (jm_model_derive). The tunable parameters are read from the state. */
-typedef struct {
-    const jm_model_data *data;
-    jm_path path;
-    jm_coordinate_law opening, protrusion;
-    double external_force_point[3];
-    jm_muscle_constants muscle[JM_MUSCLE_COUNT];
-} jm_constants;
-
 /* Everything an FMU state snapshot needs: plain data, no pointers. previous_* is the state
  * one substep of previous_step seconds back and its acceleration (the two-step history of
  * the integrator); previous_step = 0 when there is none. What jm_model_advance changes comes
  * first, up to `excitation` (JM_MOTION_SIZE bytes): it saves and restores only that. */
 typedef struct {
     double time;
-    double q[2], qd[2];
+    double q[JM_COORDINATE_COUNT], qd[JM_COORDINATE_COUNT];
     double activation[JM_MUSCLE_COUNT];
-    double previous_q[2], previous_qd[2], previous_qdd[2];
+    double previous_q[JM_COORDINATE_COUNT], previous_qd[JM_COORDINATE_COUNT], previous_qdd[JM_COORDINATE_COUNT];
     double previous_activation[JM_MUSCLE_COUNT];
     double previous_step;
     double excitation[JM_MUSCLE_COUNT];
@@ -129,42 +150,25 @@ typedef struct {
 #define JM_MOTION_SIZE offsetof(jm_state, excitation)
 
 typedef struct {
-    double qdd[2];
+    double qdd[JM_COORDINATE_COUNT];
     double incisor[3];
     double left_force[3], right_force[3];
     double muscle_force[JM_MUSCLE_COUNT];
     double activation[JM_MUSCLE_COUNT];
 } jm_outputs;
 
-typedef struct {
-    double cos_q, sin_q, travel, drop, drop_slope, drop_curvature;
-} jm_pose;
-
-typedef struct {
-    double position[3];
-    double jacobian[2][2];  /* rows x, y; columns opening, protrusion */
-    double bias[2];         /* velocity-product acceleration in x, y */
-} jm_point;
-
+/* A muscle's pull on the jaw: tension and its slopes (jaw_muscles.h), line and arm. */
 typedef struct {
     double force, force_slope_length, force_slope_speed, force_slope_activation;
     double direction[3];    /* unit vector from the jaw point to the fixed point */
-    double arm[2];          /* generalized force per newton of tension */
+    double arm[JM_COORDINATE_COUNT];  /* generalized force per newton of tension */
 } jm_pull;
 
-/* Accelerations and the Jacobian blocks of the integrator at one state (q, qd, activation). */
-typedef struct {
-    double qdd[2];
-    double damping[2][2];       /* d qdd / d qd */
-    double stiffness[2][2];     /* d qdd / d q, geometric terms of the muscle lines included */
-    double inverse_mass[2][2];
-    jm_pose pose;
-    jm_point com;
-    jm_point damped;            /* the damped jaw point */
-    jm_point loaded;            /* the point of the external force */
-    jm_point attachment[JM_MUSCLE_COUNT];
-    jm_pull pull[JM_MUSCLE_COUNT];
-} jm_evaluation;
+#if JM_SALOON
+#include "jaw_saloon.h"
+#else
+#include "jaw_two_dof.h"
+#endif
 
 /* outputs_valid: the evaluation and the outputs belong to the current state and parameters;
  * every change of state or parameter clears it. reactions_valid: so do the TMJ forces. */

@@ -47,9 +47,20 @@ static double *parameter_value(jm_parameters *parameters, const jm_parameter *p)
     return (double *)((char *)parameters + p->offset);
 }
 
+/* The lateral coordinate and its rate (saloon-door TMJ only). */
+static int is_lateral_output(unsigned int reference)
+{
+#if JM_SALOON
+    return in_block(reference, JM_VR_LATERAL, 2);
+#else
+    (void)reference;
+    return 0;
+#endif
+}
+
 static int is_output(unsigned int reference)
 {
-    return in_block(reference, JM_VR_OPENING, 4) || in_block(reference, JM_VR_INCISOR, 3)
+    return in_block(reference, JM_VR_OPENING, 4) || is_lateral_output(reference) || in_block(reference, JM_VR_INCISOR, 3)
         || in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3)
         || in_block(reference, JM_VR_ACTIVATION, JM_MUSCLE_COUNT) || in_block(reference, JM_VR_FORCE, JM_MUSCLE_COUNT);
 }
@@ -84,6 +95,10 @@ static int get_state_value(const jm_state *st, unsigned int reference, double *v
     case JM_VR_PROTRUSION: *value = st->q[1]; return 0;
     case JM_VR_OPENING_SPEED: *value = st->qd[0]; return 0;
     case JM_VR_PROTRUSION_SPEED: *value = st->qd[1]; return 0;
+#if JM_SALOON
+    case JM_VR_LATERAL: *value = st->q[2]; return 0;
+    case JM_VR_LATERAL_SPEED: *value = st->qd[2]; return 0;
+#endif
     default: break;
     }
     if (in_block(reference, JM_VR_EXCITATION, JM_MUSCLE_COUNT)) {
@@ -233,6 +248,10 @@ int jm_check_parameters(const jm_parameters *p, char *message, size_t size)
 {
     if (check_law(&p->opening, offsetof(jm_parameters, opening.lower), offsetof(jm_parameters, opening.upper),
                   message, size) != 0) return -1;
+#if JM_SALOON
+    if (check_law(&p->lateral, offsetof(jm_parameters, lateral.lower), offsetof(jm_parameters, lateral.upper),
+                  message, size) != 0) return -1;
+#endif
     return check_law(&p->protrusion, offsetof(jm_parameters, protrusion.lower),
                      offsetof(jm_parameters, protrusion.upper), message, size);
 }
