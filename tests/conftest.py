@@ -66,3 +66,27 @@ def fit_port(model, passive_lengths):
     from jawport.porting.methods.catalogue import port
 
     return port(model, "fit", "two-dof", passive_lengths)
+
+
+@pytest.fixture(scope="session")
+def saloon_ports(model, passive_lengths):
+    """The thesis workflow's ports with each saloon-door TMJ: variant -> ported model."""
+    from jawport.joints.saloon import VARIANTS
+    from jawport.porting.methods.catalogue import port
+
+    return {variant: port(model, "passive-opening", variant, passive_lengths) for variant in VARIANTS}
+
+
+@pytest.fixture(scope="session")
+def saloon_fmu(saloon_ports, tmp_path_factory):
+    """The FMU of a saloon-door port, built once on first use: saloon_fmu(variant, fmi_version)."""
+    from jawport.fmu.build import build_fmu
+
+    folder = tmp_path_factory.mktemp("saloon_fmus")
+    built = {}
+
+    def build(variant: str, version: int):
+        if (variant, version) not in built:
+            built[variant, version] = build_fmu(saloon_ports[variant], folder / f"{variant}_fmi{version}.fmu", version)
+        return built[variant, version]
+    return build

@@ -4,7 +4,8 @@ Each FMU is built once per module. Tolerances: the incisor path of the opener ru
 protruder run that leaves the articular cubic for its tangent extension, must match the DART
 port to RMSE < 0.2 mm (issue 6); importers of the same binary must agree to 1e-9 m. The TMJ
 reaction outputs exclude the jaw damping (ArtiSynth's frame damping, a force from ground on a
-jaw point and a torque), and the tests rebuild the balance of the jaw with it.
+jaw point and a torque), and the tests rebuild the balance of the jaw with it. The tests of the
+FMI layers and of the damping parameters run on the saloon-door FMU too (``kind_fmus``).
 """
 
 from __future__ import annotations
@@ -76,6 +77,20 @@ def _references(path, names) -> str:
 
 def _incisor(result) -> np.ndarray:
     return np.column_stack([result[name] for name in INCISOR])
+
+
+# The kinds of TMJ the FMU holds; the tests of the FMI layers and of the parameters that apply
+# to both run on each (the saloon door's FMUs are conftest.py's saloon_fmu, variant saloon-path).
+KINDS = ["two-dof", "saloon-path"]
+
+
+@pytest.fixture(scope="module", params=KINDS)
+def kind_fmus(request, fmus):
+    """The FMUs (FMI 2 and 3) of each TMJ kind: this module's two-DOF ones, then the saloon door's."""
+    if request.param == "two-dof":
+        return fmus
+    saloon_fmu = request.getfixturevalue("saloon_fmu")
+    return {version: saloon_fmu(request.param, version) for version in (2, 3)}
 
 
 @pytest.fixture(scope="module")
@@ -260,15 +275,15 @@ def test_tmj_reaction_forces_balance_the_jaw_and_carry_the_protrusion_law_along_
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_jaw_damping_parameters_default_to_the_models_and_act(fmus, ported, version):
+def test_jaw_damping_parameters_default_to_the_models_and_act(kind_fmus, ported, version):
     from fmpy import read_model_description
     from fmpy.fmi1 import FMICallException
 
-    starts = {v.name: float(v.start) for v in read_model_description(str(fmus[version].path)).modelVariables
+    starts = {v.name: float(v.start) for v in read_model_description(str(kind_fmus[version].path)).modelVariables
               if v.causality == "parameter"}
     assert starts["translational_damping"] == ported.source.damping_translational
     assert starts["rotational_damping"] == ported.source.damping_rotational
-    damped, undamped = _Slave(fmus, version, OPENERS, "damped"), _Slave(fmus, version, OPENERS, "undamped")
+    damped, undamped = _Slave(kind_fmus, version, OPENERS, "damped"), _Slave(kind_fmus, version, OPENERS, "undamped")
     undamped.set({"translational_damping": 0.0, "rotational_damping": 0.0})
     openings = []
     for slave in (damped, undamped):
@@ -278,7 +293,7 @@ def test_jaw_damping_parameters_default_to_the_models_and_act(fmus, ported, vers
     assert openings[1] > 1.2 * openings[0] > 0.0, "without damping the openers open the jaw faster"
     for slave in (damped, undamped):
         slave.free()
-    slave = _Slave(fmus, version, {})
+    slave = _Slave(kind_fmus, version, {})
     with pytest.raises(FMICallException) as caught:
         slave.set({"rotational_damping": -1.0})
     assert caught.value.status == 3
@@ -451,8 +466,8 @@ def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzippe
     assert worst < 1e-5
 
 
-def test_outputs_do_not_depend_on_reads_or_on_rewriting_unchanged_inputs(fmus):
-    every_step, rewriting, silent = (_Slave(fmus, 2, OPENERS, name) for name in ("every", "rewriting", "silent"))
+def test_outputs_do_not_depend_on_reads_or_on_rewriting_unchanged_inputs(kind_fmus):
+    every_step, rewriting, silent = (_Slave(kind_fmus, 2, OPENERS, name) for name in ("every", "rewriting", "silent"))
     all_inputs = {**{m: 0.0 for m in ("lat", "rat", "lmt", "rmt")}, **OPENERS}
     for k in range(300):
         if k == 100:
@@ -591,10 +606,10 @@ class _Slave:
 
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
-def test_non_finite_excitation_is_an_error_with_a_logged_message(fmus, version, bad):
+def test_non_finite_excitation_is_an_error_with_a_logged_message(kind_fmus, version, bad):
     from fmpy.fmi1 import FMICallException
 
-    slave = _Slave(fmus, version, {})
+    slave = _Slave(kind_fmus, version, {})
     with pytest.raises(FMICallException) as caught:
         slave.set({"lat": bad})
     assert caught.value.status == 3
@@ -604,10 +619,10 @@ def test_non_finite_excitation_is_an_error_with_a_logged_message(fmus, version, 
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_a_step_that_would_overflow_is_discarded_with_a_logged_message(fmus, version):
+def test_a_step_that_would_overflow_is_discarded_with_a_logged_message(kind_fmus, version):
     from fmpy.fmi1 import FMICallException
 
-    slave = _Slave(fmus, version, OPENERS)
+    slave = _Slave(kind_fmus, version, OPENERS)
     slave.run(0.0, 0.01)
     before = slave.get(["tmj_opening", "tmj_opening_speed"])
     slave.set({"gravity": 1e308})
@@ -620,24 +635,24 @@ def test_a_step_that_would_overflow_is_discarded_with_a_logged_message(fmus, ver
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_excitations_outside_unit_interval_are_clamped_with_a_warning(fmus, version):
+def test_excitations_outside_unit_interval_are_clamped_with_a_warning(kind_fmus, version):
     """Outside their min 0 and max 1 the FMU handles the excitations itself, as FMI 2 and 3 allow."""
-    slave = _Slave(fmus, version, {"lip": 1.7, "rip": -0.3})
+    slave = _Slave(kind_fmus, version, {"lip": 1.7, "rip": -0.3})
     assert list(slave.get(["lip", "rip"])) == [1.0, 0.0]
     warnings = [text for status, text in slave.messages if status == 1]
     assert any("lip = 1.7" in text and "clamped" in text for text in warnings)
     assert any("rip = -0.3" in text for text in warnings)
     clamped = slave.run(0.0, 0.1)
-    reference = _Slave(fmus, version, {"lip": 1.0, "rip": 0.0})
+    reference = _Slave(kind_fmus, version, {"lip": 1.0, "rip": 0.0})
     assert np.array_equal(clamped, reference.run(0.0, 0.1))
     slave.free()
     reference.free()
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_two_instances_in_one_process_are_identical(fmus, version):
-    first, second = _Slave(fmus, version, OPENERS, "first"), _Slave(fmus, version, OPENERS, "second")
-    other = _Slave(fmus, version, {"lat": 1.0, "rat": 1.0}, "other")
+def test_two_instances_in_one_process_are_identical(kind_fmus, version):
+    first, second = _Slave(kind_fmus, version, OPENERS, "first"), _Slave(kind_fmus, version, OPENERS, "second")
+    other = _Slave(kind_fmus, version, {"lat": 1.0, "rat": 1.0}, "other")
     for k in range(300):
         for slave in (first, other, second):
             slave.step(k * STEP_S, STEP_S)
@@ -648,8 +663,8 @@ def test_two_instances_in_one_process_are_identical(fmus, version):
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_restored_state_reproduces_the_continuation_exactly(fmus, version):
-    slave = _Slave(fmus, version, OPENERS)
+def test_restored_state_reproduces_the_continuation_exactly(kind_fmus, version):
+    slave = _Slave(kind_fmus, version, OPENERS)
     slave.run(0.0, 0.2)
     state = slave.fmu.getFMUstate() if version == 2 else slave.fmu.getFMUState()
     serialize = slave.fmu.serializeFMUstate if version == 2 else slave.fmu.serializeFMUState

@@ -6,7 +6,9 @@ with that value as its default: for the muscles, from the ported model changed w
 the damping and gravity, from the FMU constants changed the same way. Both FMUs derive their
 working constants in the same C code from the same doubles, so the figure measured is the
 bitwise 0; the tolerance is 1e-9 m. Many samples run in one instance through reset must equal
-fresh instances exactly.
+fresh instances exactly. Every test of an FMU runs on the two-DOF FMU and on the saloon-door
+FMU (variant saloon-path, the ``saloon_fmu`` of conftest.py; its path parameters also move the
+pins' path tilt, its lateral coordinate's law is changed with the others).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ CLOSERS = {"lat": 0.4, "rmt": 0.6, "lsm": 0.3}
 INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
 STEP_S = 1e-3
 DURATION_S = 0.3
+M_TO_MM = 1e3
+KINDS = ["two-dof", "saloon-path"]
 # (muscle, the MillardParameters changed) -> their new values, in the model's units.
 MUSCLE_CHANGES = {
     "lip": {"max_isometric_force_n": 80.0, "optimal_fiber_length_mm": 21.0, "pennation_deg": 12.0},
@@ -38,15 +42,29 @@ MUSCLE_CHANGES = {
 }
 
 
+@pytest.fixture(scope="module", params=KINDS)
+def kind(request):
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def ported():
+def ported(kind, request):
+    if kind != "two-dof":
+        return request.getfixturevalue("saloon_ports")[kind]
     return port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
 
 
 @pytest.fixture(scope="module")
-def fmus(ported, tmp_path_factory):
+def fmus(kind, ported, tmp_path_factory, request):
+    if kind != "two-dof":
+        return {version: request.getfixturevalue("saloon_fmu")(kind, version) for version in (2, 3)}
     folder = tmp_path_factory.mktemp("fmu")
     return {version: build_fmu(ported, folder / f"jaw{version}.fmu", version) for version in (2, 3)}
+
+
+def _coordinates(tmj, row, suffix: str = "") -> np.ndarray:
+    """The joint's coordinates (rad, mm, rad) at a sample of an FMU run, or their rates (suffix "_speed")."""
+    return np.array([row[name + suffix] * (M_TO_MM if name == "tmj_protrusion" else 1.0) for name in tmj.coordinates])
 
 
 def _changed_model(ported):
@@ -104,18 +122,16 @@ def test_muscle_parameters_set_through_fmpy_equal_an_fmu_of_the_changed_model(po
 def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
     """The constants the C code derives at initialization (fibre width, shortest fibre, inverse
     time constants) are those of jawport.muscles.millard for the changed parameters too."""
-    from jawport.porting.tmj import two_dof_tmj_of
     from jawport.muscles.millard import millard_muscle, tendon_force_n
 
     model = _changed_model(ported)
-    names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
+    tmj = model.tmj
+    names = [*tmj.coordinates, *(f"{c}_speed" for c in tmj.coordinates),
              *(f"{m}_force" for m in MUSCLE_CHANGES), *(f"{m}_activation" for m in MUSCLE_CHANGES)]
     result = _simulate(fmus[2].path, {**OPENERS, **CLOSERS, **_muscle_start_values()}, names)
-    tmj = two_dof_tmj_of(model.source)
     worst = 0.0
     for row in result[::10]:
-        q = np.array([row["tmj_opening"], row["tmj_protrusion"] * 1e3])
-        qdot = np.array([row["tmj_opening_speed"], row["tmj_protrusion_speed"] * 1e3])
+        q, qdot = _coordinates(tmj, row), _coordinates(tmj, row, "_speed")
         for name in MUSCLE_CHANGES:
             item = model.muscle(name)
             m = item.muscle
@@ -124,7 +140,7 @@ def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
             def length(qq):
                 return np.linalg.norm(tmj.move_points(jaw_mm, *qq) - np.asarray(fixed_mm))
 
-            gradient = [(length(q + d) - length(q - d)) / 2e-6 for d in np.eye(2) * 1e-6]
+            gradient = [(length(q + d) - length(q - d)) / 2e-6 for d in np.eye(len(q)) * 1e-6]
             force = float(tendon_force_n(millard_muscle(item.millard), length(q), float(np.dot(gradient, qdot)),
                                          row[f"{name}_activation"]))
             worst = max(worst, abs(force - row[f"{name}_force"]) / item.millard.max_isometric_force_n)
@@ -132,12 +148,14 @@ def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
     assert worst < 1e-6
 
 
-def _changed_joint(k, tmj):
+def _changed_joint(k, tmj, source):
     """The constants with other coordinate laws, articular path (from ArtiSynth's path
-    parameters), jaw damping and gravity; and the FMU parameters that say the same."""
+    parameters), jaw damping and gravity; the FMU parameters that say the same; and the joint
+    with the changed path (the saloon door's pins tilt along it)."""
     from jawport.fmu.constants import path_cubic_si
+    from jawport.porting.tmj import saloon_tmj_of
 
-    path = replace(tmj.path, length_mm=6.0, drop_mm=2.5, end_slope_deg=-20.0)
+    path = replace(tmj.two_dof.path, length_mm=6.0, drop_mm=2.5, end_slope_deg=-20.0)
     p = k.parameters
     parameters = replace(
         p, opening=replace(p.opening, upper=0.35, stiffness=500.0), protrusion=replace(p.protrusion, upper=0.011,
@@ -148,18 +166,26 @@ def _changed_joint(k, tmj):
               "tmj_protrusion_upper_limit": 0.011, "tmj_protrusion_limit_stiffness": 2e7,
               "tmj_path_length": path.length_mm * 1e-3, "translational_damping": 200.0, "rotational_damping": 0.5,
               "gravity": 5.0, **{f"tmj_path_cubic_{c}": v for c, v in zip("abc", path_cubic_si(path))}}
-    return replace(k, parameters=parameters), values, replace(tmj, path=path)
+    if tmj.kind == "two-dof":
+        return replace(k, parameters=parameters), values, replace(tmj, path=path)
+    parameters = replace(parameters, lateral=replace(p.lateral, upper=0.001, stiffness=5000.0))
+    values.update({"tmj_lateral_upper_limit": 0.001, "tmj_lateral_limit_stiffness": 5000.0})
+    return replace(k, parameters=parameters), values, saloon_tmj_of(source, tmj.kind, path=path)
+
+
+# Protruders and openers, and on the saloon door more on the right: the jaw also turns to the left.
+JOINT_RUN_EXCITATIONS = {"two-dof": {**OPENERS, "lip": 1.0, "rip": 1.0, "lpt": 0.0},
+                         "saloon-path": {**OPENERS, "lip": 0.6, "lsp": 0.6}}
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(ported, fmus, tmp_path, version):
-    from jawport.porting.tmj import two_dof_tmj_of
+def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(ported, kind, fmus, tmp_path, version):
     from jawport.models.frames import point_to_si
 
-    k, values, tmj = _changed_joint(jaw_constants(port_spec(ported)), two_dof_tmj_of(ported.source))
+    k, values, tmj = _changed_joint(jaw_constants(port_spec(ported)), ported.tmj, ported.source)
     changed = build_fmu_of_constants(k, tmp_path / "changed.fmu", version)
-    excitations = {**OPENERS, "lip": 1.0, "rip": 1.0, "lpt": 0.0}
-    names = (*INCISOR, "tmj_opening", "tmj_protrusion")
+    excitations = JOINT_RUN_EXCITATIONS[kind]
+    names = (*INCISOR, *tmj.coordinates)
     set_values = _simulate(fmus[version].path, {**excitations, **values}, names)
     built = _simulate(changed.path, excitations, names)
     default = _simulate(fmus[version].path, excitations, names)
@@ -168,12 +194,15 @@ def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(porte
     reach_mm = float(np.max(set_values["tmj_protrusion"])) * 1e3
     print(f"FMI {version}: joint, damping, gravity parameters set vs built in: largest difference {difference:.2e}; "
           f"the change moves the incisor up to {effect_mm:.2f} mm; protrusion up to {reach_mm:.2f} mm")
-    assert effect_mm > 0.5 and reach_mm > tmj.path.length_mm, "the run must leave the changed cubic"
+    assert effect_mm > 0.5 and reach_mm > tmj.two_dof.path.length_mm, "the run must leave the changed cubic"
     assert difference < 1e-9
     incisor_mm = ported.source.marker("lowerincisor").position_mm
-    expected = np.array([point_to_si(tmj.move_points(incisor_mm, row["tmj_opening"], row["tmj_protrusion"] * 1e3))
-                         for row in set_values])
+    expected = np.array([point_to_si(tmj.move_points(incisor_mm, *_coordinates(tmj, row))) for row in set_values])
     assert np.max(np.abs(expected - _columns(set_values, INCISOR))) < 1e-12, "the set path is the changed CubicPath"
+    if kind != "two-dof":
+        lateral = float(np.max(set_values["tmj_lateral"]))
+        print(f"lateral up to {lateral:.4f} rad (default run {float(np.max(default['tmj_lateral'])):.4f} rad)")
+        assert lateral > values["tmj_lateral_upper_limit"], "the run must press into the changed lateral limit"
 
 
 # ---------------------------------------------------------------- reset

@@ -5,6 +5,8 @@ Discard = 2) and that the FMU logged a message about it. The rules are those of 
 co-simulation (section 4.2.4, the table of allowed calls per state) and FMI 3.0 co-simulation
 (sections 3.2 and 4.2): after an Error the instance is in the error state (FMI 2) or Terminated
 (FMI 3) until a saved FMU state is restored or it is reset; a discarded step leaves the state.
+Every test runs on the two-DOF FMU and on the saloon-door FMU (variant saloon-path, the
+``saloon_fmu`` of conftest.py): the state machines are the same.
 """
 
 from __future__ import annotations
@@ -23,10 +25,14 @@ from jawport.porting.methods.thesis import port_thesis_workflow
 ERROR, DISCARD, OK = 3, 2, 0
 STEP_S = 1e-3
 VERSIONS = [2, 3]
+KINDS = ["two-dof", "saloon-path"]
 
 
-@pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
+@pytest.fixture(scope="module", params=KINDS)
+def fmus(request, tmp_path_factory):
+    if request.param != "two-dof":
+        saloon_fmu = request.getfixturevalue("saloon_fmu")
+        return {version: saloon_fmu(request.param, version) for version in VERSIONS}
     ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
     folder = tmp_path_factory.mktemp("fmu")
     return {version: build_fmu(ported, folder / f"jaw{version}.fmu", version) for version in VERSIONS}
@@ -354,6 +360,17 @@ def test_limits_in_the_wrong_order_fail_at_the_end_of_initialization(instance, v
     item.enter()
     assert_refused(item, ERROR, item.fmu.exitInitializationMode,
                    phrases=("tmj_opening_lower_limit = 0.8 is above tmj_opening_upper_limit",))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_lateral_limits_in_the_wrong_order_fail_at_the_end_of_initialization(instance, version):
+    item = instance(version)
+    if "tmj_lateral_lower_limit" not in item.references:
+        pytest.skip("the two-DOF TMJ has no lateral coordinate")
+    item.set({"tmj_lateral_lower_limit": 0.3})
+    item.enter()
+    assert_refused(item, ERROR, item.fmu.exitInitializationMode,
+                   phrases=("tmj_lateral_lower_limit = 0.3 is above tmj_lateral_upper_limit",))
 
 
 # ---------------------------------------------------------------- the communication step

@@ -5,6 +5,7 @@ excite lat, step, read the incisor, take and free an FMU state, terminate, free)
 drivers ``jaw_cycles2.c`` / ``jaw_cycles3.c``, which also set a fixed parameter (the derived
 constants are recomputed), make a call the state machine refuses, restore a serialized FMU
 state, reset the instance and run again. valgrind must report no error and no block left.
+The drivers run the two-DOF FMU and the saloon-door FMUs (conftest.py's saloon_fmu).
 
 Run with ``.venv/bin/python -m pytest -q -m slow tests/test_fmu_valgrind.py``.
 """
@@ -26,7 +27,8 @@ from jawport.porting.methods.thesis import port_thesis_workflow
 
 CYCLES = 1000
 PARAMETER, PARAMETER_VALUE, INPUT = "lat_max_isometric_force", "150.0", "lat"
-DRIVERS = [(2, "jaw_host.c"), (2, "jaw_cycles2.c"), (3, "jaw_cycles3.c")]
+DRIVERS = [("two-dof", 2, "jaw_host.c"), ("two-dof", 2, "jaw_cycles2.c"), ("two-dof", 3, "jaw_cycles3.c"),
+           ("saloon", 2, "jaw_host.c"), ("saloon-path", 2, "jaw_cycles2.c"), ("saloon-path", 3, "jaw_cycles3.c")]
 
 
 def _arguments(source_name: str, fmu_path) -> tuple[str, ...]:
@@ -41,10 +43,13 @@ def _arguments(source_name: str, fmu_path) -> tuple[str, ...]:
 
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-@pytest.mark.parametrize("version, source_name", DRIVERS)
-def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(tmp_path, version, source_name):
-    ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
-    build = build_fmu(ported, tmp_path / "jaw.fmu", version)
+@pytest.mark.parametrize("kind, version, source_name", DRIVERS)
+def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(request, tmp_path, kind, version, source_name):
+    if kind == "two-dof":
+        ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
+        build = build_fmu(ported, tmp_path / "jaw.fmu", version)
+    else:
+        build = request.getfixturevalue("saloon_fmu")(kind, version)
     with zipfile.ZipFile(build.path) as archive:
         archive.extractall(tmp_path / "fmu")
     driver = tmp_path / "driver"
