@@ -467,7 +467,8 @@ def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzippe
 
 
 def test_outputs_do_not_depend_on_reads_or_on_rewriting_unchanged_inputs(kind_fmus):
-    every_step, rewriting, silent = (_Slave(kind_fmus, 2, OPENERS, name) for name in ("every", "rewriting", "silent"))
+    every_step, rewriting, silent = (_Slave(kind_fmus, 2, OPENERS, name)
+                                     for name in ("every", "rewriting", "silent"))
     all_inputs = {**{m: 0.0 for m in ("lat", "rat", "lmt", "rmt")}, **OPENERS}
     for k in range(300):
         if k == 100:

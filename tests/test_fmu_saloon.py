@@ -110,15 +110,15 @@ def test_model_description_describes_the_saloon_door_and_adds_its_lateral_coordi
 
 
 def test_jawport_fmu_build_of_a_saloon_conversion_folder_builds_the_saloon_door_fmu(saloon_fmu, tmp_path):
+    from fmpy import read_model_description
+
     from jawport.cli import main
 
     folder = tmp_path / "out-saloon"
     assert main(["convert", "--tmj", "saloon", "-o", str(folder)]) == 0
     assert main(["fmu", "build", str(folder), "-o", str(tmp_path / "jaw.fmu")]) == 0
-    from fmpy import read_model_description
-
     built = read_model_description(str(tmp_path / "jaw.fmu"))
-    assert built.guid == saloon_fmu("saloon", 2).guid, "the conversion's FMU is the saloon port's, constant for constant"
+    assert built.guid == saloon_fmu("saloon", 2).guid, "the conversion's FMU is the saloon port's (same constants)"
 
 
 # ---------------------------------------------------------------- the joint
@@ -270,12 +270,41 @@ def test_right_lateral_pterygoid_moves_the_incisor_left_within_0_2_mm_of_the_dar
     assert distance_mm.max() == pytest.approx(MEASURED[variant]["dart_mm"], abs=0.01)
 
 
+# What the phantom bodies' masses (1e-6 kg, 1e-3 kg mm^2 each) move the DART port's incisor in
+# the rip + rsp run (mm), measured against phantoms 1000 times lighter.
+PHANTOM_EFFECT_MM = {"saloon": 4.1e-7, "saloon-path": 6.9e-5}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_the_phantom_masses_the_fmu_leaves_out_move_the_dart_port_far_less_than_the_goal(saloon_ports, dart_runs,
+                                                                                        variant):
+    """Why the FMU may leave out the phantom bodies: in the DART saloon-door port they move the
+    incisor by less than 1e-3 mm (goal 0.2 mm)."""
+    import dataclasses
+
+    from jawport.joints.saloon import PhantomInertia
+    from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
+    from jawport.porting.port_spec import port_spec
+
+    spec = port_spec(saloon_ports[variant])
+    phantom = spec.tmj.phantom
+    light = PhantomInertia(phantom.mass_kg * 1e-3, phantom.inertia_kg_mm2 * 1e-3)
+    lighter = DartSaloon.from_spec(dataclasses.replace(spec, tmj=dataclasses.replace(spec.tmj, phantom=light)))
+    run = simulate_dart_saloon(lighter, RIGHT, DURATION_S, step_s=DART_STEP_S, report_step_s=DART_REPORT_STEP_S)
+    effect = float(np.max(np.linalg.norm(run.markers_m["lowerincisor"] - dart_runs[variant].markers_m["lowerincisor"],
+                                         axis=1)) * M_TO_MM)
+    print(f"{variant}: phantom masses move the DART port's incisor by at most {effect:.2e} mm")
+    assert effect < 1e-3
+    assert effect == pytest.approx(PHANTOM_EFFECT_MM[variant], rel=0.5)
+
+
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_left_lateral_pterygoid_mirrors_the_right_within_0_1_mm(saloon_fmu, right_runs, variant):
     left = _moved_mm(_simulate(saloon_fmu(variant, 2).path, LEFT))
     mirrored = _moved_mm(right_runs[variant]) * np.array([1.0, 1.0, -1.0])
     difference = float(np.max(np.linalg.norm(left - mirrored, axis=1)))
-    print(f"{variant}: left run {left[-1, 2]:.3f} mm along z; mirrored right run differs by at most {difference:.2e} mm")
+    print(f"{variant}: left run {left[-1, 2]:.3f} mm along z; the mirrored right run differs by {difference:.2e} mm")
     assert left[-1, 2] >= 5.0
     assert difference < 0.1
     assert difference == pytest.approx(MEASURED[variant]["mirror_mm"], rel=0.5)

@@ -89,7 +89,9 @@ static void matrix_product(const jm_matrix *A, const jm_matrix *B, jm_matrix *C)
 {
     int i, j;
     for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) C->m[i][j] = A->m[i][0] * B->m[0][j] + A->m[i][1] * B->m[1][j] + A->m[i][2] * B->m[2][j];
+        for (j = 0; j < 3; j++) {
+            C->m[i][j] = A->m[i][0] * B->m[0][j] + A->m[i][1] * B->m[1][j] + A->m[i][2] * B->m[2][j];
+        }
     }
 }
 
@@ -668,7 +670,9 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
     }
     matrix_vector(&at->inertia, alpha, Ia);
     matrix_vector(&at->inertia, ev->angular_velocity, Iw);
-    for (i = 0; i < 3; i++) force[i] = k->data->mass * (accel[i] - st->parameters.gravity * k->data->gravity_direction[i]);
+    for (i = 0; i < 3; i++) {
+        force[i] = k->data->mass * (accel[i] - st->parameters.gravity * k->data->gravity_direction[i]);
+    }
     jm_cross(ev->angular_velocity, Iw, gyroscopic);
     for (i = 0; i < 3; i++) moment[i] = Ia[i] + gyroscopic[i];
     for (i = 0; i < JM_MUSCLE_COUNT; i++) {

@@ -60,7 +60,8 @@ static int is_lateral_output(unsigned int reference)
 
 static int is_output(unsigned int reference)
 {
-    return in_block(reference, JM_VR_OPENING, 4) || is_lateral_output(reference) || in_block(reference, JM_VR_INCISOR, 3)
+    return in_block(reference, JM_VR_OPENING, 4) || is_lateral_output(reference)
+        || in_block(reference, JM_VR_INCISOR, 3)
         || in_block(reference, JM_VR_LEFT_FORCE, 3) || in_block(reference, JM_VR_RIGHT_FORCE, 3)
         || in_block(reference, JM_VR_ACTIVATION, JM_MUSCLE_COUNT) || in_block(reference, JM_VR_FORCE, JM_MUSCLE_COUNT);
 }

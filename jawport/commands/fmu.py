@@ -18,7 +18,7 @@ DEFAULT_OUTPUT = Path("out/hannam2008.fmu")
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "fmu", help="export the ported jaw as an FMI co-simulation FMU",
-        description="Export the ported jaw (Millard muscles, two-DOF TMJ) as a co-simulation FMU "
+        description="Export the ported jaw (Millard muscles, its TMJ: two-DOF or saloon door) as a co-simulation FMU "
                     "with C sources and a compiled Linux shared library.")
     actions = parser.add_subparsers(dest="fmu_command", metavar="ACTION")
     build = actions.add_parser("build", help="generate, compile and package the FMU",
