@@ -55,7 +55,8 @@ def _number(value: float) -> str:
 
 def initialiser(value, indent: str = "") -> str:
     """A C initialiser of ``value``: a dict (member -> value) or a dataclass gives designated
-    members, a sequence of those designated indices, a sequence of numbers a plain list."""
+    members (a dataclass's members that are None left out), a sequence of those designated
+    indices, a sequence of numbers a plain list."""
     if isinstance(value, Raw):
         return value.text
     if isinstance(value, str):
@@ -67,7 +68,8 @@ def initialiser(value, indent: str = "") -> str:
     if isinstance(value, float):
         return _number(value)
     if dataclasses.is_dataclass(value):  # a member that is None the C structure has not (another TMJ's)
-        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value) if getattr(value, f.name) is not None}
+        members = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+        value = {name: item for name, item in members.items() if item is not None}
     inner = indent + "    "
     if isinstance(value, dict):
         members = [f".{name} = {initialiser(item, inner)}" for name, item in value.items()]

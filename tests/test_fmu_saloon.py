@@ -109,13 +109,18 @@ def test_model_description_describes_the_saloon_door_and_adds_its_lateral_coordi
                                                                        law.damping]
 
 
-def test_jawport_fmu_build_of_a_saloon_conversion_folder_builds_the_saloon_door_fmu(saloon_fmu, tmp_path):
+def test_jawport_fmu_build_of_a_saloon_conversion_folder_builds_the_saloon_door_fmu(saloon_fmu, saloon_ports,
+                                                                                    tmp_path):
+    """``jawport fmu build out-saloon/`` of the folder ``jawport convert --tmj saloon -o out-saloon``
+    writes (the conversion the command makes, of the port it makes, without porting again)."""
     from fmpy import read_model_description
 
     from jawport.cli import main
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.conversion import convert
 
     folder = tmp_path / "out-saloon"
-    assert main(["convert", "--tmj", "saloon", "-o", str(folder)]) == 0
+    convert(saloon_ports["saloon"], hannam2008_folder(), folder, {"porting": "passive-opening", "tmj": "saloon"})
     assert main(["fmu", "build", str(folder), "-o", str(tmp_path / "jaw.fmu")]) == 0
     built = read_model_description(str(tmp_path / "jaw.fmu"))
     assert built.guid == saloon_fmu("saloon", 2).guid, "the conversion's FMU is the saloon port's (same constants)"
