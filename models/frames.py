@@ -1,6 +1,6 @@
 """The one conversion between ArtiSynth's frame and units and the SI engines' frame.
 
-ArtiSynth: x to the subject's left, y posterior, z up, millimetres.
+ArtiSynth: x to the subject's left, y posterior, z up, millimetres (forces in kg*mm/s^2 = mN).
 OpenSim and DART (as jawport builds them): x anterior, y up, z to the subject's right, metres.
 """
 
@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 MM_TO_M = 1e-3
+MN_TO_N = 1e-3
 KG_MM2_TO_KG_M2 = 1e-6
 # Rows are the SI axes written in ArtiSynth axes: x_si = -y_a, y_si = z_a, z_si = -x_a.
 ARTISYNTH_TO_SI_ROTATION = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
@@ -24,6 +25,11 @@ def point_to_si(point_mm) -> np.ndarray:
 def vector_to_si(vector) -> np.ndarray:
     """A direction (unitless) from ArtiSynth axes to SI axes."""
     return np.asarray(vector, dtype=float) @ ARTISYNTH_TO_SI_ROTATION.T
+
+
+def force_to_si(force_mn) -> np.ndarray:
+    """A force in ArtiSynth's model units (mN) and axes to N in SI axes (works on (..., 3) arrays)."""
+    return vector_to_si(force_mn) * MN_TO_N
 
 
 def inertia_to_si(inertia_kg_mm2) -> np.ndarray:

@@ -3,7 +3,9 @@
 ``model_file`` finds the engine's file: an ``.osim`` for OpenSim, a ``.skel`` for DART, given
 directly or as the one named by a conversion folder's manifest (or the one such file in a
 folder). :func:`simulate` runs it from ICP at rest under constant excitations; the DART
-engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door).
+engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door). External loads (an
+OpenSim ExternalLoads XML, :func:`external_loads_for`) go to OpenSim as its own ``ExternalLoads``
+and to the two-DOF DART port as generalised forces; their data must cover the simulated time.
 """
 
 from __future__ import annotations
@@ -11,11 +13,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from jawport.errors import ConversionError
+from jawport.errors import ConversionError, ModelError
 from jawport.joints.saloon import LATERAL
 from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.conversion import is_conversion, read_conversion
+from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
 
 ENGINES = ("opensim", "dart")
 MODEL_SUFFIX = {"opensim": ".osim", "dart": ".skel"}
@@ -43,14 +46,27 @@ def model_file(path: Path, engine: str) -> Path:
 
 
 def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration_s: float,
-             report_step_s: float = DEFAULT_REPORT_STEP_S):
+             report_step_s: float = DEFAULT_REPORT_STEP_S, external_loads: Path | None = None):
     """Run one engine on one model file; returns a run with ``times_s``, ``markers_m``, ``coordinates``."""
+    loads = None if external_loads is None else external_loads_for(external_loads, duration_s)
     if engine == "opensim":
         from jawport.porting.engines.opensim import simulate_constant_excitations
 
         return simulate_constant_excitations(path, excitations, duration_s, report_step_s=report_step_s,
-                                             markers=TRACKED_MARKERS)
-    return _simulate_dart(Path(path), excitations, duration_s, report_step_s)
+                                             markers=TRACKED_MARKERS, external_loads=external_loads)
+    return _simulate_dart(Path(path), excitations, duration_s, report_step_s, loads)
+
+
+def external_loads_for(path: Path, duration_s: float) -> ExternalLoads:
+    """The ExternalLoads of ``path``, refused when its data do not cover [0, duration] (OpenSim
+    would continue the data linearly beyond their rows)."""
+    loads = read_external_loads(path)
+    times = loads.times_s
+    if len(times) == 0 or times[0] > 0.0 or times[-1] < duration_s - 1e-12:
+        span = "no rows" if len(times) == 0 else f"{times[0]:g} s to {times[-1]:g} s"
+        raise ConversionError(f"the external loads' data cover {span}; the simulation needs 0 s to "
+                              f"{duration_s:g} s", path)
+    return loads
 
 
 def load_dart_model(path: Path):
@@ -72,14 +88,16 @@ def load_dart_model(path: Path):
     return DartSaloon.from_skel(path)
 
 
-def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float):
+def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float, loads=None):
     from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
     from jawport.porting.engines.dart_saloon import simulate_dart_saloon
 
     model = load_dart_model(path)
     if isinstance(model, DartPort):
         return simulate_dart_port(model, excitations, duration_s, report_step_s=report_step_s,
-                                  markers=TRACKED_MARKERS)
+                                  markers=TRACKED_MARKERS, external_loads=loads)
+    if loads is not None:
+        raise ModelError("external loads are applied by the two-DOF DART port only, not by the saloon-door one")
     return simulate_dart_saloon(model, excitations, duration_s, report_step_s=report_step_s,
                                 markers=TRACKED_MARKERS)
 

@@ -1,17 +1,26 @@
 """``jawport simulate``: forward simulation of a converted jaw under constant excitations.
 
-    jawport simulate MODEL --engine opensim|dart [--excite MUSCLE=VALUE ...] --duration S -o OUT
+    jawport simulate MODEL --engine opensim|dart|fmu [--excite MUSCLE=VALUE ...] --duration S
+                     [--external-loads FILE.xml] -o OUT
 
 MODEL is what ``jawport convert`` wrote: its output folder (the engine's model is the one its
 manifest names), or with ``--engine opensim`` an ``.osim`` file, with ``--engine dart`` a
-``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton). DART
+``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton), with
+``--engine fmu`` an ``.fmu`` of ``jawport fmu build`` (or a folder holding one). DART
 realises the TMJ the conversion chose (two-DOF or saloon door). Muscles not named in
 ``--excite`` get excitation 0; VALUE is in [0, 1]. The jaw starts at ICP at rest.
+
+``--external-loads`` applies an OpenSim ExternalLoads file (XML and its .mot/.sto data, e.g.
+what ``jawport artisynth-probe --force-on`` writes): OpenSim adds it as its own
+``ExternalLoads``; the two-DOF DART port applies its forces through DART's Jacobian of the
+jaw; the FMU takes one force on the jaw at a fixed jaw point (inputs ``external_force_*``,
+parameters ``external_force_point_*``). Its data must cover 0 s to the duration.
 
 OUT (a folder, written whole or not at all) receives
 
 - ``markers.sto``: time and the positions (m, x anterior, y up, z right) of ``lowerincisor``,
-  ``ltmj`` and ``rtmj`` as columns ``<marker>_tx``, ``<marker>_ty``, ``<marker>_tz``;
+  ``ltmj`` and ``rtmj`` (the FMU: ``lowerincisor`` only) as columns ``<marker>_tx``,
+  ``<marker>_ty``, ``<marker>_tz``;
 - ``coordinates.sto``: ``tmj_opening`` (rad), ``tmj_protrusion`` (m) and, with a saloon-door
   TMJ, ``tmj_lateral`` (rad).
 """
@@ -23,7 +32,8 @@ from pathlib import Path
 
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.formats.storage import write_storage
-from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, ENGINES, model_file, simulate, tmj_coordinates
+from jawport.porting.simulation import (DEFAULT_REPORT_STEP_S, ENGINES, external_loads_for, model_file, simulate,
+                                        tmj_coordinates)
 from jawport.staging import staged_directory
 
 
@@ -33,12 +43,14 @@ def add_parser(subparsers) -> None:
         description=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("model", type=Path, metavar="MODEL",
                         help="a convert output folder, an .osim (opensim) or a .skel (dart)")
-    parser.add_argument("--engine", choices=ENGINES, required=True)
+    parser.add_argument("--engine", choices=(*ENGINES, "fmu"), required=True)
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
     parser.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time (s)")
     parser.add_argument("--report-step", type=float, default=DEFAULT_REPORT_STEP_S, metavar="S",
                         help=f"sampling interval of the outputs (s, default {DEFAULT_REPORT_STEP_S})")
+    parser.add_argument("--external-loads", type=Path, metavar="FILE.xml",
+                        help="an OpenSim ExternalLoads file applied to the jaw")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="output folder")
     parser.set_defaults(handler=run)
 
@@ -56,15 +68,27 @@ def excitation(text: str) -> tuple[str, float]:
 
 def write_run(folder: Path, run, model_name: str) -> None:
     columns = {f"{name}_{axis}": run.markers_m[name][:, k]
-               for name in TRACKED_MARKERS for k, axis in enumerate(("tx", "ty", "tz"))}
+               for name in TRACKED_MARKERS if name in run.markers_m for k, axis in enumerate(("tx", "ty", "tz"))}
     write_storage(folder / "markers.sto", f"{model_name}_markers", run.times_s, columns)
     write_storage(folder / "coordinates.sto", f"{model_name}_coordinates", run.times_s, tmj_coordinates(run))
 
 
 def run(args) -> int:
-    path = model_file(args.model, args.engine)
-    result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step)
+    if args.engine == "fmu":
+        path, result = _run_fmu(args)
+    else:
+        path = model_file(args.model, args.engine)
+        result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step,
+                          args.external_loads)
     with staged_directory(args.output) as staging:
         write_run(staging, result, path.stem)
     print(f"{args.engine}: {path.name}, {args.duration:g} s -> {args.output}/markers.sto, coordinates.sto")
     return 0
+
+
+def _run_fmu(args):
+    from jawport.fmu.forward import fmu_file, simulate_fmu_forward
+
+    path = fmu_file(args.model)
+    loads = None if args.external_loads is None else external_loads_for(args.external_loads, args.duration)
+    return path, simulate_fmu_forward(path, dict(args.excite), args.duration, args.report_step, loads)

@@ -100,8 +100,9 @@ def bound_probe(probe_path: Path, art: Path | None = None) -> ProbeData:
     binding = find_binding(Path(probe_path), art)
     if binding is None:
         return probe
+    role = "output" if "Output" in binding.kind else "input"
     return probe.with_timing(binding.start_s, binding.stop_s, binding.time_scale).with_channels(
-        binding.channels(probe.value_count))
+        binding.channels(probe.value_count)).with_role(role)
 
 
 def find_binding(probe_path: Path, art: Path | None = None) -> ProbeBinding | None:

@@ -91,6 +91,12 @@ class ProbeData:
     knot_lines: tuple[int, ...]
     has_header: bool = True
     channels: tuple[ProbeChannel, ...] = ()
+    role: str = "input"
+
+    @property
+    def is_output(self) -> bool:
+        """An output probe's record (``.raw``, or a NumericOutputProbe of the ``.art``)."""
+        return self.role == "output"
 
     @property
     def value_count(self) -> int:
@@ -123,6 +129,9 @@ class ProbeData:
     def with_channels(self, channels: tuple[ProbeChannel, ...]) -> "ProbeData":
         return dataclasses.replace(self, channels=tuple(channels))
 
+    def with_role(self, role: str) -> "ProbeData":
+        return dataclasses.replace(self, role=role)
+
 
 def read_probe(path: Path) -> ProbeData:
     """Read an ArtiSynth numeric probe file; see the module docstring."""
@@ -139,7 +148,11 @@ def read_probe(path: Path) -> ProbeData:
     order, count, step = _layout(lines[1])
     times, values = _knots(lines[2:], count, step)
     return ProbeData(path, start_s, stop_s, scale, order, times, values, step,
-                     tuple(line.number for line in lines[2:]))
+                     tuple(line.number for line in lines[2:]), role=_role(path))
+
+
+def _role(path: Path) -> str:
+    return "output" if path.suffix == ".raw" else "input"
 
 
 def _content_lines(path: Path) -> list[SourceLine]:
@@ -240,4 +253,4 @@ def _headerless(path: Path, lines: list[SourceLine]) -> ProbeData:
     count = len(lines[0].fields) - 1
     times, values = _knots(lines, count, None)
     return ProbeData(path, 0.0, float(times[-1]), 1.0, "linear", times, values, None,
-                     tuple(line.number for line in lines), has_header=False)
+                     tuple(line.number for line in lines), has_header=False, role="output")

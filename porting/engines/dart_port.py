@@ -62,6 +62,7 @@ incisor-path difference, the accuracy check the tests assert.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -214,6 +215,7 @@ class DartPort:
     jaw_points_m: np.ndarray
     planar: PlanarMap
     damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    external_loads: object = None  # a DartExternalLoads (time-dependent point forces), or None
 
     @classmethod
     def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartPort":
@@ -292,13 +294,16 @@ class DartPort:
         protrusion = tmj.protrusion_law.generalized_force(q[1] * M_TO_MM, qdot[1] * M_TO_MM)
         return np.array([float(opening), float(protrusion)])
 
-    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
-        """qddot of the reduced dynamics (module docstring)."""
+    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray,
+                      time_s: float = 0.0) -> np.ndarray:
+        """qddot of the reduced dynamics (module docstring) at ``time_s`` (the external loads' time)."""
         jacobian = self.set_state(q, qdot)
         mass = self.skeleton.getMassMatrix()
         bias = self.skeleton.getCoriolisAndGravityForces() + mass @ self.planar.bias_acceleration(q[1], qdot[1])
         xdot = jacobian @ qdot
         applied = self.muscle_generalized_forces(activations, xdot) + self.damping_generalized_forces(xdot)
+        if self.external_loads is not None:
+            applied = applied + self.external_loads.generalized_forces(self.jaw, time_s)
         rhs = jacobian.T @ (applied - bias) + self.law_forces(q, qdot)
         (m00, m01), (m10, m11) = jacobian.T @ mass @ jacobian
         determinant = m00 * m11 - m01 * m10
@@ -365,30 +370,36 @@ def excitation_vector(port: DartPort, excitations: Mapping[str, float]) -> np.nd
     return values
 
 
-def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, constants) -> np.ndarray:
+def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, constants,
+                time_s: float = 0.0) -> np.ndarray:
     q, qdot, activations = state[:2], state[2:4], state[4:]
-    qddot = port.accelerations(q, qdot, activations)
+    qddot = port.accelerations(q, qdot, activations, time_s)
     activation_rate = activation_derivative(excitation, activations, *constants)
     return np.concatenate([qdot, qddot, activation_rate])
 
 
-def rk4_step(derivative, system, state, step, excitation, constants) -> np.ndarray:
-    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``."""
-    k1 = derivative(system, state, excitation, constants)
-    k2 = derivative(system, state + 0.5 * step * k1, excitation, constants)
-    k3 = derivative(system, state + 0.5 * step * k2, excitation, constants)
-    k4 = derivative(system, state + step * k3, excitation, constants)
+def rk4_step(derivative, system, state, step, excitation, constants, time_s: float | None = None) -> np.ndarray:
+    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``;
+    with ``time_s`` the derivative also takes the stage time (the step starting at ``time_s``)."""
+    def rate(y, offset):
+        extra = () if time_s is None else (time_s + offset,)
+        return derivative(system, y, excitation, constants, *extra)
+
+    k1 = rate(state, 0.0)
+    k2 = rate(state + 0.5 * step * k1, 0.5 * step)
+    k3 = rate(state + 0.5 * step * k2, 0.5 * step)
+    k4 = rate(state + step * k3, step)
     return state + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def _mechanical_jacobian(port, state, rate) -> np.ndarray:
+def _mechanical_jacobian(port, state, rate, time_s: float = 0.0) -> np.ndarray:
     """d(qdot, qddot)/d(q, qdot) (4x4) by forward differences of the reduced dynamics."""
     jacobian = np.zeros((4, 4))
     jacobian[:2, 2:] = np.eye(2)
     for column, delta in enumerate(JACOBIAN_DELTAS):
         shifted = state.copy()
         shifted[column] += delta
-        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:4], shifted[4:]) - rate[2:4]) / delta
+        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:4], shifted[4:], time_s) - rate[2:4]) / delta
     return jacobian
 
 
@@ -398,19 +409,21 @@ class _Ros2Stepper:
     W = I - gamma h A, with A the mechanical Jacobian (forward differences; a W-method keeps
     its order with any A, so A is refreshed at every step while activations still change and
     every ``refresh_steps`` steps once they have settled) and -1/tau on the activations (the
-    activation-to-motion coupling is left out of A, which a W-method allows).
+    activation-to-motion coupling is left out of A, which a W-method allows). A time-dependent
+    load is evaluated at the stage times t and t + h: the method applied to the autonomous system
+    with time as a state, A leaving out d/dt (again allowed), so the order stays 2.
     """
 
     def __init__(self, port, step: float, excitation, constants, refresh_steps: int):
         self.port, self.step, self.excitation, self.constants = port, step, excitation, constants
         self.refresh_steps, self.steps, self.mechanical = refresh_steps, 0, None
 
-    def __call__(self, state: np.ndarray) -> np.ndarray:
+    def __call__(self, state: np.ndarray, time_s: float = 0.0) -> np.ndarray:
         port, step, excitation, constants = self.port, self.step, self.excitation, self.constants
-        k1_rate = _derivative(port, state, excitation, constants)
+        k1_rate = _derivative(port, state, excitation, constants, time_s)
         settled = np.max(np.abs(k1_rate[4:]), initial=0.0) < SETTLED_ACTIVATION_RATE
         if self.steps % (self.refresh_steps if settled else 1) == 0:
-            jacobian = _mechanical_jacobian(port, state, k1_rate)
+            jacobian = _mechanical_jacobian(port, state, k1_rate, time_s)
             self.mechanical = np.linalg.inv(np.eye(4) - ROS2_GAMMA * step * jacobian)
         self.steps += 1
         activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(excitation, state[4:], constants)
@@ -419,13 +432,13 @@ class _Ros2Stepper:
             return np.concatenate([self.mechanical @ vector[:4], vector[4:] / activation])
 
         k1 = solve(k1_rate)
-        k2 = solve(_derivative(port, state + step * k1, excitation, constants) - 2.0 * k1)
+        k2 = solve(_derivative(port, state + step * k1, excitation, constants, time_s + step) - 2.0 * k1)
         return state + step * (1.5 * k1 + 0.5 * k2)
 
 
 def _stepper(method: str, port, step: float, excitation, constants):
     if method == "rk4":
-        return lambda state: rk4_step(_derivative, port, state, step, excitation, constants)
+        return lambda state, time_s=0.0: rk4_step(_derivative, port, state, step, excitation, constants, time_s)
     if method == "ros2":
         return _Ros2Stepper(port, step, excitation, constants, JACOBIAN_REFRESH_STEPS)
     raise ModelError(f"unknown integration method {method!r} (known: {', '.join(METHODS)})")
@@ -469,23 +482,29 @@ def _steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
 
 def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duration_s: float,
                        step_s: float = DEFAULT_STEP_S, report_step_s: float = DEFAULT_REPORT_STEP_S,
-                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD) -> DartRun:
+                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD, external_loads=None) -> DartRun:
     """Constant excitations from ICP at rest, activations at their minimum.
 
     ``method`` integrates at fixed steps of at most ``step_s`` that divide each report interval.
+    ``external_loads`` (an :class:`~jawport.porting.formats.external_loads.ExternalLoads`) adds
+    its point forces and torques on the jaw (:mod:`~jawport.porting.engines.dart_external_loads`).
     """
+    if external_loads is not None:
+        from jawport.porting.engines.dart_external_loads import DartExternalLoads
+
+        port = dataclasses.replace(port, external_loads=DartExternalLoads.of(external_loads))
     times = _report_times(duration_s, step_s, report_step_s)
     excitation = excitation_vector(port, excitations)
     constants = activation_constants(port.spec)
     state = np.concatenate([np.zeros(4), constants[2]])
     samples, steppers = [_sample(port, state, markers)], {}
-    for interval in np.diff(times):
+    for start, interval in zip(times[:-1], np.diff(times)):
         count, step = _steps_within(float(interval), step_s)
         key = round(step, 15)
         if key not in steppers:
             steppers[key] = _stepper(method, port, step, excitation, constants)
-        for _ in range(count):
-            state = steppers[key](state)
+        for index in range(count):
+            state = steppers[key](state, float(start) + index * step)
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
         samples.append(_sample(port, state, markers))

@@ -108,8 +108,13 @@ def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, flo
                                   accuracy: float = DEFAULT_ACCURACY,
                                   report_step_s: float = DEFAULT_REPORT_STEP_S,
                                   markers: Sequence[str] = DEFAULT_MARKERS,
-                                  load: MarkerLoad | None = None) -> ForwardRun:
-    """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring."""
+                                  load: MarkerLoad | None = None,
+                                  external_loads: Path | None = None) -> ForwardRun:
+    """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring.
+
+    ``external_loads``: an OpenSim ExternalLoads XML, added to the model as OpenSim's own
+    ``ExternalLoads`` (:mod:`~jawport.porting.engines.opensim_external_loads`).
+    """
     opensim = opensim_module()
 
     _check_request(duration_s, accuracy, report_step_s)
@@ -117,6 +122,10 @@ def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, flo
     _add_constant_controller(opensim, model, excitations)
     if load is not None:
         model.addForce(marker_load_force(opensim, model, load))
+    if external_loads is not None:
+        from jawport.porting.engines.opensim_external_loads import add_external_loads
+
+        add_external_loads(opensim, model, external_loads)
     state = model.initSystem()
     marker_objects = _markers(model, markers)
     coordinates = [model.getCoordinateSet().get(k) for k in range(model.getCoordinateSet().getSize())]

@@ -1,0 +1,146 @@
+"""The jaw FMU as an engine of ``jawport simulate``: constant excitations, optional external loads.
+
+Usage::
+
+    from jawport.fmu.forward import fmu_file, simulate_fmu_forward
+    run = simulate_fmu_forward(fmu_file("out/"), {"lad": 0.2}, 2.0, 0.005, external_loads=loads)
+    run.markers_m["lowerincisor"]     # (n, 3) m, SI frame; run.coordinates["tmj_opening"] rad
+
+FMPy's ``simulate_fmu`` runs the FMU at a communication step of at most
+:data:`COMMUNICATION_STEP_S` dividing the report step; excitations are the inputs' start values
+(held). External loads (OpenSim's ExternalLoads convention) must be one point force on the jaw,
+its force in ground and its point a fixed jaw point (in jaw coordinates, constant in time) and
+no torque, which is what the FMU's inputs and parameters express: the point becomes the fixed
+parameters ``external_force_point_x/y/z`` (the point's ICP position; the jaw frame is ground's
+at ICP), the force the input signal ``external_force_x/y/z``. FMPy interpolates an input signal
+linearly and sets it at the start of each communication step, which the FMU holds for the step;
+the signal is therefore sampled at the steps' midpoints (value at t_k + h/2 given at t_k), the
+midpoint rule for the load's impulse, against OpenSim's continuous ``ExternalForce``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jawport.errors import ConversionError, ModelError
+from jawport.models.types import INCISOR, JAW_BODY
+from jawport.porting.formats.external_loads import GROUND, ExternalLoads
+
+COMMUNICATION_STEP_S = 1e-3
+INCISOR_OUTPUTS = tuple(f"{INCISOR}_{axis}" for axis in "xyz")
+COORDINATE_OUTPUTS = ("tmj_opening", "tmj_protrusion")
+FORCE_INPUTS = tuple(f"external_force_{axis}" for axis in "xyz")
+POINT_PARAMETERS = tuple(f"external_force_point_{axis}" for axis in "xyz")
+
+
+@dataclass(frozen=True, eq=False)
+class FmuRun:
+    """Sampled outputs of one FMU run (SI, the FMU's ground frame): the lower incisor and the TMJ."""
+
+    times_s: np.ndarray
+    markers_m: Mapping[str, np.ndarray]
+    coordinates: Mapping[str, np.ndarray]
+    communication_step_s: float
+
+
+def fmu_file(path: Path) -> Path:
+    """``path`` itself when it is an ``.fmu``, else the one ``.fmu`` in the folder ``path``."""
+    path = Path(path)
+    if path.is_dir():
+        found = sorted(path.glob("*.fmu"))
+        if len(found) != 1:
+            raise ConversionError(f"expected one .fmu file in the folder (jawport fmu build -o {path}/NAME.fmu), "
+                                  f"found {len(found)}", path)
+        return found[0]
+    if not path.is_file():
+        raise ConversionError("no such FMU or folder", path)
+    if path.suffix != ".fmu":
+        raise ConversionError(f"engine fmu needs an .fmu, got {path.suffix or 'no suffix'}", path)
+    return path
+
+
+def simulate_fmu_forward(path: Path, excitations: Mapping[str, float], duration_s: float, report_step_s: float,
+                         external_loads: ExternalLoads | None = None) -> FmuRun:
+    """Run the FMU from its start (ICP at rest); see the module docstring."""
+    import fmpy
+
+    step = communication_step(duration_s, report_step_s)
+    muscles = _muscle_inputs(path)
+    start_values = _excitation_values(muscles, excitations)
+    signal = None
+    if external_loads is not None:
+        point = fmu_force_point(external_loads)
+        start_values.update(dict(zip(POINT_PARAMETERS, (float(v) for v in point))))
+        signal = force_signal(external_loads, duration_s, step, {m: start_values.get(m, 0.0) for m in muscles})
+    result = fmpy.simulate_fmu(str(path), stop_time=duration_s, step_size=step, output_interval=report_step_s,
+                               start_values=start_values, input=signal,
+                               output=[*INCISOR_OUTPUTS, *COORDINATE_OUTPUTS])
+    incisor = np.column_stack([result[name] for name in INCISOR_OUTPUTS])
+    return FmuRun(np.asarray(result["time"], dtype=float), {INCISOR: incisor},
+                  {name: np.asarray(result[name], dtype=float) for name in COORDINATE_OUTPUTS}, step)
+
+
+def communication_step(duration_s: float, report_step_s: float) -> float:
+    if not duration_s > 0 or not 0 < report_step_s <= duration_s:
+        raise ModelError(f"need a positive duration ({duration_s}) and 0 < report step ({report_step_s}) <= duration")
+    return report_step_s / int(np.ceil(report_step_s / COMMUNICATION_STEP_S - 1e-9))
+
+
+def _muscle_inputs(path: Path) -> list[str]:
+    from fmpy import read_model_description
+
+    inputs = [v.name for v in read_model_description(str(path)).modelVariables if v.causality == "input"]
+    return [name for name in inputs if name not in FORCE_INPUTS]
+
+
+def _excitation_values(muscles: list[str], excitations: Mapping[str, float]) -> dict[str, float]:
+    unknown = sorted(set(excitations) - set(muscles))
+    if unknown:
+        raise ModelError(f"no muscle named {', '.join(unknown)} in the FMU (muscles: {', '.join(muscles)})")
+    bad = [f"{name}={value:g}" for name, value in excitations.items() if not 0 <= value <= 1]
+    if bad:
+        raise ModelError(f"excitations must be in [0, 1]: {', '.join(bad)}")
+    return {name: float(value) for name, value in excitations.items()}
+
+
+def fmu_force_point(loads: ExternalLoads) -> np.ndarray:
+    """The fixed jaw point (m, jaw = ground axes at ICP) of the one point force the FMU can take."""
+    enabled = [load for load in loads.loads if load.enabled]
+    if len(enabled) != 1:
+        raise ModelError(f"the FMU takes one external point force, the external loads hold {len(enabled)} enabled")
+    load = enabled[0]
+    problems = [text for wrong, text in (
+        (load.body != JAW_BODY, f"applied to {load.body!r}, not {JAW_BODY!r}"),
+        (load.force_n is None, "no force"),
+        (load.torque_n_m is not None, "a torque"),
+        (load.force_frame != GROUND, f"its force expressed in {load.force_frame!r}, not ground"),
+        (load.point_m is not None and load.point_frame != JAW_BODY, f"its point expressed in {load.point_frame!r}, "
+                                                                    f"not in {JAW_BODY!r}"),
+        (load.point_m is not None and np.ptp(load.point_m, axis=0).max(initial=0.0) > 0, "a point that moves"),
+    ) if wrong]
+    if problems:
+        raise ModelError(f"the FMU cannot apply external force {load.name!r}: it has {', '.join(problems)} (the FMU "
+                         "takes a ground-frame force at a fixed jaw point)")
+    return np.zeros(3) if load.point_m is None else load.point_m[0]
+
+
+def force_signal(loads: ExternalLoads, duration_s: float, step_s: float,
+                 held: Mapping[str, float] | None = None) -> np.ndarray:
+    """FMPy input rows: at each communication point t_k the force at the step's midpoint t_k + h/2,
+    and the inputs ``held`` (the excitations) at their constant values."""
+    held = dict(held or {})
+    load = next(load for load in loads.loads if load.enabled)
+    times = np.arange(int(np.ceil(duration_s / step_s - 1e-9)) + 1) * step_s
+    forces = np.array([load.force_at(t + 0.5 * step_s) for t in times])
+    names = (*held, *FORCE_INPUTS)
+    rows = np.zeros(len(times), dtype=[("time", np.float64), *((name, np.float64) for name in names)])
+    rows["time"] = times
+    for name, value in held.items():
+        rows[name] = value
+    for k, name in enumerate(FORCE_INPUTS):
+        rows[name] = forces[:, k]
+    return rows

@@ -1,0 +1,149 @@
+"""``jawport artisynth-probe``: an ArtiSynth numeric probe file as an OpenSim storage / motion file.
+
+    jawport artisynth-probe FILE -o OUT.mot|OUT.sto [--interpolation current|pre2014] [--step S|knots]
+                            [--art ART] [--quantity force|position] [--force-on MARKER [--model MODEL]]
+
+FILE is an ArtiSynth probe data file (an input probe's ``.txt``, an output probe's ``.raw``).
+Its timing and meaning come from the ``.art`` probe file that attaches it: ``--art``, or else
+the one (or the agreeing) ``.art`` beside FILE; without one, from the file's header, and the
+values' meaning from ``--quantity`` (3-vectors of force in mN or of position in mm) or unknown.
+
+OUT gets the probe sampled on ArtiSynth's timeline from its start to its stop every ``--step``
+seconds (the stop included), interpolated as ArtiSynth does (``--interpolation pre2014``: the
+cubic end rule of the ArtiSynth that recorded ``stiffness/``), or with ``--step knots`` its
+knots as they are. Default: 0.001 s (JawDemo's step) for an input probe, whose values
+ArtiSynth interpolates; the knots for an output probe (a recording). Forces are converted from mN to N and positions from mm to m, vectors from
+ArtiSynth's frame (x left, y posterior, z up) to OpenSim's (x anterior, y up, z right).
+
+``--force-on MARKER`` takes the probe as a force on MARKER (what ArtiSynth's
+``frameMarkers/MARKER:externalForce`` is: a ground-frame force at a point fixed on the jaw) and
+writes it as OpenSim applies external loads: OUT holds the force and the marker's point (in
+its body's frame, from ``--model``, an ``.osim`` or a convert output folder; by default the
+embedded Hannam 2008 model), and OUT's stem + ``_external_loads.xml`` beside it is the
+ExternalLoads file naming OUT as its datafile, for OpenSim's tools or
+``jawport simulate --external-loads``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from jawport.errors import ConversionError
+from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, RULES
+
+STORAGE_SUFFIXES = (".mot", ".sto")
+DEFAULT_STEP_S = 0.001
+LOADS_SUFFIX = "_external_loads.xml"
+KNOTS = "knots"
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "artisynth-probe", help="convert an ArtiSynth probe file to an OpenSim .mot/.sto (and ExternalLoads)",
+        description=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("probe", type=Path, metavar="FILE", help="an ArtiSynth probe data file (.txt, .raw)")
+    parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="the .mot or .sto to write")
+    parser.add_argument("--interpolation", choices=RULES, default=DEFAULT_RULE,
+                        help=f"ArtiSynth's cubic rule: current or the pre-2014 one (default {DEFAULT_RULE})")
+    parser.add_argument("--step", type=step_value, default=None, metavar="S|knots",
+                        help=f"sampling step in seconds, or 'knots' (default: {DEFAULT_STEP_S} for an input probe, "
+                             "the knots for an output probe)")
+    parser.add_argument("--art", type=Path, metavar="ART", help="the .art probe file that attaches FILE")
+    parser.add_argument("--quantity", choices=("force", "position"),
+                        help="what the values are when no .art says it (3-vectors, mN or mm)")
+    parser.add_argument("--force-on", metavar="MARKER",
+                        help="the probe is a force on MARKER: also write an OpenSim ExternalLoads file")
+    parser.add_argument("--model", type=Path, metavar="MODEL",
+                        help="with --force-on: the .osim or convert folder holding MARKER (default: embedded model)")
+    parser.set_defaults(handler=run)
+
+
+def step_value(text: str) -> float | str:
+    if text == KNOTS:
+        return KNOTS
+    try:
+        step = float(text)
+    except ValueError:
+        step = float("nan")
+    if not step > 0 or step == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds or 'knots', got {text!r}")
+    return step
+
+
+def run(args) -> int:
+    from jawport.porting.probe_loads import probe_samples
+
+    _check_output(args)
+    probe = _probe(args)
+    step = args.step if args.step is not None else (KNOTS if probe.is_output else DEFAULT_STEP_S)
+    samples = probe_samples(probe, None if step == KNOTS else step, args.interpolation)
+    if args.force_on:
+        written = _write_loads(args, probe, samples)
+    else:
+        written = _write_columns(args, probe, samples)
+    _report(args, probe, samples, step, written)
+    return 0
+
+
+def _check_output(args) -> None:
+    if args.output.suffix not in STORAGE_SUFFIXES:
+        raise ConversionError(f"the output must be a .mot or .sto file, got {args.output.suffix or 'no suffix'}",
+                              args.output)
+    if args.model is not None and not args.force_on:
+        raise ConversionError("--model gives the marker of --force-on; add --force-on MARKER", args.model)
+
+
+def _probe(args):
+    from jawport.porting.artisynth.probe_bindings import bound_probe
+    from jawport.porting.probe_loads import declared_channels
+
+    probe = bound_probe(args.probe, args.art)
+    if args.quantity is None:
+        return probe
+    if probe.channels:
+        raise ConversionError(f"--quantity: the .art already says what the values are "
+                              f"({', '.join(c.quantity for c in probe.channels)})", args.probe)
+    return probe.with_channels(declared_channels(probe, args.quantity, args.force_on or "probe"))
+
+
+def _write_columns(args, probe, samples) -> list[Path]:
+    from jawport.porting.formats.storage import write_storage
+    from jawport.porting.probe_loads import probe_columns
+
+    columns = probe_columns(probe, samples)
+    return [write_storage(args.output, probe.path.stem, samples.times_s, columns)]
+
+
+def _write_loads(args, probe, samples) -> list[Path]:
+    from jawport.porting.formats.external_loads import write_external_loads
+    from jawport.porting.probe_loads import marker_force_loads
+
+    body, point = _marker(args)
+    loads = marker_force_loads(probe, samples, args.force_on, body, point)
+    xml = args.output.with_name(args.output.stem + LOADS_SUFFIX)
+    write_external_loads(xml, loads, args.output)
+    return [args.output, xml]
+
+
+def _marker(args):
+    from jawport.porting.probe_loads import osim_marker, shipped_marker
+    from jawport.porting.simulation import model_file
+
+    if args.model is None:
+        return shipped_marker(args.force_on)
+    return osim_marker(model_file(args.model, "opensim"), args.force_on)
+
+
+def _report(args, probe, samples, step, written) -> None:
+    from jawport.porting.probe_loads import column_meanings
+
+    sampling = "its knots" if step == KNOTS else f"every {step:g} s, {probe.interpolation} ({args.interpolation} rule)"
+    print(f"{probe.path.name}: {probe.role} probe, {probe.start_s:g} s to {probe.stop_s:g} s (scale "
+          f"{probe.time_scale:g}), {len(samples.times_s)} rows: {sampling}")
+    for phrase in column_meanings(probe):
+        print(f"  {phrase}")
+    forces = [c for c in probe.channels if c.quantity == "force"]
+    if not args.force_on and len(forces) == 1 and len(probe.channels) == 1:
+        print(f"  (--force-on {forces[0].component} also writes an OpenSim ExternalLoads file)")
+    print("wrote " + ", ".join(str(path) for path in written))

@@ -1,0 +1,53 @@
+"""An OpenSim ExternalLoads file added to an OpenSim model, through OpenSim's own classes.
+
+Usage::
+
+    from jawport.porting.engines.opensim_external_loads import add_external_loads
+    add_external_loads(opensim, model, "incforce_external_loads.xml")   # before model.initSystem()
+
+The file is read by jawport first (:func:`~jawport.porting.formats.external_loads.read_external_loads`:
+a mistake is one line naming file and line, and every body it loads must be a body of the
+model); then OpenSim's ``ExternalLoads(path, True)`` object, with its data file given as an
+absolute path (OpenSim looks in the working folder before the XML's), is added to the model
+as a component: OpenSim's ``ExternalForce`` entries apply the loads as OpenSim defines them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from jawport.errors import ConversionError, ModelError
+from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
+
+
+def add_external_loads(opensim, model, path: Path) -> ExternalLoads:
+    """Add the ExternalLoads of ``path`` to ``model`` (not yet initialised); returns jawport's record."""
+    path = Path(path)
+    record = read_external_loads(path)
+    _check_bodies(model, record)
+    try:
+        loads = opensim.ExternalLoads(str(path.resolve()), True)
+    except RuntimeError as error:
+        raise ConversionError(f"OpenSim cannot read these external loads: {_first_line(error)}", path) from None
+    loads.setDataFileName(str(datafile_path(path, loads.getDataFileName())))
+    model.addModelComponent(loads)
+    return record
+
+
+def datafile_path(xml_path: Path, datafile: str) -> Path:
+    """The data file an ExternalLoads XML names, as jawport resolves it (from the XML's folder)."""
+    candidate = Path(datafile)
+    return (candidate if candidate.is_absolute() else Path(xml_path).parent / candidate).resolve()
+
+
+def _check_bodies(model, record: ExternalLoads) -> None:
+    bodies = model.getBodySet()
+    names = [bodies.get(k).getName() for k in range(bodies.getSize())]
+    for load in record.loads:
+        if load.body not in names:
+            raise ModelError(f"external force {load.name!r} is applied to {load.body!r}, which is not a body of "
+                             f"the model (bodies: {', '.join(names)})")
+
+
+def _first_line(error: Exception) -> str:
+    return str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
