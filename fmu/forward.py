@@ -6,10 +6,13 @@ Usage::
     run = simulate_fmu_forward(fmu_file("out/"), {"lad": 0.2}, 2.0, 0.005, external_loads=loads)
     run.markers_m["lowerincisor"]     # (n, 3) m, SI frame; run.coordinates["tmj_opening"] rad
 
-FMPy's ``simulate_fmu`` runs the FMU at a communication step of at most
-:data:`COMMUNICATION_STEP_S` dividing the report step; excitations are the inputs' start values
-(held). External loads (OpenSim's ExternalLoads convention) must be one point force on the jaw,
-its force in ground and its point a fixed jaw point (in jaw coordinates, constant in time) and
+FMPy's ``simulate_fmu`` communicates with a co-simulation FMU at its output interval (its
+``step_size`` is for model exchange only), so the FMU is run with the output interval set to a
+communication step of at most :data:`COMMUNICATION_STEP_S` dividing the report step, and the
+outputs are kept at the report times; excitations are the inputs' start values (held).
+
+External loads (OpenSim's ExternalLoads convention) must be one point force on the jaw, its
+force in ground and its point a fixed jaw point (in jaw coordinates, constant in time) and
 no torque, which is what the FMU's inputs and parameters express: the point becomes the fixed
 parameters ``external_force_point_x/y/z`` (the point's ICP position; the jaw frame is ground's
 at ICP), the force the input signal ``external_force_x/y/z``. FMPy interpolates an input signal
@@ -76,12 +79,23 @@ def simulate_fmu_forward(path: Path, excitations: Mapping[str, float], duration_
         point = fmu_force_point(external_loads)
         start_values.update(dict(zip(POINT_PARAMETERS, (float(v) for v in point))))
         signal = force_signal(external_loads, duration_s, step, {m: start_values.get(m, 0.0) for m in muscles})
-    result = fmpy.simulate_fmu(str(path), stop_time=duration_s, step_size=step, output_interval=report_step_s,
+    result = fmpy.simulate_fmu(str(path), stop_time=duration_s, step_size=step, output_interval=step,
                                start_values=start_values, input=signal,
                                output=[*INCISOR_OUTPUTS, *COORDINATE_OUTPUTS])
-    incisor = np.column_stack([result[name] for name in INCISOR_OUTPUTS])
-    return FmuRun(np.asarray(result["time"], dtype=float), {INCISOR: incisor},
-                  {name: np.asarray(result[name], dtype=float) for name in COORDINATE_OUTPUTS}, step)
+    kept = _report_rows(np.asarray(result["time"], dtype=float), duration_s, report_step_s)
+    incisor = np.column_stack([result[name][kept] for name in INCISOR_OUTPUTS])
+    return FmuRun(np.asarray(result["time"], dtype=float)[kept], {INCISOR: incisor},
+                  {name: np.asarray(result[name], dtype=float)[kept] for name in COORDINATE_OUTPUTS}, step)
+
+
+def _report_rows(times: np.ndarray, duration_s: float, report_step_s: float) -> np.ndarray:
+    """Indices of the rows at 0, report step, ... and the duration."""
+    count = int(np.ceil(duration_s / report_step_s - 1e-9))
+    wanted = np.minimum(np.arange(count + 1) * report_step_s, duration_s)
+    index = np.searchsorted(times, wanted - 1e-9)
+    if np.any(index >= len(times)) or not np.allclose(times[index], wanted, rtol=0, atol=1e-9):
+        raise ModelError("the FMU run did not reach every report time")
+    return index
 
 
 def communication_step(duration_s: float, report_step_s: float) -> float:

@@ -57,13 +57,16 @@ def convert(ported: PortedModel, output: str | Path, model_folder: str | Path | 
 
 
 def simulate(model: str | Path, engine: str = "opensim", excitations: Mapping[str, float] | None = None,
-             duration_s: float = 1.0, report_step_s: float = DEFAULT_REPORT_STEP_S):
-    """Forward-simulate a conversion folder, ``.osim`` or ``.skel`` from ICP under constant excitations.
+             duration_s: float = 1.0, report_step_s: float = DEFAULT_REPORT_STEP_S,
+             external_loads: str | Path | None = None):
+    """Forward-simulate a conversion folder, ``.osim`` or ``.skel`` from ICP under constant excitations
+    (and the loads of an OpenSim ExternalLoads XML, ``external_loads``).
 
     The run has ``times_s``, ``markers_m`` (SI, OpenSim's frame) and ``coordinates``.
     """
     path = model_file(Path(model), engine)
-    return _simulate(path, engine, dict(excitations or {}), duration_s, report_step_s)
+    loads = None if external_loads is None else Path(external_loads)
+    return _simulate(path, engine, dict(excitations or {}), duration_s, report_step_s, loads)
 
 
 def build_fmu(model: PortedModel | str | Path | None, output: str | Path, fmi_version: int = 2,

@@ -43,6 +43,11 @@ def point_from_si(point_m) -> np.ndarray:
     return np.asarray(point_m, dtype=float) @ ARTISYNTH_TO_SI_ROTATION / MM_TO_M
 
 
+def force_from_si(force_n) -> np.ndarray:
+    """Inverse of :func:`force_to_si`: N in SI axes back to mN in ArtiSynth's axes."""
+    return np.asarray(force_n, dtype=float) @ ARTISYNTH_TO_SI_ROTATION / MN_TO_N
+
+
 def transform_to_si(transform_mm: np.ndarray) -> np.ndarray:
     """A 4x4 rigid transform in ArtiSynth axes and mm to SI axes and m."""
     rotation = ARTISYNTH_TO_SI_ROTATION

@@ -118,7 +118,8 @@ def column_meanings(probe: ProbeData) -> list[str]:
         if channel.quantity == "force":
             phrases.append(f"{channel.property}: force, mN -> N, ArtiSynth's frame -> OpenSim's")
         elif channel.quantity in ("position", "displacement", "velocity"):
-            phrases.append(f"{channel.property}: {channel.quantity}, {channel.unit} -> SI, ArtiSynth's frame -> OpenSim's")
+            phrases.append(f"{channel.property}: {channel.quantity}, {channel.unit} -> SI, "
+                           "ArtiSynth's frame -> OpenSim's")
         elif channel.quantity == "excitation":
             phrases.append(f"{channel.property}: excitation (unitless)")
         else:

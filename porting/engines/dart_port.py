@@ -23,8 +23,9 @@ of the jaw in this TMJ, so the jaw moves on the two-dimensional configuration ma
 
 Reduced dynamics. With DART's mass matrix M(x), Coriolis forces C(x, xdot) and gravity
 forces g(x) of the skeleton at the mapped state (x(q), J qdot), and tau the generalised
-forces of the muscle forces and of the jaw damping on the planar coordinates (DART's world
-Jacobian of the jaw body), d'Alembert's principle on the manifold gives
+forces of the muscle forces, of the jaw damping and of any external loads (OpenSim's
+ExternalLoads convention, :mod:`~jawport.porting.engines.dart_external_loads`) on the planar
+coordinates (DART's world Jacobian of the jaw body), d'Alembert's principle on the manifold gives
 
     (J^T M J) qddot = J^T (tau - C - g - M Jdot qdot) + Q_law(q, qdot),
 

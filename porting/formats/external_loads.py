@@ -394,5 +394,6 @@ def _columns(path: Path, entry: _Entry, part: str, table: StorageTable) -> np.nd
     if len(labels) != 3:
         found = ", ".join(labels) if labels else "none"
         raise ConversionError(f"{part}_identifier {prefix!r} of {entry.name!r} must find 3 columns of "
-                              f"{table.path.name} whose labels start with it, found {len(labels)} ({found})", path, line)
+                              f"{table.path.name} whose labels start with it, found {len(labels)} ({found})",
+                              path, line)
     return np.column_stack([table.column(label) for label in labels])

@@ -1,4 +1,7 @@
-"""OpenSim storage (``.sto``) files: a header, then a time column and named data columns."""
+"""OpenSim storage (``.sto``) and motion (``.mot``) files: a header, then a time column and named
+data columns. :func:`write_storage` writes them; :func:`read_storage` reads back what it wrote;
+:func:`read_storage_table` reads any such file with the lines its values came from, so that a
+mistake is named by file and line."""
 
 from __future__ import annotations
 
