@@ -171,3 +171,20 @@ def test_force_on_a_marker_the_probe_does_not_drive_is_refused(tmp_path, capsys)
     assert main(["artisynth-probe", str(STIFFNESS / "incforce.txt"), "-o", str(out), "--force-on", "ltmj"]) == 2
     assert "a force on 'lowerincisor', not on 'ltmj'" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_installed_command_reports_a_bad_probe_without_a_traceback(tmp_path):
+    import subprocess
+    import sys
+
+    script = Path(sys.executable).parent / "jawport"
+    command = [str(script)] if script.is_file() else [sys.executable, "-m", "jawport"]
+    path = PROBES / "not_a_number.txt"
+    run = subprocess.run([*command, "artisynth-probe", str(path), "-o", str(tmp_path / "out.mot")],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip() == f"jawport: error: {path}:5: expected a number for value 3, found '4000.0x'"
+    assert list(tmp_path.iterdir()) == []
+    help_text = subprocess.run([*command, "artisynth-probe", "--help"], capture_output=True, text=True).stdout
+    for option in ("--interpolation", "--step S|knots", "--force-on MARKER", "--model MODEL", "--art ART"):
+        assert option in help_text
