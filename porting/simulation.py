@@ -53,7 +53,7 @@ def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration
         from jawport.porting.engines.opensim import simulate_constant_excitations
 
         return simulate_constant_excitations(path, excitations, duration_s, report_step_s=report_step_s,
-                                             markers=TRACKED_MARKERS, external_loads=external_loads)
+                                             markers=TRACKED_MARKERS, external_loads=loads)
     return _simulate_dart(Path(path), excitations, duration_s, report_step_s, loads)
 
 

@@ -109,11 +109,12 @@ def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, flo
                                   report_step_s: float = DEFAULT_REPORT_STEP_S,
                                   markers: Sequence[str] = DEFAULT_MARKERS,
                                   load: MarkerLoad | None = None,
-                                  external_loads: Path | None = None) -> ForwardRun:
+                                  external_loads=None) -> ForwardRun:
     """Integrate the model at ``osim_path`` for ``duration_s`` seconds; see the module docstring.
 
-    ``external_loads``: an OpenSim ExternalLoads XML, added to the model as OpenSim's own
-    ``ExternalLoads`` (:mod:`~jawport.porting.engines.opensim_external_loads`).
+    ``external_loads``: an OpenSim ExternalLoads XML (or jawport's record read from one), added
+    to the model as OpenSim's own ``ExternalLoads``
+    (:mod:`~jawport.porting.engines.opensim_external_loads`).
     """
     opensim = opensim_module()
 

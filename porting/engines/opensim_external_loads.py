@@ -5,7 +5,7 @@ Usage::
     from jawport.porting.engines.opensim_external_loads import add_external_loads
     add_external_loads(opensim, model, "incforce_external_loads.xml")   # before model.initSystem()
 
-The file is read by jawport first (:func:`~jawport.porting.formats.external_loads.read_external_loads`:
+The file is read by jawport first (or given as jawport's record of it, which knows its file) (:func:`~jawport.porting.formats.external_loads.read_external_loads`:
 a mistake is one line naming file and line, and every body it loads must be a body of the
 model); then OpenSim's ``ExternalLoads(path, True)`` object, with its data file given as an
 absolute path (OpenSim looks in the working folder before the XML's), is added to the model
@@ -20,24 +20,21 @@ from jawport.errors import ConversionError, ModelError
 from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
 
 
-def add_external_loads(opensim, model, path: Path) -> ExternalLoads:
-    """Add the ExternalLoads of ``path`` to ``model`` (not yet initialised); returns jawport's record."""
-    path = Path(path)
-    record = read_external_loads(path)
+def add_external_loads(opensim, model, loads: ExternalLoads | Path) -> ExternalLoads:
+    """Add the ExternalLoads of a file (or of jawport's record read from one) to ``model``, not yet
+    initialised; returns jawport's record."""
+    record = loads if isinstance(loads, ExternalLoads) else read_external_loads(Path(loads))
+    if record.source is None or record.datafile is None:
+        raise ModelError("OpenSim's ExternalLoads are read from a file: write the record first")
     _check_bodies(model, record)
     try:
-        loads = opensim.ExternalLoads(str(path.resolve()), True)
+        external = opensim.ExternalLoads(str(record.source.resolve()), True)
     except RuntimeError as error:
-        raise ConversionError(f"OpenSim cannot read these external loads: {_first_line(error)}", path) from None
-    loads.setDataFileName(str(datafile_path(path, loads.getDataFileName())))
-    model.addModelComponent(loads)
+        raise ConversionError(f"OpenSim cannot read these external loads: {_first_line(error)}",
+                              record.source) from None
+    external.setDataFileName(str(record.datafile.resolve()))
+    model.addModelComponent(external)
     return record
-
-
-def datafile_path(xml_path: Path, datafile: str) -> Path:
-    """The data file an ExternalLoads XML names, as jawport resolves it (from the XML's folder)."""
-    candidate = Path(datafile)
-    return (candidate if candidate.is_absolute() else Path(xml_path).parent / candidate).resolve()
 
 
 def _check_bodies(model, record: ExternalLoads) -> None:

@@ -114,6 +114,7 @@ class ExternalLoads:
     data_name: str
     loads: tuple[ExternalLoad, ...]
     source: Path | None = None
+    datafile: Path | None = None
 
     @property
     def times_s(self) -> np.ndarray:
@@ -290,11 +291,11 @@ def read_external_loads(path: Path) -> ExternalLoads:
     """Read an ExternalLoads XML and its data file into :class:`ExternalLoads`."""
     path = Path(path)
     root = _external_loads_element(path)
-    datafile, datafile_line = _datafile(path, root)
+    datafile = _resolve_datafile(path, *_datafile(path, root))
     entries = [_entry(path, element) for element in _force_elements(path, root)]
-    table = read_storage_table(_resolve_datafile(path, datafile, datafile_line))
+    table = read_storage_table(datafile)
     loads = tuple(_load(path, entry, table) for entry in entries)
-    return ExternalLoads(root.get("name", ""), table.name, loads, path)
+    return ExternalLoads(root.get("name", ""), table.name, loads, path, datafile)
 
 
 def _external_loads_element(path: Path):
