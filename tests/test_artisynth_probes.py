@@ -188,3 +188,28 @@ def test_the_installed_command_reports_a_bad_probe_without_a_traceback(tmp_path)
     help_text = subprocess.run([*command, "artisynth-probe", "--help"], capture_output=True, text=True).stdout
     for option in ("--interpolation", "--step S|knots", "--force-on MARKER", "--model MODEL", "--art ART"):
         assert option in help_text
+
+
+def test_forces_and_points_cross_the_frame_boundary_once_and_back():
+    from jawport.models import frames
+
+    np.testing.assert_allclose(frames.force_to_si([10.0, 20.0, 4000.0]), [-0.02, 4.0, -0.01])
+    np.testing.assert_allclose(frames.force_from_si(frames.force_to_si([1.0, -2.0, 3.0])), [1.0, -2.0, 3.0])
+    np.testing.assert_allclose(frames.point_to_si([0.0, -47.9584, 41.7642]), [0.0479584, 0.0417642, 0.0])
+
+
+def test_without_an_art_file_the_values_are_unknown_unless_declared(tmp_path):
+    import shutil
+
+    from jawport.porting.formats.storage import read_storage_table
+
+    alone = tmp_path / "incforce.txt"
+    shutil.copyfile(STIFFNESS / "incforce.txt", alone)
+    for arguments, labels, scale in (((), ("value_1", "value_2", "value_3"), 1.0),
+                                     (("--quantity", "force"), ("probe_force_vx", "probe_force_vy", "probe_force_vz"),
+                                      1e-3)):
+        out = tmp_path / f"out{len(arguments)}.sto"
+        assert main(["artisynth-probe", str(alone), "-o", str(out), "--step", "0.5", *arguments]) == 0
+        table = read_storage_table(out)
+        assert table.labels == labels
+        assert np.max(np.abs(table.data)) == pytest.approx(4000.0 * scale)

@@ -42,7 +42,7 @@ def add_parser(subparsers) -> None:
         "simulate", help="forward-simulate a converted jaw under constant muscle excitations",
         description=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("model", type=Path, metavar="MODEL",
-                        help="a convert output folder, an .osim (opensim) or a .skel (dart)")
+                        help="a convert output folder, an .osim (opensim), a .skel (dart) or an .fmu (fmu)")
     parser.add_argument("--engine", choices=(*ENGINES, "fmu"), required=True)
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
