@@ -1,14 +1,15 @@
-"""ArtiSynth's TMJ of the default jaw-only model, as engine-neutral unilateral surfaces.
+"""ArtiSynth's TMJ of the jaw-only model, as engine-neutral surfaces.
 
 Every surface is fixed to ground and holds one point of the jaw (``ltmj``, ``rtmj``, or the
 bite points ``lbite``/``rbite``) on its positive side: the signed distance of the point is
->= 0 and the surface may only push the point along its unit normal. Frame and units are
+>= 0 and the surface may only push the point along its unit normal; a two-sided plane
+(``PlanarSurface.two_sided``) holds the point on the plane itself. Frame and units are
 ArtiSynth's (x left, y posterior, z up, mm), with the surfaces placed at the ICP positions
 of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updatePostWallPose``,
 ``updateLtrlWallPose``, ``updateBitePose``, ``addCurvConstraint``/``getCurvPts``) and
 ``SegmentedPlanarCoupling``:
 
-- Articular surface: a cubic z(s) of forward travel s (0..12 mm; y = y0 - s) with z(0) = 0,
+- Articular surface (configuration ``jawmodel``, ``curvJoint`` true): a cubic z(s) of forward travel s (0..12 mm; y = y0 - s) with z(0) = 0,
   z(12) = -5 mm and end slopes given as -40 and -10 *degrees converted to radians* (ArtiSynth
   passes ``Math.toRadians`` of the angles as the slopes dz/ds: -0.698 and -0.175). ArtiSynth
   samples it at 21 points into 20 planar segments; the first and last planes extend to
@@ -17,6 +18,10 @@ of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updateP
   the replica must reproduce ArtiSynth: the chord of a 0.6 mm segment departs from the cubic
   by under 0.01 mm, but the constraint normal is the segment's, which is what ArtiSynth
   applies. The normal points down and back: the condyle stays below the eminence.
+- Flat TMJ plane (configuration ``jawdemo``, ``curvJoint`` false): a two-sided plane through
+  the ICP condyle point, normal = z axis of Rx(180 deg + condylar angle 40 deg), i.e.
+  (0, sin 40, -cos 40): the condyle slides in the plane, forward and down at 40 degrees, and
+  sideways.
 - Posterior wall: through the ICP condyle point, normal = z axis of Rx(220 deg)*Rx(180 deg)*
   Rx(90 deg) = Rx(130 deg), i.e. (0, -sin 130, cos 130): forward and down (offset 0).
 - Lateral walls: through the condyle point moved laterally by the configuration's lateral
@@ -45,12 +50,14 @@ ARTICULAR_SEGMENTS = 20
 
 @dataclass(frozen=True)
 class PlanarSurface:
-    """A unilateral plane fixed to ground: the point stays where normal . (p - origin) >= 0."""
+    """A plane fixed to ground: the point stays where normal . (p - origin) >= 0 (one-sided) or
+    on the plane (``two_sided``)."""
 
     name: str
     marker: str
     origin_mm: tuple[float, float, float]
     normal: tuple[float, float, float]
+    two_sided: bool = False
 
 
 @dataclass(frozen=True)
@@ -69,7 +76,7 @@ class SegmentedSurface:
 
 @dataclass(frozen=True)
 class ArtisynthTmj:
-    """All unilateral surfaces of the default model (medial walls disabled, bite planes optional)."""
+    """All surfaces of the jaw-only model (medial walls disabled, bite planes optional)."""
 
     surfaces: tuple[PlanarSurface | SegmentedSurface, ...]
 
@@ -113,6 +120,13 @@ def articular_surface(name: str, marker: str, condyle_mm, path: CubicPath = Cubi
                             tuple(map(tuple, normals.tolist())))
 
 
+def tmj_plane(name: str, marker: str, condyle_mm, condylar_angle_deg: float = CONDYLAR_ANGLE_DEG) -> PlanarSurface:
+    """JawDemo's flat two-sided TMJ plane through the ICP condyle point."""
+    rotation = _rx(180 + condylar_angle_deg)
+    return PlanarSurface(name, marker, tuple(float(v) for v in condyle_mm), tuple(rotation[:, 2].tolist()),
+                         two_sided=True)
+
+
 def posterior_wall(name: str, marker: str, condyle_mm) -> PlanarSurface:
     rotation = _rx(180 + CONDYLAR_ANGLE_DEG) @ _rx(180) @ _rz(0.0) @ _rx(90)
     origin = np.array(condyle_mm, dtype=float) - np.array([0.0, POSTERIOR_WALL_OFFSET_MM, 0.0])
@@ -135,13 +149,16 @@ def bite_plane(name: str, marker: str, bite_mm) -> PlanarSurface:
     return PlanarSurface(name, marker, tuple(float(v) for v in bite_mm), tuple(rotation[:, 2].tolist()))
 
 
-def artisynth_tmj(left_condyle_mm, right_condyle_mm, bites_mm, lateral_wall_offset_mm: float) -> ArtisynthTmj:
-    """The default model's surfaces at the ICP condyle points (``ltmj``, ``rtmj``) and, when
-    ``bites_mm`` holds the (left, right) bite points, the bite planes."""
+def artisynth_tmj(left_condyle_mm, right_condyle_mm, bites_mm, lateral_wall_offset_mm: float,
+                  planar_tmj: bool = False) -> ArtisynthTmj:
+    """The model's surfaces at the ICP condyle points (``ltmj``, ``rtmj``) and, when
+    ``bites_mm`` holds the (left, right) bite points, the bite planes. ``planar_tmj``: JawDemo's
+    flat two-sided TMJ planes instead of the curved articular surfaces."""
     surfaces = []
     for side, marker, condyle in (("left", "ltmj", left_condyle_mm), ("right", "rtmj", right_condyle_mm)):
         tag = "L" if side == "left" else "R"
-        surfaces.append(articular_surface(f"{tag}TMJ", marker, condyle))
+        joint = tmj_plane if planar_tmj else articular_surface
+        surfaces.append(joint(f"{tag}TMJ", marker, condyle))
         surfaces.append(posterior_wall(f"{tag}POST", marker, condyle))
         surfaces.append(lateral_wall(f"{tag}LTRL", marker, condyle, side, lateral_wall_offset_mm))
     if bites_mm is not None:

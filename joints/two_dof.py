@@ -7,6 +7,11 @@ travel of the joint centre, which at the same time moves down along the articula
 -40 and -10 degrees at the start and the end, continued beyond 12 mm along its end tangent as
 ArtiSynth's last planar segment extends to infinity). The default pose (0, 0) is ICP.
 
+With ArtiSynth's JawDemo configuration (``jawdemo``: a flat two-sided plane through each
+condyle at the 40 degree condylar angle) the path is straight, :meth:`CubicPath.straight`, and
+the jaw rests on the bite planes under a closing load: :class:`BiteContact` is the stiff
+one-sided contact law at the bite points that every engine shares.
+
 Limits are soft, as OpenSim's ``CoordinateLimitForce`` makes them, so that every engine
 realises the same law. The jaw's damping is ArtiSynth's frame damping (:class:`JawDamping`):
 a force on the velocity of a jaw point and a torque on the angular velocity, which in the two
@@ -40,6 +45,14 @@ class CubicPath:
     drop_mm: float = 5.0
     start_slope_deg: float = -40.0
     end_slope_deg: float = -10.0
+
+    @classmethod
+    def straight(cls, angle_deg: float, length_mm: float = 12.0) -> "CubicPath":
+        """A straight path descending at ``angle_deg`` (JawDemo's flat TMJ planes at the condylar
+        angle): dz/ds = -tan(angle), so both slope parameters are degrees(-tan(angle)) (the slope
+        parameters are read as radians, as ArtiSynth reads them) and the cubic terms vanish."""
+        slope = math.tan(math.radians(angle_deg))
+        return cls(length_mm, slope * length_mm, -math.degrees(slope), -math.degrees(slope))
 
     @property
     def coefficients(self) -> tuple[float, float, float]:
@@ -108,6 +121,33 @@ class JawDamping:
     rotational_n_m_s_per_rad: float
 
 
+# Stiffness of the bite contact law (N/mm^2): a closing load of a few newtons (the stiffness
+# recording's 4 N) leaves a penetration of a few hundredths of a millimetre.
+BITE_CONTACT_STIFFNESS_N_PER_MM2 = 2000.0
+
+
+@dataclass(frozen=True)
+class BiteContact:
+    """One-sided contact of jaw points with ground-fixed planes through their ICP positions.
+
+    ArtiSynth's bite planes (10 degrees, unilateral, JawModel ``LBITE``/``RBITE``) as a stiff
+    penalty law every engine can realise: with d = normal . (p - p_icp) (mm, >= 0 allowed), the
+    point is pushed along ``normal`` by F = k max(-d, 0)^2 (N, k in N/mm^2), frictionless.
+    ``points_mm`` are the jaw points at ICP (ArtiSynth world, mm), ``names`` their markers.
+    """
+
+    names: tuple[str, ...]
+    points_mm: tuple[tuple[float, float, float], ...]
+    normal: tuple[float, float, float]
+    stiffness_n_per_mm2: float = BITE_CONTACT_STIFFNESS_N_PER_MM2
+
+    def forces_n(self, points_mm) -> np.ndarray:
+        """Contact forces (n x 3, N) at the points' current positions (n x 3, mm)."""
+        normal = np.asarray(self.normal, dtype=float)
+        depth = np.maximum(-(np.asarray(points_mm, dtype=float) - np.asarray(self.points_mm)) @ normal, 0.0)
+        return (self.stiffness_n_per_mm2 * depth**2)[:, None] * normal
+
+
 # Protrusion upper soft limit (mm): ArtiSynth has no anterior stop (its last articular plane
 # extends to infinity). The DART replica's condyles travel at most 16.2 mm forward (passive-
 # stiffness load; 14.6 mm maximal opening), so the limit sits beyond every replica run.
@@ -132,6 +172,7 @@ class TwoDofTmj:
     protrusion_range_mm: tuple[float, float] = (0.0, 12.0)
     opening_law: CoordinateForceLaw = CoordinateForceLaw(math.radians(-5.0), math.radians(40.0), 2000.0, 0.0)
     protrusion_law: CoordinateForceLaw = CoordinateForceLaw(0.0, PROTRUSION_UPPER_MM, 50.0, 0.0)
+    bite_contact: BiteContact | None = None
 
     kind = "two-dof"
     coordinates = (OPENING, PROTRUSION)
@@ -165,6 +206,19 @@ class TwoDofTmj:
         arm = np.asarray(point_mm, dtype=float) - np.asarray(self.centre_mm, dtype=float)
         along_path = np.array([0.0, -1.0, float(self.path.slope(protrusion_mm))])
         return np.column_stack([d_rotation @ arm, along_path])
+
+    def contact_generalized_force_si(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
+        """The bite contact's generalized force (N*m on the opening, N on the protrusion)."""
+        contact = self.bite_contact
+        if contact is None:
+            return np.zeros(2)
+        points = np.asarray(contact.points_mm, dtype=float)
+        forces = contact.forces_n(self.move_points(points, opening_rad, protrusion_mm))
+        total = np.zeros(2)
+        for point, force in zip(points, forces):
+            if force.any():
+                total += self.point_jacobian_mm(point, opening_rad, protrusion_mm).T @ force
+        return total * np.array([1e-3, 1.0])
 
     def damping_matrix_si(self, opening_rad: float, protrusion_mm: float) -> np.ndarray:
         """The jaw damping in the coordinates (opening rad, protrusion m): 2x2, SI.

@@ -4,7 +4,14 @@ ArtiSynth's ``JawModel`` class builds the model with its own defaults; demos suc
 ``JawDemo`` construct it with other arguments and override some settings. A configuration
 names one such set, after the ArtiSynth class that applies it, in SI units (ArtiSynth's model
 units are mm, kg, s: its frame damping in kg/s is the same number in N*s/m, its rotary
-damping in kg*mm^2/s is 1e-6 times the value in N*m*s).
+damping in kg*mm^2/s is 1e-6 times the value in N*m*s). The source facts (repository, commit,
+file and line) are in ``docs/artisynth.md``.
+
+- :data:`JAWMODEL`: ``JawModel``'s defaults, the model the thesis describes (curved one-sided
+  articular surface, frame damping 403 N*s/m and rotary damping 1.089 N*m*s, RK4 at 0.1 ms).
+- :data:`JAWDEMO`: ``JawDemo``'s settings, how ArtiSynth's demo runs the model and what its
+  recordings show (a flat two-sided plane at the condylar angle through each condyle, frame
+  damping 10 N*s/m and rotary damping 1e-4 N*m*s, BackwardEuler at 1 ms).
 """
 
 from __future__ import annotations
@@ -22,10 +29,12 @@ class ArtisynthConfiguration:
     """One way ArtiSynth runs the jaw.
 
     ``tmj_surfaces``: ``"curved"`` is the one-sided articular surface sampled from the cubic
-    path (``curvJoint`` true); ``"planar"`` a flat plane through each condyle at the condylar
-    angle. ``damping_*`` are the jaw body's frame and rotary damping; ``integrator`` and
+    path (``curvJoint`` true); ``"planar"`` a flat two-sided plane through each condyle at
+    JawModel's condylar angle, 40 degrees (``curvJoint`` false: JawModel's LTMJ/RTMJ planar
+    connectors are bilateral). ``damping_*`` are the jaw body's frame and rotary damping; ``integrator`` and
     ``max_step_s`` ArtiSynth's integrator and step; ``lateral_wall_offset_mm`` the offset of
-    the lateral walls from the condyle points (negative: outward).
+    the lateral walls from the condyle points (negative: outward). Posterior walls, lateral
+    walls and bite planes are one-sided in both configurations; medial walls are disabled.
     """
 
     name: str
@@ -36,6 +45,11 @@ class ArtisynthConfiguration:
     max_step_s: float
     lateral_wall_offset_mm: float
 
+    @property
+    def two_sided_tmj(self) -> bool:
+        """Whether each condyle is held on both sides of its TMJ surface (the flat planes)."""
+        return self.tmj_surfaces == "planar"
+
 
 # JawModel's defaults: frame damping 0.403 and rotary damping 1089, each times the model's
 # force-unit factor 1000 (kg*mm/s^2 per N), RK4 at 1e-4 s, the curved articular surface.
@@ -44,4 +58,25 @@ JAWMODEL = ArtisynthConfiguration(
     damping_rotational_n_m_s_per_rad=1.089, integrator="RungeKutta4", max_step_s=1e-4,
     lateral_wall_offset_mm=-0.1)
 
-CONFIGURATIONS = MappingProxyType({configuration.name: configuration for configuration in (JAWMODEL,)})
+# JawDemo: JawModel built with curvJoint false, setDampingParams(10, 100, 0) (kg/s and
+# kg*mm^2/s), BackwardEuler at 1e-3 s, setLateralWallOffset(0.0) (current sources; the
+# recordings predate that call and ran with JawModel's -0.1 mm, a 0.0025 mm difference on the
+# stiffness recording).
+JAWDEMO = ArtisynthConfiguration(
+    name="jawdemo", tmj_surfaces="planar", damping_translational_n_s_per_m=10.0,
+    damping_rotational_n_m_s_per_rad=1e-4, integrator="BackwardEuler", max_step_s=1e-3,
+    lateral_wall_offset_mm=0.0)
+
+CONFIGURATIONS = MappingProxyType({configuration.name: configuration for configuration in (JAWMODEL, JAWDEMO)})
+DEFAULT_CONFIGURATION = JAWMODEL.name
+
+
+def configuration_named(name: str) -> ArtisynthConfiguration:
+    """The configuration called ``name`` (one of :data:`CONFIGURATIONS`)."""
+    from jawport.errors import ModelError
+
+    try:
+        return CONFIGURATIONS[name]
+    except KeyError:
+        raise ModelError(f"unknown ArtiSynth configuration {name!r}; expected one of "
+                         f"{', '.join(CONFIGURATIONS)}") from None

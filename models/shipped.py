@@ -8,3 +8,8 @@ from pathlib import Path
 def hannam2008_folder() -> Path:
     """The embedded ArtiSynth dynjaw data of Hannam et al. 2008 (with its LICENSE)."""
     return Path(__file__).resolve().parent / "hannam2008"
+
+
+def artisynth_recordings_folder() -> Path:
+    """ArtiSynth's own recorded runs of the dynjaw model (ArtiSynth Models licence)."""
+    return Path(__file__).resolve().parent / "artisynth_recordings"

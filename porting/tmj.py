@@ -3,7 +3,9 @@
 ``jawport convert --tmj`` chooses one of :data:`TMJ_KINDS`; the result is a typed joint of
 :mod:`jawport.joints` that the ported model carries, so that every writer, engine and the FMU
 read the same joint instead of rebuilding it. The joints sit at the model's condyle markers
-(``ltmj``, ``rtmj``); the jaw damping is the model's ArtiSynth configuration's.
+(``ltmj``, ``rtmj``); the jaw damping is the model's ArtiSynth configuration's. With flat
+two-sided TMJ planes (``jawdemo``) the two-DOF joint's path is the planes' straight 40 degree
+line and the bite planes act through the bite contact law (:class:`~jawport.joints.two_dof.BiteContact`).
 """
 
 from __future__ import annotations
@@ -13,21 +15,35 @@ import dataclasses
 import numpy as np
 
 from jawport.errors import ConversionError
-from jawport.joints.artisynth_tmj import ArtisynthTmj, artisynth_tmj
+from jawport.joints.artisynth_tmj import CONDYLAR_ANGLE_DEG, ArtisynthTmj, artisynth_tmj, bite_plane
 from jawport.joints.saloon import DEFAULT_BLEND_WIDTH_RAD, DEFAULT_LATERAL_RANGE_RAD, VARIANTS, SaloonTmj, saloon_tmj
-from jawport.joints.two_dof import CubicPath, JawDamping, TwoDofTmj
+from jawport.joints.two_dof import BiteContact, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.types import JawModel
 
 TMJ_KINDS = ("two-dof", *VARIANTS)
 Tmj = TwoDofTmj | SaloonTmj
 
 
+BITE_MARKERS = ("lbite", "rbite")
+
+
 def two_dof_tmj_of(model: JawModel) -> TwoDofTmj:
-    """The thesis's two-DOF TMJ, centred between the ``ltmj`` and ``rtmj`` markers."""
+    """The thesis's two-DOF TMJ, centred between the ``ltmj`` and ``rtmj`` markers; with flat
+    TMJ planes (``jawdemo``) along their straight path and with the bite contact."""
     left = np.asarray(model.marker("ltmj").position_mm)
     right = np.asarray(model.marker("rtmj").position_mm)
     damping = JawDamping((0.0, 0.0, 0.0), float(model.damping_translational), float(model.damping_rotational))
-    return TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2), jaw_damping=damping)
+    joint = TwoDofTmj(centre_mm=tuple(float(v) for v in (left + right) / 2), jaw_damping=damping)
+    if not model.artisynth.two_sided_tmj:
+        return joint
+    return dataclasses.replace(joint, path=CubicPath.straight(CONDYLAR_ANGLE_DEG), bite_contact=bite_contact_of(model))
+
+
+def bite_contact_of(model: JawModel) -> BiteContact:
+    """ArtiSynth's bite planes at the ``lbite`` and ``rbite`` markers as the bite contact law."""
+    points = tuple(tuple(float(v) for v in model.marker(name).position_mm) for name in BITE_MARKERS)
+    normal = bite_plane("LBITE", BITE_MARKERS[0], points[0]).normal
+    return BiteContact(BITE_MARKERS, points, tuple(float(v) for v in normal))
 
 
 def saloon_tmj_of(model: JawModel, variant: str = "saloon", blend_width_rad: float = DEFAULT_BLEND_WIDTH_RAD,
@@ -59,4 +75,4 @@ def artisynth_tmj_of(model: JawModel, include_bite_planes: bool = True) -> Artis
     """ArtiSynth's own TMJ surfaces of ``model`` (its configuration's), at the ICP marker positions."""
     bites = (model.marker("lbite").position_mm, model.marker("rbite").position_mm) if include_bite_planes else None
     return artisynth_tmj(model.marker("ltmj").position_mm, model.marker("rtmj").position_mm, bites,
-                         model.artisynth.lateral_wall_offset_mm)
+                         model.artisynth.lateral_wall_offset_mm, planar_tmj=model.artisynth.two_sided_tmj)
