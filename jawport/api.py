@@ -44,16 +44,18 @@ __all__ = ["read_model", "port", "convert", "simulate", "load_dart_model", "buil
            "build_report"]
 
 
-def read_model(folder: str | Path | None = None, body_list: str | Path | None = None) -> JawModel:
-    """An ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model) as the neutral model."""
-    return read_artisynth_model(Path(folder) if folder else hannam2008_folder(), body_list)
+def read_model(folder: str | Path | None = None, body_list: str | Path | None = None,
+               artisynth: str = "jawmodel") -> JawModel:
+    """An ArtiSynth dynjaw folder (default: the embedded Hannam et al. 2008 model) as the neutral model,
+    in the ArtiSynth configuration ``artisynth`` (``jawmodel`` or ``jawdemo``)."""
+    return read_artisynth_model(Path(folder) if folder else hannam2008_folder(), body_list).configured(artisynth)
 
 
 def convert(ported: PortedModel, output: str | Path, model_folder: str | Path | None = None) -> Conversion:
     """Write every output of ``jawport convert`` for ``ported`` into ``output`` (whole or not at all)."""
     folder = Path(model_folder) if model_folder else _source_folder(ported)
     return _convert(ported, folder, Path(output), {"model_dir": str(folder), "porting": ported.porting_method,
-                                                   "tmj": ported.tmj.kind})
+                                                   "tmj": ported.tmj.kind, "artisynth": ported.source.artisynth.name})
 
 
 def simulate(model: str | Path, engine: str = "opensim", excitations: Mapping[str, float] | None = None,

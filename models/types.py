@@ -8,12 +8,13 @@ an output format.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
 from jawport.errors import ModelError
-from jawport.models.configuration import JAWMODEL, ArtisynthConfiguration
+from jawport.models.configuration import JAWMODEL, ArtisynthConfiguration, configuration_named
 
 Vec3 = tuple[float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -156,6 +157,12 @@ class JawModel:
     def damping_rotational(self) -> float:
         """ArtiSynth's rotary damping of the jaw, N*m*s/rad."""
         return self.artisynth.damping_rotational_n_m_s_per_rad
+
+    def configured(self, artisynth: str | ArtisynthConfiguration) -> "JawModel":
+        """This model as ArtiSynth runs it in another configuration (a name or a configuration)."""
+        if isinstance(artisynth, str):
+            artisynth = configuration_named(artisynth)
+        return dataclasses.replace(self, artisynth=artisynth)
 
     def body(self, name: str) -> Body:
         return _by_name(self.bodies, name, "body")

@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from jawport.errors import ConversionError
+from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE, convert
@@ -40,6 +41,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--tmj", choices=TMJ_KINDS, default="two-dof",
                         help="TMJ of both engines' models: two-dof (default), saloon (saloon door, pins "
                              "translating forward) or saloon-path (saloon door along the articular path)")
+    parser.add_argument("--artisynth", choices=tuple(CONFIGURATIONS), default=DEFAULT_CONFIGURATION,
+                        help="how ArtiSynth runs the model: jawmodel (JawModel's defaults, the thesis's model; "
+                             "default) or jawdemo (JawDemo's settings: flat two-sided TMJ planes, light damping, "
+                             "the settings of ArtiSynth's recordings)")
     parser.set_defaults(handler=run)
     return parser
 
@@ -50,10 +55,11 @@ def run(args: argparse.Namespace) -> int:
         raise ConversionError("expected an ArtiSynth model folder, found no folder", folder)
     if args.output.exists() and not args.output.is_dir():
         raise ConversionError("the output path exists and is not a folder", args.output)
-    model = read_artisynth_model(folder, args.body_list)
+    model = read_artisynth_model(folder, args.body_list).configured(args.artisynth)
     ported = port(model, args.porting, args.tmj)
     options = {"model_dir": str(folder), "body_list": str(args.body_list or ""), "porting": args.porting,
-               "tmj": args.tmj}
+               "tmj": args.tmj, "artisynth": args.artisynth}
     written = convert(ported, folder, args.output, options)
-    print(f"wrote {written.osim} and {written.skel.name} ({len(ported.muscles)} muscles, {ported.tmj.kind} TMJ)")
+    print(f"wrote {written.osim} and {written.skel.name} ({len(ported.muscles)} muscles, {ported.tmj.kind} TMJ, "
+          f"ArtiSynth configuration {model.artisynth.name})")
     return 0

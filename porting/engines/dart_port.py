@@ -29,7 +29,10 @@ Jacobian of the jaw body), d'Alembert's principle on the manifold gives
     (J^T M J) qddot = J^T (tau - C - g - M Jdot qdot) + Q_law(q, qdot),
 
 where Q_law is each coordinate's :class:`~jawport.joints.two_dof.CoordinateForceLaw` (the
-law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N).
+law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N) and, with
+the ``jawdemo`` configuration, the bite contact's generalized force
+(:meth:`~jawport.joints.two_dof.TwoDofTmj.contact_generalized_force_si`; OpenSim: an
+``ExpressionBasedBushingForce`` per bite point).
 The constraint forces that hold the jaw on the manifold do no work along J and drop out.
 The jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
 the wrench F = -d_t v(p), T = -d_r omega at the damped jaw point p, applied each evaluation
@@ -287,10 +290,14 @@ class DartPort:
         return world_jacobian.T @ wrench
 
     def law_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """The coordinate laws and (``jawdemo``) the bite contact, in (N*m, N)."""
         tmj = self.spec.tmj.two_dof
         opening = tmj.opening_law.generalized_force(q[0], qdot[0])
         protrusion = tmj.protrusion_law.generalized_force(q[1] * M_TO_MM, qdot[1] * M_TO_MM)
-        return np.array([float(opening), float(protrusion)])
+        laws = np.array([float(opening), float(protrusion)])
+        if tmj.bite_contact is not None:
+            laws += tmj.contact_generalized_force_si(float(q[0]), float(q[1]) * M_TO_MM)
+        return laws
 
     def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
         """qddot of the reduced dynamics (module docstring)."""

@@ -50,9 +50,24 @@ COMMON_APPROXIMATIONS = (
 )
 
 
-def port_approximations(tmj_kind: str) -> list[str]:
-    """What a port with the TMJ ``tmj_kind`` approximates or drops of the ArtiSynth model."""
+JAWDEMO_APPROXIMATIONS = (
+    "TMJ (ArtiSynth configuration jawdemo): ArtiSynth's flat two-sided planes at 40 degrees through the "
+    "condyle points, with the one-sided posterior and lateral walls, become the two-DOF joint along a straight "
+    "path descending at 40 degrees (the cubic path with zero cubic and square terms); the posterior walls "
+    "are the protrusion law's soft lower limit at 0 mm; lateral and asymmetric movements are impossible",
+    "bite planes (one-sided, 10 degrees) become a stiff one-sided contact law at the bite points lbite and "
+    "rbite: F = k max(-d, 0)^2 along the plane normal (k in N/mm^2, d the signed distance in mm), an "
+    "ExpressionBasedBushingForce per point in OpenSim",
+)
+
+
+def port_approximations(tmj_kind: str, configuration: str = "jawmodel") -> list[str]:
+    """What a port with the TMJ ``tmj_kind`` approximates or drops of the ArtiSynth model run in
+    the ArtiSynth ``configuration``."""
     joint = TWO_DOF_APPROXIMATIONS if tmj_kind == "two-dof" else SALOON_APPROXIMATIONS
+    if configuration == "jawdemo" and tmj_kind == "two-dof":
+        common = [a for a in COMMON_APPROXIMATIONS if not a.startswith("bite planes")]
+        return [*JAWDEMO_APPROXIMATIONS, *common]
     return [*joint, *COMMON_APPROXIMATIONS]
 
 
@@ -70,6 +85,10 @@ def tmj_entry(tmj, spline_errors=()) -> dict:
                         "translational_n_s_per_m": two_dof.jaw_damping.translational_n_s_per_m,
                         "rotational_n_m_s_per_rad": two_dof.jaw_damping.rotational_n_m_s_per_rad},
     }
+    contact = two_dof.bite_contact
+    if contact is not None:
+        entry["bite_contact"] = {"points_mm": dict(zip(contact.names, map(list, contact.points_mm))),
+                                 "normal": list(contact.normal), "stiffness_n_per_mm2": contact.stiffness_n_per_mm2}
     if tmj.kind != "two-dof":
         entry["saloon_door"] = _saloon_entry(tmj, spline_errors)
     return entry
@@ -139,7 +158,7 @@ def model_manifest(ported: PortedModel, model_folder: Path | None = None, spline
         "artisynth": model.artisynth.name,
         "inputs": [{"path": _shown(s.path, model_folder), "sha256": s.sha256} for s in model.sources],
         "tools": tool_versions(),
-        "approximations": port_approximations(ported.tmj.kind),
+        "approximations": port_approximations(ported.tmj.kind, model.artisynth.name),
         "reader_notes": list(model.notes),
         "porting_method": ported.porting_method,
         "passive_opening_lengths": passive_length_source(ported),

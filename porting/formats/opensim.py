@@ -19,11 +19,17 @@ Layout of the written model:
   ``ExpressionBasedCoordinateForce`` named ``<coordinate>_law``;
 - the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
   a ``BushingForce`` named ``jaw_damping`` between frames on ground and on the jaw at the
-  damped point, stiffness 0. Simbody's ``LinearBushing`` applies f = -D dqdot, where dqdot is
+  damped point, stiffness 0 (for ``jawdemo`` at the jaw frame origin, as for ``jawmodel``). Simbody's ``LinearBushing`` applies f = -D dqdot, where dqdot is
   the velocity of the jaw-side frame's origin (the damped point) in ground (translations) and
   the body-fixed X-Y-Z angle rates (rotations), as a force at that point and a moment. The jaw turns about
   ground z only, where the Z angle rate is the angular velocity and the moment is the Z
   component, so the bushing is F = -d_t v(point), T = -d_r omega exactly;
+- the bite contact (:class:`~jawport.joints.two_dof.BiteContact`, ``jawdemo``): one
+  ``ExpressionBasedBushingForce`` per bite point, ``bite_contact_<point>``, between a ground
+  frame and a jaw frame both at the point's ICP position with their z axis along the bite
+  plane's normal, so that the deflection ``delta_z`` is the point's signed distance from the
+  plane; Fz = -k max(-delta_z, 0)^2 (OpenSim applies minus the expressions to the jaw frame),
+  no moments, no damping;
 - 24 ``Millard2012EquilibriumMuscle`` s with rigid tendon, straight origin-insertion paths,
   ForceSet groups from the muscle groups;
 - a saloon-door TMJ (:class:`~jawport.joints.saloon.SaloonTmj`) puts its pins and couplers in
@@ -43,7 +49,7 @@ import numpy as np
 from lxml import etree
 
 from jawport.errors import ModelError
-from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, JawDamping, TwoDofTmj
+from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, BiteContact, JawDamping, TwoDofTmj
 from jawport.models import frames
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
@@ -271,6 +277,8 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
     objects.append(coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
     objects.append(coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
     objects.append(_jaw_damping(tmj.jaw_damping, ported.source.dynamic_body.name))
+    if tmj.bite_contact is not None:
+        objects.extend(_bite_contact(tmj.bite_contact, ported.source.dynamic_body.name))
     written = {m.name for m in ported.muscles}
     for group in ported.source.groups:
         members = [name for name in group.muscles if name in written]
@@ -294,6 +302,37 @@ def _jaw_damping(damping: JawDamping, jaw_name: str) -> etree._Element:
     sub_element(force, "rotational_damping", format_vector([damping.rotational_n_m_s_per_rad] * 3))
     sub_element(force, "translational_damping", format_vector([damping.translational_n_s_per_m] * 3))
     return force
+
+
+def _frame_with_z_along(normal_si: np.ndarray) -> np.ndarray:
+    """Body-fixed X-Y-Z angles of a rotation whose z axis is ``normal_si`` (a unit vector)."""
+    z = normal_si / np.linalg.norm(normal_si)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return frames.body_fixed_xyz(np.column_stack([x, np.cross(z, x), z]))
+
+
+def _bite_contact(contact: BiteContact, jaw_name: str) -> list[etree._Element]:
+    """One ``ExpressionBasedBushingForce`` per bite point (module docstring); k in N/m^2."""
+    orientation = _frame_with_z_along(frames.vector_to_si(contact.normal))
+    stiffness = contact.stiffness_n_per_mm2 / frames.MM_TO_M**2
+    forces = []
+    for name, point_mm in zip(contact.names, contact.points_mm):
+        point = frames.point_to_si(point_mm)
+        force = etree.Element("ExpressionBasedBushingForce", name=f"bite_contact_{name}")
+        sub_element(force, "socket_frame1", f"ground_{name}")
+        sub_element(force, "socket_frame2", f"{jaw_name}_{name}")
+        bushing_frames = sub_element(force, "frames")
+        bushing_frames.append(offset_frame(f"ground_{name}", "/ground", point, orientation))
+        bushing_frames.append(offset_frame(f"{jaw_name}_{name}", f"/bodyset/{jaw_name}", point, orientation))
+        for axis in ("Mx", "My", "Mz", "Fx", "Fy"):
+            sub_element(force, f"{axis}_expression", "0")
+        sub_element(force, "Fz_expression", f"-{format_number(stiffness)}*max(-delta_z,0)^2")
+        sub_element(force, "rotational_damping", "0 0 0")
+        sub_element(force, "translational_damping", "0 0 0")
+        forces.append(force)
+    return forces
 
 
 def _path_point(name: str, frame: str, point_mm) -> etree._Element:

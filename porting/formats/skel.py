@@ -19,7 +19,7 @@ import numpy as np
 from lxml import etree
 
 from jawport.errors import ConversionError
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
+from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.porting.formats.skel_saloon import add_saloon_to_skel, read_saloon_element
 from jawport.porting.port_spec import PortSpec, SkelBody, SkelMarker, SkelMuscle, port_spec
@@ -102,10 +102,19 @@ def _write_extension(root, spec: PortSpec) -> None:
     _sub(extension, "jaw_damping", point_mm=_text(damping.point_mm),
          translational_n_s_per_m=_text(damping.translational_n_s_per_m),
          rotational_n_m_s_per_rad=_text(damping.rotational_n_m_s_per_rad))
+    if tmj.bite_contact is not None:
+        _write_bite_contact(extension, tmj.bite_contact)
     for muscle in spec.muscles:
         element = _sub(extension, "muscle", name=muscle.name, fixed_body=muscle.fixed_body,
                        fixed_point_m=_text(muscle.fixed_point_m), jaw_point_m=_text(muscle.jaw_point_m))
         _sub(element, "millard", **_record_attributes(muscle.millard))
+
+
+def _write_bite_contact(extension, contact: BiteContact) -> None:
+    element = _sub(extension, "bite_contact", normal=_text(contact.normal),
+                   stiffness_n_per_mm2=_text(contact.stiffness_n_per_mm2))
+    for name, point in zip(contact.names, contact.points_mm):
+        _sub(element, "point", name=name, position_mm=_text(point))
 
 
 def skel_document(spec: PortSpec) -> bytes:
@@ -166,7 +175,20 @@ def _read_tmj(extension, path: Path) -> TwoDofTmj:
         protrusion_range_mm=_floats(tmj, "protrusion_range_mm", path),
         opening_law=_record(CoordinateForceLaw, _child(extension, "opening_law", path), path),
         protrusion_law=_record(CoordinateForceLaw, _child(extension, "protrusion_law", path), path),
+        bite_contact=_read_bite_contact(extension.find("bite_contact"), path),
     )
+
+
+def _read_bite_contact(element, path: Path) -> BiteContact | None:
+    if element is None:
+        return None
+    points = tuple(_floats(p, "position_mm", path) for p in element.iter("point"))
+    if not points or any(len(p) != 3 for p in points) or len(_floats(element, "normal", path)) != 3:
+        raise ConversionError("<bite_contact> needs a 3-number normal and points of 3 numbers",
+                              path, element.sourceline)
+    (stiffness,) = _floats(element, "stiffness_n_per_mm2", path)
+    return BiteContact(tuple(p.get("name") for p in element.iter("point")), points,
+                       _floats(element, "normal", path), stiffness)
 
 
 def _read_jaw_damping(element, path: Path) -> JawDamping:

@@ -24,6 +24,7 @@ import numpy as np
 from jawport.errors import ModelError, SolverError
 from jawport.joints.artisynth_tmj import signed_distance_mm
 from jawport.models.types import INCISOR, JawModel
+from jawport.porting.engines.planar_replica import PlanarReplicaSettings, planar_jaw, run_planar_replica
 from jawport.porting.engines.replica import (
     ReplicaResult,
     ReplicaSettings,
@@ -59,13 +60,20 @@ class PassiveOpening:
 
 
 def passive_opening(model: JawModel, settings: PassiveOpeningSettings | None = None) -> PassiveOpening:
-    """Simulate the passive opening of ``model`` with the DART replica until rest."""
+    """Simulate the passive opening of ``model`` with the replica of its configuration until rest
+    (the DART replica; with flat TMJ planes, ``jawdemo``, the planar replica step-converged: a rest
+    pose of ArtiSynth's BackwardEuler carries its step artefact)."""
     settings = settings or PassiveOpeningSettings()
     record_every = max(1, int(round(settings.check_every_s / settings.time_step_s)))
-    replica = build_replica(model, ReplicaSettings(time_step_s=settings.time_step_s,
-                                                   record_every=record_every))
     rest = RestCriterion(speed_mm_s=settings.rest_speed_mm_s, min_time_s=settings.min_time_s)
-    run = run_replica(replica, {}, settings.max_time_s, rest=rest)
+    if model.artisynth.two_sided_tmj:
+        planar = PlanarReplicaSettings(stepping="converged", time_step_s=settings.time_step_s,
+                                       record_every=record_every)
+        run = run_planar_replica(planar_jaw(model), planar, {}, settings.max_time_s, rest=rest)
+    else:
+        replica = build_replica(model, ReplicaSettings(time_step_s=settings.time_step_s,
+                                                       record_every=record_every))
+        run = run_replica(replica, {}, settings.max_time_s, rest=rest)
     return PassiveOpening(run.muscle_lengths_mm, float(run.gape_mm()[-1]), float(run.times_s[-1]),
                           run.stopped_at_rest, run)
 
@@ -118,16 +126,21 @@ def _potential_energy_j(model: JawModel, moving: np.ndarray, fixed: np.ndarray):
     return energy
 
 
-def _surface_clearance(model: JawModel) -> dict:
-    """SLSQP inequality: every condyle point on the allowed side of its TMJ surface."""
+def _surface_clearance(model: JawModel) -> list[dict]:
+    """SLSQP constraints: every condyle point on the allowed side of its one-sided TMJ surface,
+    and on its two-sided planes (``jawdemo``)."""
     tmj = artisynth_tmj_of(model)
     points = np.array([model.marker(s.marker).position_mm for s in tmj.surfaces])
+    two_sided = np.array([getattr(s, "two_sided", False) for s in tmj.surfaces])
 
-    def clearance(pose: np.ndarray) -> np.ndarray:
+    def distances(pose: np.ndarray) -> np.ndarray:
         moved = _moved(pose, points)
         return np.array([float(signed_distance_mm(s, p)[0]) for s, p in zip(tmj.surfaces, moved)])
 
-    return {"type": "ineq", "fun": clearance}
+    constraints = [{"type": "ineq", "fun": lambda pose: distances(pose)[~two_sided]}]
+    if two_sided.any():
+        constraints.append({"type": "eq", "fun": lambda pose: distances(pose)[two_sided]})
+    return constraints
 
 
 def _rest_at(model: JawModel, pose: np.ndarray) -> StaticRest:
@@ -144,7 +157,7 @@ def _rest_at(model: JawModel, pose: np.ndarray) -> StaticRest:
 def _minimise_from_icp(objective, model: JawModel, what: str) -> StaticRest:
     from scipy.optimize import minimize
 
-    solution = minimize(objective, np.zeros(6), method="SLSQP", constraints=[_surface_clearance(model)],
+    solution = minimize(objective, np.zeros(6), method="SLSQP", constraints=_surface_clearance(model),
                         options={"ftol": 1e-14, "maxiter": 1000})
     if not solution.success:
         raise SolverError(f"{what} not found: {solution.message}")
