@@ -3,13 +3,19 @@
 ``model_file`` finds the engine's file: an ``.osim`` for OpenSim, a ``.skel`` for DART, given
 directly or as the one named by a conversion folder's manifest (or the one such file in a
 folder). :func:`simulate` runs it from ICP at rest under constant excitations; the DART
-engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door).
+engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door). The ``replica``
+engine runs the original model, not a port: the replica of the ArtiSynth configuration a
+conversion folder's manifest records (or of an ArtiSynth model folder, ``jawmodel``), by
+default stepped as ArtiSynth steps it where the replica can (``jawdemo``: BackwardEuler at 1 ms).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.joints.saloon import LATERAL
@@ -17,7 +23,7 @@ from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.conversion import is_conversion, read_conversion
 
-ENGINES = ("opensim", "dart")
+ENGINES = ("opensim", "dart", "replica")
 MODEL_SUFFIX = {"opensim": ".osim", "dart": ".skel"}
 TMJ_COORDINATES = (OPENING, PROTRUSION, LATERAL)
 DEFAULT_REPORT_STEP_S = 0.005
@@ -42,9 +48,53 @@ def model_file(path: Path, engine: str) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class ReplicaRun:
+    """A replica run as the engines' runs are: SI, OpenSim frame; no TMJ coordinates."""
+
+    times_s: np.ndarray
+    markers_m: dict
+    coordinates: dict
+    stepping: str
+    configuration: str
+
+
+def replica_model(path: Path | None):
+    """The neutral model a conversion folder was made from, in the configuration its manifest
+    records, or an ArtiSynth model folder's (default: the embedded model) as ``jawmodel``."""
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+
+    if path is not None and Path(path).is_dir() and is_conversion(path):
+        manifest = read_conversion(path).manifest
+        folder = Path(manifest.get("options", {}).get("model_dir") or hannam2008_folder())
+        return read_artisynth_model(folder).configured(manifest.get("artisynth", "jawmodel"))
+    folder = hannam2008_folder() if path is None else Path(path)
+    if not folder.is_dir():
+        raise ConversionError("the replica needs a conversion folder or an ArtiSynth model folder", folder)
+    return read_artisynth_model(folder)
+
+
+def simulate_replica_of(path: Path | None, excitations: Mapping[str, float], duration_s: float,
+                        report_step_s: float = DEFAULT_REPORT_STEP_S, stepping: str | None = None,
+                        incisor_load_n=None) -> ReplicaRun:
+    """The replica of :func:`replica_model` (``stepping`` ``artisynth`` or ``converged``; default:
+    ArtiSynth's own where the replica has it); ``incisor_load_n(t)`` in N, ArtiSynth axes."""
+    from jawport.models import frames
+    from jawport.porting.engines.artisynth_replica import replica_stepping, simulate_replica
+
+    model = replica_model(path)
+    stepping = replica_stepping(model, stepping)
+    run = simulate_replica(model, excitations, duration_s, incisor_load_n, stepping, record_every_s=report_step_s)
+    markers = {name: frames.point_to_si(track) for name, track in run.trajectories_mm.items()}
+    return ReplicaRun(run.times_s, markers, {}, stepping, model.artisynth.name)
+
+
 def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration_s: float,
              report_step_s: float = DEFAULT_REPORT_STEP_S):
     """Run one engine on one model file; returns a run with ``times_s``, ``markers_m``, ``coordinates``."""
+    if engine == "replica":
+        return simulate_replica_of(path, excitations, duration_s, report_step_s)
     if engine == "opensim":
         from jawport.porting.engines.opensim import simulate_constant_excitations
 

@@ -1,11 +1,16 @@
 """``jawport simulate``: forward simulation of a converted jaw under constant excitations.
 
-    jawport simulate MODEL --engine opensim|dart [--excite MUSCLE=VALUE ...] --duration S -o OUT
+    jawport simulate MODEL --engine opensim|dart|replica [--stepping artisynth|converged]
+                           [--excite MUSCLE=VALUE ...] --duration S -o OUT
 
 MODEL is what ``jawport convert`` wrote: its output folder (the engine's model is the one its
 manifest names), or with ``--engine opensim`` an ``.osim`` file, with ``--engine dart`` a
 ``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton). DART
-realises the TMJ the conversion chose (two-DOF or saloon door). Muscles not named in
+realises the TMJ the conversion chose (two-DOF or saloon door). ``--engine replica`` runs the
+original model instead: the replica of the ArtiSynth configuration the conversion recorded
+(``--artisynth``; MODEL may also be an ArtiSynth model folder, run as ``jawmodel``), stepped as
+ArtiSynth's BackwardEuler steps ``jawdemo`` by default, or step-converged with ``--stepping
+converged`` (the only stepping of ``jawmodel``'s replica). Muscles not named in
 ``--excite`` get excitation 0; VALUE is in [0, 1]. The jaw starts at ICP at rest.
 
 OUT (a folder, written whole or not at all) receives
@@ -21,9 +26,18 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from jawport.errors import ModelError
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.formats.storage import write_storage
-from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, ENGINES, model_file, simulate, tmj_coordinates
+from jawport.porting.engines.planar_replica import STEPPINGS
+from jawport.porting.simulation import (
+    DEFAULT_REPORT_STEP_S,
+    ENGINES,
+    model_file,
+    simulate,
+    simulate_replica_of,
+    tmj_coordinates,
+)
 from jawport.staging import staged_directory
 
 
@@ -34,6 +48,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("model", type=Path, metavar="MODEL",
                         help="a convert output folder, an .osim (opensim) or a .skel (dart)")
     parser.add_argument("--engine", choices=ENGINES, required=True)
+    parser.add_argument("--stepping", choices=STEPPINGS, default=None,
+                        help="replica only: artisynth (ArtiSynth's BackwardEuler at its step; default for "
+                             "jawdemo) or converged (step-converged)")
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
     parser.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time (s)")
@@ -58,13 +75,28 @@ def write_run(folder: Path, run, model_name: str) -> None:
     columns = {f"{name}_{axis}": run.markers_m[name][:, k]
                for name in TRACKED_MARKERS for k, axis in enumerate(("tx", "ty", "tz"))}
     write_storage(folder / "markers.sto", f"{model_name}_markers", run.times_s, columns)
-    write_storage(folder / "coordinates.sto", f"{model_name}_coordinates", run.times_s, tmj_coordinates(run))
+    coordinates = tmj_coordinates(run)
+    if coordinates:
+        write_storage(folder / "coordinates.sto", f"{model_name}_coordinates", run.times_s, coordinates)
 
 
 def run(args) -> int:
+    if args.engine == "replica":
+        return run_replica(args)
+    if args.stepping is not None:
+        raise ModelError("--stepping applies to --engine replica only")
     path = model_file(args.model, args.engine)
     result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step)
     with staged_directory(args.output) as staging:
         write_run(staging, result, path.stem)
     print(f"{args.engine}: {path.name}, {args.duration:g} s -> {args.output}/markers.sto, coordinates.sto")
+    return 0
+
+
+def run_replica(args) -> int:
+    result = simulate_replica_of(args.model, dict(args.excite), args.duration, args.report_step, args.stepping)
+    with staged_directory(args.output) as staging:
+        write_run(staging, result, f"replica_{result.configuration}")
+    print(f"replica ({result.configuration}, {result.stepping} stepping), {args.duration:g} s "
+          f"-> {args.output}/markers.sto")
     return 0

@@ -26,6 +26,7 @@ SECTION_MODULES = (
     ("force_length", "jawport.report.force_length"),
     ("forward", "jawport.report.forward"),
     ("passive_stiffness", "jawport.report.stiffness"),
+    ("artisynth_recordings", "jawport.report.artisynth_recordings"),
     ("inverse", "jawport.report.inverse_studies"),
     ("timings", "jawport.report.timings"),
 )
