@@ -307,6 +307,18 @@ def test_replica_run_is_dart_replica_simulate(sections, model):
     assert run["final_gape_mm"] == pytest.approx(result.gape_mm()[-1], abs=1e-9)
 
 
+def test_artisynth_recording_figures_are_the_validation_s(sections, model):
+    from jawport.validation.artisynth_recordings import compare_tracks, recording_track, replica_track, stiffness_recording
+
+    data = _present(sections, "artisynth_recordings")
+    recording = stiffness_recording()
+    track = replica_track(model.configured("jawdemo"), recording, "artisynth", QUICK.recording_duration_s)
+    expected = compare_tracks(track, recording_track(recording, QUICK.recording_duration_s))
+    entry = data["tracks"]["replica_jawdemo_artisynth"]
+    assert entry["rmse_vs_recording_mm"] == pytest.approx(expected.rmse_mm, abs=1e-12)
+    assert data["duration_s"] == QUICK.recording_duration_s and data["marker"] == "lowerincisor"
+
+
 def test_thesis_gapes_stand_beside_the_runs(sections):
     from jawport.validation.engines import THESIS_MAXIMAL_GAPE_MM
 
