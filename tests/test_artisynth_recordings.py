@@ -230,11 +230,13 @@ def jawdemo_conversion(tmp_path_factory):
 def test_convert_records_the_configuration_and_its_joint(jawdemo_conversion):
     manifest = json.loads((jawdemo_conversion / "manifest.json").read_text())
     assert manifest["artisynth"] == "jawdemo" and manifest["options"]["artisynth"] == "jawdemo"
-    assert manifest["tmj"]["articular_path"]["start_slope_deg"] == pytest.approx(-math.degrees(math.tan(math.radians(40))))
+    slope_deg = -math.degrees(math.tan(math.radians(40)))
+    assert manifest["tmj"]["articular_path"]["start_slope_deg"] == pytest.approx(slope_deg)
     assert manifest["tmj"]["bite_contact"]["points_mm"]["lbite"] == [24.8, -20.4, 47.0]
     assert any("straight path descending at 40 degrees" in a for a in manifest["approximations"])
     spec = read_port_spec(jawdemo_conversion / "hannam2008.skel")
-    assert spec.tmj.bite_contact.names == ("lbite", "rbite") and spec.tmj.path.drop_mm == pytest.approx(10.069, abs=1e-3)
+    assert spec.tmj.bite_contact.names == ("lbite", "rbite")
+    assert spec.tmj.path.drop_mm == pytest.approx(10.069, abs=1e-3)
 
 
 def test_simulate_runs_the_replica_of_the_converted_configuration(jawdemo_conversion, tmp_path, capsys):

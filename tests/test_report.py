@@ -308,7 +308,12 @@ def test_replica_run_is_dart_replica_simulate(sections, model):
 
 
 def test_artisynth_recording_figures_are_the_validation_s(sections, model):
-    from jawport.validation.artisynth_recordings import compare_tracks, recording_track, replica_track, stiffness_recording
+    from jawport.validation.artisynth_recordings import (
+        compare_tracks,
+        recording_track,
+        replica_track,
+        stiffness_recording,
+    )
 
     data = _present(sections, "artisynth_recordings")
     recording = stiffness_recording()

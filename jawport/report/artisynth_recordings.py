@@ -113,7 +113,8 @@ def plots(data: dict) -> list:
              "opensim_jawdemo_fit": "r:", "opensim_jawdemo_passive-opening": "m:"}
     panels = []
     for axis, name in ((1, "y (posterior)"), (2, "z (up)")):
-        series = [Series("ArtiSynth recording", recorded["times_s"], np.asarray(recorded["displacement_mm"])[:, axis], "k-")]
+        recorded_axis = np.asarray(recorded["displacement_mm"])[:, axis]
+        series = [Series("ArtiSynth recording", recorded["times_s"], recorded_axis, "k-")]
         for key, style in shown.items():
             entry = data["tracks"].get(key)
             if entry is not None and not is_missing(entry):

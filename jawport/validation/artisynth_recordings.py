@@ -127,9 +127,18 @@ def replica_track(model: JawModel, recording: MarkerLoadRecording, stepping: str
     else:
         run = simulate_replica(model, {}, duration, recording.load, stepping, time_step_s,
                                recording.output_interval_s)
-    label = f"replica ({model.artisynth.name}, {stepping} stepping, {run.notes[0] if run.notes else ''})"
+    label = f"replica ({model.artisynth.name}, {stepping} stepping at {step_of(model, time_step_s):g} s)"
     return _on_times(label, run.times_s, run.trajectories_mm[INCISOR], recording_times(recording, duration),
                      time.perf_counter() - began)
+
+
+def step_of(model: JawModel, time_step_s: float | None) -> float:
+    """The replica's step: the one asked for, else ArtiSynth's (``jawdemo``) or the DART replica's."""
+    from jawport.porting.engines.replica import ReplicaSettings
+
+    if time_step_s:
+        return time_step_s
+    return model.artisynth.max_step_s if model.artisynth.two_sided_tmj else ReplicaSettings().time_step_s
 
 
 def opensim_load(recording: MarkerLoadRecording, duration_s: float):

@@ -57,6 +57,9 @@ N_M_S_TO_KG_MM2_S = 1e6
 # ArtiSynth's default penetration tolerance: 1e-4 times the model radius (docs/artisynth.md).
 PENETRATION_TOL_MM = 1e-4
 LCP_TOLERANCE = 1e-12
+# Relative diagonal added to the contact matrix: more planes may hold than the jaw has degrees of
+# freedom (a condyle on its TMJ plane, posterior and lateral wall at once, and both bite points).
+LCP_REGULARISATION = 1e-10
 
 
 @dataclass(frozen=True)
@@ -313,6 +316,7 @@ def solve_mixed_lcp(matrix: np.ndarray, offset: np.ndarray, free: np.ndarray,
     the active set."""
     count = len(offset)
     active = free | guess
+    matrix = matrix + LCP_REGULARISATION * float(np.trace(matrix)) / count * np.eye(count)
     scale = LCP_TOLERANCE * max(1.0, float(np.abs(offset).max()))
     for _ in range(4 * count + 10):
         impulses = _active_solution(matrix, offset, active)
@@ -540,7 +544,8 @@ def run_planar_replica(jaw: PlanarJaw, settings: PlanarReplicaSettings, excitati
         recorder.distances(replica.step(None if loads is None else loads[step - 1], excitation))
         if step % settings.record_every == 0 or step == steps:
             recorder.sample(step * h)
-            if rest and step * h >= rest.min_time_s and _tracked_speed_mm_s(replica, recorder.tracked) < rest.speed_mm_s:
+            if rest and step * h >= rest.min_time_s and _tracked_speed_mm_s(replica, recorder.tracked) \
+                    < rest.speed_mm_s:
                 at_rest = True
                 break
     return recorder.result(step, at_rest)
