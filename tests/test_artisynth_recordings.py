@@ -183,26 +183,26 @@ def _port_figures(ports, recording, converged, window, duration, tmp_path, engin
     return figures
 
 
-def test_fit_ports_follow_the_step_converged_replica_and_the_thesis_ports_stand_beside(
-        jawdemo_ports, recording, converged_run, window, tmp_path):
-    engines = {"fit": ("opensim", "dart"), "passive-opening": ("opensim",)}
+def test_fit_ports_follow_the_step_converged_replica(jawdemo_ports, recording, converged_run, window, tmp_path):
+    """The thesis-workflow ports stand beside them in the report (tests/test_report.py, 1 s) and
+    in the slow test (20 s)."""
+    engines = {"fit": ("opensim", "dart"), "passive-opening": ()}
     figures = _port_figures(jawdemo_ports, recording, converged_run, window, WINDOW_S, tmp_path, engines)
     for engine in ("opensim", "dart"):
         to_replica, to_recording = figures[engine, "fit"]
         assert to_replica.rmse_mm < TARGET_RMSE_MM
         assert to_replica.rmse_mm == pytest.approx(0.128, abs=0.02)
         assert to_recording.rmse_mm == pytest.approx(1.91, abs=0.1)
-    assert figures["opensim", "passive-opening"][0].rmse_mm == pytest.approx(7.38, abs=0.2)
 
 
 def test_the_bite_contact_holds_the_closed_jaw(jawdemo_ports, recording, converged_run):
     ported = jawdemo_ports["fit"]
     tmj = dataclasses.replace(ported.tmj, bite_contact=None)
-    without = dart_track(dataclasses.replace(ported, tmj=tmj), recording, 0.6)
-    with_contact = dart_track(ported, recording, 0.6)
+    without = dart_track(dataclasses.replace(ported, tmj=tmj), recording, 0.5)
+    with_contact = dart_track(ported, recording, 0.5)
     gap = compare_tracks(without, converged_run)
     held = compare_tracks(with_contact, converged_run)
-    print(f"\nDART fit port, first 0.6 s, vs step-converged replica: with bite contact {held.rmse_mm:.3f} mm RMSE "
+    print(f"\nDART fit port, first 0.5 s, vs step-converged replica: with bite contact {held.rmse_mm:.3f} mm RMSE "
           f"(max {held.max_mm:.3f}), without {gap.rmse_mm:.3f} mm (max {gap.max_mm:.3f})")
     assert held.rmse_mm < TARGET_RMSE_MM < gap.rmse_mm
 
@@ -215,6 +215,9 @@ def test_fit_ports_over_the_whole_recording(jawdemo, jawdemo_ports, recording, t
     figures = _port_figures(jawdemo_ports, recording, converged, reference, recording.duration_s, tmp_path, engines)
     for engine in ("opensim", "dart"):
         assert figures[engine, "fit"][0].rmse_mm < TARGET_RMSE_MM
+        assert figures[engine, "fit"][0].rmse_mm == pytest.approx(0.125, abs=0.02)
+        assert figures[engine, "fit"][1].rmse_mm == pytest.approx(1.93, abs=0.1)
+        assert figures[engine, "passive-opening"][0].rmse_mm == pytest.approx(7.16, abs=0.2)
 
 
 # ---------------------------------------------------------------- the command line

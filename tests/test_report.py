@@ -322,6 +322,11 @@ def test_artisynth_recording_figures_are_the_validation_s(sections, model):
     entry = data["tracks"]["replica_jawdemo_artisynth"]
     assert entry["rmse_vs_recording_mm"] == pytest.approx(expected.rmse_mm, abs=1e-12)
     assert data["duration_s"] == QUICK.recording_duration_s and data["marker"] == "lowerincisor"
+    # the jawdemo thesis-workflow ports beside the fit ports of tests/test_artisynth_recordings.py
+    for engine in ("opensim", "dart"):
+        thesis = data["tracks"][f"{engine}_jawdemo_passive-opening"]
+        assert thesis["rmse_vs_converged_replica_mm"] == pytest.approx(5.03, abs=0.2)
+        assert thesis["rmse_vs_recording_mm"] == pytest.approx(4.92, abs=0.2)
 
 
 def test_thesis_gapes_stand_beside_the_runs(sections):

@@ -33,7 +33,8 @@ from jawport.porting.artisynth.recording import MarkerLoadRecording, read_record
 STIFFNESS = "stiffness"
 OPENSIM_LOAD_STEP_S = 0.005
 # The bite contact engages within one step, where a Rosenbrock step acts explicitly on it:
-# 2.5 ms (the port's default) diverges at the closing peak, 1 ms agrees with 0.5 ms to 3e-4 mm RMS.
+# 2.5 ms (the port's default) diverges at the first closing peak of the fit port; over the first
+# second its RMSE against the replica is 0.1441 mm at 1 ms and 0.1444 mm at 0.5 ms.
 DART_STEP_S = 1e-3
 TIME_DECIMALS = 6
 # Incisor path samples reported beside the errors (s): gravity drop, closing peak, opening peak.
