@@ -21,8 +21,12 @@ import jawport.models
 from jawport.cli import main
 from jawport.errors import ConversionError, ModelError
 from jawport.porting.engines.opensim import opensim_module
-from jawport.porting.formats.external_loads import (ExternalLoad, ExternalLoads, read_external_loads,
-                                                    write_external_loads)
+from jawport.porting.formats.external_loads import (
+    ExternalLoad,
+    ExternalLoads,
+    read_external_loads,
+    write_external_loads,
+)
 from jawport.porting.formats.storage import read_storage_table
 
 STIFFNESS = Path(jawport.models.__file__).parent / "artisynth_recordings" / "stiffness"

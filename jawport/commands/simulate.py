@@ -36,8 +36,8 @@ from pathlib import Path
 
 from jawport.errors import ModelError
 from jawport.models.types import TRACKED_MARKERS
-from jawport.porting.formats.storage import write_storage
 from jawport.porting.engines.planar_replica import STEPPINGS
+from jawport.porting.formats.storage import write_storage
 from jawport.porting.simulation import (
     DEFAULT_REPORT_STEP_S,
     ENGINES,

@@ -176,8 +176,9 @@ class _LoadedDartPort:
         self.port, self.incisor_mm, self.load_n = port, incisor_mm, np.zeros(3)
         self.spec = port.spec
 
-    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
-        base = self.port.accelerations(q, qdot, activations)
+    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray,
+                      time_s: float = 0.0) -> np.ndarray:
+        base = self.port.accelerations(q, qdot, activations, time_s)
         if not self.load_n.any():
             return base
         tmj = self.spec.tmj.two_dof
