@@ -20,10 +20,10 @@ run: $(VENV)/.installed
 	$(JAWPORT) report -o $(OUT)/report
 
 test: $(VENV)/.installed
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n 2 --dist loadscope
 
 test-slow: $(VENV)/.installed
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow -n 2 --dist loadscope
 
 results-table: $(VENV)/.installed
 	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md

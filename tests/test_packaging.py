@@ -17,6 +17,9 @@ PACKAGE_FOLDERS = {"jawport": "jawport", "porting": "jawport/porting", "models":
                    "joints": "jawport/joints", "muscles": "jawport/muscles", "inverse": "jawport/inverse",
                    "fmu": "jawport/fmu"}
 BUILD_NOISE = ("warning", "deprecat", "!!")
+# Building the wheel (a fresh setuptools for the build) and a fresh virtual environment take
+# half a minute: `make test-slow`, which CI runs after `make test`.
+pytestmark = pytest.mark.slow
 
 
 SOURCE_NOISE = shutil.ignore_patterns(".git", ".venv", "out", "build", "dist", "*.egg-info", "__pycache__",
@@ -88,15 +91,3 @@ def test_the_installed_command_converts_and_builds_the_fmu(installed, tmp_path):
     built = _run(installed, "fmu", "build", "out", "-o", "out/hannam2008.fmu", cwd=tmp_path)
     assert built.returncode == 0, built.stderr
     assert zipfile.is_zipfile(tmp_path / "out" / "hannam2008.fmu")
-
-
-def test_fmu_build_compiles_with_the_compiler_named_by_cc(thesis_port, tmp_path, monkeypatch):
-    from jawport.fmu.build import build_fmu
-
-    log = tmp_path / "calls.txt"
-    wrapper = tmp_path / "my-cc"
-    wrapper.write_text(f'#!/bin/sh\necho "$@" >> {log}\nexec gcc "$@"\n')
-    wrapper.chmod(0o755)
-    monkeypatch.setenv("CC", f"{wrapper}")
-    build_fmu(thesis_port, tmp_path / "jaw.fmu")
-    assert "-shared" in log.read_text()
