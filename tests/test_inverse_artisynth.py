@@ -8,10 +8,9 @@ import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
 import pytest
 
-from jawport.errors import ConversionError  # noqa: E402
 from jawport.inverse.studies.artisynth_inverse import exciters, incisor_target, inverse_folder  # noqa: E402
 from jawport.models.frames import point_from_si  # noqa: E402
-from jawport.porting.artisynth.numeric_probe import read_numeric_probe  # noqa: E402
+from jawport.porting.artisynth.probes import read_probe  # noqa: E402
 from jawport.validation.artisynth_inverse import compare_with_artisynth_inverse  # noqa: E402
 
 ARTISYNTH_ORDER = ("at mt pt sm dm mp sp ip ad am pm gh my lp t m hopen pro open close stiffenjaw "
@@ -24,7 +23,7 @@ def comparison(model):
 
 
 def test_target_probe_is_the_target_artisynth_recorded():
-    recorded = read_numeric_probe(inverse_folder() / "tracked_positions.txt")
+    recorded = read_probe(inverse_folder() / "tracked_positions.txt")
     target = incisor_target()
     # from 10 ms on (the recording's first row holds the end of the run)
     for time_s, value in zip(recorded.knot_times_s[1:], recorded.values[1:]):
@@ -74,9 +73,3 @@ def test_condyles_stay_on_the_planes_and_in_front_of_the_posterior_walls(compari
     lowest, highest = comparison.posterior_clearance_mm
     assert lowest >= 0.0 and highest == pytest.approx(7.5, abs=0.3)
 
-
-def test_a_malformed_probe_names_its_file_and_line(tmp_path):
-    bad = tmp_path / "target_positions.txt"
-    bad.write_text("0.0020 1.002 1.0\nCubic 3 explicit\n0.0 0.0 -47.9 41.7\n0.5 0.0 -45.0\n")
-    with pytest.raises(ConversionError, match=rf"{bad}:4: expected a time and 3 values"):
-        read_numeric_probe(bad)

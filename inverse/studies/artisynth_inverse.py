@@ -68,10 +68,10 @@ def exciters(model: JawModel) -> tuple[ExciterSpec, ...]:
 
 def incisor_target():
     """Time (s) -> the target of the lower incisor (m, SI frame), ArtiSynth's cubic probe."""
-    from jawport.porting.artisynth.numeric_probe import read_numeric_probe
+    from jawport.porting.artisynth.probes import read_probe
 
-    probe = read_numeric_probe(inverse_folder() / "target_positions.txt")
-    return lambda time_s: point_to_si(probe(time_s))
+    probe = read_probe(inverse_folder() / "target_positions.txt")
+    return lambda time_s: point_to_si(probe.values_at([time_s])[0])
 
 
 def tmj(model: JawModel) -> tuple[PlaneConstraintSpec, ...]:

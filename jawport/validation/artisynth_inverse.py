@@ -89,15 +89,15 @@ class ArtisynthInverseComparison:
 
 def compare_with_artisynth_inverse(model: JawModel, step_s: float | None = None) -> ArtisynthInverseComparison:
     from jawport.inverse.studies.artisynth_inverse import STEP_S, artisynth_inverse_scenario, inverse_folder
-    from jawport.porting.artisynth.numeric_probe import read_numeric_probe
+    from jawport.porting.artisynth.probes import read_probe
 
     step = STEP_S if step_s is None else step_s
     scenario = artisynth_inverse_scenario(model, step_s=step)
     run = _run_with_condyles(model, scenario)
     folder = inverse_folder()
-    excitations = read_numeric_probe(folder / "computed_excitations.txt")
-    source = read_numeric_probe(folder / "source_positions.txt")
-    tracked = read_numeric_probe(folder / "tracked_positions.txt")
+    excitations = read_probe(folder / "computed_excitations.txt")
+    source = read_probe(folder / "source_positions.txt")
+    tracked = read_probe(folder / "tracked_positions.txt")
     times = source.knot_times_s[1:]
     qp = _at(times, run["times"], run["controls"])
     mapping = scenario.excitation_map()
