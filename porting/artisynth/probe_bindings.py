@@ -11,7 +11,8 @@ An ``.art`` file is ArtiSynth's scan format: ``[`` a list of entries ``ClassName
 ... ]`` ``]``, values being numbers, words, quoted strings or bracketed lists. For every probe
 entry with an ``attachedFile`` (resolved against the ``.art``'s folder, as ArtiSynth does) this
 module reads its name, ``startTime`` (default 0), ``stopTime``, ``scale`` (default 1),
-``active`` and ``props`` (the property paths it drives or records). ArtiSynth loads the data
+``active``, ``props`` (the property paths it drives or records), ``updateInterval`` (an output
+probe's sampling, s) and ``model``. ArtiSynth loads the data
 file of a probe scanned from an ``.art`` without its header times, so the ``.art``'s start,
 stop and scale are the ones that hold (``NumericInputProbe.postscan`` → ``load(setTimes=false)``).
 
@@ -30,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from jawport.errors import ConversionError
-from jawport.porting.artisynth.probes import ProbeChannel, ProbeData, read_probe
+from jawport.porting.artisynth.probes import INTEGER_TOKEN, ProbeChannel, ProbeData, read_probe, time_token_s
 from jawport.text_lines import SourceLine, parse_float, read_text
 
 # property name -> (quantity, unit, values per property)
@@ -44,7 +45,6 @@ QUANTITIES = {
     "netExcitation": ("excitation", "1", 1),
 }
 TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|\[|\]|=|[^\s\[\]="]+')
-INTEGER_TOKEN = re.compile(r"[+-]?\d+")
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,17 @@ class ProbeBinding:
     active: bool
     properties: tuple[str, ...]
     identity_drivers: bool
+    update_interval_s: float | None = None
+    model: str | None = None
+
+    @property
+    def role(self) -> str:
+        return "output" if "Output" in self.kind else "input"
+
+    def bind(self, probe: ProbeData) -> ProbeData:
+        """``probe`` (read from this entry's data file) with the entry's timing, meaning and role."""
+        return probe.with_timing(self.start_s, self.stop_s, self.time_scale).with_channels(
+            self.channels(probe.value_count)).with_role(self.role)
 
     def channels(self, value_count: int) -> tuple[ProbeChannel, ...]:
         """The meaning of ``value_count`` values per knot (empty when it cannot be told)."""
@@ -98,11 +109,7 @@ def bound_probe(probe_path: Path, art: Path | None = None) -> ProbeData:
     """
     probe = read_probe(probe_path)
     binding = find_binding(Path(probe_path), art)
-    if binding is None:
-        return probe
-    role = "output" if "Output" in binding.kind else "input"
-    return probe.with_timing(binding.start_s, binding.stop_s, binding.time_scale).with_channels(
-        binding.channels(probe.value_count)).with_role(role)
+    return probe if binding is None else binding.bind(probe)
 
 
 def find_binding(probe_path: Path, art: Path | None = None) -> ProbeBinding | None:
@@ -195,7 +202,8 @@ def _binding(art: Path, head: Token, attributes: dict) -> ProbeBinding | None:
         art.parent / _text(attributes, "attachedFile", ""),
         _time(attributes, "startTime", line, 0.0), _time(attributes, "stopTime", line, 0.0),
         _number(attributes, "scale", line, 1.0), _text(attributes, "active", "true") != "false",
-        properties, _identity_drivers(art, attributes, len(properties)))
+        properties, _identity_drivers(art, attributes, len(properties)),
+        _time(attributes, "updateInterval", line, None), _text(attributes, "model", None))
 
 
 def _identity_drivers(art: Path, attributes: dict, property_count: int) -> bool:
@@ -215,21 +223,18 @@ def _list_value(art: Path, attributes: dict, key: str) -> list[Token]:
     return value
 
 
-def _text(attributes: dict, key: str, default: str) -> str:
+def _text(attributes: dict, key: str, default: str | None) -> str | None:
     if key not in attributes:
         return default
     return _unquoted(attributes[key][1].text) if isinstance(attributes[key][1], Token) else default
 
 
-def _time(attributes: dict, key: str, line: SourceLine, default: float) -> float:
+def _time(attributes: dict, key: str, line: SourceLine, default: float | None) -> float | None:
     if key not in attributes:
         return default
     token = attributes[key][1]
     at = SourceLine(line.path, token.line if isinstance(token, Token) else line.number, ())
-    text = token.text if isinstance(token, Token) else "[...]"
-    if INTEGER_TOKEN.fullmatch(text):
-        return int(text) * 1e-9
-    return parse_float(text, at, f"{key} (s)")
+    return time_token_s(token.text if isinstance(token, Token) else "[...]", at, f"{key} (s)")
 
 
 def _number(attributes: dict, key: str, line: SourceLine, default: float) -> float:

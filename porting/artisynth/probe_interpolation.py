@@ -2,8 +2,9 @@
 
 Usage::
 
-    from jawport.porting.artisynth.probe_interpolation import interpolate_knots
+    from jawport.porting.artisynth.probe_interpolation import cubic_tangents, interpolate_knots
     values = interpolate_knots(knot_times_s, knot_values, local_times_s, "cubic", rule="pre2014")
+    tangents = cubic_tangents(knot_times_s, knot_values, rule="pre2014")   # the cubic's, at each knot
 
 Times are the probe's local (knot) times. ``order`` is ``step``, ``linear`` or ``cubic``;
 ``knot_values`` is (n, N); the result is (len(local_times_s), N). Every rule holds the first
@@ -25,10 +26,13 @@ value before the first knot and the last value after the last one (ArtiSynth's
 
 from __future__ import annotations
 
+from typing import Literal, get_args
+
 import numpy as np
 
 ORDERS = ("step", "linear", "cubic")
-RULES = ("current", "pre2014")
+CubicRule = Literal["current", "pre2014"]
+RULES = get_args(CubicRule)
 DEFAULT_RULE = "current"
 
 
@@ -36,8 +40,7 @@ def interpolate_knots(knot_times_s, knot_values, local_times_s, order: str, rule
     """Values (len(local_times_s), N) of the knots at the local times; see the module docstring."""
     if order not in ORDERS:
         raise ValueError(f"unknown interpolation order {order!r} (known: {', '.join(ORDERS)})")
-    if rule not in RULES:
-        raise ValueError(f"unknown cubic rule {rule!r} (known: {', '.join(RULES)})")
+    _check_rule(rule)
     times = np.asarray(knot_times_s, dtype=float)
     values = np.asarray(knot_values, dtype=float).reshape(len(times), -1)
     wanted = np.atleast_1d(np.asarray(local_times_s, dtype=float))
@@ -49,8 +52,13 @@ def interpolate_knots(knot_times_s, knot_values, local_times_s, order: str, rule
         return values[np.where(fraction >= 1.0, interval + 1, interval)]
     if order == "linear" or len(times) == 2:
         return _linear(values, interval, fraction)
-    tangents = _tangents(times, values, rule)
+    tangents = cubic_tangents(times, values, rule)
     return _hermite(times, values, tangents, interval, fraction)
+
+
+def _check_rule(rule: str) -> None:
+    if rule not in RULES:
+        raise ValueError(f"unknown cubic rule {rule!r} (known: {', '.join(RULES)})")
 
 
 def _linear(values: np.ndarray, interval: np.ndarray, fraction: np.ndarray) -> np.ndarray:
@@ -58,8 +66,11 @@ def _linear(values: np.ndarray, interval: np.ndarray, fraction: np.ndarray) -> n
     return (1.0 - weight) * values[interval] + weight * values[interval + 1]
 
 
-def _tangents(times: np.ndarray, values: np.ndarray, rule: str) -> np.ndarray:
-    """The tangent at every knot (n, N) under ``rule`` (at least three knots)."""
+def cubic_tangents(times, values, rule: CubicRule = DEFAULT_RULE) -> np.ndarray:
+    """The cubic's tangent at every knot (n, N) under ``rule`` (at least three knots)."""
+    _check_rule(rule)
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float).reshape(len(times), -1)
     tangents = np.empty_like(values)
     tangents[1:-1] = (values[2:] - values[:-2]) / (times[2:] - times[:-2])[:, None]
     if rule == "current":

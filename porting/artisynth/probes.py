@@ -177,7 +177,8 @@ def _header(line: SourceLine) -> tuple[float, float, float]:
     if len(line.fields) != 3:
         raise line.error(f"expected the header 'start stop scale' (3 fields), found {len(line.fields)} "
                          f"field(s) {' '.join(line.fields)!r}")
-    start_s, stop_s = (_time_token(token, line, what) for token, what in zip(line.fields, ("start", "stop")))
+    start_s, stop_s = (time_token_s(token, line, f"the {what} time (integer ns or decimal s)")
+                       for token, what in zip(line.fields, ("start", "stop")))
     scale = parse_float(line.fields[2], line, "the time scale")
     if scale <= 0:
         raise line.error(f"expected a positive time scale, found {line.fields[2]!r}")
@@ -186,11 +187,12 @@ def _header(line: SourceLine) -> tuple[float, float, float]:
     return start_s, stop_s, scale
 
 
-def _time_token(token: str, line: SourceLine, what: str) -> float:
-    """ArtiSynth's rule: an integer token is nanoseconds, one with a decimal point seconds."""
+def time_token_s(token: str, line: SourceLine, what: str) -> float:
+    """ArtiSynth's rule (``Probe.scanTimeQuantity``): an integer token is nanoseconds, one with a
+    decimal point seconds; ``what`` names the value in the error of a token that is neither."""
     if INTEGER_TOKEN.fullmatch(token):
         return int(token) * NANOSECONDS_TO_S
-    return parse_float(token, line, f"the {what} time (integer ns or decimal s)")
+    return parse_float(token, line, what)
 
 
 def _layout(line: SourceLine) -> tuple[str, int, float | None]:
