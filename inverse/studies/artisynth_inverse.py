@@ -12,12 +12,12 @@ dynamics, so excitation is activation.
 What it does not fix (the RootModel that recorded it is in neither ArtiSynth repository): the
 joint, damping and step. Chosen here, JawDemo's: the flat two-sided TMJ plane at 40 degrees
 through each condyle (bilateral; JawDemo's posterior walls, lateral walls and bite planes are
-one-sided and this opening moves away from them, so they are left out), frame damping 10 N*s/m
-and rotary damping 1e-4 N*m*s (on the jaw's centre of mass here; ArtiSynth applies the frame
-damping at the jaw frame's origin), gravity, steps of STEP_S. The QP follows ArtiSynth's
-tracking controller's defaults: cost terms normalised (Frobenius norm of each term, L2 weight
-over the number of exciters), L2 weight 1e-4, the target velocity plus the position error over
-its chase time 0.01 s, velocities in mm/s.
+one-sided and this opening moves away from them, so they are left out), the frame and rotary
+damping of :data:`~jawport.models.configuration.JAWDEMO` (on the jaw's centre of mass here;
+ArtiSynth applies the frame damping at the jaw frame's origin), gravity, steps of STEP_S. The
+QP follows ArtiSynth's tracking controller's defaults: cost terms normalised (Frobenius norm of
+each term, L2 weight over the number of exciters), L2 weight 1e-4, the target velocity plus the
+position error over its chase time 0.01 s, velocities in mm/s.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from jawport.inverse.scenario import (
     Regularisation,
 )
 from jawport.inverse.studies.jaw import identity_pose, jaw_body, jaw_muscle, marker_m, tmj_planes
+from jawport.models.configuration import JAWDEMO
 from jawport.models.frames import point_to_si
 from jawport.models.shipped import artisynth_recordings_folder, hannam2008_folder
 from jawport.models.types import JawModel
@@ -40,7 +41,6 @@ NAME = "artisynth-inverse"
 INCISOR = "lowerincisor"
 STEP_S = 0.005
 DURATION_S = 1.0
-JAWDEMO_DAMPING = (10.0, 100.0 * 1e-6)  # frame 10 kg/s = N*s/m; rotary 100 kg*mm^2/s in N*m*s
 L2 = 1e-4
 CHASE_TIME_S = 0.01
 VELOCITY_SCALE = 1e3  # m/s -> mm/s, as in ArtiSynth's mm model
@@ -84,8 +84,9 @@ def artisynth_inverse_scenario(model: JawModel, step_s: float = STEP_S, l2: floa
     pose = identity_pose(marker_m(model, "ltmj"))
     movement = MovementTarget(tuple(marker_m(model, INCISOR)), incisor_target(), velocity_scale=VELOCITY_SCALE,
                               position_gain_per_s=1.0 / CHASE_TIME_S)
+    damping = (JAWDEMO.damping_translational_n_s_per_m, JAWDEMO.damping_rotational_n_m_s_per_rad)
     return InverseScenario(
-        name=NAME, body=jaw_body(model, pose, gravity=True, damping=JAWDEMO_DAMPING),
+        name=NAME, body=jaw_body(model, pose, gravity=True, damping=damping),
         muscles=tuple(jaw_muscle(m, pose) for m in model.muscles), constraints=tmj(model), movement=movement,
         regularisation=Regularisation(l2=l2, l1=l1), exciters=exciters(model), duration_s=DURATION_S, step_s=step_s,
         normalise_terms=True)
