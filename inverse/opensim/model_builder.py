@@ -6,7 +6,8 @@ import numpy as np
 
 from jawport.errors import ModelError
 from jawport.inverse.opensim.scenario import HandleConstraint, OpenSimModelSpec, PointLoad
-from jawport.inverse.opensim.session import copy_model, initialise, load_model, loading, opensim_module
+from jawport.inverse.opensim.session import copy_model, initialise, load_model, loading
+from jawport.porting.engines.opensim import opensim_module
 
 
 def build_model(spec: OpenSimModelSpec):

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ConversionError
-from jawport.inverse.opensim.session import opensim_module
+from jawport.porting.engines.opensim import opensim_module
 
 DEFAULT_LOWPASS_HZ = 6.0
 MIN_ROWS = 6

@@ -33,7 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import ModelError, SolverError
-from jawport.inverse.opensim.session import first_line, initialise, opensim_module
+from jawport.inverse.opensim.session import first_line, initialise
+from jawport.porting.engines.opensim import opensim_module
 
 
 @dataclass(frozen=True)

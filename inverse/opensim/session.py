@@ -1,9 +1,11 @@
-"""OpenSim imported quietly, and models loaded with their errors as one line each.
+"""OpenSim's logger for a block, and models loaded with their errors as one line each.
 
-OpenSim logs to the terminal and to ``opensim.log`` in the working folder. :func:`opensim_module`
-keeps the terminal at warnings and removes the file sink, so nothing lands in the user's
-folder. A model whose visual meshes are missing (Arm26 ships without them) warns once per mesh
-every time it is loaded or copied; those loads run at error level (:func:`loading`).
+OpenSim logs to the terminal and to ``opensim.log`` in the working folder.
+:func:`jawport.porting.engines.opensim.opensim_module` imports it with the terminal at warnings
+and without the file sink, so nothing lands in the user's folder; :func:`log_level` builds on it
+and sets another level for a block, back to warnings after it. A model whose visual meshes are
+missing (Arm26 ships without them) warns once per mesh every time it is loaded or copied; those
+loads run at error level (:func:`loading`).
 """
 
 from __future__ import annotations
@@ -13,18 +15,9 @@ from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 
 from jawport.errors import ModelError
+from jawport.porting.engines.opensim import QUIET_LOG_LEVEL, opensim_module
 
-LOG_LEVEL = "Warn"
 LOAD_LOG_LEVEL = "Error"
-
-
-def opensim_module():
-    """The ``opensim`` module with its logger at warnings and no ``opensim.log`` file sink."""
-    import opensim
-
-    opensim.Logger.setLevelString(LOG_LEVEL)
-    opensim.Logger.removeFileSink()
-    return opensim
 
 
 @contextmanager
@@ -35,7 +28,7 @@ def log_level(level: str) -> Iterator[object]:
     try:
         yield opensim
     finally:
-        opensim.Logger.setLevelString(LOG_LEVEL)
+        opensim.Logger.setLevelString(QUIET_LOG_LEVEL)
 
 
 def loading() -> AbstractContextManager:

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jawport.inverse.opensim.session import load_model, log_level, opensim_module, stdout_into
+from jawport.inverse.opensim.session import load_model, log_level, stdout_into
+from jawport.porting.engines.opensim import opensim_module
 from jawport.porting.formats.storage import read_storage
 
 SO_NAME = "so"

@@ -42,6 +42,7 @@ DEFAULT_ACCURACY = 1e-6
 DEFAULT_REPORT_STEP_S = 0.005
 LOAD_NAME = "marker_load"
 LOAD_HOLD_S = 1.0
+QUIET_LOG_LEVEL = "warn"  # OpenSim's logger level for jawport: warnings and errors only
 
 
 @dataclass(frozen=True)
@@ -93,13 +94,14 @@ def opensim_module():
 
     OpenSim logs every model load and integration at info level, to the terminal and to
     ``opensim.log`` in the working folder: jawport never writes that file, and on first import
-    it keeps warnings only. A caller that wants more sets ``opensim.Logger``'s level afterwards.
+    it keeps :data:`QUIET_LOG_LEVEL` (warnings) only. A caller that wants more sets
+    ``opensim.Logger``'s level afterwards.
     """
     first = "opensim" not in sys.modules
     import opensim
 
     if first:
-        opensim.Logger.setLevelString("warn")
+        opensim.Logger.setLevelString(QUIET_LOG_LEVEL)
     opensim.Logger.removeFileSink()
     return opensim
 
