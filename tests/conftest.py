@@ -23,6 +23,9 @@ BAD_INPUTS = {
     "csv_missing_column": ("pennation.csv", 2),
     "pennation_90_degrees": ("pennation.csv", 6),
 }
+# The kinds of TMJ the FMU tests run on: the two-DOF FMU, and the saloon door's (variant saloon-path).
+FMU_KINDS = ("two-dof", "saloon-path")
+FMI_VERSIONS = (2, 3)
 
 
 def model_folder_with(tmp_path: Path, case: str) -> Path:
@@ -39,9 +42,9 @@ def model_folder_with(tmp_path: Path, case: str) -> Path:
 
 def pytest_configure(config):
     """OpenSim quiet for the whole run (tests import it directly too): warnings only, no log file."""
-    from jawport.porting.engines.opensim import opensim_module
+    from jawport.porting.engines.opensim import QUIET_LOG_LEVEL, opensim_module
 
-    opensim_module().Logger.setLevelString("warn")
+    opensim_module().Logger.setLevelString(QUIET_LOG_LEVEL)
 
 
 # The expensive objects (the passive opening of the replica, the two porting methods' ports)
@@ -107,3 +110,38 @@ def saloon_fmu(saloon_ports, tmp_path_factory):
             built[variant, version] = build_fmu(saloon_ports[variant], folder / f"{variant}_fmi{version}.fmu", version)
         return built[variant, version]
     return build
+
+
+@pytest.fixture(scope="session")
+def rest_length_port(model):
+    """The thesis workflow with the rest (ICP) lengths in place of the passive opening's, two-DOF
+    TMJ: the port the FMU tests build (no replica run)."""
+    from jawport.porting.methods.thesis import port_thesis_workflow
+
+    return port_thesis_workflow(model, None)
+
+
+@pytest.fixture(scope="session")
+def rest_length_fmus(rest_length_port, tmp_path_factory):
+    """The FMUs of ``rest_length_port``: FMI version -> FmuBuild (read-only for tests)."""
+    from jawport.fmu.build import build_fmu
+
+    folder = tmp_path_factory.mktemp("rest_length_fmus")
+    return {version: build_fmu(rest_length_port, folder / f"hannam2008_fmi{version}.fmu", version)
+            for version in FMI_VERSIONS}
+
+
+@pytest.fixture(scope="module", params=FMU_KINDS)
+def fmu_kind(request):
+    """Each kind of TMJ the FMU tests of a module run on, in turn."""
+    return request.param
+
+
+@pytest.fixture(scope="module")
+def kind_fmus(fmu_kind, request):
+    """The FMUs (FMI 2 and 3) of ``fmu_kind``: the two-DOF ones of ``rest_length_fmus``, or
+    ``saloon_fmu``'s (the saloon-door ports are only made when a test asks for them)."""
+    if fmu_kind == "two-dof":
+        return request.getfixturevalue("rest_length_fmus")
+    saloon_fmu = request.getfixturevalue("saloon_fmu")
+    return {version: saloon_fmu(fmu_kind, version) for version in FMI_VERSIONS}

@@ -25,9 +25,6 @@ from lxml import etree
 
 from jawport.cli import main
 from jawport.fmu.build import PLATFORM_FOLDER, build_fmu, compile_library
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.thesis import port_thesis_workflow
 
 OPENERS = {name: 1.0 for name in ("lip", "rip", "lsp", "rsp", "lad", "rad", "lgh", "rgh")}
 INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
@@ -35,14 +32,15 @@ STEP_S = 1e-3
 
 
 @pytest.fixture(scope="module")
-def ported():
-    return port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
+def ported(rest_length_port):
+    """The thesis workflow on the rest lengths, two-DOF TMJ (conftest.py, shared with other FMU tests)."""
+    return rest_length_port
 
 
 @pytest.fixture(scope="module")
-def fmus(ported, tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fmu")
-    return {version: build_fmu(ported, folder / f"hannam2008_fmi{version}.fmu", version) for version in (2, 3)}
+def fmus(rest_length_fmus):
+    """Its FMUs, FMI 2 and 3 (conftest.py)."""
+    return rest_length_fmus
 
 
 @pytest.fixture(scope="module")
@@ -79,18 +77,8 @@ def _incisor(result) -> np.ndarray:
     return np.column_stack([result[name] for name in INCISOR])
 
 
-# The kinds of TMJ the FMU holds; the tests of the FMI layers and of the parameters that apply
-# to both run on each (the saloon door's FMUs are conftest.py's saloon_fmu, variant saloon-path).
-KINDS = ["two-dof", "saloon-path"]
-
-
-@pytest.fixture(scope="module", params=KINDS)
-def kind_fmus(request, fmus):
-    """The FMUs (FMI 2 and 3) of each TMJ kind: this module's two-DOF ones, then the saloon door's."""
-    if request.param == "two-dof":
-        return fmus
-    saloon_fmu = request.getfixturevalue("saloon_fmu")
-    return {version: saloon_fmu(request.param, version) for version in (2, 3)}
+# The tests of the FMI layers and of the parameters that apply to every kind of TMJ the FMU holds
+# run on each: conftest.py's kind_fmus (these two-DOF FMUs, then the saloon door's, saloon-path).
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ the damping and gravity, from the FMU constants changed the same way. Both FMUs 
 working constants in the same C code from the same doubles, so the figure measured is the
 bitwise 0; the tolerance is 1e-9 m. Many samples run in one instance through reset must equal
 fresh instances exactly. Every test of an FMU runs on the two-DOF FMU and on the saloon-door
-FMU (variant saloon-path, the ``saloon_fmu`` of conftest.py; its path parameters also move the
+FMU (variant saloon-path; the ``kind_fmus`` of conftest.py; its path parameters also move the
 pins' path tilt, its lateral coordinate's law is changed with the others).
 """
 
@@ -22,9 +22,6 @@ import pytest
 
 from jawport.fmu.build import build_fmu, build_fmu_of_constants
 from jawport.fmu.constants import jaw_constants
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.thesis import port_thesis_workflow
 from jawport.porting.port_spec import port_spec
 
 OPENERS = {name: 1.0 for name in ("lip", "rip", "lsp", "rsp", "lad", "rad", "lgh", "rgh")}
@@ -33,7 +30,6 @@ INCISOR = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z")
 STEP_S = 1e-3
 DURATION_S = 0.3
 M_TO_MM = 1e3
-KINDS = ["two-dof", "saloon-path"]
 # (muscle, the MillardParameters changed) -> their new values, in the model's units.
 MUSCLE_CHANGES = {
     "lip": {"max_isometric_force_n": 80.0, "optimal_fiber_length_mm": 21.0, "pennation_deg": 12.0},
@@ -42,24 +38,12 @@ MUSCLE_CHANGES = {
 }
 
 
-@pytest.fixture(scope="module", params=KINDS)
-def kind(request):
-    return request.param
-
-
 @pytest.fixture(scope="module")
-def ported(kind, request):
-    if kind != "two-dof":
-        return request.getfixturevalue("saloon_ports")[kind]
-    return port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
-
-
-@pytest.fixture(scope="module")
-def fmus(kind, ported, tmp_path_factory, request):
-    if kind != "two-dof":
-        return {version: request.getfixturevalue("saloon_fmu")(kind, version) for version in (2, 3)}
-    folder = tmp_path_factory.mktemp("fmu")
-    return {version: build_fmu(ported, folder / f"jaw{version}.fmu", version) for version in (2, 3)}
+def ported(fmu_kind, request):
+    """The port whose FMUs are conftest.py's ``kind_fmus``."""
+    if fmu_kind != "two-dof":
+        return request.getfixturevalue("saloon_ports")[fmu_kind]
+    return request.getfixturevalue("rest_length_port")
 
 
 def _coordinates(tmj, row, suffix: str = "") -> np.ndarray:
@@ -103,13 +87,13 @@ def _columns(result, names) -> np.ndarray:
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_muscle_parameters_set_through_fmpy_equal_an_fmu_of_the_changed_model(ported, fmus, tmp_path, version):
+def test_muscle_parameters_set_through_fmpy_equal_an_fmu_of_the_changed_model(ported, kind_fmus, tmp_path, version):
     changed = build_fmu(_changed_model(ported), tmp_path / "changed.fmu", version)
     names = (*INCISOR, *(f"{m}_force" for m in MUSCLE_CHANGES), *(f"{m}_activation" for m in MUSCLE_CHANGES))
     excitations = {**OPENERS, **CLOSERS}
-    set_values = _columns(_simulate(fmus[version].path, {**excitations, **_muscle_start_values()}, names), names)
+    set_values = _columns(_simulate(kind_fmus[version].path, {**excitations, **_muscle_start_values()}, names), names)
     built = _columns(_simulate(changed.path, excitations, names), names)
-    default = _columns(_simulate(fmus[version].path, excitations, names), names)
+    default = _columns(_simulate(kind_fmus[version].path, excitations, names), names)
     difference = float(np.max(np.abs(set_values - built)))
     effect_mm = float(np.max(np.linalg.norm(set_values[:, :3] - default[:, :3], axis=1)) * 1e3)
     print(f"FMI {version}: muscle parameters set vs built in: largest difference {difference:.2e}; "
@@ -119,7 +103,7 @@ def test_muscle_parameters_set_through_fmpy_equal_an_fmu_of_the_changed_model(po
     assert difference < 1e-9
 
 
-def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
+def test_muscle_forces_with_changed_parameters_match_millard_py(ported, kind_fmus):
     """The constants the C code derives at initialization (fibre width, shortest fibre, inverse
     time constants) are those of jawport.muscles.millard for the changed parameters too."""
     from jawport.muscles.millard import millard_muscle, tendon_force_n
@@ -128,7 +112,7 @@ def test_muscle_forces_with_changed_parameters_match_millard_py(ported, fmus):
     tmj = model.tmj
     names = [*tmj.coordinates, *(f"{c}_speed" for c in tmj.coordinates),
              *(f"{m}_force" for m in MUSCLE_CHANGES), *(f"{m}_activation" for m in MUSCLE_CHANGES)]
-    result = _simulate(fmus[2].path, {**OPENERS, **CLOSERS, **_muscle_start_values()}, names)
+    result = _simulate(kind_fmus[2].path, {**OPENERS, **CLOSERS, **_muscle_start_values()}, names)
     worst = 0.0
     for row in result[::10]:
         q, qdot = _coordinates(tmj, row), _coordinates(tmj, row, "_speed")
@@ -179,16 +163,17 @@ JOINT_RUN_EXCITATIONS = {"two-dof": {**OPENERS, "lip": 1.0, "rip": 1.0, "lpt": 0
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(ported, kind, fmus, tmp_path, version):
+def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(ported, fmu_kind, kind_fmus, tmp_path,
+                                                                          version):
     from jawport.models.frames import point_to_si
 
     k, values, tmj = _changed_joint(jaw_constants(port_spec(ported)), ported.tmj, ported.source)
     changed = build_fmu_of_constants(k, tmp_path / "changed.fmu", version)
-    excitations = JOINT_RUN_EXCITATIONS[kind]
+    excitations = JOINT_RUN_EXCITATIONS[fmu_kind]
     names = (*INCISOR, *tmj.coordinates)
-    set_values = _simulate(fmus[version].path, {**excitations, **values}, names)
+    set_values = _simulate(kind_fmus[version].path, {**excitations, **values}, names)
     built = _simulate(changed.path, excitations, names)
-    default = _simulate(fmus[version].path, excitations, names)
+    default = _simulate(kind_fmus[version].path, excitations, names)
     difference = float(np.max(np.abs(_columns(set_values, names) - _columns(built, names))))
     effect_mm = float(np.max(np.linalg.norm(_columns(set_values, INCISOR) - _columns(default, INCISOR), axis=1)) * 1e3)
     reach_mm = float(np.max(set_values["tmj_protrusion"])) * 1e3
@@ -199,7 +184,7 @@ def test_joint_damping_and_gravity_parameters_equal_an_fmu_built_with_them(porte
     incisor_mm = ported.source.marker("lowerincisor").position_mm
     expected = np.array([point_to_si(tmj.move_points(incisor_mm, *_coordinates(tmj, row))) for row in set_values])
     assert np.max(np.abs(expected - _columns(set_values, INCISOR))) < 1e-12, "the set path is the changed CubicPath"
-    if kind != "two-dof":
+    if fmu_kind != "two-dof":
         lateral = float(np.max(set_values["tmj_lateral"]))
         print(f"lateral up to {lateral:.4f} rad (default run {float(np.max(default['tmj_lateral'])):.4f} rad)")
         assert lateral > values["tmj_lateral_upper_limit"], "the run must press into the changed lateral limit"
@@ -223,10 +208,10 @@ def _samples(count: int) -> list[dict[str, float]]:
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_samples_run_in_one_instance_through_reset_equal_fresh_instances(fmus, version):
+def test_samples_run_in_one_instance_through_reset_equal_fresh_instances(kind_fmus, version):
     from fmpy import extract, instantiate_fmu, read_model_description
 
-    path = fmus[version].path
+    path = kind_fmus[version].path
     description = read_model_description(str(path))
     folder = extract(str(path))
     names = (*INCISOR, "lip_force", "lat_activation", "tmj_left_force_y")

@@ -5,8 +5,8 @@ Discard = 2) and that the FMU logged a message about it. The rules are those of 
 co-simulation (section 4.2.4, the table of allowed calls per state) and FMI 3.0 co-simulation
 (sections 3.2 and 4.2): after an Error the instance is in the error state (FMI 2) or Terminated
 (FMI 3) until a saved FMU state is restored or it is reset; a discarded step leaves the state.
-Every test runs on the two-DOF FMU and on the saloon-door FMU (variant saloon-path, the
-``saloon_fmu`` of conftest.py): the state machines are the same.
+Every test runs on the two-DOF FMU and on the saloon-door FMU (variant saloon-path; the
+``kind_fmus`` of conftest.py): the state machines are the same.
 """
 
 from __future__ import annotations
@@ -17,25 +17,9 @@ import shutil
 import numpy as np
 import pytest
 
-from jawport.fmu.build import build_fmu
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.thesis import port_thesis_workflow
-
 ERROR, DISCARD, OK = 3, 2, 0
 STEP_S = 1e-3
 VERSIONS = [2, 3]
-KINDS = ["two-dof", "saloon-path"]
-
-
-@pytest.fixture(scope="module", params=KINDS)
-def fmus(request, tmp_path_factory):
-    if request.param != "two-dof":
-        saloon_fmu = request.getfixturevalue("saloon_fmu")
-        return {version: saloon_fmu(request.param, version) for version in VERSIONS}
-    ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
-    folder = tmp_path_factory.mktemp("fmu")
-    return {version: build_fmu(ported, folder / f"jaw{version}.fmu", version) for version in VERSIONS}
 
 
 class Instance:
@@ -133,10 +117,10 @@ def open_instances():
 
 
 @pytest.fixture
-def instance(fmus, open_instances):
+def instance(kind_fmus, open_instances):
     """A factory of instances (freed after the test): instance(version, logging=True)."""
     def make(version, logging=True):
-        made = Instance(fmus[version], version, logging)
+        made = Instance(kind_fmus[version], version, logging)
         open_instances.append(made)
         return made
     return make
@@ -270,13 +254,13 @@ def test_fmi3_enter_step_mode_without_event_mode_is_an_error(instance):
     assert_refused(item, ERROR, item.fmu.enterStepMode, phrases=("fmi3EnterStepMode", "Event Mode"))
 
 
-def test_fmi3_event_mode_requested_at_instantiation_is_refused(fmus):
+def test_fmi3_event_mode_requested_at_instantiation_is_refused(kind_fmus):
     from fmpy import extract, read_model_description
     from fmpy.fmi3 import FMU3Slave
 
     messages = []
-    description = read_model_description(str(fmus[3].path))
-    folder = extract(str(fmus[3].path))
+    description = read_model_description(str(kind_fmus[3].path))
+    folder = extract(str(kind_fmus[3].path))
     fmu = FMU3Slave(guid=description.guid, unzipDirectory=folder,
                     modelIdentifier=description.coSimulation.modelIdentifier, instanceName="events")
     with pytest.raises(Exception, match="instantiate"):

@@ -5,7 +5,8 @@ excite lat, step, read the incisor, take and free an FMU state, terminate, free)
 drivers ``jaw_cycles2.c`` / ``jaw_cycles3.c``, which also set a fixed parameter (the derived
 constants are recomputed), make a call the state machine refuses, restore a serialized FMU
 state, reset the instance and run again. valgrind must report no error and no block left.
-The drivers run the two-DOF FMU and the saloon-door FMUs (conftest.py's saloon_fmu).
+The drivers run the two-DOF FMU and the saloon-door FMUs (conftest.py's rest_length_fmus and
+saloon_fmu).
 
 Run with ``.venv/bin/python -m pytest -q -m slow tests/test_fmu_valgrind.py``.
 """
@@ -20,10 +21,7 @@ from importlib import resources
 
 import pytest
 
-from jawport.fmu.build import PLATFORM_FOLDER, build_fmu
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.thesis import port_thesis_workflow
+from jawport.fmu.build import PLATFORM_FOLDER
 
 CYCLES = 1000
 PARAMETER, PARAMETER_VALUE, INPUT = "lat_max_isometric_force", "150.0", "lat"
@@ -46,8 +44,7 @@ def _arguments(source_name: str, fmu_path) -> tuple[str, ...]:
 @pytest.mark.parametrize("kind, version, source_name", DRIVERS)
 def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(request, tmp_path, kind, version, source_name):
     if kind == "two-dof":
-        ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
-        build = build_fmu(ported, tmp_path / "jaw.fmu", version)
+        build = request.getfixturevalue("rest_length_fmus")[version]
     else:
         build = request.getfixturevalue("saloon_fmu")(kind, version)
     with zipfile.ZipFile(build.path) as archive:
