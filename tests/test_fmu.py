@@ -15,12 +15,12 @@ import math
 import os
 import shutil
 import subprocess
-import zipfile
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_probe import compile_probe, run_probe, two_dof_jacobian_probe, two_dof_jacobian_shares, unzip_fmu
 from lxml import etree
 
 from jawport.cli import main
@@ -45,12 +45,8 @@ def fmus(rest_length_fmus):
 
 @pytest.fixture(scope="module")
 def unzipped(fmus, tmp_path_factory):
-    folders = {}
-    for version, build in fmus.items():
-        folders[version] = tmp_path_factory.mktemp(f"unzipped{version}")
-        with zipfile.ZipFile(build.path) as archive:
-            archive.extractall(folders[version])
-    return folders
+    return {version: unzip_fmu(build.path, tmp_path_factory.mktemp(f"unzipped{version}"))
+            for version, build in fmus.items()}
 
 
 def _library(unzipped, fmus, version: int) -> Path:
@@ -370,11 +366,7 @@ int main(void)
 def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path):
     from jawport.muscles.millard import curve_value_and_slope, millard_muscle
 
-    sources = unzipped[2] / "sources"
-    (tmp_path / "probe.c").write_text(CURVE_PROBE)
-    probe = tmp_path / "probe"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
-                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    probe = compile_probe(CURVE_PROBE, unzipped[2] / "sources", tmp_path / "probe")
     muscle = millard_muscle(ported.muscles[0].millard)
     curves = [muscle.active_curve, muscle.passive_curve, muscle.velocity_curve]
     rng = np.random.default_rng(6)
@@ -385,8 +377,7 @@ def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path
         value, slope = curve_value_and_slope(curve, x)
         rows += [f"{index} {float(v)!r}" for v in x]
         expected.append(np.column_stack([value, slope]))
-    run = subprocess.run([str(probe)], input="\n".join(rows), capture_output=True, text=True, check=True)
-    table = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    table = run_probe(probe, "\n".join(rows))
     exact = np.concatenate(expected)
     value_error = np.max(np.abs(table[:, 0] - exact[:, 0]))
     slope_error = np.max(np.abs(table[:, 1] - exact[:, 1]))
@@ -395,59 +386,17 @@ def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path
     assert slope_error < 1e-6
 
 
-JACOBIAN_PROBE = r"""
-#include <stdio.h>
-#include "jaw_model.c"
-int main(void)
-{
-    jm_model model;
-    jm_evaluation ev;
-    double q[2], qd[2], activation[JM_MUSCLE_COUNT];
-    int i;
-    jm_model_reset(&model);
-    for (i = 0; i < JM_MUSCLE_COUNT; i++) activation[i] = model.state.excitation[i] = 0.5;
-    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], &model.state.parameters.translational_damping,
-                 &model.state.parameters.rotational_damping) == 6) {
-        evaluate(&model.constants, &model.state, q, qd, activation, &ev);
-        printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", ev.qdd[0], ev.qdd[1],
-               ev.damping[0][0], ev.damping[0][1], ev.damping[1][0], ev.damping[1][1],
-               ev.stiffness[0][0], ev.stiffness[0][1], ev.stiffness[1][0], ev.stiffness[1][1]);
-    }
-    return 0;
-}
-"""
-
-
 def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzipped, ported, tmp_path):
     """The damping's share of d qdd / d (q, qd): the integrator's Jacobian with and without the jaw
     damping, against central differences of qdd, on the cubic and on its tangent extension."""
     from jawport.porting.tmj import two_dof_tmj_of
 
-    sources = unzipped[2] / "sources"
-    (tmp_path / "probe.c").write_text(JACOBIAN_PROBE)
-    probe = tmp_path / "probe"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
-                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    probe = two_dof_jacobian_probe(("parameters.translational_damping", "parameters.rotational_damping"),
+                                   unzipped[2] / "sources", tmp_path / "probe")
     damping = two_dof_tmj_of(ported.source).jaw_damping
     dampings = ((damping.translational_n_s_per_m, damping.rotational_n_m_s_per_rad), (0.0, 0.0))
-    states = [np.array(s) for s in ((0.2, 0.005, 1.5, 0.03), (0.35, 0.014, -2.0, 0.05), (-0.05, -0.001, 0.7, -0.02))]
-    steps = np.array([1e-6, 1e-8, 1e-5, 1e-7])
-    rows = []
-    for state in states:
-        for pair in dampings:
-            rows.append((state, pair))
-            for k in range(4):
-                for sign in (1.0, -1.0):
-                    rows.append((state + sign * steps[k] * np.eye(4)[k], pair))
-    text = "\n".join(" ".join(repr(float(v)) for v in (*state, *pair)) for state, pair in rows)
-    run = subprocess.run([str(probe)], input=text, capture_output=True, text=True, check=True)
-    table = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()]).reshape(len(states), 2, 9, 10)
     worst = 0.0
-    for blocks in table:
-        analytic = [np.hstack([b[0, 6:].reshape(2, 2), b[0, 2:6].reshape(2, 2)]) for b in blocks]
-        numeric = [np.column_stack([(b[1 + 2 * k, :2] - b[2 + 2 * k, :2]) / (2 * steps[k]) for k in range(4)])
-                   for b in blocks]
-        share_analytic, share_numeric = analytic[0] - analytic[1], numeric[0] - numeric[1]
+    for share_analytic, share_numeric in two_dof_jacobian_shares(probe, dampings):
         assert np.max(np.abs(share_analytic)) > 100.0
         worst = max(worst, float(np.max(np.abs(share_analytic - share_numeric)) / np.max(np.abs(share_analytic))))
     print(f"jaw damping Jacobian vs central differences: worst {worst:.2e} of the largest entry")

@@ -10,11 +10,9 @@ for the FMU against the other engines).
 
 from __future__ import annotations
 
-import subprocess
-import zipfile
-
 import numpy as np
 import pytest
+from fmu_probe import two_dof_jacobian_probe, two_dof_jacobian_shares, unzip_fmu
 
 from jawport.cli import main
 
@@ -111,59 +109,15 @@ def test_a_force_along_the_intercondylar_axis_goes_to_the_joint_only(conversion)
     assert np.max(np.abs(total(pushed, "z") - total(free, "z") + 7.0)) < 1e-12
 
 
-JACOBIAN_PROBE = r"""
-#include <stdio.h>
-#include "jaw_model.c"
-int main(void)
-{
-    jm_model model;
-    jm_evaluation ev;
-    double q[2], qd[2], activation[JM_MUSCLE_COUNT];
-    int i;
-    jm_model_reset(&model);
-    for (i = 0; i < JM_MUSCLE_COUNT; i++) activation[i] = model.state.excitation[i] = 0.5;
-    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], &model.state.external_force[0],
-                 &model.state.external_force[1]) == 6) {
-        evaluate(&model.constants, &model.state, q, qd, activation, &ev);
-        printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", ev.qdd[0], ev.qdd[1],
-               ev.damping[0][0], ev.damping[0][1], ev.damping[1][0], ev.damping[1][1],
-               ev.stiffness[0][0], ev.stiffness[0][1], ev.stiffness[1][0], ev.stiffness[1][1]);
-    }
-    return 0;
-}
-"""
-
-
 def test_analytic_jacobian_of_the_external_force_matches_finite_differences(conversion, tmp_path):
     """The force's share of d qdd / d (q, qd): the integrator's Jacobian with and without the
     force, against central differences of qdd, on the cubic and on its tangent extension."""
     _, fmus = conversion
-    with zipfile.ZipFile(fmus[2]) as archive:
-        archive.extractall(tmp_path / "fmu")
-    sources = tmp_path / "fmu" / "sources"
-    (tmp_path / "probe.c").write_text(JACOBIAN_PROBE)
-    probe = tmp_path / "probe"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probe), str(tmp_path / "probe.c"),
-                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    sources = unzip_fmu(fmus[2], tmp_path / "fmu") / "sources"
+    probe = two_dof_jacobian_probe(("external_force[0]", "external_force[1]"), sources, tmp_path / "probe")
     forces = ((30.0, -40.0), (0.0, 0.0))
-    states = [np.array(s) for s in ((0.2, 0.005, 1.5, 0.03), (0.35, 0.014, -2.0, 0.05), (-0.05, -0.001, 0.7, -0.02))]
-    steps = np.array([1e-6, 1e-8, 1e-5, 1e-7])
-    rows = []
-    for state in states:
-        for force in forces:
-            rows.append((state, force))
-            for k in range(4):
-                for sign in (1.0, -1.0):
-                    rows.append((state + sign * steps[k] * np.eye(4)[k], force))
-    text = "\n".join(" ".join(repr(float(v)) for v in (*state, *force)) for state, force in rows)
-    run = subprocess.run([str(probe)], input=text, capture_output=True, text=True, check=True)
-    table = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()]).reshape(len(states), 2, 9, 10)
     worst = 0.0
-    for blocks in table:
-        analytic = [np.hstack([b[0, 6:].reshape(2, 2), b[0, 2:6].reshape(2, 2)]) for b in blocks]
-        numeric = [np.column_stack([(b[1 + 2 * k, :2] - b[2 + 2 * k, :2]) / (2 * steps[k]) for k in range(4)])
-                   for b in blocks]
-        share_analytic, share_numeric = analytic[0] - analytic[1], numeric[0] - numeric[1]
+    for share_analytic, share_numeric in two_dof_jacobian_shares(probe, forces):
         assert np.max(np.abs(share_analytic)) > 100.0
         worst = max(worst, float(np.max(np.abs(share_analytic - share_numeric)) / np.max(np.abs(share_analytic))))
     print(f"external force Jacobian vs central differences: worst {worst:.2e} of the largest entry")

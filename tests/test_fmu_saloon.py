@@ -11,11 +11,9 @@ port includes: the comparison holds them. What was measured is pinned in :data:`
 
 from __future__ import annotations
 
-import subprocess
-import zipfile
-
 import numpy as np
 import pytest
+from fmu_probe import compile_probe, rows_text, run_probe, unzip_fmu
 
 from jawport.joints.saloon import VARIANTS
 from jawport.models import frames
@@ -180,22 +178,13 @@ PROBE_FORCE_N = (2.0, -3.0, 4.0)
 def jacobian_probe(saloon_fmu, tmp_path_factory):
     """variant -> the probe program compiled against that FMU's sources."""
     folder = tmp_path_factory.mktemp("probe")
-    (folder / "probe.c").write_text(JACOBIAN_PROBE)
-    probes = {}
-    for variant in VARIANTS:
-        with zipfile.ZipFile(saloon_fmu(variant, 2).path) as archive:
-            archive.extractall(folder / variant)
-        sources = folder / variant / "sources"
-        probes[variant] = folder / f"probe_{variant}"
-        subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(sources), "-o", str(probes[variant]),
-                        str(folder / "probe.c"), str(sources / "jaw_constants.c"), "-lm"], check=True)
-    return probes
+    return {variant: compile_probe(JACOBIAN_PROBE, unzip_fmu(saloon_fmu(variant, 2).path, folder / variant) / "sources",
+                                   folder / f"probe_{variant}")
+            for variant in VARIANTS}
 
 
 def _probe(probe, rows) -> np.ndarray:
-    text = "\n".join(" ".join(repr(float(v)) for v in row) for row in rows)
-    run = subprocess.run([str(probe)], input=text, capture_output=True, text=True, check=True)
-    return np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    return run_probe(probe, rows_text(rows))
 
 
 @pytest.mark.parametrize("variant", VARIANTS)

@@ -16,10 +16,10 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
-import zipfile
 from importlib import resources
 
 import pytest
+from fmu_probe import unzip_fmu
 
 from jawport.fmu.build import PLATFORM_FOLDER
 
@@ -47,8 +47,7 @@ def test_thousand_instantiate_free_cycles_leak_nothing_under_valgrind(request, t
         build = request.getfixturevalue("rest_length_fmus")[version]
     else:
         build = request.getfixturevalue("saloon_fmu")(kind, version)
-    with zipfile.ZipFile(build.path) as archive:
-        archive.extractall(tmp_path / "fmu")
+    unzip_fmu(build.path, tmp_path / "fmu")
     driver = tmp_path / "driver"
     source = resources.files("jawport.fmu").joinpath("c", source_name)
     subprocess.run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I",
