@@ -13,13 +13,13 @@ from __future__ import annotations
 import ctypes
 import math
 import os
-import shutil
 import subprocess
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_instance import FmuInstance
 from fmu_probe import compile_probe, run_probe, two_dof_jacobian_probe, two_dof_jacobian_shares, unzip_fmu
 from lxml import etree
 
@@ -464,77 +464,17 @@ def test_ecospy_importer_gets_the_same_outputs(fmus, fmpy_runs):
 # ---------------------------------------------------------------- abuse
 
 
-class _Slave:
-    """One FMU instance through FMPy's low-level API, recording log messages."""
+class _Slave(FmuInstance):
+    """One FMU instance through FMPy's low-level API, recording log messages: its start values
+    set and initialized."""
 
     def __init__(self, fmus, version, start_values, name="jaw"):
-        from fmpy import extract, read_model_description
-
-        self.version = version
-        self.messages = []
-        self.description = read_model_description(str(fmus[version].path))
-        self.references = {v.name: v.valueReference for v in self.description.modelVariables}
-        self.folder = extract(str(fmus[version].path))
-        self.fmu = self._instantiate(name)
+        super().__init__(fmus[version], version, name)
         self.set(start_values)
-        self._initialize()
-
-    def _log2(self, environment, instance, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _log3(self, environment, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _instantiate(self, name):
-        identifier = self.description.coSimulation.modelIdentifier
-        token = self.description.guid
-        if self.version == 2:
-            from fmpy.fmi2 import (
-                FMU2Slave,
-                calloc,
-                fmi2CallbackAllocateMemoryTYPE,
-                fmi2CallbackFreeMemoryTYPE,
-                fmi2CallbackFunctions,
-                fmi2CallbackLoggerTYPE,
-                free,
-            )
-            from fmpy.logging import addLoggerProxy
-
-            self.callbacks = fmi2CallbackFunctions()
-            self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
-            self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(ctypes.byref(self.callbacks))
-            fmu = FMU2Slave(guid=token, unzipDirectory=self.folder, modelIdentifier=identifier, instanceName=name)
-            fmu.instantiate(callbacks=self.callbacks)
-            return fmu
-        from fmpy.fmi3 import FMU3Slave
-
-        fmu = FMU3Slave(guid=token, unzipDirectory=self.folder, modelIdentifier=identifier, instanceName=name)
-        fmu.instantiate(loggingOn=True, logMessage=self._log3)
-        return fmu
-
-    def _initialize(self):
-        if self.version == 2:
-            self.fmu.setupExperiment(startTime=0.0)
-            self.fmu.enterInitializationMode()
-        else:
-            self.fmu.enterInitializationMode(startTime=0.0)
-        self.fmu.exitInitializationMode()
-
-    def set(self, values):
-        setter = self.fmu.setReal if self.version == 2 else self.fmu.setFloat64
-        setter([self.references[n] for n in values], [float(v) for v in values.values()])
-
-    def get(self, names):
-        getter = self.fmu.getReal if self.version == 2 else self.fmu.getFloat64
-        return np.array(getter([self.references[n] for n in names]))
+        self.initialize()
 
     def incisor(self):
         return self.get(INCISOR)
-
-    def step(self, time, step):
-        self.fmu.doStep(time, step)
 
     def run(self, start, stop):
         for k in range(round((stop - start) / STEP_S)):
@@ -545,8 +485,7 @@ class _Slave:
         """Terminate (unless an error has already ended the run) and free the instance."""
         if terminate:
             self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.folder, ignore_errors=True)
+        super().free()
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -16,96 +16,21 @@ import shutil
 
 import numpy as np
 import pytest
+from fmu_instance import FmuInstance
 
 ERROR, DISCARD, OK = 3, 2, 0
 STEP_S = 1e-3
 VERSIONS = [2, 3]
 
 
-class Instance:
+class Instance(FmuInstance):
     """One FMU instance through FMPy's low-level classes; ``messages`` collects (status, text)."""
 
     def __init__(self, build, version, logging=True):
-        from fmpy import extract, read_model_description
-
-        self.version = version
-        self.messages = []
-        self.description = read_model_description(str(build.path))
-        self.references = {v.name: v.valueReference for v in self.description.modelVariables}
-        self.folder = extract(str(build.path))
-        self.fmu = self._instantiate(logging)
-
-    def _log2(self, environment, instance, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _log3(self, environment, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _instantiate(self, logging):
-        identifier = self.description.coSimulation.modelIdentifier
-        if self.version == 2:
-            from fmpy.fmi2 import (
-                FMU2Slave,
-                calloc,
-                fmi2CallbackAllocateMemoryTYPE,
-                fmi2CallbackFreeMemoryTYPE,
-                fmi2CallbackFunctions,
-                fmi2CallbackLoggerTYPE,
-                free,
-            )
-            from fmpy.logging import addLoggerProxy
-
-            self.callbacks = fmi2CallbackFunctions()
-            self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
-            self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(ctypes.byref(self.callbacks))
-            fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.folder, modelIdentifier=identifier,
-                            instanceName="abuse")
-            fmu.instantiate(callbacks=self.callbacks, loggingOn=logging)
-            return fmu
-        from fmpy.fmi3 import FMU3Slave
-
-        fmu = FMU3Slave(guid=self.description.guid, unzipDirectory=self.folder, modelIdentifier=identifier,
-                        instanceName="abuse")
-        fmu.instantiate(loggingOn=logging, logMessage=self._log3)
-        return fmu
-
-    def enter(self, start=0.0, stop=None):
-        if self.version == 2:
-            self.fmu.setupExperiment(startTime=start, stopTime=stop)
-            self.fmu.enterInitializationMode()
-        else:
-            self.fmu.enterInitializationMode(startTime=start, stopTime=stop)
-
-    def initialize(self, start=0.0, stop=None):
-        self.enter(start, stop)
-        self.fmu.exitInitializationMode()
-        return self
-
-    def set(self, values):
-        setter = self.fmu.setReal if self.version == 2 else self.fmu.setFloat64
-        setter([self.references[n] for n in values], [float(v) for v in values.values()])
-
-    def get(self, names):
-        getter = self.fmu.getReal if self.version == 2 else self.fmu.getFloat64
-        return np.array(getter([self.references[n] for n in names]))
+        super().__init__(build, version, "abuse", logging)
 
     def step(self, time, step=STEP_S):
-        self.fmu.doStep(time, step)
-
-    def get_state(self):
-        return self.fmu.getFMUstate() if self.version == 2 else self.fmu.getFMUState()
-
-    def set_state(self, state):
-        if self.version == 2:
-            self.fmu.setFMUstate(state)
-        else:
-            self.fmu.setFMUState(state)
-
-    def free(self):
-        self.fmu.freeInstance()
-        shutil.rmtree(self.folder, ignore_errors=True)
+        super().step(time, step)
 
 
 @pytest.fixture
