@@ -5,8 +5,8 @@ Discard = 2) and that the FMU logged a message about it. The rules are those of 
 co-simulation (section 4.2.4, the table of allowed calls per state) and FMI 3.0 co-simulation
 (sections 3.2 and 4.2): after an Error the instance is in the error state (FMI 2) or Terminated
 (FMI 3) until a saved FMU state is restored or it is reset; a discarded step leaves the state.
-Every test runs on the two-DOF FMU and on the saloon-door FMU (variant saloon-path, the
-``saloon_fmu`` of conftest.py): the state machines are the same.
+Every test runs on the two-DOF FMU and on the saloon-door FMU (variant saloon-path; the
+``kind_fmus`` of conftest.py): the state machines are the same.
 """
 
 from __future__ import annotations
@@ -16,112 +16,21 @@ import shutil
 
 import numpy as np
 import pytest
-
-from jawport.fmu.build import build_fmu
-from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.methods.thesis import port_thesis_workflow
+from fmu_instance import FmuInstance
 
 ERROR, DISCARD, OK = 3, 2, 0
 STEP_S = 1e-3
 VERSIONS = [2, 3]
-KINDS = ["two-dof", "saloon-path"]
 
 
-@pytest.fixture(scope="module", params=KINDS)
-def fmus(request, tmp_path_factory):
-    if request.param != "two-dof":
-        saloon_fmu = request.getfixturevalue("saloon_fmu")
-        return {version: saloon_fmu(request.param, version) for version in VERSIONS}
-    ported = port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None)
-    folder = tmp_path_factory.mktemp("fmu")
-    return {version: build_fmu(ported, folder / f"jaw{version}.fmu", version) for version in VERSIONS}
-
-
-class Instance:
+class Instance(FmuInstance):
     """One FMU instance through FMPy's low-level classes; ``messages`` collects (status, text)."""
 
     def __init__(self, build, version, logging=True):
-        from fmpy import extract, read_model_description
-
-        self.version = version
-        self.messages = []
-        self.description = read_model_description(str(build.path))
-        self.references = {v.name: v.valueReference for v in self.description.modelVariables}
-        self.folder = extract(str(build.path))
-        self.fmu = self._instantiate(logging)
-
-    def _log2(self, environment, instance, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _log3(self, environment, status, category, message):
-        self.messages.append((int(status), message.decode()))
-
-    def _instantiate(self, logging):
-        identifier = self.description.coSimulation.modelIdentifier
-        if self.version == 2:
-            from fmpy.fmi2 import (
-                FMU2Slave,
-                calloc,
-                fmi2CallbackAllocateMemoryTYPE,
-                fmi2CallbackFreeMemoryTYPE,
-                fmi2CallbackFunctions,
-                fmi2CallbackLoggerTYPE,
-                free,
-            )
-            from fmpy.logging import addLoggerProxy
-
-            self.callbacks = fmi2CallbackFunctions()
-            self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
-            self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(ctypes.byref(self.callbacks))
-            fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.folder, modelIdentifier=identifier,
-                            instanceName="abuse")
-            fmu.instantiate(callbacks=self.callbacks, loggingOn=logging)
-            return fmu
-        from fmpy.fmi3 import FMU3Slave
-
-        fmu = FMU3Slave(guid=self.description.guid, unzipDirectory=self.folder, modelIdentifier=identifier,
-                        instanceName="abuse")
-        fmu.instantiate(loggingOn=logging, logMessage=self._log3)
-        return fmu
-
-    def enter(self, start=0.0, stop=None):
-        if self.version == 2:
-            self.fmu.setupExperiment(startTime=start, stopTime=stop)
-            self.fmu.enterInitializationMode()
-        else:
-            self.fmu.enterInitializationMode(startTime=start, stopTime=stop)
-
-    def initialize(self, start=0.0, stop=None):
-        self.enter(start, stop)
-        self.fmu.exitInitializationMode()
-        return self
-
-    def set(self, values):
-        setter = self.fmu.setReal if self.version == 2 else self.fmu.setFloat64
-        setter([self.references[n] for n in values], [float(v) for v in values.values()])
-
-    def get(self, names):
-        getter = self.fmu.getReal if self.version == 2 else self.fmu.getFloat64
-        return np.array(getter([self.references[n] for n in names]))
+        super().__init__(build, version, "abuse", logging)
 
     def step(self, time, step=STEP_S):
-        self.fmu.doStep(time, step)
-
-    def get_state(self):
-        return self.fmu.getFMUstate() if self.version == 2 else self.fmu.getFMUState()
-
-    def set_state(self, state):
-        if self.version == 2:
-            self.fmu.setFMUstate(state)
-        else:
-            self.fmu.setFMUState(state)
-
-    def free(self):
-        self.fmu.freeInstance()
-        shutil.rmtree(self.folder, ignore_errors=True)
+        super().step(time, step)
 
 
 @pytest.fixture
@@ -133,10 +42,10 @@ def open_instances():
 
 
 @pytest.fixture
-def instance(fmus, open_instances):
+def instance(kind_fmus, open_instances):
     """A factory of instances (freed after the test): instance(version, logging=True)."""
     def make(version, logging=True):
-        made = Instance(fmus[version], version, logging)
+        made = Instance(kind_fmus[version], version, logging)
         open_instances.append(made)
         return made
     return make
@@ -270,13 +179,13 @@ def test_fmi3_enter_step_mode_without_event_mode_is_an_error(instance):
     assert_refused(item, ERROR, item.fmu.enterStepMode, phrases=("fmi3EnterStepMode", "Event Mode"))
 
 
-def test_fmi3_event_mode_requested_at_instantiation_is_refused(fmus):
+def test_fmi3_event_mode_requested_at_instantiation_is_refused(kind_fmus):
     from fmpy import extract, read_model_description
     from fmpy.fmi3 import FMU3Slave
 
     messages = []
-    description = read_model_description(str(fmus[3].path))
-    folder = extract(str(fmus[3].path))
+    description = read_model_description(str(kind_fmus[3].path))
+    folder = extract(str(kind_fmus[3].path))
     fmu = FMU3Slave(guid=description.guid, unzipDirectory=folder,
                     modelIdentifier=description.coSimulation.modelIdentifier, instanceName="events")
     with pytest.raises(Exception, match="instantiate"):
