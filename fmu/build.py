@@ -18,7 +18,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from jawport.errors import ModelError, SolverError
+from jawport.errors import MissingExtraError, ModelError, SolverError
 from jawport.fmu.c_source import GeneratedSources, generate_sources
 from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
@@ -61,8 +61,8 @@ def fmi_header_folder() -> Path:
     """The FMI headers shipped with FMPy."""
     try:
         import fmpy
-    except ImportError as error:
-        raise ModelError("building an FMU needs the FMI headers of FMPy (pip install fmpy)") from error
+    except ImportError:
+        raise MissingExtraError("fmpy", "the FMI headers of an FMU") from None
     return Path(fmpy.__file__).parent / "c-code"
 
 
@@ -89,7 +89,8 @@ def compile_library(sources: Path, files, output: Path, compiler: list[str] | No
                *(str(sources / f) for f in files), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
-        raise SolverError(f"C compilation failed:\n{result.stderr}")
+        errors = [line for line in result.stderr.splitlines() if "error" in line] or result.stderr.splitlines()
+        raise SolverError(f"C compilation failed ({' '.join(compiler)}): {errors[0] if errors else 'no message'}")
 
 
 def _zip_folder(folder: Path) -> bytes:

@@ -37,21 +37,62 @@ def write_outputs(result: InverseResult, folder: Path) -> list[Path]:
 
 
 def _plot(path: Path, times, columns: dict[str, np.ndarray], title: str, ylabel: str) -> Path:
+    """One PNG: an axis per unit (goals in N apart from positions in m), at most CURVES_PER_AXIS
+    curves on each, told apart by colour and line style; all-zero columns are left out."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(8, 4.5))
-    axes = figure.add_subplot()
-    axes.set_prop_cycle(color=matplotlib.colormaps["tab20"].colors)
-    for label, values in columns.items():
-        if np.any(np.abs(values) > 1e-6):
-            axes.plot(times, values, label=label)
-    axes.set_xlabel("time [s]")
-    axes.set_ylabel(ylabel)
-    axes.set_title(title)
-    if axes.lines:
-        axes.legend(fontsize=7, ncol=3)
+    panels = _panels({k: v for k, v in columns.items() if np.any(np.abs(v) > 1e-6)}, ylabel)
+    figure = Figure(figsize=(8, 1.0 + 2.6 * max(len(panels), 1)), layout="constrained")
+    axes = figure.subplots(max(len(panels), 1), 1, squeeze=False)[:, 0]
+    for axis, (label, curves) in zip(axes, panels):
+        for name, (colour, style, width) in _styles(list(curves)).items():
+            axis.plot(times, curves[name], label=name, color=colour, linestyle=style, linewidth=width)
+        axis.set_ylabel(label)
+        axis.grid(True, linewidth=0.3)
+        axis.legend(fontsize=7, ncol=4, loc="best")
+    axes[-1].set_xlabel("time [s]")
+    figure.suptitle(title)
     figure.savefig(path, dpi=100)
     return path
+
+
+CURVES_PER_AXIS = 8
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+LINE_STYLES = ("-", "--", ":", "-.")
+GOAL_PREFIX = "goal_"
+
+
+def _styles(names: list[str]) -> dict[str, tuple[str, str, float]]:
+    """Colour, line style and width per curve: ``tracked_x`` is a wide line in the colour of its
+    axis, ``target_x`` a thin dark dashed line on top of it; other names take the next colour,
+    then the next style."""
+    if names and all("_" in n for n in names):
+        kinds = list(dict.fromkeys(n.split("_", 1)[0] for n in names))
+        parts = list(dict.fromkeys(n.split("_", 1)[1] for n in names))
+        if 1 < len(kinds) <= len(LINE_STYLES) and len(parts) <= len(PALETTE):
+            return {n: _paired_style(parts.index(n.split("_", 1)[1]), kinds.index(n.split("_", 1)[0]))
+                    for n in names}
+    return {n: (PALETTE[k % len(PALETTE)], LINE_STYLES[(k // len(PALETTE)) % len(LINE_STYLES)], 1.3)
+            for k, n in enumerate(names)}
+
+
+def _paired_style(part: int, kind: int) -> tuple[str, str, float]:
+    if kind == 0:
+        return PALETTE[part], "-", 3.2
+    return "#222222", LINE_STYLES[kind], 1.0
+
+
+def _panels(columns: dict[str, np.ndarray], ylabel: str) -> list[tuple[str, dict[str, np.ndarray]]]:
+    """(axis label, columns) per axis: force goals on their own axis, groups of CURVES_PER_AXIS."""
+    goals = {k: v for k, v in columns.items() if k.startswith(GOAL_PREFIX)}
+    others = {k: v for k, v in columns.items() if k not in goals}
+    main_label = ylabel.split(" / ")[0]
+    panels = []
+    for label, group in ((main_label, others), ("force goal [N]", goals)):
+        names = list(group)
+        for start in range(0, len(names), CURVES_PER_AXIS):
+            panels.append((label, {n: group[n] for n in names[start:start + CURVES_PER_AXIS]}))
+    return panels

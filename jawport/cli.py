@@ -1,17 +1,38 @@
 """The ``jawport`` command line: one subcommand per module, each module owning its parser.
 
 Every subcommand module defines ``add_parser(subparsers)``, which registers its parser and
-sets ``handler`` to a function taking the parsed arguments and returning an exit code.
-Errors a user can fix (:class:`~jawport.errors.JawportError`) become one line on stderr.
+sets ``handler`` to a function taking the parsed arguments and returning an exit code, and
+``output_kind`` (``"folder"`` or ``"file"``, see :mod:`jawport.output_paths`) when ``-o``
+names its output. What every command shares is done here, once:
+
+- the output is checked before the handler runs (a file where a folder goes, an existing
+  output file without ``--force``, which this module adds to every file-writing command, a
+  folder that is not writable);
+- every way of failing ends with one line on stderr and an exit code of
+  :data:`jawport.errors.EXIT_CODES`, never a traceback: a usage mistake, a
+  :class:`~jawport.errors.JawportError`, a missing optional engine (the line names its extra),
+  an operating-system error, Ctrl-C (exit 130) and, as "internal error", anything else
+  (``JAWPORT_TRACEBACK=1`` shows its traceback);
+- warnings are one line each; OpenSim logs warnings only unless ``--verbose`` is given.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import warnings
 
-from jawport.errors import JawportError
+from jawport.errors import (
+    EXIT_INPUT,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OUTPUT,
+    JawportError,
+    missing_extra,
+)
+from jawport.output_paths import check_output
 from jawport.version import __version__
 
 COMMAND_MODULES = (
@@ -21,31 +42,124 @@ COMMAND_MODULES = (
     "jawport.commands.fmu",
     "jawport.commands.inverse",
 )
+TRACEBACK_VARIABLE = "JAWPORT_TRACEBACK"
+OPENSIM_LOG_VARIABLE = "JAWPORT_OPENSIM_LOG"
+MAX_LINE = 600
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (with a pointer to ``--help``)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line, at most MAX_LINE characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= MAX_LINE else text[: MAX_LINE - 3] + "..."
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="jawport",
         description="Port the ArtiSynth Hannam et al. 2008 jaw model to OpenSim, DART and FMI.",
     )
     parser.add_argument("--version", action="version", version=f"jawport {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="show OpenSim's info messages and every library warning (default: warnings only)")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module_name in COMMAND_MODULES:
         importlib.import_module(module_name).add_parser(subparsers)
+    for command in command_parsers(parser):
+        _add_shared_options(command)
     return parser
 
 
+def command_parsers(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser]:
+    """Every parser below ``parser`` that has no subcommands of its own (``convert``, ``fmu build`` ...)."""
+    children = [action for action in parser._actions if isinstance(action, argparse._SubParsersAction)]
+    if not children:
+        return [parser]
+    found, seen = [], set()
+    for action in children:
+        for child in action.choices.values():
+            if id(child) not in seen:
+                seen.add(id(child))
+                found += command_parsers(child)
+    return found
+
+
+def _add_shared_options(command: argparse.ArgumentParser) -> None:
+    command.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                         help="show OpenSim's info messages and every library warning")
+    if command.get_default("output_kind") == "file":
+        command.add_argument("--force", action="store_true", help="replace the output file if it exists")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "handler", None):
-        parser.print_help()
-        return 2
+    command = ""
     try:
-        return int(args.handler(args) or 0)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        command = args.command or ""
+        if not getattr(args, "handler", None):
+            parser.print_help()
+            return EXIT_INPUT
+        with warnings.catch_warnings():
+            _configure_output(args.verbose)
+            check_declared_output(args)
+            return int(args.handler(args) or 0)
     except JawportError as error:
-        print(f"jawport: error: {error}", file=sys.stderr)
-        return error.exit_code
+        return _fail(f"error: {error}", error.exit_code)
+    except KeyboardInterrupt:
+        return _fail("interrupted (Ctrl-C); no partial output was left", EXIT_INTERRUPTED)
+    except ImportError as error:
+        found = missing_extra(error, f"jawport {command}".strip())
+        if found is not None:
+            return _fail(f"error: {found}", found.exit_code)
+        return _internal(error)
+    except OSError as error:
+        where = f"{error.filename}: " if error.filename else ""
+        return _fail(f"error: {where}{error.strerror or error}", EXIT_OUTPUT)
+    except Exception as error:  # noqa: BLE001 - a bug still ends in one line (JAWPORT_TRACEBACK=1 shows it)
+        return _internal(error)
+
+
+def check_declared_output(args: argparse.Namespace) -> None:
+    """Check the command's ``-o`` against its declared ``output_kind`` before any work."""
+    kind = getattr(args, "output_kind", None)
+    path = getattr(args, getattr(args, "output_dest", "output"), None)
+    if kind is not None and path is not None:
+        check_output(path, kind, bool(getattr(args, "force", False)))
+
+
+def _configure_output(verbose: bool) -> None:
+    """One line per warning; library deprecation notices and OpenSim's info log only with --verbose."""
+    if verbose:
+        os.environ[OPENSIM_LOG_VARIABLE] = "info"
+    else:
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        warnings.simplefilter("ignore", FutureWarning)
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"jawport: warning: {one_line(message)}", file=sys.stderr)
+
+    warnings.showwarning = show
+
+
+def _fail(text: str, code: int) -> int:
+    print(f"jawport: {one_line(text)}", file=sys.stderr)
+    return code
+
+
+def _internal(error: BaseException) -> int:
+    if os.environ.get(TRACEBACK_VARIABLE):
+        raise error
+    detail = str(error).strip() or "no message"
+    return _fail(f"internal error: {type(error).__name__}: {detail} (a bug in jawport; run with "
+                 f"{TRACEBACK_VARIABLE}=1 to see the traceback)", EXIT_INTERNAL)
 
 
 if __name__ == "__main__":

@@ -1,24 +1,74 @@
-"""The exceptions jawport raises for problems a user can fix.
+"""The exceptions jawport raises for problems a user can fix, and the exit codes they map to.
 
 The command line turns each of them into one line on stderr and an exit code; nothing else
-in the package should print a traceback for bad input.
+in the package should print a traceback for bad input. :data:`EXIT_CODES` is the one list of
+exit codes (the README copies it):
+
+====  =====================================================================================
+code  meaning
+====  =====================================================================================
+0     success
+1     internal error (a bug): one line naming it; ``JAWPORT_TRACEBACK=1`` shows the traceback
+2     bad input or usage: a file that cannot be read (``file:line: ...``), an inconsistent
+      model, a bad option or value
+3     a simulation, optimisation or compilation could not produce a result
+4     an output cannot be written: the path is a file where a folder goes (or the reverse),
+      the file exists (``--force`` replaces it) or the folder is not writable
+5     an optional engine is not installed; the line names the extra (``pip install 'jawport[dart]'``)
+6     the report was written, but some of its figures failed (the line names them)
+130   interrupted (Ctrl-C); no partial output is left
+====  =====================================================================================
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from types import MappingProxyType
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_INPUT = 2
+EXIT_SOLVER = 3
+EXIT_OUTPUT = 4
+EXIT_MISSING_EXTRA = 5
+EXIT_REPORT_INCOMPLETE = 6
+EXIT_INTERRUPTED = 130
+
+EXIT_CODES = MappingProxyType({
+    EXIT_OK: "success",
+    EXIT_INTERNAL: "internal error (a bug in jawport): one line naming it; JAWPORT_TRACEBACK=1 shows the traceback",
+    EXIT_INPUT: "bad input or usage: an input file that cannot be read or converted (named with its line), "
+                "an inconsistent model, a bad option or value",
+    EXIT_SOLVER: "a simulation, optimisation or C compilation could not produce a result",
+    EXIT_OUTPUT: "an output cannot be written: a file where a folder goes (or the reverse), an existing output "
+                 "file (--force replaces it), a folder that is not writable",
+    EXIT_MISSING_EXTRA: "an optional engine is not installed: the message names the extra to install",
+    EXIT_REPORT_INCOMPLETE: "the report was written, but some of its figures failed (the message names them)",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C): nothing partial is left behind",
+})
+
+# Optional imports -> the extra of pyproject.toml that installs them.
+EXTRAS = MappingProxyType({
+    "opensim": ("opensim", "OpenSim"),
+    "dartpy": ("dart", "DART"),
+    "fmpy": ("fmu", "FMPy"),
+    "cvxpy": ("inverse", "cvxpy"),
+    "clarabel": ("inverse", "Clarabel"),
+    "osqp": ("inverse", "OSQP"),
+    "matplotlib": ("report", "matplotlib"),
+})
 
 
 class JawportError(Exception):
     """Base of every error caused by input or configuration rather than by a bug."""
 
-    exit_code = 1
+    exit_code = EXIT_INTERNAL
 
 
 class ConversionError(JawportError):
     """An input file cannot be read or converted; names the file and line when known."""
 
-    exit_code = 2
+    exit_code = EXIT_INPUT
 
     def __init__(self, message: str, path: str | Path | None = None, line: int | None = None):
         self.message = message
@@ -36,10 +86,72 @@ class ConversionError(JawportError):
 class ModelError(JawportError):
     """A model is inconsistent (unknown body, bad joint parameter, ...)."""
 
-    exit_code = 2
+    exit_code = EXIT_INPUT
 
 
 class SolverError(JawportError):
     """A simulation or optimisation could not produce a result."""
 
-    exit_code = 3
+    exit_code = EXIT_SOLVER
+
+
+class OutputError(JawportError):
+    """An output path cannot be written (checked before the work starts)."""
+
+    exit_code = EXIT_OUTPUT
+
+    def __init__(self, message: str, path: str | Path):
+        self.path = Path(path)
+        super().__init__(f"{self.path}: {message}")
+
+
+class MissingExtraError(JawportError):
+    """An optional engine is not installed; the message names the extra that installs it."""
+
+    exit_code = EXIT_MISSING_EXTRA
+
+    def __init__(self, module: str, needed_for: str = "", load_error: str = ""):
+        self.module = module
+        extra, label = EXTRAS.get(module, (None, module))
+        install = f"pip install 'jawport[{extra}]'" if extra else f"install the Python module {module!r}"
+        purpose = f" for {needed_for}" if needed_for else ""
+        if load_error:
+            super().__init__(f"{label} (module {module!r}) is installed but cannot be loaded{purpose}: {load_error}"
+                             f"{_system_package_hint(load_error)}")
+        else:
+            super().__init__(f"{label} is not installed (module {module!r}), needed{purpose}: {install}")
+
+
+class ReportIncompleteError(JawportError):
+    """The report was written, but figures failed; ``failed`` lists where and why."""
+
+    exit_code = EXIT_REPORT_INCOMPLETE
+
+    def __init__(self, index: Path, failed: list[dict]):
+        self.index = Path(index)
+        self.failed = failed
+        names = ", ".join(entry["where"] for entry in failed[:5]) + (" ..." if len(failed) > 5 else "")
+        super().__init__(f"{self.index} written, but {len(failed)} figure(s) failed: {names} "
+                         "(the page's 'Not computed' list says why)")
+
+
+# Shared libraries the engines' wheels load from the system, and the Debian package that has them.
+SYSTEM_LIBRARIES = MappingProxyType({"libtbb": "libtbb12", "libgfortran": "libgfortran5", "libgomp": "libgomp1"})
+
+
+def _system_package_hint(load_error: str) -> str:
+    for library, package in SYSTEM_LIBRARIES.items():
+        if library in load_error:
+            return f" (Debian/Ubuntu: apt-get install {package})"
+    return ""
+
+
+def missing_extra(error: ImportError, needed_for: str = "") -> MissingExtraError | None:
+    """The :class:`MissingExtraError` for an optional module that is absent (or installed but not
+    loadable, e.g. a missing system library), or None when the module is not an optional one."""
+    root = (error.name or "").split(".")[0]
+    if root not in EXTRAS:
+        return None
+    if isinstance(error, ModuleNotFoundError) and error.name == root:
+        return MissingExtraError(root, needed_for)
+    return MissingExtraError(root, needed_for, " ".join(str(error).split()))

@@ -22,20 +22,48 @@ class SourceLine:
 
 
 def read_text(path: Path) -> str:
-    """Read a UTF-8 text file, turning a missing or unreadable file into a ConversionError."""
+    """Read a UTF-8 text file, turning a missing, unreadable or undecodable file into a ConversionError
+    (bytes that are not UTF-8 and NUL bytes are named with their line)."""
     path = Path(path)
     try:
-        return path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:
         raise ConversionError("file not found", path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConversionError(f"cannot read file ({exc})", path) from None
+    except IsADirectoryError:
+        raise ConversionError("expected a file, found a folder", path) from None
+    except OSError as exc:
+        raise ConversionError(f"cannot read file ({exc.strerror or exc})", path) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConversionError(f"byte 0x{data[exc.start]:02x} at column {column} is not UTF-8 text", path,
+                              line) from None
+    nul = text.find("\0")
+    if nul >= 0:
+        raise ConversionError("a NUL byte: not a text file", path, text.count("\n", 0, nul) + 1)
+    return text.removeprefix("\ufeff")
+
+
+def split_lines(text: str) -> list[str]:
+    """The lines of ``text`` as an editor numbers them: split at ``\n`` (a ``\r`` before it dropped),
+    not at the other characters :meth:`str.splitlines` breaks on."""
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]
+
+
+def read_lines(path: Path) -> list[str]:
+    """The lines of a UTF-8 text file (see :func:`read_text` and :func:`split_lines`)."""
+    return split_lines(read_text(path))
 
 
 def source_lines(path: Path) -> list[SourceLine]:
     """Split a file into lines of shell-like fields, dropping blanks and ``#`` comments."""
     lines = []
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
+    for number, raw in enumerate(read_lines(path), start=1):
         text = raw.strip()
         if not text or text.startswith("#"):
             continue

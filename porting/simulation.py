@@ -8,10 +8,11 @@ engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 
-from jawport.errors import ConversionError
+from jawport.errors import ConversionError, ModelError
 from jawport.joints.saloon import LATERAL
 from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import TRACKED_MARKERS
@@ -45,6 +46,10 @@ def model_file(path: Path, engine: str) -> Path:
 def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration_s: float,
              report_step_s: float = DEFAULT_REPORT_STEP_S):
     """Run one engine on one model file; returns a run with ``times_s``, ``markers_m``, ``coordinates``."""
+    if not 0 < duration_s < math.inf:
+        raise ModelError(f"simulation duration must be a positive finite number of seconds, got {duration_s}")
+    if not 0 < report_step_s <= duration_s:
+        raise ModelError(f"report step must be in (0, duration], got {report_step_s}")
     if engine == "opensim":
         from jawport.porting.engines.opensim import simulate_constant_excitations
 

@@ -16,6 +16,7 @@ from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE, convert
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, PORTING_METHODS, port
 from jawport.porting.tmj import TMJ_KINDS
+from jawport.terminal import progress_bar
 
 DEFAULT_OUTPUT = Path("out")
 
@@ -40,7 +41,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--tmj", choices=TMJ_KINDS, default="two-dof",
                         help="TMJ of both engines' models: two-dof (default), saloon (saloon door, pins "
                              "translating forward) or saloon-path (saloon door along the articular path)")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
     return parser
 
 
@@ -48,12 +49,25 @@ def run(args: argparse.Namespace) -> int:
     folder = args.model_dir or hannam2008_folder()
     if not Path(folder).is_dir():
         raise ConversionError("expected an ArtiSynth model folder, found no folder", folder)
-    if args.output.exists() and not args.output.is_dir():
-        raise ConversionError("the output path exists and is not a folder", args.output)
     model = read_artisynth_model(folder, args.body_list)
-    ported = port(model, args.porting, args.tmj)
+    with progress_bar("passive opening of the ArtiSynth replica (DART)"):
+        ported = port(model, args.porting, args.tmj)
     options = {"model_dir": str(folder), "body_list": str(args.body_list or ""), "porting": args.porting,
                "tmj": args.tmj}
     written = convert(ported, folder, args.output, options)
-    print(f"wrote {written.osim} and {written.skel.name} ({len(ported.muscles)} muscles, {ported.tmj.kind} TMJ)")
+    for line in summary_lines(written, len(ported.muscles), ported.tmj.kind):
+        print(line)
     return 0
+
+
+def summary_lines(written, muscle_count: int, tmj_kind: str) -> list[str]:
+    """One line per output: the path, what it is and what opens it."""
+    meshes = sorted((written.folder / "Geometry").glob("*.obj"))
+    return [
+        f"{written.osim}: OpenSim model, {muscle_count} muscles, {tmj_kind} TMJ (OpenSim GUI, opensim.Model, "
+        "jawport simulate --engine opensim)",
+        f"{written.skel}: DART skeleton with the muscles and TMJ (jawport simulate --engine dart, jawport fmu build)",
+        f"{written.folder / 'Geometry'}: {len(meshes)} OBJ meshes the .osim shows",
+        f"{written.muscle_table}: muscle properties beside the thesis's Appendix A (a spreadsheet)",
+        f"{written.folder / MANIFEST}: inputs with SHA-256, tools, approximations (a text editor)",
+    ]

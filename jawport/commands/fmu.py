@@ -8,6 +8,7 @@ ported with ``jawport convert``'s defaults; written with :func:`jawport.fmu.buil
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from jawport.errors import ConversionError
@@ -20,7 +21,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "fmu", help="export the ported jaw as an FMI co-simulation FMU",
         description="Export the ported jaw (Millard muscles, two-DOF TMJ) as a co-simulation FMU "
                     "with C sources and a compiled Linux shared library.")
-    actions = parser.add_subparsers(dest="fmu_command", metavar="ACTION")
+    actions = parser.add_subparsers(dest="fmu_command", metavar="ACTION", required=True)
     build = actions.add_parser("build", help="generate, compile and package the FMU",
                                description="Generate C99 sources for MODEL, compile them with gcc and "
                                            "write the FMU.")
@@ -35,8 +36,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     build.add_argument("--max-substeps", type=int, default=None, metavar="N",
                        help="most internal substeps of one communication step; a longer step is discarded "
                             "(default: 100000)")
-    build.set_defaults(handler=run)
-    parser.set_defaults(handler=lambda args: parser.print_help() or 2)
+    build.set_defaults(handler=run, output_kind="file")
     return parser
 
 
@@ -45,14 +45,13 @@ def run(args: argparse.Namespace) -> int:
     from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS
     from jawport.porting.conversion import port_spec_from
 
-    if args.output.is_dir():
-        raise ConversionError("the output path is a folder; give an .fmu file name", args.output)
     step = DEFAULT_INTERNAL_STEP_S if args.internal_step is None else args.internal_step
-    if not step > 0:
+    if not 0 < step < math.inf:
         raise ConversionError(f"--internal-step must be positive, got {step}")
     substeps = DEFAULT_MAX_SUBSTEPS if args.max_substeps is None else args.max_substeps
     if substeps < 1:
         raise ConversionError(f"--max-substeps must be at least 1, got {substeps}")
     result = build_fmu(port_spec_from(args.model), args.output, args.fmi, step, substeps)
-    print(f"wrote {result.path} (FMI {result.fmi_version}.0 co-simulation, {result.variable_count} variables)")
+    print(f"{result.path}: FMI {result.fmi_version}.0 co-simulation FMU, {result.variable_count} variables, "
+          "C sources and a Linux x86-64 library (FMPy, or any FMI importer)")
     return 0

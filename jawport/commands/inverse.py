@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
 from pathlib import Path
 
+from jawport.arguments import positive_number
 from jawport.errors import ModelError
 from jawport.inverse.studies.catalogue import SCENARIOS
+
+OUTPUTS = {"activations": "muscle activations (0-1)", "reaction_forces": "constraint (reaction) forces in N",
+           "tracking": "tracked and target positions in m, force goals in N"}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -18,10 +23,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("scenario", choices=SCENARIOS)
     parser.add_argument("--reg", choices=("l1", "l2"), default="l2", help="regularisation (default l2)")
     parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
-    parser.add_argument("--step", type=float, default=0.01, help="time step in s (default 0.01)")
+    parser.add_argument("--step", type=positive_number, default=0.01, help="time step in s (default 0.01)")
     parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
     return parser
 
 
@@ -31,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from jawport.inverse.studies.catalogue import build_scenario
     from jawport.staging import staged_directory
 
-    if args.weight is not None and not args.weight >= 0.0:
+    if args.weight is not None and not 0.0 <= args.weight < float("inf"):
         raise ModelError(f"--weight must be a non-negative number, got {args.weight}")
     scenario = build_scenario(args.scenario, args.reg, args.weight, args.step)
     with warnings.catch_warnings(record=True) as caught:
@@ -39,8 +44,9 @@ def run(args: argparse.Namespace) -> int:
         result = run_inverse(scenario, solver=args.solver)
     for warning in caught:
         if issubclass(warning.category, InverseWarning):
-            print(f"jawport: warning: {warning.message}")
+            print(f"jawport: warning: {warning.message}", file=sys.stderr)
     with staged_directory(args.output) as stage:
         write_outputs(result, stage)
-    print(f"{args.scenario}: {len(result.times_s)} steps written to {args.output}")
+    for stem, what in OUTPUTS.items():
+        print(f"{args.output / stem}.sto and .png: {what}, {len(result.times_s)} steps of {args.scenario}")
     return 0

@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from jawport.errors import ConversionError
-from jawport.report.builder import section_names
+from jawport.arguments import existing_folder
+from jawport.errors import ConversionError, ReportIncompleteError
+from jawport.report.builder import REPORT_JSON, failed_figures, section_names
 from jawport.report.context import CONVERSION_OUTPUTS, ReportSettings
 
 DEFAULT_OUT = Path("out/report")
@@ -23,14 +24,14 @@ def add_parser(subparsers) -> None:
                         help="ArtiSynth model folder (default: embedded hannam2008)")
     parser.add_argument("-o", "--output", type=Path, default=DEFAULT_OUT, metavar="OUT",
                         help="report folder (default: out/report)")
-    parser.add_argument("--converted", type=Path, default=None, metavar="DIR",
+    parser.add_argument("--converted", type=existing_folder, default=None, metavar="DIR",
                         help="output folder of `jawport convert` and `jawport fmu build` (default: the folder "
                              "above the report folder when it holds conversion outputs; else all is computed)")
     parser.add_argument("--quick", action="store_true", help="short simulations and coarse sampling")
     parser.add_argument("--only", type=section_names, default=None, metavar="SECTION[,SECTION]",
                         help=f"build only these sections (of: {', '.join(SECTION_NAMES)})")
     parser.add_argument("--no-progress", action="store_true", help="do not print progress")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
 
 
 def section_names(text: str) -> tuple[str, ...]:
@@ -62,5 +63,10 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(0, sys.stderr, enabled=not args.no_progress)
     index = build_report(args.output, model_folder, converted_folder(args.converted, args.output), settings,
                          args.only, progress)
-    print(index)
+    print(f"{index}: the validation report{' (quick)' if args.quick else ''}, one self-contained page "
+          "(a web browser)")
+    print(f"{index.parent / REPORT_JSON}: every figure of the report (JSON; scripts/results_table.py reads it)")
+    failed = failed_figures(index.parent / REPORT_JSON)
+    if failed:
+        raise ReportIncompleteError(index, failed)
     return 0

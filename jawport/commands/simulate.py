@@ -21,10 +21,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from jawport.arguments import positive_number
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.formats.storage import write_storage
 from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, ENGINES, model_file, simulate, tmj_coordinates
 from jawport.staging import staged_directory
+from jawport.terminal import progress_bar
 
 
 def add_parser(subparsers) -> None:
@@ -36,11 +38,11 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--engine", choices=ENGINES, required=True)
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
-    parser.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time (s)")
-    parser.add_argument("--report-step", type=float, default=DEFAULT_REPORT_STEP_S, metavar="S",
+    parser.add_argument("--duration", type=positive_number, required=True, metavar="S", help="simulated time (s)")
+    parser.add_argument("--report-step", type=positive_number, default=DEFAULT_REPORT_STEP_S, metavar="S",
                         help=f"sampling interval of the outputs (s, default {DEFAULT_REPORT_STEP_S})")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="output folder")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
 
 
 def excitation(text: str) -> tuple[str, float]:
@@ -63,8 +65,13 @@ def write_run(folder: Path, run, model_name: str) -> None:
 
 def run(args) -> int:
     path = model_file(args.model, args.engine)
-    result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step)
+    with progress_bar(f"{args.engine}: {args.duration:g} s of {path.name}"):
+        result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step)
     with staged_directory(args.output) as staging:
         write_run(staging, result, path.stem)
-    print(f"{args.engine}: {path.name}, {args.duration:g} s -> {args.output}/markers.sto, coordinates.sto")
+    rows = len(result.times_s)
+    print(f"{args.output / 'markers.sto'}: {rows} samples of {', '.join(TRACKED_MARKERS)} positions (m), "
+          f"{args.engine}, {args.duration:g} s")
+    print(f"{args.output / 'coordinates.sto'}: {rows} samples of the TMJ coordinates "
+          f"({', '.join(tmj_coordinates(result))})")
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import importlib
 import json
@@ -11,7 +12,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from jawport.report.context import ReportContext, ReportSettings
-from jawport.report.guard import failure_reason, guarded, is_missing, missing
+from jawport.report.guard import failure, guarded, is_missing
 from jawport.report.jsonable import jsonable, missing_entries
 from jawport.report.plotting import Plot
 from jawport.report.progress import Progress
@@ -73,7 +74,7 @@ def _presentation(make, data: dict) -> tuple:
     try:
         return tuple(make(data))
     except Exception as error:  # noqa: BLE001 - a failed picture must not stop the report
-        data.setdefault("presentation", missing(failure_reason(error)))
+        data.setdefault("presentation", failure(error))
         return ()
 
 
@@ -108,7 +109,35 @@ def build_report(output: Path, model_folder: Path, converted_dir: Path | None = 
         context = ReportContext(Path(model_folder), converted_dir, settings, Path(workdir))
         context.model  # a model that cannot be read is the user's error, before any section runs
         outcomes = build_sections(context, progress, only)
-        return write_report(output, report_document(outcomes, context), outcomes)
+        outcomes = [without_work_folder(o, Path(workdir)) for o in outcomes]
+        return write_report(output, without_work_folder(report_document(outcomes, context), Path(workdir)),
+                            outcomes)
+
+
+WORK_FOLDER_LABEL = "(the report's temporary folder)"
+
+
+def without_work_folder(value, workdir: Path):
+    """``value`` with the report's temporary folder (deleted after the run) named, not spelled out."""
+    if isinstance(value, SectionOutcome):
+        return dataclasses.replace(value, data=without_work_folder(value.data, workdir),
+                                   tables=tuple(without_work_folder(t, workdir) for t in value.tables))
+    if isinstance(value, Table):
+        return dataclasses.replace(value, caption=without_work_folder(value.caption, workdir),
+                                   rows=tuple(tuple(without_work_folder(c, workdir) for c in r) for r in value.rows))
+    if isinstance(value, str):
+        return value.replace(str(workdir), WORK_FOLDER_LABEL) if str(workdir) in value else value
+    if isinstance(value, dict):
+        return {k: without_work_folder(v, workdir) for k, v in value.items()}
+    if isinstance(value, list):
+        return [without_work_folder(v, workdir) for v in value]
+    return value
+
+
+def failed_figures(report_json: Path) -> list[dict]:
+    """The figures of a written report that failed (``where`` and ``reason``), not those that cannot exist."""
+    document = json.loads(Path(report_json).read_text(encoding="utf-8"))
+    return [entry for entry in document.get("missing", []) if entry.get("failed")]
 
 
 def write_report(out_dir: Path, document: dict, outcomes: list[SectionOutcome]) -> Path:

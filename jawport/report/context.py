@@ -183,6 +183,16 @@ class ReportContext:
         """``name`` in the conversion output, or None when the report computes everything itself."""
         return None if self.converted_dir is None else self.converted_dir / name
 
+    def shown(self, path: Path) -> str:
+        """A path as the report shows it: the user's files by their path, the report's own temporary
+        files (deleted after the run) by their name."""
+        path = Path(path)
+        try:
+            path.resolve().relative_to(self.workdir.resolve())
+        except ValueError:
+            return str(path)
+        return f"{path.name} (made by the report)"
+
     def scratch(self, name: str) -> Path:
         """A fresh folder under the report's temporary work folder."""
         return Path(tempfile.mkdtemp(prefix=f"{name}.", dir=self.workdir))

@@ -18,7 +18,7 @@ import numpy as np
 
 from jawport.models.types import INCISOR
 from jawport.report.context import ReportContext
-from jawport.report.guard import Unavailable, failure_reason, guarded, is_missing, missing
+from jawport.report.guard import Unavailable, failure, guarded, is_missing, missing
 
 TITLE = "Forward simulations"
 OPENERS = ("ip", "sp", "ad", "gh")
@@ -74,7 +74,7 @@ def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
         return saloon_opensim_trajectory(context, scenario)
     run = simulate_constant_excitations(context.osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), context.shown(context.osim_path), run)
 
 
 def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -85,7 +85,8 @@ def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
         raise Unavailable("not run: the lateral excursion compares the saloon-door ports")
     run = simulate_constant_excitations(context.fit_osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.fit_osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), context.shown(context.fit_osim_path),
+                      run)
 
 
 def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -124,7 +125,7 @@ def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
         raise Unavailable("not applicable: the FMU has the two-DOF TMJ (no lateral freedom)")
     times, incisor = simulate_fmu_incisor(context.fmu_path, scenario.excitations, scenario.duration_s,
                                           context.settings.report_step_s)
-    return Trajectory(times, incisor, str(context.fmu_path))
+    return Trajectory(times, incisor, context.shown(context.fmu_path))
 
 
 ENGINES: tuple[tuple[str, Callable[[ReportContext, Scenario], Trajectory]], ...] = (
@@ -173,7 +174,7 @@ def _paired(runner, context: ReportContext, scenario: Scenario):
     try:
         return engine_run(runner, context, scenario)
     except Exception as error:  # noqa: BLE001 - recorded as missing, like every guarded step
-        return missing(failure_reason(error)), None
+        return failure(error), None
 
 
 def port_comparison(name: str, raw: dict) -> dict:

@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from jawport.errors import JawportError
+from jawport.errors import JawportError, missing_extra
 
 MISSING = "missing"
+FAILED = "failed"
 MAX_REASON = 300
 
 
@@ -19,12 +20,25 @@ def missing(reason: str) -> dict[str, str]:
     return {MISSING: one_line(reason)}
 
 
+def failure(error: BaseException) -> dict:
+    """``{"missing": reason}`` for an error; ``"failed": True`` beside it unless the figure cannot
+    exist (:class:`Unavailable`): a failed figure makes ``jawport report`` exit non-zero."""
+    entry: dict = missing(failure_reason(error))
+    if not isinstance(error, Unavailable):
+        entry[FAILED] = True
+    return entry
+
+
 def is_missing(data: Any) -> bool:
     return isinstance(data, dict) and MISSING in data
 
 
 def failure_reason(error: BaseException) -> str:
     """One line naming what failed: the module not importable, or the capability's error."""
+    if isinstance(error, ImportError):
+        extra = missing_extra(error)
+        if extra is not None:
+            return one_line(str(extra))
     if isinstance(error, ModuleNotFoundError):
         return f"module {error.name} is not available"
     if isinstance(error, ImportError):
@@ -51,4 +65,4 @@ def guarded(step: Callable[..., dict], *args) -> dict:
     try:
         return step(*args)
     except Exception as error:  # noqa: BLE001 - any capability failure becomes a "missing" entry
-        return missing(failure_reason(error))
+        return failure(error)

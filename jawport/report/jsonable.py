@@ -31,7 +31,7 @@ def missing_entries(value: Any, where: str = "") -> list[dict[str, str]]:
     """Every ``{"missing": reason}`` inside ``value``, with its dotted location."""
     if isinstance(value, dict):
         if "missing" in value and isinstance(value["missing"], str):
-            return [{"where": where, "reason": value["missing"]}]
+            return [{"where": where, "reason": value["missing"], "failed": bool(value.get("failed", False))}]
         found = []
         for key, item in value.items():
             found += missing_entries(item, f"{where}.{key}" if where else str(key))

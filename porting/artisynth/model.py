@@ -35,6 +35,7 @@ PECK_COLUMNS = ("abbrev", "max_force", "opt_length", "max_length", "tendon_ratio
 PENNATION_COLUMNS = ("abbrev", "pennation_deg")
 VERTICAL_TMJ_OFFSET_MM = -4.0
 SAGITTAL_TOLERANCE_MM = 0.5
+JAW_MARKERS = (INCISOR, "ltmj", "rtmj")
 INCISOR_FORWARD_SHIFT_MM = 1.0
 LEFT_BITE_MM: Vec3 = (24.8, -20.4, 47.0)
 JAW_MASS_KG = 0.2
@@ -244,31 +245,64 @@ def _pennation_by_abbrev(path: Path) -> dict[str, float]:
 
 
 def _fixed_markers(folder: Path, bodies: list[Body], used: list[Path]) -> list[Marker]:
-    markers = []
+    """The markers of every ``<body>FixedMarkers.landmarkAscii`` (the jaw's is required), then the bite points."""
+    markers: list[Marker] = []
     for body in bodies:
         path = folder / f"{body.name}FixedMarkers.landmarkAscii"
         if not path.is_file():
+            if body.dynamic:
+                raise ConversionError(f"file not found: the {body.name}'s markers ({', '.join(JAW_MARKERS)}) are "
+                                      "read from it", path)
             continue
         used.append(path)
-        markers.extend(_body_markers(body.name, readers.read_landmarks(path)))
+        landmarks = readers.read_landmark_file(path)
+        found = _body_markers(body.name, landmarks)
+        _check_marker_names(markers, found, landmarks)
+        if body.dynamic:
+            _check_jaw_markers(found, landmarks)
+        markers.extend(marker for marker, _ in found)
     markers.append(Marker("lbite", "jaw", LEFT_BITE_MM))
     markers.append(Marker("rbite", "jaw", _mirror(LEFT_BITE_MM)))
     return markers
 
 
-def _body_markers(body: str, points: list[Vec3]) -> list[Marker]:
-    condyle = max(range(len(points)), key=lambda k: points[k][2]) if body == "jaw" else -1
+def _body_markers(body: str, landmarks: readers.LandmarkFile) -> list[tuple[Marker, int]]:
+    """(marker, line of its point) for every point of a body's landmark file."""
+    points = landmarks.points
+    condyle = max(range(len(points)), key=lambda k: points[k][2]) if body == "jaw" and points else -1
     markers = []
-    for k, (x, y, z) in enumerate(points):
+    for k, ((x, y, z), line) in enumerate(zip(points, landmarks.lines)):
         if abs(x) < SAGITTAL_TOLERANCE_MM:
-            markers.append(_midline_marker(body, k, (0.0, y, z)))
+            markers.append((_midline_marker(body, k, (0.0, y, z)), line))
             continue
         if k == condyle:
             left = (x, y, z + VERTICAL_TMJ_OFFSET_MM)
-            markers += [Marker("ltmj", body, left), Marker("rtmj", body, _mirror(left))]
+            markers += [(Marker("ltmj", body, left), line), (Marker("rtmj", body, _mirror(left)), line)]
         else:
-            markers += [Marker(f"{body}{k}_l", body, (x, y, z)), Marker(f"{body}{k}_r", body, (-x, y, z))]
+            markers += [(Marker(f"{body}{k}_l", body, (x, y, z)), line),
+                        (Marker(f"{body}{k}_r", body, (-x, y, z)), line)]
     return markers
+
+
+def _check_marker_names(earlier: list[Marker], found: list[tuple[Marker, int]], landmarks) -> None:
+    seen = {m.name: None for m in earlier}
+    for marker, line in found:
+        if marker.name in seen:
+            first = f" (first on line {seen[marker.name]})" if seen[marker.name] else ""
+            raise ConversionError(f"a second point named {marker.name!r}{first}: on the mid-sagittal plane "
+                                  f"(|x| < {SAGITTAL_TOLERANCE_MM} mm) only one point per body is allowed",
+                                  landmarks.path, line)
+        seen[marker.name] = line
+
+
+def _check_jaw_markers(found: list[tuple[Marker, int]], landmarks) -> None:
+    names = {marker.name for marker, _ in found}
+    missing = [name for name in JAW_MARKERS if name not in names]
+    if missing:
+        raise ConversionError(f"the jaw's points give no {', '.join(missing)} (expected the highest point "
+                              f"off the mid-sagittal plane for the condyles and one point with |x| < "
+                              f"{SAGITTAL_TOLERANCE_MM} mm for the lower incisor)", landmarks.path,
+                              landmarks.define_line)
 
 
 def _midline_marker(body: str, index: int, point: Vec3) -> Marker:

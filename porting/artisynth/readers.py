@@ -7,13 +7,13 @@ body, a duplicate muscle) can point at the offending line. Landmarks are returne
 from __future__ import annotations
 
 import csv
-import io
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from jawport.errors import ConversionError
 from jawport.models.types import Mesh, Vec3
-from jawport.text_lines import SourceLine, parse_float, read_text, source_lines
+from jawport.text_lines import SourceLine, parse_float, read_lines, source_lines
 
 CM_TO_MM = 10.0
 
@@ -96,19 +96,34 @@ def read_body_list(path: Path) -> list[BodyRow]:
     return rows
 
 
+@dataclass(frozen=True)
+class LandmarkFile:
+    """The points of an Amira landmark file (mm) with the line of each and of ``define Markers``."""
+
+    path: Path
+    points: tuple[Vec3, ...]
+    lines: tuple[int, ...]
+    define_line: int
+
+
 def read_landmarks(path: Path, expected_points: int | None = None) -> list[Vec3]:
     """An Amira ASCII landmark file; coordinates are converted from cm to mm.
 
     With ``expected_points`` a file declaring (and holding) another number of points is
     refused at its ``define Markers`` line.
     """
+    return list(read_landmark_file(path, expected_points).points)
+
+
+def read_landmark_file(path: Path, expected_points: int | None = None) -> LandmarkFile:
+    """:func:`read_landmarks` with the line of every point."""
     path = Path(path)
-    lines = read_text(path).splitlines()
+    lines = read_lines(path)
     if not lines or not lines[0].startswith("# AmiraMesh") or "ASCII" not in lines[0]:
         raise ConversionError("expected an '# AmiraMesh 3D ASCII' header", path, 1)
     declared, define_line = _declared_marker_count(path, lines)
-    start = _data_section_start(path, lines)
-    points = []
+    start = _data_section_start(path, lines, define_line)
+    points, numbers = [], []
     for number in range(start + 1, len(lines) + 1):
         text = lines[number - 1].strip()
         if not text or text.startswith("#"):
@@ -119,7 +134,10 @@ def read_landmarks(path: Path, expected_points: int | None = None) -> list[Vec3]
         if len(line.fields) != 3:
             raise line.error(f"expected 3 coordinates, found {len(line.fields)}")
         x, y, z = (parse_float(f, line, "a coordinate in cm") * CM_TO_MM for f in line.fields)
+        if not all(math.isfinite(v) for v in (x, y, z)):
+            raise line.error("expected coordinates within the range of a float once converted to mm")
         points.append((x, y, z))
+        numbers.append(number)
     if len(points) != declared:
         raise ConversionError(
             f"'define Markers {declared}' but the data section holds {len(points)} points",
@@ -130,24 +148,24 @@ def read_landmarks(path: Path, expected_points: int | None = None) -> list[Vec3]
         raise ConversionError(
             f"expected {expected_points} points, found 'define Markers {declared}'", path, define_line
         )
-    return points
+    return LandmarkFile(path, tuple(points), tuple(numbers), define_line)
 
 
 def _declared_marker_count(path: Path, lines: list[str]) -> tuple[int, int]:
     for number, raw in enumerate(lines, start=1):
         fields = raw.split()
         if fields[:2] == ["define", "Markers"]:
-            if len(fields) != 3 or not fields[2].isdigit():
+            if len(fields) != 3 or not fields[2].isdigit() or not fields[2].isascii():
                 raise ConversionError("expected 'define Markers N' with a whole number N", path, number)
             return int(fields[2]), number
-    raise ConversionError("missing 'define Markers N'", path)
+    raise ConversionError("missing 'define Markers N' (the header ends here)", path, len(lines))
 
 
-def _data_section_start(path: Path, lines: list[str]) -> int:
+def _data_section_start(path: Path, lines: list[str], define_line: int) -> int:
     for number, raw in enumerate(lines, start=1):
         if raw.strip() == "@1":
             return number
-    raise ConversionError("missing the data section marker '@1'", path)
+    raise ConversionError("missing the data section marker '@1' after 'define Markers'", path, define_line)
 
 
 def read_obj(path: Path) -> Mesh:
@@ -155,7 +173,8 @@ def read_obj(path: Path) -> Mesh:
     path = Path(path)
     vertices: list[Vec3] = []
     faces: list[tuple[int, int, int]] = []
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
+    lines = read_lines(path)
+    for number, raw in enumerate(lines, start=1):
         fields = raw.split()
         if not fields:
             continue
@@ -168,7 +187,8 @@ def read_obj(path: Path) -> Mesh:
         elif fields[0] == "f":
             faces.extend(_triangles(line, len(vertices)))
     if not vertices or not faces:
-        raise ConversionError("expected vertices and faces, found an empty mesh", path)
+        raise ConversionError(f"expected vertices ('v x y z') and faces ('f i j k'), found {len(vertices)} "
+                              f"vertices and {len(faces)} faces by the end of the file", path, max(len(lines), 1))
     return Mesh(path, tuple(vertices), tuple(faces))
 
 
@@ -190,17 +210,15 @@ def _triangles(line: SourceLine, vertex_count: int) -> list[tuple[int, int, int]
 
 
 def read_csv_table(path: Path, required: tuple[str, ...]) -> list[TableRow]:
-    """A CSV table with ``#`` comment lines; the header must hold every required column."""
+    """A CSV table with ``#`` comment lines; the header must hold every required column once."""
     path = Path(path)
-    numbered = [
-        (number, raw)
-        for number, raw in enumerate(read_text(path).splitlines(), start=1)
-        if raw.strip() and not raw.lstrip().startswith("#")
-    ]
+    lines = read_lines(path)
+    numbered = [(number, raw) for number, raw in enumerate(lines, start=1)
+                if raw.strip() and not raw.lstrip().startswith("#")]
     if not numbered:
-        raise ConversionError("expected a header row, found no data", path)
+        raise ConversionError("expected a header row, found no data", path, max(len(lines), 1))
     header_number, header_text = numbered[0]
-    header = [name.strip() for name in next(csv.reader(io.StringIO(header_text)))]
+    header = _csv_cells(path, header_number, header_text)
     missing = [name for name in required if name not in header]
     if missing:
         raise ConversionError(
@@ -208,11 +226,21 @@ def read_csv_table(path: Path, required: tuple[str, ...]) -> list[TableRow]:
             path,
             header_number,
         )
+    repeated = sorted({name for name in header if header.count(name) > 1 and name in required})
+    if repeated:
+        raise ConversionError(f"column(s) {', '.join(repeated)} appear more than once", path, header_number)
     rows = []
     for number, text in numbered[1:]:
-        cells = [cell.strip() for cell in next(csv.reader(io.StringIO(text)))]
+        cells = _csv_cells(path, number, text)
         line = SourceLine(path, number, tuple(cells))
         if len(cells) != len(header):
             raise line.error(f"expected {len(header)} columns, found {len(cells)}")
         rows.append(TableRow(dict(zip(header, cells)), line))
     return rows
+
+
+def _csv_cells(path: Path, number: int, text: str) -> list[str]:
+    try:
+        return [cell.strip() for cell in next(csv.reader([text], strict=True))]
+    except csv.Error as error:
+        raise ConversionError(f"cannot split the line into CSV cells ({error})", path, number) from None

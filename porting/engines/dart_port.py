@@ -78,6 +78,7 @@ from jawport.muscles.millard import activation_derivative, millard_muscles
 from jawport.muscles.tabulated import TabulatedMillard
 from jawport.porting.formats.skel import PLANAR_DOF_NAMES, read_port_spec
 from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.terminal import report_progress
 
 DEFAULT_STEP_S = 2.5e-3
 DEFAULT_METHOD = "ros2"
@@ -489,6 +490,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
         samples.append(_sample(port, state, markers))
+        report_progress(float(times[len(samples) - 1]), duration_s)
     return _run(samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
 
 

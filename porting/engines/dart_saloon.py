@@ -68,6 +68,7 @@ from jawport.porting.engines.dart_port import (
 )
 from jawport.porting.formats.skel import read_port_spec
 from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.terminal import report_progress
 
 COORDINATES = ("tmj_opening", "tmj_protrusion", LATERAL)
 DEFAULT_STEP_S = 1e-4
@@ -309,6 +310,7 @@ def simulate_dart_saloon(model: DartSaloon, excitations: Mapping[str, float], du
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART saloon-door integration diverged (step {step_s:g} s)")
         samples.append(_sample(model, state, markers))
+        report_progress((len(samples) - 1) * report_step_s, duration_s)
     return _run(model, samples, markers, report_step_s, step_s)
 
 

@@ -27,6 +27,8 @@ after the last sample (and before the first): the load is held at its end values
 
 from __future__ import annotations
 
+import math
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -34,14 +36,17 @@ from pathlib import Path
 
 import numpy as np
 
-from jawport.errors import ModelError, SolverError
+from jawport.errors import ConversionError, ModelError, SolverError
 from jawport.models.types import TRACKED_MARKERS
+from jawport.terminal import report_progress
 
 DEFAULT_MARKERS = TRACKED_MARKERS
 DEFAULT_ACCURACY = 1e-6
 DEFAULT_REPORT_STEP_S = 0.005
 LOAD_NAME = "marker_load"
 LOAD_HOLD_S = 1.0
+OPENSIM_LOG_VARIABLE = "JAWPORT_OPENSIM_LOG"
+DEFAULT_OPENSIM_LOG = "warn"
 
 
 @dataclass(frozen=True)
@@ -92,15 +97,16 @@ def opensim_module():
     """The ``opensim`` module, with its logger quiet the first time it is imported.
 
     OpenSim logs every model load and integration at info level, to the terminal and to
-    ``opensim.log`` in the working folder: on first import jawport keeps warnings only, on the
-    terminal only. A caller that wants more sets ``opensim.Logger`` itself afterwards.
+    ``opensim.log`` in the working folder: on first import jawport keeps warnings only
+    (``$JAWPORT_OPENSIM_LOG`` names another level; ``jawport --verbose`` sets it to ``info``),
+    on the terminal only. A caller that wants more sets ``opensim.Logger`` itself afterwards.
     """
     first = "opensim" not in sys.modules
     import opensim
 
     if first:
-        opensim.Logger.setLevelString("warn")
         opensim.Logger.removeFileSink()
+        opensim.Logger.setLevelString(os.environ.get(OPENSIM_LOG_VARIABLE, "").strip() or DEFAULT_OPENSIM_LOG)
     return opensim
 
 
@@ -113,11 +119,14 @@ def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, flo
     opensim = opensim_module()
 
     _check_request(duration_s, accuracy, report_step_s)
-    model = opensim.Model(str(osim_path))
+    model = load_model(opensim, osim_path)
     _add_constant_controller(opensim, model, excitations)
     if load is not None:
         model.addForce(marker_load_force(opensim, model, load))
-    state = model.initSystem()
+    try:
+        state = model.initSystem()
+    except RuntimeError as error:
+        raise ModelError(f"OpenSim cannot initialise the model {osim_path}: {_first_line(error)}") from None
     marker_objects = _markers(model, markers)
     coordinates = [model.getCoordinateSet().get(k) for k in range(model.getCoordinateSet().getSize())]
     manager = opensim.Manager(model)
@@ -130,14 +139,32 @@ def simulate_constant_excitations(osim_path: Path, excitations: Mapping[str, flo
         try:
             state = manager.integrate(float(time))
         except RuntimeError as error:
-            raise SolverError(f"OpenSim integration failed at t = {time:g} s: {error}") from None
+            raise SolverError(f"OpenSim integration failed at t = {time:g} s: {_first_line(error)}") from None
         samples.append(_sample(model, state, marker_objects, coordinates))
+        report_progress(float(time), duration_s)
     return _forward_run(times, samples, markers, [c.getName() for c in coordinates], accuracy)
 
 
+def load_model(opensim, osim_path: Path):
+    """``opensim.Model(osim_path)`` after :func:`~jawport.porting.formats.osim_read.read_osim_outline` has
+    checked it line by line; a file OpenSim cannot read is a :class:`ConversionError`."""
+    from jawport.porting.formats.osim_read import read_osim_outline
+
+    read_osim_outline(osim_path)
+    try:
+        return opensim.Model(str(osim_path))
+    except RuntimeError as error:
+        raise ConversionError(f"OpenSim cannot read the model: {_first_line(error)}", osim_path) from None
+
+
+def _first_line(error: BaseException) -> str:
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    return lines[0] if lines else type(error).__name__
+
+
 def _check_request(duration_s: float, accuracy: float, report_step_s: float) -> None:
-    if not duration_s > 0:
-        raise ModelError(f"simulation duration must be positive, got {duration_s}")
+    if not 0 < duration_s < math.inf:
+        raise ModelError(f"simulation duration must be a positive finite number of seconds, got {duration_s}")
     if not 0 < accuracy < 1:
         raise ModelError(f"integrator accuracy must be in (0, 1), got {accuracy}")
     if not 0 < report_step_s <= duration_s:

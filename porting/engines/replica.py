@@ -72,6 +72,7 @@ from jawport.models import frames
 from jawport.models.types import INCISOR, TRACKED_MARKERS, JawModel
 from jawport.muscles.peck import PeckArrays, peck_force_n
 from jawport.porting.tmj import artisynth_tmj_of
+from jawport.terminal import report_progress
 
 # Step-halving (tests/test_dart_replica.py): maximal opening 2.5e-4 s vs 1.25e-4 s and the
 # passive-stiffness load 2e-3 s vs 1e-3 s differ by a few micrometres along the incisor path.
@@ -451,6 +452,7 @@ def run_replica(replica: Replica, excitations: Mapping[str, float], duration_s: 
         state = body_state(replica)
         if step % replica.settings.record_every == 0 or step == steps:
             recorder.sample(step * h, state)
+            report_progress(step * h, None if rest else duration_s)
             if rest and step * h >= rest.min_time_s and _tracked_speed_mm_s(replica, state) < rest.speed_mm_s:
                 at_rest = True
                 break

@@ -1,0 +1,70 @@
+"""Output paths checked before any work starts: the right kind of path, in a folder that takes files.
+
+A command declares what its ``-o`` names with ``parser.set_defaults(output_kind=...)``:
+
+- ``"folder"``: a folder the command writes its files into; it may exist (the files the
+  command writes are replaced, others are kept), but not as a file;
+- ``"file"``: one file; it must not be a folder, and an existing file is replaced only with
+  ``--force``.
+
+The nearest existing folder above the output (and the output folder itself when it exists)
+must take a new file: a probe file is created there and removed at once, which is what the
+staged writes of :mod:`jawport.staging` will do.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from jawport.errors import OutputError
+
+OUTPUT_KINDS = ("folder", "file")
+PROBE_PREFIX = ".jawport-write-check."
+
+
+def check_output(path: Path, kind: str, force: bool = False) -> None:
+    """Refuse ``path`` as an output of ``kind`` (an :class:`OutputError`) unless it can be written."""
+    if kind not in OUTPUT_KINDS:
+        raise ValueError(f"output kind must be one of {OUTPUT_KINDS}, not {kind!r}")
+    path = Path(path)
+    if kind == "folder":
+        _check_folder(path)
+    else:
+        _check_file(path, force)
+    _check_writable(_nearest_folder(path.parent))
+
+
+def _check_folder(path: Path) -> None:
+    if path.exists() and not path.is_dir():
+        raise OutputError("exists and is not a folder (the output here is a folder); remove it or choose "
+                          "another -o", path)
+    if path.is_dir():
+        _check_writable(path)
+
+
+def _check_file(path: Path, force: bool) -> None:
+    if path.is_dir():
+        raise OutputError("is a folder; give a file name (e.g. out/hannam2008.fmu)", path)
+    if path.exists() and not force:
+        raise OutputError("exists; pass --force to replace it", path)
+
+
+def _nearest_folder(path: Path) -> Path:
+    """``path`` or its nearest existing ancestor; refused if that is not a folder."""
+    path = Path(os.path.abspath(path))
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    if not path.is_dir():
+        raise OutputError("is a file, so no output folder can be made inside it", path)
+    return path
+
+
+def _check_writable(folder: Path) -> None:
+    try:
+        handle, probe = tempfile.mkstemp(prefix=PROBE_PREFIX, dir=folder)
+    except OSError as error:
+        raise OutputError(f"cannot write into this folder ({error.strerror or error})", folder) from None
+    os.close(handle)
+    os.unlink(probe)
