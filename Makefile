@@ -5,17 +5,17 @@ PY := $(VENV)/bin/python
 JAWPORT := $(VENV)/bin/jawport
 OUT ?= out
 
-.PHONY: run test test-slow results-table clean
+.PHONY: run test test-slow fuzz results-table clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	PYTHONWARNINGS="ignore:Editable installation" $(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
 run: $(VENV)/.installed
 	$(JAWPORT) convert -o $(OUT)
-	$(JAWPORT) fmu build -o $(OUT)/hannam2008.fmu
+	$(JAWPORT) fmu build $(OUT) --force -o $(OUT)/hannam2008.fmu
 	$(JAWPORT) report -o $(OUT)/report
 
 test: $(VENV)/.installed
@@ -23,6 +23,13 @@ test: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
+
+# 10,000 mutated files per reader (make test runs 50); the counts go to $(OUT)/fuzz/summary.json.
+FUZZ_EXAMPLES ?= 10000
+fuzz: $(VENV)/.installed
+	JAWPORT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) JAWPORT_FUZZ_SUMMARY=$(OUT)/fuzz/summary.json \
+		$(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz_readers.py
+	$(PY) scripts/fuzz_summary.py $(OUT)/fuzz/summary.json
 
 results-table: $(VENV)/.installed
 	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md

@@ -1,4 +1,4 @@
-"""Line-oriented reading shared by the ArtiSynth text readers: comments, quoting, locations."""
+"""Reading shared by the readers: text and its lines (comments, quoting, locations), XML with lines."""
 
 from __future__ import annotations
 
@@ -60,6 +60,11 @@ def read_lines(path: Path) -> list[str]:
     return split_lines(read_text(path))
 
 
+def last_line(path: Path) -> int:
+    """The number of a file's last line (1 for an empty file): where "found none" is pointed at."""
+    return max(len(read_lines(path)), 1)
+
+
 def source_lines(path: Path) -> list[SourceLine]:
     """Split a file into lines of shell-like fields, dropping blanks and ``#`` comments."""
     lines = []
@@ -73,6 +78,30 @@ def source_lines(path: Path) -> list[SourceLine]:
             raise ConversionError(f"cannot split line ({exc})", path, number) from None
         lines.append(SourceLine(Path(path), number, fields))
     return lines
+
+
+def read_xml(path: Path):
+    """The root element of an XML file (lxml, no entities or network); a file that cannot be read,
+    is not well formed or holds undecodable bytes is a ConversionError at its line."""
+    from lxml import etree
+
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ConversionError("file not found", path) from None
+    except OSError as error:
+        raise ConversionError(f"cannot read file ({error.strerror or error})", path) from None
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        root = etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as error:
+        line = error.lineno if error.lineno and error.lineno > 0 else 1
+        raise ConversionError(f"not well-formed XML ({' '.join(str(error.msg or error).split())})", path,
+                              line) from None
+    if root is None:
+        raise ConversionError("not well-formed XML (no document element)", path, 1)
+    return root
 
 
 def parse_float(text: str, line: SourceLine, what: str) -> float:

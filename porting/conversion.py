@@ -11,6 +11,7 @@ folder, a ``.skel`` file or an ArtiSynth model folder stands for.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +27,7 @@ from jawport.porting.formats.skel import read_port_spec, write_skel
 from jawport.porting.methods.catalogue import port
 from jawport.porting.port_spec import PortSpec, port_spec
 from jawport.staging import staged_directory, write_bytes_atomically
+from jawport.text_lines import read_text
 
 MUSCLE_TABLE = "muscle_properties.csv"
 MANIFEST = "manifest.json"
@@ -81,22 +83,63 @@ def is_conversion(folder: Path) -> bool:
 
 
 def read_conversion(folder: Path) -> Conversion:
-    """A folder written by :func:`convert`: its manifest and the model files it names."""
+    """A folder written by :func:`convert`: its manifest and the model files it names.
+
+    A manifest that is not JSON, or lacks (or mistypes) what the readers of a conversion use,
+    is a ConversionError at its line."""
     folder = Path(folder)
     path = folder / MANIFEST
+    if not path.is_file():
+        raise ConversionError("not a conversion output folder (no manifest.json; run `jawport convert`)", folder)
+    text = read_text(path)
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConversionError("not a conversion output folder (no manifest.json; run `jawport convert`)",
-                              folder) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ConversionError(f"cannot read the manifest ({error})", path) from None
-    files = {entry.get("path", "") for entry in document.get("outputs", []) if isinstance(entry, dict)}
+        document = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ConversionError(f"not valid JSON ({error.msg}, column {error.colno})", path, error.lineno) from None
+    except RecursionError:
+        raise ConversionError("not a manifest (nested too deeply)", path, 1) from None
+    _check_manifest(document, path, text)
+    files = {entry["path"] for entry in document["outputs"]}
     found = {suffix: sorted(f for f in files if f.endswith(suffix)) for suffix in (".osim", ".skel")}
-    if len(found[".osim"]) != 1 or len(found[".skel"]) != 1 or not isinstance(document.get("tmj"), dict):
-        raise ConversionError("the manifest does not name one .osim, one .skel and the TMJ", path)
+    if len(found[".osim"]) != 1 or len(found[".skel"]) != 1:
+        raise ConversionError("the manifest's outputs do not name one .osim and one .skel", path,
+                              _key_line(text, "outputs"))
     return Conversion(folder, folder / found[".osim"][0], folder / found[".skel"][0], folder / MUSCLE_TABLE,
                       document)
+
+
+def _key_line(text: str, key: str) -> int:
+    """The line of ``"key":`` in a JSON text (1 if it is not there)."""
+    at = text.find(f'"{key}"')
+    return 1 if at < 0 else text.count("\n", 0, at) + 1
+
+
+def _check_manifest(document, path: Path, text: str) -> None:
+    """The manifest's entries that conversions are read by: their presence and type."""
+    from jawport.porting.methods.catalogue import PORTING_METHODS
+    from jawport.porting.tmj import TMJ_KINDS
+
+    if not isinstance(document, dict):
+        raise ConversionError("expected a JSON object at the top of the manifest", path, 1)
+    outputs = document.get("outputs")
+    if not isinstance(outputs, list) or not all(isinstance(e, dict) and isinstance(e.get("path"), str)
+                                                for e in outputs):
+        raise ConversionError("'outputs' must be a list of {\"path\": ...} entries", path, _key_line(text, "outputs"))
+    tmj = document.get("tmj")
+    if not isinstance(tmj, dict) or tmj.get("kind") not in TMJ_KINDS:
+        raise ConversionError(f"'tmj' must be an object whose 'kind' is one of {', '.join(TMJ_KINDS)}", path,
+                              _key_line(text, "tmj"))
+    if document.get("porting_method") not in PORTING_METHODS:
+        raise ConversionError(f"'porting_method' must be one of {', '.join(PORTING_METHODS)}", path,
+                              _key_line(text, "porting_method"))
+    if not isinstance(document.get("artisynth"), str):
+        raise ConversionError("'artisynth' must be a string", path, _key_line(text, "artisynth"))
+    lengths = document.get("passive_opening_lengths_mm")
+    if lengths is not None and not (isinstance(lengths, dict) and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+            for v in lengths.values())):
+        raise ConversionError("'passive_opening_lengths_mm' must map muscle names to positive lengths", path,
+                              _key_line(text, "passive_opening_lengths_mm"))
 
 
 def port_spec_from(source: Path | None) -> PortSpec:

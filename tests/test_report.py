@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import re
 import shutil
 import tempfile
 from importlib import metadata
@@ -455,6 +456,59 @@ def test_page_names_what_is_missing(rendered, built):
         assert entry["reason"] in rendered.text
 
 
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w.])")
+HASH = re.compile(r"^[0-9a-f]{64}$")
+
+
+def significant_digits(number: str) -> int:
+    """Significant digits of a decimal numeral as written (``0.001234`` has 4, ``1200`` has 2)."""
+    mantissa = re.split(r"[eE]", number.lstrip("-"))[0]
+    digits = mantissa.replace(".", "").lstrip("0")
+    return len(digits if "." in mantissa else digits.rstrip("0"))
+
+
+def test_page_cells_show_no_minus_zero_and_at_most_four_significant_digits(rendered):
+    cells = [cell for cell in rendered.cells if not HASH.match(cell["text"].strip())]
+    assert len(cells) > 100
+    for cell in cells:
+        for number in NUMBER.findall(cell["text"]):
+            assert float(number) != 0 or not number.startswith("-"), (cell, number)
+            assert significant_digits(number) <= 4, (cell, number)
+
+
+def test_page_opens_with_the_goals_and_says_it_is_quick(rendered, built):
+    document = built[0]
+    assert document["mode"]["kind"] == "quick"
+    assert "(quick)" in rendered.title and "Quick report (jawport report --quick)" in rendered.text
+    assert rendered.tables[0]["id"] == "validation-goals"
+    assert rendered.tables[0]["rows"] == len(document["goals"]) >= 12
+    assert rendered.text.index("Summary:") < rendered.text.index("Contents") < rendered.text.index("Not computed")
+    for goal in document["goals"]:
+        assert goal["met"] in (True, False, None) and goal["figure"]
+
+
+def test_every_section_says_in_one_sentence_what_it_shows(rendered, built):
+    sections = {s["id"]: s["what"] for s in rendered.sections}
+    for name in built[0]["sections"]:
+        sentence = sections[f"section-{name}"]
+        assert sentence.endswith(".") and sentence.count(". ") == 0 and len(sentence) > 30, (name, sentence)
+
+
+def test_glossary_explains_the_labels_and_the_muscle_abbreviations(rendered, built):
+    glossary = built[0]["glossary"]
+    for label in ("dart_replica", "opensim_port", "opensim_fit_port", "dart_port", "fmu", "thesis workflow"):
+        assert label in glossary["labels"] and glossary["labels"][label] in rendered.text
+    assert glossary["muscles"]["at"] == "Anterior Temporal" and len(glossary["muscles"]) == 12
+    tables = {t["id"]: t["rows"] for t in rendered.tables}
+    assert tables["glossary-muscles"] == 12 + len(glossary["compartments"])
+
+
+def test_page_and_report_json_name_no_temporary_folder(rendered, built):
+    document, out = built
+    text = (out / "report.json").read_text() + rendered.text
+    assert "jawport-report." not in text and "(the report's temporary folder)" not in rendered.text
+
+
 # ---------------------------------------------------------------- broken inputs
 
 
@@ -466,7 +520,7 @@ def test_report_from_a_broken_partial_output_folder_names_what_is_missing(tmp_pa
     code, document, out = _run_report(tmp_path, "--converted", str(converted), "--only", "summary,muscle_geometry")
     captured = capsys.readouterr()
     assert code == 0 and "Traceback" not in captured.err
-    assert captured.out.strip() == str(out / "index.html")
+    assert captured.out.splitlines()[0].startswith(f"{out / 'index.html'}: ")
     summary = document["sections"]["summary"]
     assert "manifest.json is not readable JSON" in summary["manifest"]["missing"]
     assert "hannam2008.fmu not found" in summary["conversion_outputs"]["hannam2008.fmu"]["missing"]
@@ -489,7 +543,7 @@ def test_report_beside_a_conversion_reads_its_manifest(converted_folder, tmp_pat
     assert summary["manifest"] == {"source": str(tmp_path / "out" / "manifest.json"), "content": written}
     assert summary["conversion_outputs"]["hannam2008.osim"] == "present"
     assert "hannam2008.fmu not found" in summary["conversion_outputs"]["hannam2008.fmu"]["missing"]
-    assert capsys.readouterr().out.strip().endswith(str(tmp_path / "out" / "report" / "index.html"))
+    assert capsys.readouterr().out.startswith(f"{tmp_path / 'out' / 'report' / 'index.html'}: ")
 
 
 def test_report_of_a_missing_model_folder_is_one_line_and_exit_2(tmp_path, capsys):

@@ -11,6 +11,8 @@ from jawport.report.context import ReportContext
 from jawport.report.guard import guarded, is_missing
 
 TITLE = "Appendix A reproduced: muscle properties"
+DESCRIPTION = ("Each muscle's rest length, tendon slack and optimal fibre length as jawport ports them, beside the "
+               "thesis's Appendix A (Table 3).")
 NUMBER_COLUMNS = ("rest_length_mm", "tendon_slack_length_mm", "passive_opening_length_mm",
                   "optimal_fiber_length_mm", "max_isometric_force_n", "pennation_deg")
 

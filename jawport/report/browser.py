@@ -41,9 +41,13 @@ PAGE_PROBE = """(() => {
   });
   const tables = [...document.querySelectorAll('table')].map(t => ({
     id: t.id, rows: t.tBodies.length ? t.tBodies[0].rows.length : 0}));
+  const cells = [...document.querySelectorAll('td')].map(td => ({
+    table: td.closest('table') ? td.closest('table').id : '', text: td.innerText}));
+  const sections = [...document.querySelectorAll('section')].map(s => ({
+    id: s.id, what: s.querySelector('p.what') ? s.querySelector('p.what').innerText : ''}));
   const height = document.documentElement ? document.documentElement.scrollHeight : 0;
   return JSON.stringify({ready: document.readyState, href: location.href, title: document.title, images, tables, height,
-                         text: document.body ? document.body.innerText : ''});
+                         cells, sections, text: document.body ? document.body.innerText : ''});
 })()"""
 
 
@@ -58,6 +62,8 @@ class RenderedPage:
     tables: tuple[dict, ...]
     text: str
     screenshot_png: bytes
+    cells: tuple[dict, ...] = ()
+    sections: tuple[dict, ...] = ()
 
 
 def find_chromium() -> Path:
@@ -155,7 +161,7 @@ def _probe(pipe: _Pipe, page: Path, width: int, height: int, timeout_s: float) -
     shot = pipe.call("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True, "clip": clip},
                      session)
     return RenderedPage(probe["title"], tuple(probe["images"]), tuple(probe["tables"]), probe["text"],
-                        base64.b64decode(shot["data"]))
+                        base64.b64decode(shot["data"]), tuple(probe["cells"]), tuple(probe["sections"]))
 
 
 def _stop(process: subprocess.Popen) -> None:

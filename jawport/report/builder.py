@@ -12,6 +12,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from jawport.report.context import ReportContext, ReportSettings
+from jawport.report.glossary import COMPARTMENTS, LABELS, SIDES, muscle_glossary, section_sentence
+from jawport.report.goals import validation_goals
 from jawport.report.guard import failure, guarded, is_missing
 from jawport.report.jsonable import jsonable, missing_entries
 from jawport.report.plotting import Plot
@@ -42,6 +44,7 @@ class SectionOutcome:
     tables: tuple[Table, ...]
     plots: tuple[Plot, ...]
     seconds: float
+    description: str = ""
 
 
 def section_names() -> tuple[str, ...]:
@@ -67,7 +70,8 @@ def run_section(name: str, module, context: ReportContext) -> SectionOutcome:
     data = jsonable(guarded(module.compute, context))
     tables = () if is_missing(data) else _presentation(module.tables, data)
     plots = () if is_missing(data) else _presentation(module.plots, data)
-    return SectionOutcome(name, module.TITLE, data, tables, plots, time.perf_counter() - began)
+    return SectionOutcome(name, module.TITLE, data, tables, plots, time.perf_counter() - began,
+                          section_sentence(module))
 
 
 def _presentation(make, data: dict) -> tuple:
@@ -91,8 +95,22 @@ def report_document(outcomes: list[SectionOutcome], context: ReportContext) -> d
         "tables": {o.name: [t.table_id for t in o.tables] for o in outcomes},
         "plots": {o.name: [{"id": p.plot_id, "title": p.title} for p in o.plots] for o in outcomes},
         "section_seconds": {o.name: round(o.seconds, 3) for o in outcomes},
+        "descriptions": {o.name: o.description for o in outcomes},
+        "mode": report_mode(context.settings),
+        "goals": validation_goals(sections),
+        "glossary": {"labels": dict(LABELS), "muscles": guarded(lambda: muscle_glossary(context.model)),
+                     "sides": dict(SIDES), "compartments": dict(COMPARTMENTS)},
         "missing": missing_entries(sections),
     }
+
+
+def report_mode(settings: ReportSettings) -> dict:
+    """``full``, ``quick`` (``jawport report --quick``) or ``custom``, and the settings that differ from a full report."""
+    full = ReportSettings()
+    kind = "full" if settings == full else "quick" if settings == ReportSettings.quick() else "custom"
+    changed = {name: {"this_report": value, "full_report": getattr(full, name)}
+               for name, value in asdict(settings).items() if value != getattr(full, name)}
+    return {"kind": kind, "changed_settings": changed}
 
 
 def build_report(output: Path, model_folder: Path, converted_dir: Path | None = None,

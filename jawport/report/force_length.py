@@ -13,6 +13,8 @@ import numpy as np
 from jawport.report.context import ReportContext
 
 TITLE = "Force-length curves: Peck vs Millard"
+DESCRIPTION = ("How far the Millard curves of both porting methods are from ArtiSynth's Peck curves over each "
+               "muscle's range of lengths.")
 METHODS = ("thesis_workflow", "fit")
 
 

@@ -21,6 +21,8 @@ from jawport.report.context import ReportContext
 from jawport.report.guard import Unavailable, failure, guarded, is_missing, missing
 
 TITLE = "Forward simulations"
+DESCRIPTION = ("The lower incisor's path in three movements (passive opening, maximal opening, lateral excursion) on "
+               "every engine, beside the thesis.")
 OPENERS = ("ip", "sp", "ad", "gh")
 SIDES = ("l", "r")
 # Seed thesis ch. 6 (Results): passive opening of its OpenSim port.
@@ -248,6 +250,9 @@ def compute(context: ReportContext) -> dict:
 
 
 SCENARIO_NAMES = ("passive_opening", "maximal_opening", "lateral_excursion")
+# Fewer curves per axis: the ports against the original model, then the engines of one port against each other.
+PLOT_GROUPS = (("ports vs the replica", ("dart_replica", "opensim_port", "opensim_fit_port")),
+               ("one port, three engines", ("opensim_port", "dart_port", "fmu")))
 
 
 def gape_rows(data: dict) -> list[tuple]:
@@ -316,11 +321,15 @@ def plots(data: dict) -> list:
         if not runs:
             continue
         panels = []
-        for axis, label in ((1, "vertical (up) [mm]"), (0, "anterior [mm]"), (2, "right [mm]")):
-            series = tuple(Series(engine, run["times_s"], np.asarray(run["incisor_mm"])[:, axis], styles[engine])
-                           for engine, run in runs.items())
-            references = tuple((ref, -value) for ref, value in figures["thesis_gape_mm"].items()) if axis == 1 else ()
-            panels.append(Panel(f"incisor {label.split(' ')[0]}", series, "time [s]", label, references))
+        for group, engines in PLOT_GROUPS:
+            for axis, label in ((1, "vertical (up) [mm]"), (0, "anterior [mm]"), (2, "right [mm]")):
+                series = tuple(Series(engine, runs[engine]["times_s"], np.asarray(runs[engine]["incisor_mm"])[:, axis],
+                                      styles[engine]) for engine in engines if engine in runs)
+                references = tuple((ref, -value) for ref, value in figures["thesis_gape_mm"].items()) \
+                    if axis == 1 else ()
+                if series:
+                    panels.append(Panel(f"incisor {label.split(' ')[0]}: {group}", series, "time [s]", label,
+                                        references, legend=True))
         found.append(panel_plot(f"plot-forward-{name.replace('_', '-')}", f"Incisor trajectory: {name.replace('_', ' ')}",
                                 panels, columns=3, panel_width_in=4.0))
     return found

@@ -16,6 +16,8 @@ from jawport.report.context import ReportContext
 from jawport.report.guard import guarded, is_missing
 
 TITLE = "Inverse studies"
+DESCRIPTION = ("The inverse-dynamics QP on the thesis's studies: the toy (ch. 3), sleep bruxism (ch. 4) and the "
+               "lateral pterygoid compartments (ch. 5).")
 # Seed thesis ch. 3 (toy results) and ch. 4 (bruxism results), as reported there.
 THESIS_TOY = MappingProxyType({
     "muscle3_activation": 0.96, "muscle6_activation": 0.781, "reaction_force_n": 50.0, "movement_m": 0.5})
@@ -32,6 +34,7 @@ RELATIVE_ACTIVE = 0.1
 INITIAL_GROUP = ("ripsm", "rspm")
 FINE_GROUP = ("ripim", "ripsl")
 PLOT_POINTS = 200
+ACTIVATIONS_PER_PANEL = 6
 
 
 def run_recorded(scenario) -> tuple[object, list[str]]:
@@ -176,15 +179,21 @@ def _force_panel(title: str, study_series: dict, references=()):
     goals = study_series.get("force_goals_n", {})
     series = [Series(n, times, f) for n, f in study_series["constraint_forces_n"].items() if n in goals or not goals]
     series += [Series(f"{n} goal", times, g, "k:") for n, g in goals.items()]
-    return Panel(title, tuple(series), "time [s]", "force [N]", references)
+    return Panel(title, tuple(series), "time [s]", "force [N]", references, legend=True)
 
 
 def _activation_panel(title: str, study_series: dict):
+    """The activations of at most ACTIVATIONS_PER_PANEL muscles, the most activated ones, each in the legend."""
     from jawport.report.plotting import Panel, Series
 
     times = study_series["times_s"]
-    return Panel(title, tuple(Series(n, times, a) for n, a in study_series["activations"].items()),
-                 "time [s]", "activation")
+    activations = study_series["activations"]
+    shown = sorted(activations, key=lambda n: -float(np.max(activations[n])))[:ACTIVATIONS_PER_PANEL]
+    shown = [n for n in activations if n in shown]
+    if len(activations) > len(shown):
+        title = f"{title} ({len(shown)} most active of {len(activations)})"
+    return Panel(title, tuple(Series(n, times, activations[n]) for n in shown), "time [s]", "activation",
+                 legend=True)
 
 
 def plots(data: dict) -> list:

@@ -13,6 +13,8 @@ from jawport.report.context import ReportContext
 from jawport.report.guard import guarded, is_missing
 
 TITLE = "Muscle lengths and moment arms over the opening range"
+DESCRIPTION = ("Muscle lengths and moment arms over the opening range as OpenSim and DART compute them on the ported "
+               "models, against the neutral model.")
 ENGINES = ("opensim", "dart")
 DART_STEP_RAD = 1e-6
 

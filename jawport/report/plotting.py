@@ -26,6 +26,7 @@ class Panel:
     references: tuple[tuple[str, float], ...] = ()
     x_ticks: tuple[str, ...] = ()
     log_y: bool = False
+    legend: bool = False  # a legend in the panel (its series differ from the figure's other panels)
 
 
 @dataclass(frozen=True)
@@ -51,15 +52,45 @@ def panel_plot(plot_id: str, title: str, panels: Sequence[Panel], columns: int =
     for axis in axes[len(panels):]:
         axis.set_visible(False)
     handles, labels = axes[0].get_legend_handles_labels()
-    if handles:
+    if handles and not panels[0].legend:
         figure.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 5), fontsize=8)
     figure.suptitle(title, fontsize=10)
     return Plot(plot_id, title, _png_base64(figure))
 
 
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+LINE_STYLES = ("-", "--", ":", "-.")
+MARKERS = ("o", "s", "^", "v", "D", "x", "+", "*")
+MARKS_PER_CURVE = 8
+MARKER_CODES = frozenset("o.,sv^<>Dd*xX+pPh")
+
+
+def series_style(series: Series, index: int, count: int, points: int) -> dict:
+    """Matplotlib keywords that tell ``series`` apart from the others of its panel, even where they coincide:
+    the first curve wide and light, the others thinner on top, each with its own marker placed between
+    the other curves' markers; the series' own colour and line style when it gives them."""
+    line = next((d for d in ("--", "-.", ":", "-") if d in series.style), None)
+    rest = series.style.replace(line, "", 1) if line else series.style
+    colour = next((c for c in rest if c in "bgrcmyk"), None)
+    marker = next((m for m in rest if m in MARKER_CODES), None)
+    keywords = {"color": colour or PALETTE[index % len(PALETTE)],
+                "linestyle": line or ("" if marker else LINE_STYLES[(index // len(PALETTE)) % len(LINE_STYLES)])}
+    if marker:
+        return {**keywords, "marker": marker, "markersize": 5}
+    if count == 1:
+        return {**keywords, "linewidth": 1.4}
+    step = max(points // MARKS_PER_CURVE, count)
+    keywords.update(marker=MARKERS[index % len(MARKERS)], markersize=4, markevery=(index * step // count, step),
+                    markerfacecolor="none")
+    if index == 0:
+        return {**keywords, "linewidth": 3.0, "alpha": 0.45}
+    return {**keywords, "linewidth": 1.2}
+
+
 def _draw_panel(axis, panel: Panel) -> None:
-    for series in panel.series:
-        axis.plot(list(series.x), list(series.y), series.style, label=series.label, linewidth=1.2)
+    for index, series in enumerate(panel.series):
+        x, y = list(series.x), list(series.y)
+        axis.plot(x, y, label=series.label, **series_style(series, index, len(panel.series), len(x)))
     for label, value in panel.references:
         axis.axhline(value, color="grey", linestyle=":", linewidth=1.0)
         axis.annotate(label, (0.01, value), xycoords=("axes fraction", "data"), fontsize=7, color="grey")
@@ -72,6 +103,8 @@ def _draw_panel(axis, panel: Panel) -> None:
     axis.set_ylabel(panel.y_label, fontsize=8)
     axis.tick_params(labelsize=7)
     axis.grid(True, linewidth=0.3)
+    if panel.legend:
+        axis.legend(fontsize=6, ncols=2, loc="best")
 
 
 def _png_base64(figure) -> str:

@@ -14,6 +14,8 @@ import numpy as np
 from jawport.report.context import ReportContext
 
 TITLE = "Passive stiffness under an incisor load"
+DESCRIPTION = ("How the OpenSim ports and the DART replica give way under a 5 N downward incisor load: the passive "
+               "stiffness of the muscles.")
 FIT_TARGET_RMSE_MM = 2.0
 
 

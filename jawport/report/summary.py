@@ -9,6 +9,8 @@ from jawport.report.context import CONVERSION_OUTPUTS, CONVERTED_MANIFEST, Repor
 from jawport.report.guard import guarded, missing
 
 TITLE = "Model summary"
+DESCRIPTION = ("What the report was built from: the bodies, muscles and joints of the model, the tool versions, the "
+               "input files and the conversion manifest.")
 TOOLS = ("jawport", "opensim", "dartpy", "numpy", "fmpy", "cvxpy")
 
 

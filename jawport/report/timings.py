@@ -15,6 +15,8 @@ from jawport.report.context import ReportContext
 from jawport.report.guard import guarded, is_missing
 
 TITLE = "Timings"
+DESCRIPTION = ("Wall times of the conversion steps and of the same passive opening on each engine, measured in this "
+               "run.")
 
 
 def timed(call, *args) -> dict:

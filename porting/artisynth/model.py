@@ -29,6 +29,7 @@ from jawport.models.types import (
     Vec3,
 )
 from jawport.porting.artisynth import readers
+from jawport.text_lines import last_line
 
 PECK_COLUMNS = ("abbrev", "max_force", "opt_length", "max_length", "tendon_ratio",
                 "passive_fraction", "damping")
@@ -85,6 +86,8 @@ def read_artisynth_model(folder: Path, body_list: Path | None = None, name: str 
     for abbrev, list_line in listed:
         row = info[abbrev]
         landmark_file = files.folder / f"l{abbrev}.landmarkAscii"
+        if not landmark_file.is_file():
+            raise list_line.error(f"muscle {abbrev!r} has no landmark file {landmark_file.name} in {files.folder}")
         used.append(landmark_file)
         muscles.extend(_paired_muscles(row, landmark_file, peck, pennation, list_line))
     markers = _fixed_markers(files.folder, bodies, used)
@@ -126,7 +129,7 @@ def _listed_abbrevs(path: Path, info: dict[str, readers.MuscleInfoRow]):
         seen[abbrev] = line.number
         listed.append((abbrev, line))
     if not listed:
-        raise ConversionError("expected at least one muscle, found none", path)
+        raise ConversionError("expected at least one muscle, found none", path, last_line(path))
     return listed
 
 
@@ -147,7 +150,7 @@ def _read_bodies(path: Path, mesh_folder: Path, names: dict, used: list[Path]) -
         if name not in rows:
             listed = f"{path.name} lists {', '.join(rows)}"
             if user is None:
-                raise ConversionError(f"no body {name!r}: {listed}", path)
+                raise ConversionError(f"no body {name!r}: {listed}", path, last_line(path))
             raise user.line.error(f"muscle {user.abbrev!r} names unknown body {name!r} ({listed})")
         row = rows[name]
         mesh_path = mesh_folder / row.mesh_file
@@ -352,3 +355,13 @@ def _reader_notes(info, listed) -> tuple[str, ...]:
 
 def _source_file(path: Path) -> SourceFile:
     return SourceFile(path, hashlib.sha256(Path(path).read_bytes()).hexdigest())
+
+
+def read_peck_table(path: Path) -> dict[str, PeckParameters]:
+    """``peck_muscles.csv`` checked row by row, as :func:`read_artisynth_model` reads it (abbrev -> parameters)."""
+    return _peck_by_abbrev(Path(path))
+
+
+def read_pennation_table(path: Path) -> dict[str, float]:
+    """``pennation.csv`` checked row by row, as :func:`read_artisynth_model` reads it (abbrev -> degrees)."""
+    return _pennation_by_abbrev(Path(path))

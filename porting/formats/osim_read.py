@@ -28,6 +28,7 @@ from pathlib import Path
 from lxml import etree
 
 from jawport.errors import ConversionError
+from jawport.text_lines import read_xml
 
 NUMERIC_PROPERTIES = frozenset({
     "activation_time_constant", "axis", "coefficients", "deactivation_time_constant", "default_activation",
@@ -65,7 +66,7 @@ class OsimOutline:
 def read_osim_outline(path: Path) -> OsimOutline:
     """Check an ``.osim`` (see the module docstring) and return its outline."""
     path = Path(path)
-    model = _model_element(path, _parse(path))
+    model = _model_element(path, read_xml(path))
     for element in model.iter(etree.Element):
         _check_property(path, element)
     coordinates = _named(path, model, "Coordinate")
@@ -78,22 +79,6 @@ def read_osim_outline(path: Path) -> OsimOutline:
     ordered = [e.get("name") for e in model.iter(*MUSCLE_TAGS)]
     return OsimOutline(path, model.get("name") or "", _named(path, model, "Body"), coordinates,
                        tuple(n for n in ordered if n in muscles), _named(path, model, "Marker"))
-
-
-def _parse(path: Path):
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
-    try:
-        return etree.parse(str(path), parser).getroot()
-    except etree.XMLSyntaxError as error:
-        line = error.lineno if error.lineno and error.lineno > 0 else 1
-        raise ConversionError(f"not well-formed XML ({_message(error)})", path, line) from None
-    except OSError as error:
-        raise ConversionError(f"cannot read file ({error})", path) from None
-
-
-def _message(error: etree.XMLSyntaxError) -> str:
-    text = error.msg if getattr(error, "msg", None) else str(error)
-    return " ".join(text.split())
 
 
 def _model_element(path: Path, root):

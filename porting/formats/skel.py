@@ -13,17 +13,22 @@ phantom bodies in front of it (:mod:`jawport.porting.formats.skel_saloon`).
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from lxml import etree
 
-from jawport.errors import ConversionError
+from jawport.errors import ConversionError, ModelError
 from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.ported import MillardParameters, PortedModel
+from jawport.models.types import JAW_BODY
 from jawport.porting.formats.skel_saloon import add_saloon_to_skel, read_saloon_element
 from jawport.porting.port_spec import PortSpec, SkelBody, SkelMarker, SkelMuscle, port_spec
 from jawport.staging import write_bytes_atomically
+from jawport.text_lines import read_xml
 
 PLANAR_DOF_NAMES = ("tmj_x", "tmj_y", "tmj_rz")
 SKEL_FORMAT_VERSION = "1"
@@ -129,13 +134,58 @@ def write_skel(spec_or_ported: PortSpec | PortedModel, path: Path) -> Path:
 # ---------------------------------------------------------------- reading back
 
 
-def _floats(element, attribute: str, path: Path) -> tuple[float, ...]:
+# What a reader step may raise on content it did not expect; it becomes a ConversionError at the element.
+CONTENT_ERRORS = (ValueError, TypeError, AttributeError, KeyError, IndexError, ArithmeticError, ModelError)
+
+
+@contextmanager
+def _reading(element, path: Path) -> Iterator[None]:
+    """Turn an unexpected content error while reading ``element`` into a ConversionError at its line."""
+    try:
+        yield
+    except ConversionError:
+        raise
+    except CONTENT_ERRORS as error:
+        detail = " ".join(str(error).split()) or type(error).__name__
+        raise ConversionError(f"<{element.tag}> cannot be read ({detail})", path, element.sourceline) from None
+
+
+def _floats(element, attribute: str, path: Path, count: int | None = None) -> tuple[float, ...]:
     text = element.get(attribute)
     try:
-        return tuple(float(v) for v in text.split())
+        values = tuple(float(v) for v in text.split())
     except (AttributeError, ValueError):
         raise ConversionError(f"<{element.tag}> needs numeric attribute {attribute!r}, found {text!r}",
                               path, element.sourceline) from None
+    if not all(math.isfinite(v) for v in values):
+        raise ConversionError(f"<{element.tag}> attribute {attribute!r} must hold finite numbers, found {text!r}",
+                              path, element.sourceline)
+    if count is not None and len(values) != count:
+        raise ConversionError(f"<{element.tag}> attribute {attribute!r} needs {count} number(s), found {len(values)}",
+                              path, element.sourceline)
+    return values
+
+
+def _text_floats(element, tag: str, path: Path, count: int) -> tuple[float, ...]:
+    """The numbers of the child element ``tag`` (``count`` of them, finite)."""
+    child = _child(element, tag, path)
+    text = child.text or ""
+    try:
+        values = tuple(float(v) for v in text.split())
+    except ValueError:
+        raise ConversionError(f"<{tag}> must hold numbers, found {text.strip()[:40]!r}", path,
+                              child.sourceline) from None
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise ConversionError(f"<{tag}> must hold {count} finite number(s), found {text.strip()[:40]!r}", path,
+                              child.sourceline)
+    return values
+
+
+def _name(element, path: Path, attribute: str = "name") -> str:
+    value = element.get(attribute)
+    if not value:
+        raise ConversionError(f"<{element.tag}> needs a {attribute!r} attribute", path, element.sourceline)
+    return value
 
 
 def _record(cls, element, path: Path):
@@ -145,8 +195,9 @@ def _record(cls, element, path: Path):
     for field in dataclasses.fields(cls):
         if element.get(field.name) is None and field.default is None:
             continue
-        (values[field.name],) = _floats(element, field.name, path)
-    return cls(**values)
+        (values[field.name],) = _floats(element, field.name, path, count=1)
+    with _reading(element, path):
+        return cls(**values)
 
 
 def _child(element, tag: str, path: Path):
@@ -158,69 +209,102 @@ def _child(element, tag: str, path: Path):
 
 def _read_tmj(extension, path: Path) -> TwoDofTmj:
     tmj = _child(extension, "tmj", path)
-    return TwoDofTmj(
-        centre_mm=_floats(tmj, "centre_mm", path),
-        jaw_damping=_read_jaw_damping(_child(extension, "jaw_damping", path), path),
-        path=_record(CubicPath, _child(extension, "path", path), path),
-        opening_range_rad=_floats(tmj, "opening_range_rad", path),
-        protrusion_range_mm=_floats(tmj, "protrusion_range_mm", path),
-        opening_law=_record(CoordinateForceLaw, _child(extension, "opening_law", path), path),
-        protrusion_law=_record(CoordinateForceLaw, _child(extension, "protrusion_law", path), path),
-    )
+    with _reading(tmj, path):
+        return TwoDofTmj(
+            centre_mm=_floats(tmj, "centre_mm", path, count=3),
+            jaw_damping=_read_jaw_damping(_child(extension, "jaw_damping", path), path),
+            path=_record(CubicPath, _child(extension, "path", path), path),
+            opening_range_rad=_floats(tmj, "opening_range_rad", path, count=2),
+            protrusion_range_mm=_floats(tmj, "protrusion_range_mm", path, count=2),
+            opening_law=_record(CoordinateForceLaw, _child(extension, "opening_law", path), path),
+            protrusion_law=_record(CoordinateForceLaw, _child(extension, "protrusion_law", path), path),
+        )
 
 
 def _read_jaw_damping(element, path: Path) -> JawDamping:
-    point = _floats(element, "point_mm", path)
-    if len(point) != 3:
-        raise ConversionError(f"<jaw_damping> point_mm needs 3 numbers, found {len(point)}", path, element.sourceline)
-    (translational,) = _floats(element, "translational_n_s_per_m", path)
-    (rotational,) = _floats(element, "rotational_n_m_s_per_rad", path)
-    return JawDamping(point, translational, rotational)
+    point = _floats(element, "point_mm", path, count=3)
+    (translational,) = _floats(element, "translational_n_s_per_m", path, count=1)
+    (rotational,) = _floats(element, "rotational_n_m_s_per_rad", path, count=1)
+    with _reading(element, path):
+        return JawDamping(point, translational, rotational)
 
 
 def _read_body(skeleton, element, path: Path) -> SkelBody:
-    name = element.get("name")
+    name = _name(element, path)
     joint = next((j for j in skeleton.iter("joint") if j.findtext("child") == name), None)
     if joint is None:
         raise ConversionError(f"body {name!r} has no joint", path, element.sourceline)
     inertia = _child(element, "inertia", path)
     moment = _child(inertia, "moment_of_inertia", path)
-    ixx, iyy, izz, ixy, ixz, iyz = (float(moment.findtext(t)) for t in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"))
+    ixx, iyy, izz, ixy, ixz, iyz = (_text_floats(moment, t, path, 1)[0] for t in ("ixx", "iyy", "izz", "ixy", "ixz",
+                                                                                  "iyz"))
     matrix = ((ixx, ixy, ixz), (ixy, iyy, iyz), (ixz, iyz, izz))
-    origin = _tuple3(joint.findtext("transformation", "0 0 0 0 0 0").split()[:3])
-    return SkelBody(name, float(inertia.findtext("mass")), _tuple3(inertia.findtext("offset").split()),
-                    matrix, joint.findtext("parent"), joint.get("name"), joint.get("type"), origin)
+    transformation = joint.find("transformation")
+    origin = _text_floats(joint, "transformation", path, 6)[:3] if transformation is not None else (0.0, 0.0, 0.0)
+    (mass,) = _text_floats(inertia, "mass", path, 1)
+    with _reading(element, path):
+        return SkelBody(name, mass, _text_floats(inertia, "offset", path, 3), matrix,
+                        _joint_text(joint, "parent", path), _name(joint, path), _name(joint, path, "type"), origin)
+
+
+def _joint_text(joint, tag: str, path: Path) -> str:
+    text = (_child(joint, tag, path).text or "").strip()
+    if not text:
+        raise ConversionError(f"<{tag}> of joint {joint.get('name')!r} names no body", path, joint.sourceline)
+    return text
 
 
 def _read_muscle(element, path: Path) -> SkelMuscle:
-    return SkelMuscle(element.get("name"), element.get("fixed_body"),
-                      _floats(element, "fixed_point_m", path), _floats(element, "jaw_point_m", path),
-                      _record(MillardParameters, element.find("millard"), path))
+    with _reading(element, path):
+        return SkelMuscle(_name(element, path), _name(element, path, "fixed_body"),
+                          _floats(element, "fixed_point_m", path, count=3),
+                          _floats(element, "jaw_point_m", path, count=3),
+                          _record(MillardParameters, _child(element, "millard", path), path))
+
+
+def _read_marker(body, element, path: Path) -> SkelMarker:
+    return SkelMarker(_name(element, path), _name(body, path), _text_floats(element, "offset", path, 3))
 
 
 def read_port_spec(path: Path) -> PortSpec:
-    """Read a ``.skel`` written by :func:`write_skel` back into its description."""
+    """Read a ``.skel`` written by :func:`write_skel` back into its description.
+
+    Whatever it cannot use (not well-formed XML, a missing element or attribute, a number that
+    is not finite, a muscle or marker on an unknown body) is a ConversionError at its line.
+    """
     path = Path(path)
-    try:
-        root = etree.parse(str(path)).getroot()
-    except (OSError, etree.XMLSyntaxError) as error:
-        raise ConversionError(f"cannot read SKEL file: {error}", path) from None
+    root = read_xml(path)
     world, extension = root.find("world"), root.find("jawport")
     if root.tag != "skel" or world is None or extension is None:
         raise ConversionError("not a jawport .skel (needs <skel> with <world> and <jawport>)", path, root.sourceline)
     skeleton = _child(world, "skeleton", path)
     bodies = tuple(b for b in (_read_body(skeleton, e, path) for e in skeleton.iter("body"))
                    if b.joint_type in MODEL_JOINTS)
-    markers = tuple(SkelMarker(m.get("name"), b.get("name"), _tuple3(m.findtext("offset").split()))
-                    for b in skeleton.iter("body") for m in b.iter("marker"))
+    markers = tuple(_read_marker(b, m, path) for b in skeleton.iter("body") for m in b.iter("marker"))
     muscles = tuple(_read_muscle(m, path) for m in extension.iter("muscle"))
-    gravity = _tuple3(_child(world, "physics", path).findtext("gravity").split())
+    gravity = _text_floats(_child(world, "physics", path), "gravity", path, 3)
     tmj = _read_tmj(extension, path)
     saloon = extension.find("saloon")
     if saloon is not None:
-        tmj = read_saloon_element(saloon, tmj, path)
-    return PortSpec(skeleton.get("name"), bodies, markers, muscles, tmj, gravity)
+        with _reading(saloon, path):
+            tmj = read_saloon_element(saloon, tmj, path)
+    _check_references(path, skeleton, extension, bodies, muscles)
+    return PortSpec(_name(skeleton, path), bodies, markers, muscles, tmj, gravity)
 
 
-def _tuple3(values) -> tuple[float, float, float]:
-    return tuple(float(v) for v in values)
+def _check_references(path: Path, skeleton, extension, bodies, muscles) -> None:
+    """A jaw on a planar joint, muscles on known fixed bodies, no name twice."""
+    names = [b.name for b in bodies]
+    if JAW_BODY not in names or next(b for b in bodies if b.name == JAW_BODY).joint_type != "planar":
+        raise ConversionError(f"expected a body {JAW_BODY!r} on a planar joint", path, skeleton.sourceline)
+    for kind, elements in (("body", skeleton.iter("body")), ("marker", skeleton.iter("marker")),
+                           ("muscle", extension.iter("muscle"))):
+        seen: set[str] = set()
+        for element in elements:
+            if element.get("name") in seen:
+                raise ConversionError(f"a second {kind} named {element.get('name')!r}", path, element.sourceline)
+            seen.add(element.get("name"))
+    for element, muscle in zip(extension.iter("muscle"), muscles):
+        if muscle.fixed_body not in names or muscle.fixed_body == JAW_BODY:
+            raise ConversionError(f"muscle {muscle.name!r} names the fixed body {muscle.fixed_body!r}, which is not "
+                                  f"one of {', '.join(n for n in names if n != JAW_BODY)}", path, element.sourceline)
