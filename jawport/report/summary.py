@@ -138,8 +138,14 @@ def _triple(values) -> str:
 
 
 def _compact(value) -> str:
+    """A manifest entry on one line: file lists by their paths (the hashes are in the input-files table)."""
+    if isinstance(value, list) and value and all(isinstance(v, dict) and "sha256" in v for v in value):
+        value = f"{len(value)} files: " + ", ".join(str(v.get("path", "?")) for v in value)
     text = value if isinstance(value, str) else json.dumps(value)
-    return text if len(text) <= 600 else text[:600] + " ..."
+    if len(text) <= 600:
+        return text
+    cut = text.rfind(" ", 0, 600)
+    return text[:cut if cut > 0 else 600] + " ..."
 
 
 def plots(data: dict) -> list:
