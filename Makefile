@@ -7,10 +7,11 @@ OUT ?= out
 
 .PHONY: run test test-slow fuzz results-table clean
 
-$(VENV)/.installed: pyproject.toml
+# The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
+$(VENV)/.installed: pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	PYTHONWARNINGS="ignore:Editable installation" $(PY) -m pip install --quiet -e '.[test]'
+	PYTHONWARNINGS=ignore::UserWarning $(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
 run: $(VENV)/.installed
