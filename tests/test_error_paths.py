@@ -36,6 +36,7 @@ from jawport.errors import (
 )
 from jawport.models.shipped import hannam2008_folder
 
+ARM26 = hannam2008_folder().parent / "arm26"
 SIMULATE = ["simulate", "{model}", "--engine", "dart", "--duration", "0.01"]
 CASES = {
     # an existing file where the output goes
@@ -78,6 +79,16 @@ CASES = {
     "fmu without an action": (["fmu"], EXIT_INPUT, "required: ACTION"),
     "simulate without --engine": (["simulate", "{model}", "--duration", "1", "-o", "{out}"], EXIT_INPUT,
                                   "required: --engine"),
+    "inverse with neither a study nor --model": (["inverse", "-o", "{out}"], EXIT_INPUT, "expected a study"),
+    "inverse --model a missing file": (["inverse", "--model", "{out}-absent.osim", "--track", "{motion}", "-o", "{out}"],
+                                       EXIT_INPUT, "file not found (expected an OpenSim .osim model)"),
+    "inverse --track a motion with a nan": (["inverse", "--model", "{arm26}", "--track", "{badmotion}", "-o", "{out}"],
+                                            EXIT_INPUT, "bad.mot:5: column 'r_shoulder_elev': expected a finite"),
+    "inverse --reaction-force on no constraint": (["inverse", "--model", "{arm26}", "--track", "{motion}",
+                                                   "--reaction-force", "nosuch=3", "-o", "{out}"], EXIT_INPUT,
+                                                  "has no constraint named 'nosuch'"),
+    "inverse --model -o an existing file": (["inverse", "--model", "{arm26}", "--track", "{motion}", "-o", "{file}"],
+                                            EXIT_OUTPUT, "exists and is not a folder"),
     # broken inputs, refused with their file and line
     "convert without jawFixedMarkers.landmarkAscii": (["convert", "{bad}", "-o", "{out}"], EXIT_INPUT,
                                                       "jawFixedMarkers.landmarkAscii: file not found"),
@@ -167,8 +178,12 @@ def test_error_path_is_one_line_with_its_exit_code_and_leaves_nothing(case, tmp_
     work.mkdir()
     (work / "existing.txt").write_text("keep me\n")
     (work / "existing-folder").mkdir()
+    bad_motion = tmp_path / "bad.mot"
+    bad_motion.write_text("arm\nendheader\ntime\tr_shoulder_elev\tr_elbow_flex\n0 1 2\n0.1 nan 2\n")
     values = {"out": str(work / "out"), "file": str(work / "existing.txt"), "folder": str(work / "existing-folder"),
-              "locked": str(locked), "model": str(converted_folder), "bad": str(broken_model(tmp_path, case))}
+              "locked": str(locked), "model": str(converted_folder), "bad": str(broken_model(tmp_path, case)),
+              "arm26": str(ARM26 / "arm26.osim"), "motion": str(ARM26 / "arm26_InverseKinematics.mot"),
+              "badmotion": str(bad_motion)}
     before = snapshot(work)
     assert run_main([a.format(**values) for a in arguments]) == code
     assert_one_line(capsys.readouterr().err, fragment)

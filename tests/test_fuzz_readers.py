@@ -304,6 +304,15 @@ def test_the_seeds_are_valid_files(fuzz_folder, written_models):
     for data in storage_seeds():
         (fuzz_folder / "seed.sto").write_bytes(data)
         assert read_storage(fuzz_folder / "seed.sto")[0].size in (3, 5)
+    from jawport.inverse.opensim.motion import read_motion
+    from jawport.porting.artisynth.numeric_probe import read_numeric_probe
+
+    for data in numeric_probe_seeds():
+        (fuzz_folder / "seed-probe.txt").write_bytes(data)
+        assert read_numeric_probe(fuzz_folder / "seed-probe.txt").values.shape[0] >= 2
+    for data in motion_seeds():
+        (fuzz_folder / "seed.mot").write_bytes(data)
+        assert read_motion(fuzz_folder / "seed.mot").times_s.size >= 5
     for data in written_models["skel"]:
         (fuzz_folder / "seed.skel").write_bytes(data)
         assert len(read_port_spec(fuzz_folder / "seed.skel").muscles) == 24
@@ -312,8 +321,52 @@ def test_the_seeds_are_valid_files(fuzz_folder, written_models):
         assert len(read_osim_outline(fuzz_folder / "seed.osim").muscles) == 24
 
 
+# ---------------------------------------------------------------- ArtiSynth probes and OpenSim motions
+
+
+RECORDINGS = MODEL.parent / "artisynth_recordings"
+
+
+def _head(path: Path, lines: int) -> bytes:
+    return ("\n".join(path.read_text().splitlines()[:lines]) + "\n").encode()
+
+
+def numeric_probe_seeds() -> tuple[bytes, ...]:
+    inverse = RECORDINGS / "inverse"
+    return (_head(inverse / "target_positions.txt", 8), _head(inverse / "computed_excitations.txt", 8),
+            _head(inverse / "tracked_positions.txt", 8), b"0 1000000000 1.0\nStep 2 explicit\n0 1 2\n0.5 3 4\n")
+
+
+@FUZZ
+@given(data=mutated(numeric_probe_seeds()))
+def test_artisynth_numeric_probe_files(data, tally, fuzz_folder):
+    from jawport.porting.artisynth.numeric_probe import read_numeric_probe
+
+    def read_and_evaluate(path):
+        probe = read_numeric_probe(path)
+        probe(probe.start_s), probe(0.5 * (probe.start_s + probe.stop_s))
+
+    read_or_refuse("numeric_probe", tally, read_and_evaluate, fuzz_folder / "probe.txt", data)
+
+
+def motion_seeds() -> tuple[bytes, ...]:
+    from jawport.porting.formats.storage import storage_text
+
+    times = np.linspace(0.0, 0.07, 8)
+    jaw = storage_text("jaw_motion", times, {"tmj_opening": 10 * times, "tmj_protrusion": times}, in_degrees=True)
+    return _head(MODEL.parent / "arm26" / "arm26_InverseKinematics.mot", 22), jaw.encode()
+
+
+@FUZZ
+@given(data=mutated(motion_seeds()))
+def test_opensim_motion_files(data, tally, fuzz_folder):
+    from jawport.inverse.opensim.motion import read_motion
+
+    read_or_refuse("motion", tally, read_motion, fuzz_folder / "motion.mot", data)
+
+
 def test_every_reader_ran_its_cases(tally):
     """Runs last in this module: each reader saw the configured number of cases (or more, when shrinking)."""
-    if len(tally) < 12:
+    if len(tally) < 14:
         pytest.skip("a selection of the fuzz tests ran")
     assert all(counts["cases"] >= EXAMPLES for counts in tally.values()), tally

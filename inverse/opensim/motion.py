@@ -21,6 +21,7 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.inverse.opensim.session import opensim_module
+from jawport.text_lines import read_lines
 
 DEFAULT_LOWPASS_HZ = 6.0
 MIN_ROWS = 6
@@ -65,15 +66,13 @@ class CoordinateTrajectory:
 def read_motion(path: Path) -> MotionFile:
     """A motion file's labels and numbers; ConversionError naming the file and line otherwise."""
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except FileNotFoundError:
-        raise ConversionError("file not found (expected an OpenSim .mot or .sto motion)", path) from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ConversionError(f"cannot read the file ({error})", path) from None
+    if not path.exists():
+        raise ConversionError("file not found (expected an OpenSim .mot or .sto motion)", path)
+    lines = read_lines(path)
     end = next((k for k, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
     if end is None or end + 1 >= len(lines):
-        raise ConversionError("expected a header ending in 'endheader' and a line of column labels", path)
+        raise ConversionError("expected a header ending in 'endheader' and a line of column labels", path,
+                              max(len(lines), 1))
     labels = tuple(lines[end + 1].split())
     if not labels or labels[0] != "time":
         raise ConversionError(f"expected the first column label to be 'time', found {labels[:1]}", path, end + 2)
@@ -105,7 +104,8 @@ def _rows(path: Path, lines: list[str], first: int, labels: tuple[str, ...]):
         times.append(values[0])
         rows.append(values[1:])
     if len(times) < MIN_ROWS:
-        raise ConversionError(f"expected at least {MIN_ROWS} rows of data, found {len(times)}", path)
+        raise ConversionError(f"expected at least {MIN_ROWS} rows of data, found {len(times)}", path,
+                              max(len(lines), 1))
     return np.array(times), np.array(rows).reshape(len(times), len(labels) - 1)
 
 

@@ -8,6 +8,7 @@ every time it is loaded or copied; those loads run at error level (:func:`loadin
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
@@ -15,6 +16,7 @@ from pathlib import Path
 from jawport.errors import ModelError
 
 LOG_LEVEL = "Warn"
+LOG_LEVEL_VARIABLE = "JAWPORT_OPENSIM_LOG"  # jawport --verbose sets it to info
 LOAD_LOG_LEVEL = "Error"
 
 
@@ -22,9 +24,14 @@ def opensim_module():
     """The ``opensim`` module with its logger at warnings and no ``opensim.log`` file sink."""
     import opensim
 
-    opensim.Logger.setLevelString(LOG_LEVEL)
+    opensim.Logger.setLevelString(default_level())
     opensim.Logger.removeFileSink()
     return opensim
+
+
+def default_level() -> str:
+    """Warnings, unless ``$JAWPORT_OPENSIM_LOG`` names another level."""
+    return os.environ.get(LOG_LEVEL_VARIABLE, "").strip() or LOG_LEVEL
 
 
 @contextmanager
@@ -35,7 +42,7 @@ def log_level(level: str) -> Iterator[object]:
     try:
         yield opensim
     finally:
-        opensim.Logger.setLevelString(LOG_LEVEL)
+        opensim.Logger.setLevelString(default_level())
 
 
 def loading() -> AbstractContextManager:

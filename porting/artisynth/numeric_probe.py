@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from jawport.errors import ConversionError
-from jawport.text_lines import read_text
+from jawport.text_lines import read_lines
 
 NANOSECONDS = 1e-9
 ORDERS = ("step", "linear", "cubic")
@@ -66,15 +66,19 @@ class NumericProbe:
 
 def read_numeric_probe(path: Path) -> NumericProbe:
     path = Path(path)
-    lines = [(n, line.split()) for n, line in enumerate(read_text(path).splitlines(), start=1)
+    text_lines = read_lines(path)
+    lines = [(n, line.split()) for n, line in enumerate(text_lines, start=1)
              if line.strip() and not line.lstrip().startswith("#")]
     if len(lines) < 3:
-        raise ConversionError("expected 'start stop scale', 'ORDER N explicit' and knot rows", path)
+        raise ConversionError("expected 'start stop scale', 'ORDER N explicit' and knot rows", path,
+                              max(len(text_lines), 1))
     (first, header), (second, layout) = lines[0], lines[1]
     if len(header) != 3:
         raise ConversionError(f"expected 'start stop scale', found {' '.join(header)!r}", path, first)
     start, stop, scale = (_time(path, first, header[0]), _time(path, first, header[1]),
                           _number(path, first, header[2]))
+    if not scale > 0:
+        raise ConversionError(f"expected a positive time scale, found {header[2]!r}", path, first)
     order, width = _layout(path, second, layout)
     rows = [_row(path, number, fields, width) for number, fields in lines[2:]]
     times = np.array([r[0] for r in rows])
@@ -85,8 +89,9 @@ def read_numeric_probe(path: Path) -> NumericProbe:
 
 def _time(path: Path, line: int, token: str) -> float:
     """ArtiSynth's rule: an integer token is nanoseconds, one with a decimal point seconds."""
-    if token.lstrip("+-").isdigit():
-        return int(token) * NANOSECONDS
+    digits = token[1:] if token[:1] in "+-" else token
+    if digits.isascii() and digits.isdigit():
+        return _number(path, line, token) * NANOSECONDS
     return _number(path, line, token)
 
 
@@ -101,7 +106,8 @@ def _number(path: Path, line: int, token: str) -> float:
 
 
 def _layout(path: Path, line: int, fields: list[str]) -> tuple[str, int]:
-    if len(fields) != 3 or fields[0].lower() not in ORDERS or not fields[1].isdigit() or fields[2] != "explicit":
+    if len(fields) != 3 or fields[0].lower() not in ORDERS or not (fields[1].isascii() and fields[1].isdigit()) \
+            or fields[2] != "explicit":
         raise ConversionError(f"expected 'Step|Linear|Cubic N explicit', found {' '.join(fields)!r}", path, line)
     return fields[0].lower(), int(fields[1])
 
