@@ -68,7 +68,7 @@ def _plot(path: Path, times, columns: dict[str, np.ndarray], title: str, ylabel:
 CURVES_PER_AXIS = 8
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
 LINE_STYLES = ("-", "--", ":", "-.")
-GOAL_PREFIX = "goal_"
+FORCE_PREFIXES = ("goal_", "load_")  # force goals and external loads, in N
 
 
 def _styles(names: list[str]) -> dict[str, tuple[str, str, float]]:
@@ -92,12 +92,12 @@ def _paired_style(part: int, kind: int) -> tuple[str, str, float]:
 
 
 def _panels(columns: dict[str, np.ndarray], ylabel: str) -> list[tuple[str, dict[str, np.ndarray]]]:
-    """(axis label, columns) per axis: force goals on their own axis, groups of CURVES_PER_AXIS."""
-    goals = {k: v for k, v in columns.items() if k.startswith(GOAL_PREFIX)}
+    """(axis label, columns) per axis: forces (goals, loads) on their own axis, groups of CURVES_PER_AXIS."""
+    goals = {k: v for k, v in columns.items() if k.startswith(FORCE_PREFIXES)}
     others = {k: v for k, v in columns.items() if k not in goals}
-    main_label = ylabel.split(" / ")[0]
+    main_label = " / ".join(part for part in ylabel.split(" / ") if "[N]" not in part) or ylabel
     panels = []
-    for label, group in ((main_label, others), ("force goal [N]", goals)):
+    for label, group in ((main_label, others), ("force goal / load [N]", goals)):
         names = list(group)
         for start in range(0, len(names), CURVES_PER_AXIS):
             panels.append((label, {n: group[n] for n in names[start:start + CURVES_PER_AXIS]}))

@@ -108,8 +108,8 @@ def test_poses_at_1_5_and_10_n_are_the_initial_pose(force_target, external_force
 def test_handle_command_writes_the_jaw_scenarios_outputs(tmp_path, capsys):
     out = tmp_path / "handle"
     assert main(["inverse", "handle-force-target", "--step", "0.1", "-o", str(out)]) == 0
-    printed = capsys.readouterr().out
-    assert "60 steps written" in printed and "not reached" in printed
+    captured = capsys.readouterr()
+    assert "60 steps written" in captured.out and "not reached" in captured.err  # warnings go to stderr
     for stem in ("activations", "reaction_forces", "tracking"):
         assert (out / f"{stem}.png").is_file()
     times, forces = read_storage(out / "reaction_forces.sto")

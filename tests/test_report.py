@@ -491,7 +491,8 @@ def test_every_section_says_in_one_sentence_what_it_shows(rendered, built):
     sections = {s["id"]: s["what"] for s in rendered.sections}
     for name in built[0]["sections"]:
         sentence = sections[f"section-{name}"]
-        assert sentence.endswith(".") and sentence.count(". ") == 0 and len(sentence) > 30, (name, sentence)
+        assert sentence.endswith(".") and not re.search(r"\.\s+[A-Z]", sentence) and len(sentence) > 30, \
+            (name, sentence)
 
 
 def test_glossary_explains_the_labels_and_the_muscle_abbreviations(rendered, built):

@@ -59,5 +59,5 @@ def run(args: argparse.Namespace) -> int:
     with staged_directory(args.output) as stage:
         write_outputs(result, stage)
     for stem, what in OUTPUTS.items():
-        print(f"{args.output / stem}.sto and .png: {what}, {len(result.times_s)} steps of {args.scenario}")
+        print(f"{args.output / stem}.sto and .png: {what} of {args.scenario}, {len(result.times_s)} steps written")
     return 0

@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import warnings
 from pathlib import Path
 
 from jawport.errors import ModelError
 
 REACTION_FORCE_WEIGHT = 1.0
+OUTPUTS = {"activations": "muscle activations (0-1)", "reaction_forces": "constraint multipliers (N)",
+           "tracking": "tracked and target coordinates (rad, m), force goals and loads (N)"}
 
 
 def add_model_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,11 +54,12 @@ def run_on_opensim(args: argparse.Namespace) -> int:
         result = run_opensim_inverse(scenario, solver=args.solver)
     for warning in caught:
         if issubclass(warning.category, InverseWarning):
-            print(f"jawport: warning: {warning.message}")
+            print(f"jawport: warning: {warning.message}", file=sys.stderr)
     with staged_directory(args.output) as stage:
         write_opensim_outputs(result, stage)
-    print(f"{scenario.name}: {len(result.times_s)} {'frames' if scenario.prescribed else 'steps'} "
-          f"written to {args.output}")
+    rows = f"{len(result.times_s)} {'frames' if scenario.prescribed else 'steps'} written"
+    for stem, what in OUTPUTS.items():
+        print(f"{args.output / stem}.sto and .png: {what} of {scenario.name}, {rows}")
     return 0
 
 

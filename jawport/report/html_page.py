@@ -19,7 +19,7 @@ body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color
 table{border-collapse:collapse;margin:0.6em 0;font-size:0.85em}
 th,td{border:1px solid #bbb;padding:2px 6px;text-align:right;vertical-align:top}
 th{background:#eee}td:first-child,th:first-child{text-align:left}
-td.text{text-align:left}
+td.text{text-align:left}#validation-goals th{text-align:left}
 caption{font-weight:bold;text-align:left;padding:4px 0}
 .what{font-style:italic;color:#333}.timing{color:#777;font-size:0.85em}
 .notice{background:#fff6d6;border:1px solid #e0c860;padding:6px 10px}
