@@ -37,6 +37,20 @@ def model_folder_with(tmp_path: Path, case: str) -> Path:
     return folder
 
 
+@pytest.fixture(scope="session", autouse=True)
+def quiet_opensim():
+    """OpenSim at warnings and without its opensim.log in the working folder, for the test modules that
+    import it directly too."""
+    try:
+        from jawport.porting.engines.opensim import opensim_module
+    except ImportError:
+        return
+    try:
+        opensim_module()
+    except ImportError:
+        pass
+
+
 # The expensive objects (the passive opening of the replica, the two porting methods' ports)
 # are computed once per test run and shared; they are frozen records.
 @pytest.fixture(scope="session")

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +46,7 @@ LOAD_NAME = "marker_load"
 LOAD_HOLD_S = 1.0
 OPENSIM_LOG_VARIABLE = "JAWPORT_OPENSIM_LOG"
 DEFAULT_OPENSIM_LOG = "warn"
+OPENSIM_DEFAULT_LEVEL = "info"
 
 
 @dataclass(frozen=True)
@@ -94,19 +94,20 @@ class ForwardRun:
 
 
 def opensim_module():
-    """The ``opensim`` module, with its logger quiet the first time it is imported.
+    """The ``opensim`` module, its logger quiet: warnings only, on the terminal only.
 
     OpenSim logs every model load and integration at info level, to the terminal and to
-    ``opensim.log`` in the working folder: on first import jawport keeps warnings only
-    (``$JAWPORT_OPENSIM_LOG`` names another level; ``jawport --verbose`` sets it to ``info``),
-    on the terminal only. A caller that wants more sets ``opensim.Logger`` itself afterwards.
+    ``opensim.log`` in the working folder. Every call removes the file sink (whoever imported
+    OpenSim first); the level is set to warnings while it is still OpenSim's default (info) or
+    to what ``$JAWPORT_OPENSIM_LOG`` names (``jawport --verbose`` sets ``info``). A caller that
+    wants another level sets ``opensim.Logger`` itself.
     """
-    first = "opensim" not in sys.modules
     import opensim
 
-    if first:
-        opensim.Logger.removeFileSink()
-        opensim.Logger.setLevelString(os.environ.get(OPENSIM_LOG_VARIABLE, "").strip() or DEFAULT_OPENSIM_LOG)
+    opensim.Logger.removeFileSink()
+    wanted = os.environ.get(OPENSIM_LOG_VARIABLE, "").strip()
+    if wanted or opensim.Logger.getLevelString().lower() == OPENSIM_DEFAULT_LEVEL:
+        opensim.Logger.setLevelString(wanted or DEFAULT_OPENSIM_LOG)
     return opensim
 
 
