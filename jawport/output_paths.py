@@ -7,9 +7,9 @@ A command declares what its ``-o`` names with ``parser.set_defaults(output_kind=
 - ``"file"``: one file; it must not be a folder, and an existing file is replaced only with
   ``--force``.
 
-The nearest existing folder above the output (and the output folder itself when it exists)
-must take a new file: a probe file is created there and removed at once, which is what the
-staged writes of :mod:`jawport.staging` will do.
+The folder the staged writes of :mod:`jawport.staging` will use must take a new file (a probe
+file is created there and removed at once): an existing output folder itself, else the nearest
+existing folder above the output.
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ def check_output(path: Path, kind: str, force: bool = False) -> None:
     if kind not in OUTPUT_KINDS:
         raise ValueError(f"output kind must be one of {OUTPUT_KINDS}, not {kind!r}")
     path = Path(path)
+    if kind == "folder" and path.is_dir():
+        _check_writable(path)  # the staged files are made inside it
+        return
     if kind == "folder":
         _check_folder(path)
     else:
@@ -40,8 +43,6 @@ def _check_folder(path: Path) -> None:
     if path.exists() and not path.is_dir():
         raise OutputError("exists and is not a folder (the output here is a folder); remove it or choose "
                           "another -o", path)
-    if path.is_dir():
-        _check_writable(path)
 
 
 def _check_file(path: Path, force: bool) -> None:

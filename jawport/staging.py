@@ -36,11 +36,16 @@ def _current_umask() -> int:
 def staged_directory(target: Path) -> Iterator[Path]:
     """Yield an empty staging folder; on success move its entries into ``target``.
 
-    On any exception the staging folder is removed and ``target`` is left as it was.
+    On any exception the staging folder is removed and ``target`` is left as it was. The staging
+    folder is made inside ``target`` when it exists (so only the output folder itself must be
+    writable, e.g. ``-o .``), else beside it.
     """
     target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging.", dir=target.parent))
+    if target.is_dir():
+        staging = Path(tempfile.mkdtemp(prefix=".staging.", dir=target))
+    else:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging.", dir=target.parent))
     try:
         yield staging
         target.mkdir(exist_ok=True)
