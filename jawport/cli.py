@@ -41,6 +41,7 @@ COMMAND_MODULES = (
     "jawport.commands.report",
     "jawport.commands.fmu",
     "jawport.commands.inverse",
+    "jawport.commands.artisynth_probe",
 )
 TRACEBACK_VARIABLE = "JAWPORT_TRACEBACK"
 OPENSIM_LOG_VARIABLE = "JAWPORT_OPENSIM_LOG"

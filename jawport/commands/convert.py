@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from jawport.errors import ConversionError
+from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE, convert
@@ -41,6 +42,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--tmj", choices=TMJ_KINDS, default="two-dof",
                         help="TMJ of both engines' models: two-dof (default), saloon (saloon door, pins "
                              "translating forward) or saloon-path (saloon door along the articular path)")
+    parser.add_argument("--artisynth", choices=tuple(CONFIGURATIONS), default=DEFAULT_CONFIGURATION,
+                        help="how ArtiSynth runs the model: jawmodel (JawModel's defaults, the thesis's model; "
+                             "default) or jawdemo (JawDemo's settings: flat two-sided TMJ planes, light damping, "
+                             "the settings of ArtiSynth's recordings)")
     parser.set_defaults(handler=run, output_kind="folder")
     return parser
 
@@ -49,22 +54,23 @@ def run(args: argparse.Namespace) -> int:
     folder = args.model_dir or hannam2008_folder()
     if not Path(folder).is_dir():
         raise ConversionError("expected an ArtiSynth model folder, found no folder", folder)
-    model = read_artisynth_model(folder, args.body_list)
+    model = read_artisynth_model(folder, args.body_list).configured(args.artisynth)
     with progress_bar("passive opening of the ArtiSynth replica (DART)"):
         ported = port(model, args.porting, args.tmj)
     options = {"model_dir": str(folder), "body_list": str(args.body_list or ""), "porting": args.porting,
-               "tmj": args.tmj}
+               "tmj": args.tmj, "artisynth": args.artisynth}
     written = convert(ported, folder, args.output, options)
-    for line in summary_lines(written, len(ported.muscles), ported.tmj.kind):
+    for line in summary_lines(written, len(ported.muscles), f"{ported.tmj.kind} TMJ, ArtiSynth configuration "
+                              f"{model.artisynth.name}"):
         print(line)
     return 0
 
 
-def summary_lines(written, muscle_count: int, tmj_kind: str) -> list[str]:
+def summary_lines(written, muscle_count: int, configuration: str) -> list[str]:
     """One line per output: the path, what it is and what opens it."""
     meshes = sorted((written.folder / "Geometry").glob("*.obj"))
     return [
-        f"{written.osim}: OpenSim model, {muscle_count} muscles, {tmj_kind} TMJ (OpenSim GUI, opensim.Model, "
+        f"{written.osim}: OpenSim model, {muscle_count} muscles, {configuration} (OpenSim GUI, opensim.Model, "
         "jawport simulate --engine opensim)",
         f"{written.skel}: DART skeleton with the muscles and TMJ (jawport simulate --engine dart, jawport fmu build)",
         f"{written.folder / 'Geometry'}: {len(meshes)} OBJ meshes the .osim shows",

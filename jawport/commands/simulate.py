@@ -1,17 +1,30 @@
 """``jawport simulate``: forward simulation of a converted jaw under constant excitations.
 
-    jawport simulate MODEL --engine opensim|dart [--excite MUSCLE=VALUE ...] --duration S -o OUT
+    jawport simulate MODEL --engine opensim|dart|fmu|replica [--stepping artisynth|converged]
+                     [--excite MUSCLE=VALUE ...] --duration S [--external-loads FILE.xml] -o OUT
 
 MODEL is what ``jawport convert`` wrote: its output folder (the engine's model is the one its
 manifest names), or with ``--engine opensim`` an ``.osim`` file, with ``--engine dart`` a
-``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton). DART
-realises the TMJ the conversion chose (two-DOF or saloon door). Muscles not named in
+``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton), with
+``--engine fmu`` an ``.fmu`` of ``jawport fmu build`` (or a folder holding one). DART
+realises the TMJ the conversion chose (two-DOF or saloon door). ``--engine replica`` runs the
+original model instead: the replica of the ArtiSynth configuration the conversion recorded
+(``--artisynth``; MODEL may also be an ArtiSynth model folder, run as ``jawmodel``), stepped as
+ArtiSynth's BackwardEuler steps ``jawdemo`` by default, or step-converged with ``--stepping
+converged`` (the only stepping of ``jawmodel``'s replica). Muscles not named in
 ``--excite`` get excitation 0; VALUE is in [0, 1]. The jaw starts at ICP at rest.
+
+``--external-loads`` applies an OpenSim ExternalLoads file (XML and its .mot/.sto data, e.g.
+what ``jawport artisynth-probe --force-on`` writes): OpenSim adds it as its own
+``ExternalLoads``; the two-DOF DART port applies its forces through DART's Jacobian of the
+jaw; the FMU takes one force on the jaw at a fixed jaw point (inputs ``external_force_*``,
+parameters ``external_force_point_*``). Its data must cover 0 s to the duration.
 
 OUT (a folder, written whole or not at all) receives
 
 - ``markers.sto``: time and the positions (m, x anterior, y up, z right) of ``lowerincisor``,
-  ``ltmj`` and ``rtmj`` as columns ``<marker>_tx``, ``<marker>_ty``, ``<marker>_tz``;
+  ``ltmj`` and ``rtmj`` (the FMU: ``lowerincisor`` only) as columns ``<marker>_tx``,
+  ``<marker>_ty``, ``<marker>_tz``;
 - ``coordinates.sto``: ``tmj_opening`` (rad), ``tmj_protrusion`` (m) and, with a saloon-door
   TMJ, ``tmj_lateral`` (rad).
 """
@@ -22,9 +35,18 @@ import argparse
 from pathlib import Path
 
 from jawport.arguments import positive_number
+from jawport.errors import ModelError
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.formats.storage import write_storage
-from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, ENGINES, model_file, simulate, tmj_coordinates
+from jawport.porting.engines.planar_replica import STEPPINGS
+from jawport.porting.simulation import (
+    DEFAULT_REPORT_STEP_S,
+    ENGINES,
+    external_loads_for,
+    model_file,
+    simulate,
+    tmj_coordinates,
+)
 from jawport.staging import staged_directory
 from jawport.terminal import progress_bar
 
@@ -34,13 +56,19 @@ def add_parser(subparsers) -> None:
         "simulate", help="forward-simulate a converted jaw under constant muscle excitations",
         description=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("model", type=Path, metavar="MODEL",
-                        help="a convert output folder, an .osim (opensim) or a .skel (dart)")
-    parser.add_argument("--engine", choices=ENGINES, required=True)
+                        help="a convert output folder, an .osim (opensim), a .skel (dart), an .fmu (fmu) "
+                             "or an ArtiSynth model folder (replica)")
+    parser.add_argument("--engine", choices=(*ENGINES, "fmu"), required=True)
+    parser.add_argument("--stepping", choices=STEPPINGS, default=None,
+                        help="replica only: artisynth (ArtiSynth's BackwardEuler at its step; default for "
+                             "jawdemo) or converged (step-converged)")
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
     parser.add_argument("--duration", type=positive_number, required=True, metavar="S", help="simulated time (s)")
     parser.add_argument("--report-step", type=positive_number, default=DEFAULT_REPORT_STEP_S, metavar="S",
                         help=f"sampling interval of the outputs (s, default {DEFAULT_REPORT_STEP_S})")
+    parser.add_argument("--external-loads", type=Path, metavar="FILE.xml",
+                        help="an OpenSim ExternalLoads file applied to the jaw")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="output folder")
     parser.set_defaults(handler=run, output_kind="folder")
 
@@ -58,20 +86,59 @@ def excitation(text: str) -> tuple[str, float]:
 
 def write_run(folder: Path, run, model_name: str) -> None:
     columns = {f"{name}_{axis}": run.markers_m[name][:, k]
-               for name in TRACKED_MARKERS for k, axis in enumerate(("tx", "ty", "tz"))}
+               for name in TRACKED_MARKERS if name in run.markers_m for k, axis in enumerate(("tx", "ty", "tz"))}
     write_storage(folder / "markers.sto", f"{model_name}_markers", run.times_s, columns)
-    write_storage(folder / "coordinates.sto", f"{model_name}_coordinates", run.times_s, tmj_coordinates(run))
+    coordinates = tmj_coordinates(run)
+    if coordinates:
+        write_storage(folder / "coordinates.sto", f"{model_name}_coordinates", run.times_s, coordinates)
 
 
 def run(args) -> int:
-    path = model_file(args.model, args.engine)
-    with progress_bar(f"{args.engine}: {args.duration:g} s of {path.name}"):
-        result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step)
+    if args.stepping is not None and args.engine != "replica":
+        raise ModelError("--stepping applies to --engine replica only")
+    if args.engine == "replica":
+        return run_replica(args)
+    if args.engine == "fmu":
+        with progress_bar(f"fmu: {args.duration:g} s of {Path(args.model).name}"):
+            path, result = _run_fmu(args)
+    else:
+        path = model_file(args.model, args.engine)
+        with progress_bar(f"{args.engine}: {args.duration:g} s of {path.name}"):
+            result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step,
+                              args.external_loads)
     with staged_directory(args.output) as staging:
         write_run(staging, result, path.stem)
+    print_summary(args.output, result, f"{args.engine}, {args.duration:g} s")
+    return 0
+
+
+def print_summary(output: Path, result, what: str) -> None:
+    """One line per output: the path and what it holds."""
     rows = len(result.times_s)
-    print(f"{args.output / 'markers.sto'}: {rows} samples of {', '.join(TRACKED_MARKERS)} positions (m), "
-          f"{args.engine}, {args.duration:g} s")
-    print(f"{args.output / 'coordinates.sto'}: {rows} samples of the TMJ coordinates "
+    print(f"{output / 'markers.sto'}: {rows} samples of {', '.join(TRACKED_MARKERS)} positions (m), {what}")
+    print(f"{output / 'coordinates.sto'}: {rows} samples of the TMJ coordinates "
           f"({', '.join(tmj_coordinates(result))})")
+
+
+def _run_fmu(args):
+    from jawport.fmu.forward import fmu_file, simulate_fmu_forward
+
+    path = fmu_file(args.model)
+    loads = None if args.external_loads is None else external_loads_for(args.external_loads, args.duration)
+    return path, simulate_fmu_forward(path, dict(args.excite), args.duration, args.report_step, loads)
+
+
+def run_replica(args) -> int:
+    from jawport.porting.simulation import incisor_load_of, simulate_replica_of
+
+    load = None
+    if args.external_loads is not None:
+        load = incisor_load_of(external_loads_for(args.external_loads, args.duration))
+    with progress_bar(f"replica: {args.duration:g} s of {Path(args.model).name}"):
+        result = simulate_replica_of(args.model, dict(args.excite), args.duration, args.report_step, args.stepping,
+                                     incisor_load_n=load)
+    with staged_directory(args.output) as staging:
+        write_run(staging, result, f"replica_{result.configuration}")
+    print_summary(args.output, result, f"replica ({result.configuration}, {result.stepping} stepping), "
+                  f"{args.duration:g} s")
     return 0
