@@ -37,6 +37,7 @@ from jawport.errors import (
 from jawport.models.shipped import hannam2008_folder
 
 ARM26 = hannam2008_folder().parent / "arm26"
+FIXTURES = Path(__file__).parent / "fixtures"
 SIMULATE = ["simulate", "{model}", "--engine", "dart", "--duration", "0.01"]
 CASES = {
     # an existing file where the output goes
@@ -89,6 +90,24 @@ CASES = {
                                                   "has no constraint named 'nosuch'"),
     "inverse --model -o an existing file": (["inverse", "--model", "{arm26}", "--track", "{motion}", "-o", "{file}"],
                                             EXIT_OUTPUT, "exists and is not a folder"),
+    "artisynth-probe -o an existing file": (["artisynth-probe", "{probes}/linear_explicit.txt", "-o", "{file}"],
+                                            EXIT_OUTPUT, "exists; pass --force"),
+    "artisynth-probe into an unwritable folder": (["artisynth-probe", "{probes}/linear_explicit.txt", "-o",
+                                                   "{locked}/probe.mot"], EXIT_OUTPUT, "cannot write"),
+    "artisynth-probe -o a .txt": (["artisynth-probe", "{probes}/linear_explicit.txt", "-o", "{out}.txt"], EXIT_INPUT,
+                                  "the output must be a .mot or .sto file"),
+    "artisynth-probe of a probe with a bad header": (["artisynth-probe", "{probes}/bad_header.txt", "-o",
+                                                      "{out}.mot"], EXIT_INPUT, "bad_header.txt:1: expected the header"),
+    "simulate --external-loads not well formed": (["simulate", "{model}", "--engine", "opensim", "--duration", "0.01",
+                                                   "--external-loads", "{loads}/not_well_formed.xml", "-o", "{out}"],
+                                                  EXIT_INPUT,
+                                                  "not_well_formed.xml:8: not well-formed XML"),
+    "simulate --engine fmu without an FMU": (["simulate", "{model}", "--engine", "fmu", "--duration", "0.01", "-o",
+                                              "{out}"], EXIT_INPUT, "expected one .fmu file in the folder"),
+    "simulate --stepping off the replica": ([*SIMULATE, "--stepping", "converged", "-o", "{out}"], EXIT_INPUT,
+                                            "--stepping applies to --engine replica only"),
+    "convert --artisynth unknown": (["convert", "--artisynth", "jawlarynx", "-o", "{out}"], EXIT_INPUT,
+                                    "invalid choice: 'jawlarynx'"),
     # broken inputs, refused with their file and line
     "convert without jawFixedMarkers.landmarkAscii": (["convert", "{bad}", "-o", "{out}"], EXIT_INPUT,
                                                       "jawFixedMarkers.landmarkAscii: file not found"),
@@ -183,7 +202,8 @@ def test_error_path_is_one_line_with_its_exit_code_and_leaves_nothing(case, tmp_
     values = {"out": str(work / "out"), "file": str(work / "existing.txt"), "folder": str(work / "existing-folder"),
               "locked": str(locked), "model": str(converted_folder), "bad": str(broken_model(tmp_path, case)),
               "arm26": str(ARM26 / "arm26.osim"), "motion": str(ARM26 / "arm26_InverseKinematics.mot"),
-              "badmotion": str(bad_motion)}
+              "badmotion": str(bad_motion), "probes": str(FIXTURES / "probes"),
+              "loads": str(FIXTURES / "external_loads")}
     before = snapshot(work)
     assert run_main([a.format(**values) for a in arguments]) == code
     assert_one_line(capsys.readouterr().err, fragment)

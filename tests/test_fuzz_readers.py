@@ -310,6 +310,11 @@ def test_the_seeds_are_valid_files(fuzz_folder, written_models):
     for data in numeric_probe_seeds():
         (fuzz_folder / "seed-probe.txt").write_bytes(data)
         assert read_numeric_probe(fuzz_folder / "seed-probe.txt").values.shape[0] >= 2
+    from jawport.porting.artisynth.probes import read_probe
+
+    for suffix, data in probe_file_seeds():
+        (fuzz_folder / f"seed{suffix}").write_bytes(data)
+        assert read_probe(fuzz_folder / f"seed{suffix}").values.shape[0] >= 2
     for data in motion_seeds():
         (fuzz_folder / "seed.mot").write_bytes(data)
         assert read_motion(fuzz_folder / "seed.mot").times_s.size >= 5
@@ -365,8 +370,92 @@ def test_opensim_motion_files(data, tally, fuzz_folder):
     read_or_refuse("motion", tally, read_motion, fuzz_folder / "motion.mot", data)
 
 
+# ---------------------------------------------------------------- ArtiSynth probe files, .art files, ExternalLoads
+
+
+PROBES = Path(__file__).parent / "fixtures" / "probes"
+LOADS = Path(__file__).parent / "fixtures" / "external_loads"
+
+
+def probe_file_seeds() -> tuple[tuple[str, bytes], ...]:
+    stiffness = RECORDINGS / "stiffness"
+    texts = (PROBES / "linear_explicit.txt", PROBES / "step_implicit.txt")
+    return (*((".txt", p.read_bytes()) for p in texts), (".txt", _head(stiffness / "incforce.txt", 10)),
+            (".txt", _head(RECORDINGS / "inverse" / "target_positions.txt", 6)),
+            (".raw", (PROBES / "headerless.raw").read_bytes()), (".raw", _head(stiffness / "incDisp.raw", 10)))
+
+
+@FUZZ
+@given(choice=st.sampled_from(probe_file_seeds()).flatmap(
+    lambda seed: mutated((seed[1],)).map(lambda data: (seed[0], data))))
+def test_artisynth_probe_files(choice, tally, fuzz_folder):
+    from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE
+    from jawport.porting.artisynth.probes import read_probe
+
+    suffix, data = choice
+
+    def read_and_sample(path):
+        probe = read_probe(path)
+        probe.values_at(np.linspace(probe.start_s, probe.stop_s, 5), DEFAULT_RULE)
+
+    read_or_refuse("probe", tally, read_and_sample, fuzz_folder / f"probe{suffix}", data)
+
+
+ART_SEEDS = _seeds(RECORDINGS / "stiffness" / "0probes.art", RECORDINGS / "inverse" / "0probes.art")
+
+
+@FUZZ
+@given(data=mutated(ART_SEEDS))
+def test_art_probe_bindings(data, tally, fuzz_folder):
+    from jawport.porting.artisynth.probe_bindings import read_probe_bindings
+
+    def read_and_bind(path):
+        for binding in read_probe_bindings(path):
+            binding.channels(3)
+
+    read_or_refuse("art_bindings", tally, read_and_bind, fuzz_folder / "0probes.art", data)
+
+
+@FUZZ
+@given(data=mutated(ART_SEEDS))
+def test_art_recording_probes(data, tally, fuzz_folder):
+    from jawport.porting.artisynth.recording import read_art_file
+
+    read_or_refuse("art_recording", tally, read_art_file, fuzz_folder / "recording.art", data)
+
+
+@pytest.fixture(scope="session")
+def loads_folder(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("fuzz-loads")
+    for name in ("loads.mot", "hand_load.mot"):
+        (folder / name).write_bytes((LOADS / name).read_bytes())
+    return folder
+
+
+LOADS_SEEDS = tuple((name, (LOADS / name).read_bytes(), (LOADS / data).read_bytes())
+                    for name, data in (("loads.xml", "loads.mot"), ("hand_load.xml", "hand_load.mot")))
+
+
+@FUZZ
+@given(choice=st.tuples(st.sampled_from(LOADS_SEEDS), st.booleans()).flatmap(
+    lambda pick: mutated((pick[0][1] if pick[1] else pick[0][2],), xml=pick[1]).map(
+        lambda data: (pick[0], pick[1], data))))
+def test_external_loads_files(choice, tally, loads_folder):
+    from jawport.porting.formats.external_loads import read_external_loads
+
+    (name, xml, mot), mutate_xml, data = choice
+    data_name = name.replace(".xml", ".mot")
+    (loads_folder / name).write_bytes(xml)
+    target = loads_folder / (name if mutate_xml else data_name)
+    try:
+        read_or_refuse("external_loads", tally, lambda _: read_external_loads(loads_folder / name), target, data,
+                       where=lambda path: path is not None and Path(path).parent == loads_folder)
+    finally:
+        (loads_folder / data_name).write_bytes(mot)
+
+
 def test_every_reader_ran_its_cases(tally):
     """Runs last in this module: each reader saw the configured number of cases (or more, when shrinking)."""
-    if len(tally) < 14:
+    if len(tally) < 19:
         pytest.skip("a selection of the fuzz tests ran")
     assert all(counts["cases"] >= EXAMPLES for counts in tally.values()), tally

@@ -56,7 +56,7 @@ def add_parser(subparsers) -> None:
                         help="the probe is a force on MARKER: also write an OpenSim ExternalLoads file")
     parser.add_argument("--model", type=Path, metavar="MODEL",
                         help="with --force-on: the .osim or convert folder holding MARKER (default: embedded model)")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="file")
 
 
 def step_value(text: str) -> float | str:

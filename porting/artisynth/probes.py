@@ -44,13 +44,13 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, interpolate_knots
-from jawport.text_lines import SourceLine, parse_float, read_text
+from jawport.text_lines import SourceLine, last_line, parse_float, read_lines
 
 NANOSECONDS_TO_S = 1e-9
 SUPPORTED_ORDERS = ("step", "linear", "cubic")
 # Interpolation.Order names ArtiSynth accepts (exact case) that jawport does not interpolate.
 UNSUPPORTED_ORDERS = ("Parabolic", "CubicStep", "SphericalLinear", "SphericalCubic")
-INTEGER_TOKEN = re.compile(r"[+-]?\d+")
+INTEGER_TOKEN = re.compile(r"[+-]?[0-9]+")
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,8 @@ def read_probe(path: Path) -> ProbeData:
     path = Path(path)
     lines = _content_lines(path)
     if not lines:
-        raise ConversionError("expected 'start stop scale' on the first line, found an empty file", path)
+        raise ConversionError("expected 'start stop scale' on the first line, found an empty file", path,
+                              last_line(path))
     if path.suffix == ".raw" and _is_row(lines[0]) and (len(lines) < 2 or _is_row(lines[1])):
         return _headerless(path, lines)
     start_s, stop_s, scale = _header(lines[0])
@@ -146,6 +147,8 @@ def read_probe(path: Path) -> ProbeData:
         raise ConversionError("expected 'ORDER N explicit|STEP' after the header, found the end of the file",
                               path, lines[0].number + 1)
     order, count, step = _layout(lines[1])
+    if len(lines) < 3:
+        raise ConversionError("expected knot rows after this line, found the end of the file", path, lines[1].number)
     times, values = _knots(lines[2:], count, step)
     return ProbeData(path, start_s, stop_s, scale, order, times, values, step,
                      tuple(line.number for line in lines[2:]), role=_role(path))
@@ -158,7 +161,7 @@ def _role(path: Path) -> str:
 def _content_lines(path: Path) -> list[SourceLine]:
     """Non-empty lines with ``#`` comments removed, split on white space."""
     lines = []
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
+    for number, raw in enumerate(read_lines(path), start=1):
         fields = tuple(raw.split("#", 1)[0].split())
         if fields:
             lines.append(SourceLine(path, number, fields))
@@ -189,7 +192,7 @@ def _header(line: SourceLine) -> tuple[float, float, float]:
 def _time_token(token: str, line: SourceLine, what: str) -> float:
     """ArtiSynth's rule: an integer token is nanoseconds, one with a decimal point seconds."""
     if INTEGER_TOKEN.fullmatch(token):
-        return int(token) * NANOSECONDS_TO_S
+        return parse_float(token, line, f"the {what} time (integer ns)") * NANOSECONDS_TO_S
     return parse_float(token, line, f"the {what} time (integer ns or decimal s)")
 
 
@@ -198,7 +201,7 @@ def _layout(line: SourceLine) -> tuple[str, int, float | None]:
         raise line.error(f"expected 'ORDER N explicit' or 'ORDER N STEP' (3 fields), found {len(line.fields)}")
     word, count, step = line.fields
     order = _order(word, line)
-    if not count.isdigit() or int(count) < 1:
+    if not (count.isascii() and count.isdigit()) or int(count) < 1:
         raise line.error(f"expected the number of values per knot (a whole number >= 1), found {count!r}")
     if step == "explicit":
         return order, int(count), None

@@ -108,32 +108,64 @@ class _Parser:
         if word.text in ("]", "="):
             raise ConversionError(f"expected a value, found {word.text!r}", self.path, word.line)
         if self.peek() == "[":
-            return (word.text, self.items())
+            return _Block(word.text, self.items(), word.line)
         return word.text.strip('"')
 
 
-def _time_s(text: str, path: Path) -> float:
+@dataclass(frozen=True)
+class _Block:
+    """A typed block of an ``.art`` file: ``Kind [ ... ]`` and the line of its type name."""
+
+    kind: str
+    items: list
+    line: int
+
+
+def _time_s(text, path: Path, line: int) -> float:
     """ArtiSynth's rule: an integer token is nanoseconds, one with a decimal point seconds."""
+    if not isinstance(text, str):
+        raise ConversionError(f"expected a time, found a list or block {text!r:.40}", path, line)
+    digits = text[1:] if text[:1] in "+-" else text
     try:
-        return int(text) * NANOSECONDS if text.lstrip("+-").isdigit() else float(text)
+        value = float(text) * (NANOSECONDS if digits.isascii() and digits.isdigit() else 1.0)
     except ValueError:
-        raise ConversionError(f"expected a time, found {text!r}", path) from None
+        raise ConversionError(f"expected a time, found {text!r}", path, line) from None
+    if np.isnan(value):
+        raise ConversionError(f"expected a time (ArtiSynth writes an endless one as Infinity), found {text!r}",
+                              path, line)
+    return value
 
 
-def _probe(kind: str, entries: list, path: Path) -> ArtProbe:
-    fields = dict(e for e in entries if isinstance(e, tuple))
+def _word(fields: dict, key: str, default, path: Path, line: int):
+    value = fields.get(key, default)
+    if value is not None and not isinstance(value, str):
+        raise ConversionError(f"expected a word for {key}, found a list or block", path, line)
+    return value
+
+
+def _probe(block: _Block, path: Path) -> ArtProbe:
+    fields = dict(e for e in block.items if isinstance(e, tuple))
     properties = fields.get("props", [])
+    if not isinstance(properties, list):
+        raise ConversionError("expected a [ ] list of props", path, block.line)
     interval = fields.get("updateInterval")
+    scale_text = _word(fields, "scale", "1.0", path, block.line)
+    try:
+        scale = float(scale_text)
+    except ValueError:
+        scale = float("nan")
+    if not (np.isfinite(scale) and scale > 0):
+        raise ConversionError(f"expected a positive time scale, found {scale_text!r}", path, block.line)
     return ArtProbe(
-        kind=kind, name=str(fields.get("name", "")),
-        start_s=_time_s(fields.get("startTime", "0.0"), path),
-        stop_s=_time_s(fields.get("stopTime", "0.0"), path),
-        time_scale=float(fields.get("scale", "1.0")),
+        kind=block.kind, name=_word(fields, "name", "", path, block.line),
+        start_s=_time_s(fields.get("startTime", "0.0"), path, block.line),
+        stop_s=_time_s(fields.get("stopTime", "0.0"), path, block.line),
+        time_scale=scale,
         properties=tuple(p for p in properties if isinstance(p, str)),
-        attached_file=fields.get("attachedFile"),
-        update_interval_s=None if interval is None else _time_s(interval, path),
-        active=fields.get("active", "true") != "false",
-        model=fields.get("model"))
+        attached_file=_word(fields, "attachedFile", None, path, block.line),
+        update_interval_s=None if interval is None else _time_s(interval, path, block.line),
+        active=_word(fields, "active", "true", path, block.line) != "false",
+        model=_word(fields, "model", None, path, block.line))
 
 
 def read_art_file(path: Path) -> tuple[ArtProbe, ...]:
@@ -145,9 +177,10 @@ def read_art_file(path: Path) -> tuple[ArtProbe, ...]:
         raise parser.error("end of file")
     probes = []
     for entry in entries:
-        if not (isinstance(entry, tuple) and isinstance(entry[1], list)):
-            raise ConversionError(f"expected a probe (a type name and a [ ] block), found {entry!r}", path)
-        probes.append(_probe(entry[0], entry[1], path))
+        if not isinstance(entry, _Block):
+            raise ConversionError(f"expected a probe (a type name and a [ ] block), found {entry!r:.60}", path,
+                                  parser.tokens[0].line)
+        probes.append(_probe(entry, path))
     return tuple(probes)
 
 
