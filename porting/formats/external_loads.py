@@ -382,8 +382,14 @@ def _enabled(path: Path, element) -> bool:
 
 def _load(path: Path, entry: _Entry, table: StorageTable) -> ExternalLoad:
     parts = {part: _columns(path, entry, part, table) for part in ("force", "point", "torque")}
-    return ExternalLoad(entry.name, entry.body, entry.force_frame, entry.point_frame, table.times_s,
-                        parts["force"], parts["point"], parts["torque"], entry.enabled)
+    try:
+        return ExternalLoad(entry.name, entry.body, entry.force_frame, entry.point_frame, table.times_s,
+                            parts["force"], parts["point"], parts["torque"], entry.enabled)
+    except (ValueError, ArithmeticError) as error:
+        line = table.row_lines[0] if table.row_lines else table.label_line
+        raise ConversionError(f"the columns of {entry.name!r} cannot be interpolated as OpenSim does "
+                              f"({' '.join(str(error).split())}); are the values in N and m?", table.path,
+                              line) from None
 
 
 def _columns(path: Path, entry: _Entry, part: str, table: StorageTable) -> np.ndarray | None:

@@ -152,8 +152,10 @@ def _reading(element, path: Path) -> Iterator[None]:
     """Turn an unexpected content error while reading ``element`` into a ConversionError at its line."""
     try:
         yield
-    except ConversionError:
-        raise
+    except ConversionError as error:
+        if error.path is not None:
+            raise
+        raise ConversionError(error.message, path, element.sourceline) from None
     except CONTENT_ERRORS as error:
         detail = " ".join(str(error).split()) or type(error).__name__
         raise ConversionError(f"<{element.tag}> cannot be read ({detail})", path, element.sourceline) from None
