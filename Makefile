@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 JAWPORT := $(VENV)/bin/jawport
 OUT ?= out
 
-.PHONY: run test test-slow results-table clean
+.PHONY: run test test-slow fuzz results-table clean
 
 # The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
 $(VENV)/.installed: pyproject.toml setup.py
@@ -16,7 +16,7 @@ $(VENV)/.installed: pyproject.toml setup.py
 
 run: $(VENV)/.installed
 	$(JAWPORT) convert -o $(OUT)
-	$(JAWPORT) fmu build $(OUT) -o $(OUT)/hannam2008.fmu
+	$(JAWPORT) fmu build $(OUT) --force -o $(OUT)/hannam2008.fmu
 	$(JAWPORT) report -o $(OUT)/report
 
 test: $(VENV)/.installed
@@ -24,6 +24,13 @@ test: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow -n 2 --dist loadscope
+
+# 10,000 mutated files per reader (make test runs 50); the counts go to $(OUT)/fuzz/summary.json.
+FUZZ_EXAMPLES ?= 10000
+fuzz: $(VENV)/.installed
+	JAWPORT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) JAWPORT_FUZZ_SUMMARY=$(OUT)/fuzz/summary.json \
+		$(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz_readers.py
+	$(PY) scripts/fuzz_summary.py $(OUT)/fuzz/summary.json
 
 results-table: $(VENV)/.installed
 	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md

@@ -1,4 +1,4 @@
-"""Line-oriented reading shared by the ArtiSynth text readers: comments, quoting, locations."""
+"""Reading shared by the readers: text and its lines (comments, quoting, locations), XML with lines."""
 
 from __future__ import annotations
 
@@ -22,20 +22,53 @@ class SourceLine:
 
 
 def read_text(path: Path) -> str:
-    """Read a UTF-8 text file, turning a missing or unreadable file into a ConversionError."""
+    """Read a UTF-8 text file, turning a missing, unreadable or undecodable file into a ConversionError
+    (bytes that are not UTF-8 and NUL bytes are named with their line)."""
     path = Path(path)
     try:
-        return path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:
         raise ConversionError("file not found", path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConversionError(f"cannot read file ({exc})", path) from None
+    except IsADirectoryError:
+        raise ConversionError("expected a file, found a folder", path) from None
+    except OSError as exc:
+        raise ConversionError(f"cannot read file ({exc.strerror or exc})", path) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConversionError(f"byte 0x{data[exc.start]:02x} at column {column} is not UTF-8 text", path,
+                              line) from None
+    nul = text.find("\0")
+    if nul >= 0:
+        raise ConversionError("a NUL byte: not a text file", path, text.count("\n", 0, nul) + 1)
+    return text.removeprefix("\ufeff")
+
+
+def split_lines(text: str) -> list[str]:
+    """The lines of ``text`` as an editor numbers them: split at ``\n`` (a ``\r`` before it dropped),
+    not at the other characters :meth:`str.splitlines` breaks on."""
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]
+
+
+def read_lines(path: Path) -> list[str]:
+    """The lines of a UTF-8 text file (see :func:`read_text` and :func:`split_lines`)."""
+    return split_lines(read_text(path))
+
+
+def last_line(path: Path) -> int:
+    """The number of a file's last line (1 for an empty file): where "found none" is pointed at."""
+    return max(len(read_lines(path)), 1)
 
 
 def source_lines(path: Path) -> list[SourceLine]:
     """Split a file into lines of shell-like fields, dropping blanks and ``#`` comments."""
     lines = []
-    for number, raw in enumerate(read_text(path).splitlines(), start=1):
+    for number, raw in enumerate(read_lines(path), start=1):
         text = raw.strip()
         if not text or text.startswith("#"):
             continue
@@ -45,6 +78,30 @@ def source_lines(path: Path) -> list[SourceLine]:
             raise ConversionError(f"cannot split line ({exc})", path, number) from None
         lines.append(SourceLine(Path(path), number, fields))
     return lines
+
+
+def read_xml(path: Path):
+    """The root element of an XML file (lxml, no entities or network); a file that cannot be read,
+    is not well formed or holds undecodable bytes is a ConversionError at its line."""
+    from lxml import etree
+
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ConversionError("file not found", path) from None
+    except OSError as error:
+        raise ConversionError(f"cannot read file ({error.strerror or error})", path) from None
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        root = etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as error:
+        line = error.lineno if error.lineno and error.lineno > 0 else 1
+        raise ConversionError(f"not well-formed XML ({' '.join(str(error.msg or error).split())})", path,
+                              line) from None
+    if root is None:
+        raise ConversionError("not well-formed XML (no document element)", path, 1)
+    return root
 
 
 def parse_float(text: str, line: SourceLine, what: str) -> float:

@@ -14,6 +14,7 @@ force on the lower incisor; their data must cover the simulated time.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -97,6 +98,10 @@ def simulate_replica_of(path: Path | None, excitations: Mapping[str, float], dur
 def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration_s: float,
              report_step_s: float = DEFAULT_REPORT_STEP_S, external_loads: Path | None = None):
     """Run one engine on one model file; returns a run with ``times_s``, ``markers_m``, ``coordinates``."""
+    if not 0 < duration_s < math.inf:
+        raise ModelError(f"simulation duration must be a positive finite number of seconds, got {duration_s}")
+    if not 0 < report_step_s <= duration_s:
+        raise ModelError(f"report step must be in (0, duration], got {report_step_s}")
     loads = None if external_loads is None else external_loads_for(external_loads, duration_s)
     if engine == "replica":
         return simulate_replica_of(path, excitations, duration_s, report_step_s,

@@ -42,9 +42,9 @@ def model_folder_with(tmp_path: Path, case: str) -> Path:
 
 def pytest_configure(config):
     """OpenSim quiet for the whole run (tests import it directly too): warnings only, no log file."""
-    from jawport.porting.engines.opensim import QUIET_LOG_LEVEL, opensim_module
+    from jawport.porting.engines.opensim import opensim_module, quiet_log_level
 
-    opensim_module().Logger.setLevelString(QUIET_LOG_LEVEL)
+    opensim_module().Logger.setLevelString(quiet_log_level())
 
 
 # The expensive objects (the passive opening of the replica, the two porting methods' ports)

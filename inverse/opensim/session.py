@@ -10,12 +10,13 @@ loads run at error level (:func:`loading`).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 
 from jawport.errors import ModelError
-from jawport.porting.engines.opensim import QUIET_LOG_LEVEL, opensim_module
+from jawport.porting.engines.opensim import opensim_module, quiet_log_level
 
 LOAD_LOG_LEVEL = "Error"
 
@@ -28,7 +29,7 @@ def log_level(level: str) -> Iterator[object]:
     try:
         yield opensim
     finally:
-        opensim.Logger.setLevelString(QUIET_LOG_LEVEL)
+        opensim.Logger.setLevelString(quiet_log_level())
 
 
 def loading() -> AbstractContextManager:

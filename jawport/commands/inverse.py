@@ -4,12 +4,17 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
 from pathlib import Path
 
+from jawport.arguments import positive_number
 from jawport.commands.inverse_model import add_model_arguments, runs_on_opensim
 from jawport.errors import ModelError
 from jawport.inverse.studies.catalogue import SCENARIOS
+
+OUTPUTS = {"activations": "muscle activations (0-1)", "reaction_forces": "constraint (reaction) forces in N",
+           "tracking": "tracked and target positions in m, force goals in N"}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -21,12 +26,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("scenario", nargs="?", choices=SCENARIOS, help="a study of the catalogue (or --model)")
     parser.add_argument("--reg", choices=("l1", "l2"), default="l2", help="regularisation (default l2)")
     parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
-    parser.add_argument("--step", type=float, default=None,
+    parser.add_argument("--step", type=positive_number, default=None,
                         help="time step in s (default 0.01; with --model the motion's frame interval)")
     parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     add_model_arguments(parser)
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
     return parser
 
 
@@ -36,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from jawport.inverse.studies.catalogue import build_scenario
     from jawport.staging import staged_directory
 
-    if args.weight is not None and not args.weight >= 0.0:
+    if args.weight is not None and not 0.0 <= args.weight < float("inf"):
         raise ModelError(f"--weight must be a non-negative number, got {args.weight}")
     if runs_on_opensim(args):
         from jawport.commands.inverse_model import run_on_opensim
@@ -50,8 +55,9 @@ def run(args: argparse.Namespace) -> int:
         result = run_inverse(scenario, solver=args.solver)
     for warning in caught:
         if issubclass(warning.category, InverseWarning):
-            print(f"jawport: warning: {warning.message}")
+            print(f"jawport: warning: {warning.message}", file=sys.stderr)
     with staged_directory(args.output) as stage:
         write_outputs(result, stage)
-    print(f"{args.scenario}: {len(result.times_s)} steps written to {args.output}")
+    for stem, what in OUTPUTS.items():
+        print(f"{args.output / stem}.sto and .png: {what} of {args.scenario}, {len(result.times_s)} steps written")
     return 0

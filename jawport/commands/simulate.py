@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from jawport.arguments import positive_number
 from jawport.errors import ModelError
 from jawport.models.types import TRACKED_MARKERS
 from jawport.porting.engines.planar_replica import STEPPINGS
@@ -47,6 +48,7 @@ from jawport.porting.simulation import (
     tmj_coordinates,
 )
 from jawport.staging import staged_directory
+from jawport.terminal import progress_bar
 
 
 def add_parser(subparsers) -> None:
@@ -62,13 +64,13 @@ def add_parser(subparsers) -> None:
                              "jawdemo) or converged (step-converged)")
     parser.add_argument("--excite", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
                         help="constant excitation of one muscle (repeatable)")
-    parser.add_argument("--duration", type=float, required=True, metavar="S", help="simulated time (s)")
-    parser.add_argument("--report-step", type=float, default=DEFAULT_REPORT_STEP_S, metavar="S",
+    parser.add_argument("--duration", type=positive_number, required=True, metavar="S", help="simulated time (s)")
+    parser.add_argument("--report-step", type=positive_number, default=DEFAULT_REPORT_STEP_S, metavar="S",
                         help=f"sampling interval of the outputs (s, default {DEFAULT_REPORT_STEP_S})")
     parser.add_argument("--external-loads", type=Path, metavar="FILE.xml",
                         help="an OpenSim ExternalLoads file applied to the jaw")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="output folder")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
 
 
 def excitation(text: str) -> tuple[str, float]:
@@ -97,15 +99,25 @@ def run(args) -> int:
     if args.engine == "replica":
         return run_replica(args)
     if args.engine == "fmu":
-        path, result = _run_fmu(args)
+        with progress_bar(f"fmu: {args.duration:g} s of {Path(args.model).name}"):
+            path, result = _run_fmu(args)
     else:
         path = model_file(args.model, args.engine)
-        result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step,
-                          args.external_loads)
+        with progress_bar(f"{args.engine}: {args.duration:g} s of {path.name}"):
+            result = simulate(path, args.engine, dict(args.excite), args.duration, args.report_step,
+                              args.external_loads)
     with staged_directory(args.output) as staging:
         write_run(staging, result, path.stem)
-    print(f"{args.engine}: {path.name}, {args.duration:g} s -> {args.output}/markers.sto, coordinates.sto")
+    print_summary(args.output, result, f"{args.engine}, {args.duration:g} s")
     return 0
+
+
+def print_summary(output: Path, result, what: str) -> None:
+    """One line per output: the path and what it holds."""
+    rows = len(result.times_s)
+    print(f"{output / 'markers.sto'}: {rows} samples of {', '.join(TRACKED_MARKERS)} positions (m), {what}")
+    print(f"{output / 'coordinates.sto'}: {rows} samples of the TMJ coordinates "
+          f"({', '.join(tmj_coordinates(result))})")
 
 
 def _run_fmu(args):
@@ -122,10 +134,11 @@ def run_replica(args) -> int:
     load = None
     if args.external_loads is not None:
         load = incisor_load_of(external_loads_for(args.external_loads, args.duration))
-    result = simulate_replica_of(args.model, dict(args.excite), args.duration, args.report_step, args.stepping,
-                                 incisor_load_n=load)
+    with progress_bar(f"replica: {args.duration:g} s of {Path(args.model).name}"):
+        result = simulate_replica_of(args.model, dict(args.excite), args.duration, args.report_step, args.stepping,
+                                     incisor_load_n=load)
     with staged_directory(args.output) as staging:
         write_run(staging, result, f"replica_{result.configuration}")
-    print(f"replica ({result.configuration}, {result.stepping} stepping), {args.duration:g} s "
-          f"-> {args.output}/markers.sto")
+    print_summary(args.output, result, f"replica ({result.configuration}, {result.stepping} stepping), "
+                  f"{args.duration:g} s")
     return 0

@@ -18,9 +18,11 @@ import numpy as np
 
 from jawport.models.types import INCISOR
 from jawport.report.context import ReportContext
-from jawport.report.guard import Unavailable, failure_reason, guarded, is_missing, missing
+from jawport.report.guard import Unavailable, failure, guarded, is_missing, missing
 
 TITLE = "Forward simulations"
+DESCRIPTION = ("The lower incisor's path in three movements (passive opening, maximal opening, lateral excursion) on "
+               "every engine, beside the thesis.")
 OPENERS = ("ip", "sp", "ad", "gh")
 SIDES = ("l", "r")
 # Seed thesis ch. 6 (Results): passive opening of its OpenSim port.
@@ -74,7 +76,7 @@ def opensim_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory
         return saloon_opensim_trajectory(context, scenario)
     run = simulate_constant_excitations(context.osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), context.shown(context.osim_path), run)
 
 
 def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -85,7 +87,8 @@ def opensim_fit_trajectory(context: ReportContext, scenario: Scenario) -> Trajec
         raise Unavailable("not run: the lateral excursion compares the saloon-door ports")
     run = simulate_constant_excitations(context.fit_osim_path, scenario.excitations, scenario.duration_s,
                                         report_step_s=context.settings.report_step_s)
-    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), str(context.fit_osim_path), run)
+    return Trajectory(run.times_s, 1e3 * run.marker_displacement_m(INCISOR), context.shown(context.fit_osim_path),
+                      run)
 
 
 def dart_port_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
@@ -124,7 +127,7 @@ def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
         raise Unavailable("not applicable: the FMU has the two-DOF TMJ (no lateral freedom)")
     times, incisor = simulate_fmu_incisor(context.fmu_path, scenario.excitations, scenario.duration_s,
                                           context.settings.report_step_s)
-    return Trajectory(times, incisor, str(context.fmu_path))
+    return Trajectory(times, incisor, context.shown(context.fmu_path))
 
 
 ENGINES: tuple[tuple[str, Callable[[ReportContext, Scenario], Trajectory]], ...] = (
@@ -173,7 +176,7 @@ def _paired(runner, context: ReportContext, scenario: Scenario):
     try:
         return engine_run(runner, context, scenario)
     except Exception as error:  # noqa: BLE001 - recorded as missing, like every guarded step
-        return missing(failure_reason(error)), None
+        return failure(error), None
 
 
 def port_comparison(name: str, raw: dict) -> dict:
@@ -247,6 +250,9 @@ def compute(context: ReportContext) -> dict:
 
 
 SCENARIO_NAMES = ("passive_opening", "maximal_opening", "lateral_excursion")
+# Fewer curves per axis: the ports against the original model, then the engines of one port against each other.
+PLOT_GROUPS = (("ports vs the replica", ("dart_replica", "opensim_port", "opensim_fit_port")),
+               ("one port, three engines", ("opensim_port", "dart_port", "fmu")))
 
 
 def gape_rows(data: dict) -> list[tuple]:
@@ -315,11 +321,15 @@ def plots(data: dict) -> list:
         if not runs:
             continue
         panels = []
-        for axis, label in ((1, "vertical (up) [mm]"), (0, "anterior [mm]"), (2, "right [mm]")):
-            series = tuple(Series(engine, run["times_s"], np.asarray(run["incisor_mm"])[:, axis], styles[engine])
-                           for engine, run in runs.items())
-            references = tuple((ref, -value) for ref, value in figures["thesis_gape_mm"].items()) if axis == 1 else ()
-            panels.append(Panel(f"incisor {label.split(' ')[0]}", series, "time [s]", label, references))
+        for group, engines in PLOT_GROUPS:
+            for axis, label in ((1, "vertical (up) [mm]"), (0, "anterior [mm]"), (2, "right [mm]")):
+                series = tuple(Series(engine, runs[engine]["times_s"], np.asarray(runs[engine]["incisor_mm"])[:, axis],
+                                      styles[engine]) for engine in engines if engine in runs)
+                references = tuple((ref, -value) for ref, value in figures["thesis_gape_mm"].items()) \
+                    if axis == 1 else ()
+                if series:
+                    panels.append(Panel(f"incisor {label.split(' ')[0]}: {group}", series, "time [s]", label,
+                                        references, legend=True))
         found.append(panel_plot(f"plot-forward-{name.replace('_', '-')}", f"Incisor trajectory: {name.replace('_', ' ')}",
                                 panels, columns=3, panel_width_in=4.0))
     return found

@@ -9,6 +9,8 @@ from jawport.report.context import CONVERSION_OUTPUTS, CONVERTED_MANIFEST, Repor
 from jawport.report.guard import guarded, missing
 
 TITLE = "Model summary"
+DESCRIPTION = ("What the report was built from: the bodies, muscles and joints of the model, the tool versions, the "
+               "input files and the conversion manifest.")
 TOOLS = ("jawport", "opensim", "dartpy", "numpy", "fmpy", "cvxpy")
 
 
@@ -136,8 +138,14 @@ def _triple(values) -> str:
 
 
 def _compact(value) -> str:
+    """A manifest entry on one line: file lists by their paths (the hashes are in the input-files table)."""
+    if isinstance(value, list) and value and all(isinstance(v, dict) and "sha256" in v for v in value):
+        value = f"{len(value)} files: " + ", ".join(str(v.get("path", "?")) for v in value)
     text = value if isinstance(value, str) else json.dumps(value)
-    return text if len(text) <= 600 else text[:600] + " ..."
+    if len(text) <= 600:
+        return text
+    cut = text.rfind(" ", 0, 600)
+    return text[:cut if cut > 0 else 600] + " ..."
 
 
 def plots(data: dict) -> list:

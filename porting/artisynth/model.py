@@ -29,12 +29,14 @@ from jawport.models.types import (
     Vec3,
 )
 from jawport.porting.artisynth import readers
+from jawport.text_lines import last_line
 
 PECK_COLUMNS = ("abbrev", "max_force", "opt_length", "max_length", "tendon_ratio",
                 "passive_fraction", "damping")
 PENNATION_COLUMNS = ("abbrev", "pennation_deg")
 VERTICAL_TMJ_OFFSET_MM = -4.0
 SAGITTAL_TOLERANCE_MM = 0.5
+JAW_MARKERS = (INCISOR, "ltmj", "rtmj")
 INCISOR_FORWARD_SHIFT_MM = 1.0
 LEFT_BITE_MM: Vec3 = (24.8, -20.4, 47.0)
 JAW_MASS_KG = 0.2
@@ -84,6 +86,8 @@ def read_artisynth_model(folder: Path, body_list: Path | None = None, name: str 
     for abbrev, list_line in listed:
         row = info[abbrev]
         landmark_file = files.folder / f"l{abbrev}.landmarkAscii"
+        if not landmark_file.is_file():
+            raise list_line.error(f"muscle {abbrev!r} has no landmark file {landmark_file.name} in {files.folder}")
         used.append(landmark_file)
         muscles.extend(_paired_muscles(row, landmark_file, peck, pennation, list_line))
     markers = _fixed_markers(files.folder, bodies, used)
@@ -125,7 +129,7 @@ def _listed_abbrevs(path: Path, info: dict[str, readers.MuscleInfoRow]):
         seen[abbrev] = line.number
         listed.append((abbrev, line))
     if not listed:
-        raise ConversionError("expected at least one muscle, found none", path)
+        raise ConversionError("expected at least one muscle, found none", path, last_line(path))
     return listed
 
 
@@ -146,7 +150,7 @@ def _read_bodies(path: Path, mesh_folder: Path, names: dict, used: list[Path]) -
         if name not in rows:
             listed = f"{path.name} lists {', '.join(rows)}"
             if user is None:
-                raise ConversionError(f"no body {name!r}: {listed}", path)
+                raise ConversionError(f"no body {name!r}: {listed}", path, last_line(path))
             raise user.line.error(f"muscle {user.abbrev!r} names unknown body {name!r} ({listed})")
         row = rows[name]
         mesh_path = mesh_folder / row.mesh_file
@@ -244,31 +248,64 @@ def _pennation_by_abbrev(path: Path) -> dict[str, float]:
 
 
 def _fixed_markers(folder: Path, bodies: list[Body], used: list[Path]) -> list[Marker]:
-    markers = []
+    """The markers of every ``<body>FixedMarkers.landmarkAscii`` (the jaw's is required), then the bite points."""
+    markers: list[Marker] = []
     for body in bodies:
         path = folder / f"{body.name}FixedMarkers.landmarkAscii"
         if not path.is_file():
+            if body.dynamic:
+                raise ConversionError(f"file not found: the {body.name}'s markers ({', '.join(JAW_MARKERS)}) are "
+                                      "read from it", path)
             continue
         used.append(path)
-        markers.extend(_body_markers(body.name, readers.read_landmarks(path)))
+        landmarks = readers.read_landmark_file(path)
+        found = _body_markers(body.name, landmarks)
+        _check_marker_names(markers, found, landmarks)
+        if body.dynamic:
+            _check_jaw_markers(found, landmarks)
+        markers.extend(marker for marker, _ in found)
     markers.append(Marker("lbite", "jaw", LEFT_BITE_MM))
     markers.append(Marker("rbite", "jaw", _mirror(LEFT_BITE_MM)))
     return markers
 
 
-def _body_markers(body: str, points: list[Vec3]) -> list[Marker]:
-    condyle = max(range(len(points)), key=lambda k: points[k][2]) if body == "jaw" else -1
+def _body_markers(body: str, landmarks: readers.LandmarkFile) -> list[tuple[Marker, int]]:
+    """(marker, line of its point) for every point of a body's landmark file."""
+    points = landmarks.points
+    condyle = max(range(len(points)), key=lambda k: points[k][2]) if body == "jaw" and points else -1
     markers = []
-    for k, (x, y, z) in enumerate(points):
+    for k, ((x, y, z), line) in enumerate(zip(points, landmarks.lines)):
         if abs(x) < SAGITTAL_TOLERANCE_MM:
-            markers.append(_midline_marker(body, k, (0.0, y, z)))
+            markers.append((_midline_marker(body, k, (0.0, y, z)), line))
             continue
         if k == condyle:
             left = (x, y, z + VERTICAL_TMJ_OFFSET_MM)
-            markers += [Marker("ltmj", body, left), Marker("rtmj", body, _mirror(left))]
+            markers += [(Marker("ltmj", body, left), line), (Marker("rtmj", body, _mirror(left)), line)]
         else:
-            markers += [Marker(f"{body}{k}_l", body, (x, y, z)), Marker(f"{body}{k}_r", body, (-x, y, z))]
+            markers += [(Marker(f"{body}{k}_l", body, (x, y, z)), line),
+                        (Marker(f"{body}{k}_r", body, (-x, y, z)), line)]
     return markers
+
+
+def _check_marker_names(earlier: list[Marker], found: list[tuple[Marker, int]], landmarks) -> None:
+    seen = {m.name: None for m in earlier}
+    for marker, line in found:
+        if marker.name in seen:
+            first = f" (first on line {seen[marker.name]})" if seen[marker.name] else ""
+            raise ConversionError(f"a second point named {marker.name!r}{first}: on the mid-sagittal plane "
+                                  f"(|x| < {SAGITTAL_TOLERANCE_MM} mm) only one point per body is allowed",
+                                  landmarks.path, line)
+        seen[marker.name] = line
+
+
+def _check_jaw_markers(found: list[tuple[Marker, int]], landmarks) -> None:
+    names = {marker.name for marker, _ in found}
+    missing = [name for name in JAW_MARKERS if name not in names]
+    if missing:
+        raise ConversionError(f"the jaw's points give no {', '.join(missing)} (expected the highest point "
+                              f"off the mid-sagittal plane for the condyles and one point with |x| < "
+                              f"{SAGITTAL_TOLERANCE_MM} mm for the lower incisor)", landmarks.path,
+                              landmarks.define_line)
 
 
 def _midline_marker(body: str, index: int, point: Vec3) -> Marker:
@@ -318,3 +355,13 @@ def _reader_notes(info, listed) -> tuple[str, ...]:
 
 def _source_file(path: Path) -> SourceFile:
     return SourceFile(path, hashlib.sha256(Path(path).read_bytes()).hexdigest())
+
+
+def read_peck_table(path: Path) -> dict[str, PeckParameters]:
+    """``peck_muscles.csv`` checked row by row, as :func:`read_artisynth_model` reads it (abbrev -> parameters)."""
+    return _peck_by_abbrev(Path(path))
+
+
+def read_pennation_table(path: Path) -> dict[str, float]:
+    """``pennation.csv`` checked row by row, as :func:`read_artisynth_model` reads it (abbrev -> degrees)."""
+    return _pennation_by_abbrev(Path(path))

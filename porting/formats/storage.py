@@ -13,7 +13,7 @@ import numpy as np
 
 from jawport.errors import ConversionError
 from jawport.staging import write_bytes_atomically
-from jawport.text_lines import SourceLine, parse_float, read_text
+from jawport.text_lines import SourceLine, parse_float, read_lines
 
 
 def storage_text(name: str, times, columns: dict[str, Sequence[float]], in_degrees: bool = False) -> str:
@@ -43,16 +43,10 @@ def write_storage(path: Path, name: str, times, columns: dict[str, Sequence[floa
 
 
 def read_storage(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Read a storage file written by :func:`write_storage` (or by OpenSim): time, columns."""
-    path = Path(path)
-    lines = path.read_text().splitlines()
-    try:
-        end = next(i for i, line in enumerate(lines) if line.strip() == "endheader")
-    except StopIteration:
-        raise ConversionError("missing 'endheader'", path) from None
-    labels = lines[end + 1].split("\t")
-    table = np.loadtxt(lines[end + 2:], ndmin=2) if len(lines) > end + 2 else np.zeros((0, len(labels)))
-    return table[:, 0], {label: table[:, k] for k, label in enumerate(labels) if k > 0}
+    """Read a storage file written by :func:`write_storage` (or by OpenSim): time, columns
+    (:func:`read_storage_table`'s checks, errors at their line)."""
+    table = read_storage_table(path)
+    return table.times_s, {label: table.data[:, k] for k, label in enumerate(table.labels)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,12 +82,12 @@ def read_storage_table(path: Path) -> StorageTable:
     ``nRows``, when given, must match. Errors name the file and line.
     """
     path = Path(path)
-    lines = read_text(path).splitlines()
+    lines = read_lines(path)
     end = _endheader_index(path, lines)
     header = _header_values(lines[:end])
     label_index = next((k for k in range(end + 1, len(lines)) if lines[k].strip()), None)
     if label_index is None:
-        raise ConversionError("expected a line of column labels after 'endheader'", path, end + 2)
+        raise ConversionError("expected a line of column labels after 'endheader'", path, end + 1)
     labels = _labels(path, lines[label_index], label_index + 1)
     rows, row_lines = _rows(path, lines, label_index + 1, len(labels))
     _check_counts(path, lines, header, len(labels), len(rows))
@@ -106,7 +100,7 @@ def _endheader_index(path: Path, lines: list[str]) -> int:
     for index, line in enumerate(lines):
         if line.strip() == "endheader":
             return index
-    raise ConversionError("missing 'endheader' (expected an OpenSim storage header)", path)
+    raise ConversionError("missing 'endheader' (expected an OpenSim storage header)", path, max(len(lines), 1))
 
 
 def _header_values(lines: list[str]) -> dict[str, tuple[str, int]]:
@@ -157,5 +151,5 @@ def _check_counts(path: Path, lines: list[str], header: dict, columns: int, rows
         if key not in header:
             continue
         value, number = header[key]
-        if not value.isdigit() or int(value) != found:
+        if not (value.isascii() and value.isdigit()) or int(value) != found:
             raise ConversionError(f"{key}={value} but the file holds {found}", path, number)
