@@ -20,3 +20,44 @@ def simulate_fmu_incisor(fmu_path, excitations: dict, duration_s: float, step_s:
                                output=list(INCISOR_OUTPUTS))
     incisor = np.column_stack([result[name] for name in INCISOR_OUTPUTS])
     return np.asarray(result["time"], dtype=float), 1e3 * (incisor - incisor[0])
+
+
+class ReusableFmu:
+    """One FMI 2 co-simulation instance of an FMU that runs many times through fmi2Reset.
+
+    Each :meth:`run` resets the instance (which restores every parameter's default), sets the
+    given start values (parameters and inputs, by name), initializes and steps to the duration
+    at ``step_s``, reading ``outputs`` at the start and after every step. The library is loaded
+    and instantiated once; :meth:`close` frees the instance and unloads it.
+    """
+
+    def __init__(self, fmu_path, folder):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        description = read_model_description(str(fmu_path))
+        self.references = {v.name: v.valueReference for v in description.modelVariables}
+        unzipped = extract(str(fmu_path), unzipdir=str(folder))
+        self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
+                             modelIdentifier=description.coSimulation.modelIdentifier, instanceName="jawport")
+        self.fmu.instantiate()
+
+    def run(self, start_values: dict, duration_s: float, step_s: float, outputs) -> np.ndarray:
+        """(steps + 1, len(outputs)) output values; the last step ends at the duration."""
+        fmu, references = self.fmu, [self.references[name] for name in outputs]
+        fmu.reset()
+        fmu.setupExperiment(startTime=0.0)
+        if start_values:
+            fmu.setReal([self.references[name] for name in start_values], [float(v) for v in start_values.values()])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        count = max(1, int(np.ceil(duration_s / step_s - 1e-9)))
+        rows = [fmu.getReal(references)]
+        for k in range(count):
+            time = k * step_s
+            fmu.doStep(time, min(step_s, duration_s - time))
+            rows.append(fmu.getReal(references))
+        return np.asarray(rows, dtype=float)
+
+    def close(self) -> None:
+        self.fmu.freeInstance()  # and unloads the library

@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "jawport.commands.report",
     "jawport.commands.fmu",
     "jawport.commands.inverse",
+    "jawport.commands.sweep",
 )
 
 

@@ -43,3 +43,9 @@ class SolverError(JawportError):
     """A simulation or optimisation could not produce a result."""
 
     exit_code = 3
+
+
+class ClusterError(JawportError):
+    """A dask cluster cannot be reached, or its workers cannot run a sweep."""
+
+    exit_code = 1

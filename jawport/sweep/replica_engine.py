@@ -1,0 +1,40 @@
+"""The replica engine: the ArtiSynth-faithful DART replica (Peck muscles, ArtiSynth's TMJ surfaces).
+
+A sample scales the Peck maximum forces and the jaw damping of the neutral model
+(:func:`jawport.sweep.variation.varied_peck_model`); the replica is built from it (a few
+milliseconds) and run from ICP. The Millard porting parameters do not apply to it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from jawport.models.frames import point_to_si
+from jawport.models.types import INCISOR
+from jawport.sweep.base import SweepBase
+from jawport.sweep.scenarios import FORWARD_SCENARIOS, incisor_outputs
+from jawport.sweep.variation import SampleValues, varied_peck_model
+
+RECORD_EVERY = 20  # samples every 5 ms at the replica's 2.5e-4 s step
+
+
+class ReplicaSession:
+    def __init__(self, base: SweepBase):
+        from jawport.models.shipped import hannam2008_folder
+        from jawport.porting.artisynth.model import read_artisynth_model
+
+        self.model = read_artisynth_model(hannam2008_folder())
+
+    def evaluate(self, values: SampleValues, scenario: str, options: Mapping[str, float]) -> dict[str, float]:
+        from jawport.porting.engines.replica import ReplicaSettings, simulate
+
+        run = simulate(varied_peck_model(self.model, values), FORWARD_SCENARIOS[scenario], options["duration_s"],
+                       settings=ReplicaSettings(record_every=RECORD_EVERY))
+        return incisor_outputs(point_to_si(run.trajectories_mm[INCISOR]))
+
+    def close(self) -> None:
+        pass
+
+
+def open_session(base: SweepBase) -> ReplicaSession:
+    return ReplicaSession(base)

@@ -1,0 +1,255 @@
+"""Execution of sample tasks: in-process (serial) or on dask.distributed.
+
+Both executors call back ``on_result`` / ``on_failure`` in the client process as each
+sample finishes, where the store writes it at once. With dask:
+
+* no scheduler address: a ``LocalCluster`` of ``workers`` processes (default: one per core,
+  as dask counts cores) with one thread each, started and closed with the run;
+* ``tcp://HOST:PORT``: a ``Client`` of that scheduler, whose workers (``dask worker ...``)
+  must be able to import jawport; the executor checks that they answer, import the engines
+  and run the same package versions before it submits anything.
+
+The sweep's base (:mod:`jawport.sweep.base`) reaches the workers in a worker plugin
+(:mod:`jawport.sweep.worker_plugin`), registered before the first task and removed after the
+last; it owns each worker's engine sessions (one FMU instance, one DART skeleton...).
+
+Each task's key is ``jawport-sweep-<hash>`` (a hash appears once per run, so there is one
+task per distinct input). A worker that dies mid-task is the scheduler's business: its
+processing tasks go back to the queue and run elsewhere; a task whose workers died more than
+``distributed.scheduler.allowed-failures`` times (default 3) errs with ``KilledWorker`` and
+is recorded as failed. That setting belongs to the scheduler: it is applied here for a
+LocalCluster, and must be set where the user starts ``dask scheduler`` otherwise.
+``retries`` re-runs tasks that *raised* (a transient engine error), not dead workers.
+
+``worker-saturation`` is set to 1.0 for a LocalCluster (dask's default 1.1 sends a 1-thread
+worker 2 tasks): a worker then holds only the task it runs, so a sample that kills its
+worker does not count against an innocent one queued behind it. For a remote cluster, set
+``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0`` (and ``..._ALLOWED_FAILURES``) where
+the scheduler starts.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from jawport.errors import ClusterError
+from jawport.sweep.base import SweepBase
+from jawport.sweep.sample import SampleTask, evaluate_sample
+from jawport.sweep.sessions import Sessions
+
+OnResult = Callable[[dict[str, Any]], None]
+OnFailure = Callable[[str, str], None]
+
+KEY_PREFIX = "jawport-sweep-"
+
+
+class Executor(Protocol):
+    """Runs tasks and calls back, in this process, as each finishes."""
+
+    description: str
+
+    def run(self, tasks: Sequence[SampleTask], on_result: OnResult,
+            on_failure: OnFailure) -> None: ...
+
+
+@dataclass(frozen=True)
+class SerialExecutor:
+    """Runs every task in this process, in order (for debugging and for reference runs)."""
+
+    sessions: Sessions
+    description: str = "serial"
+
+    def run(self, tasks: Sequence[SampleTask], on_result: OnResult,
+            on_failure: OnFailure) -> None:
+        for task in tasks:
+            try:
+                result = evaluate_sample(task, self.sessions)
+            except Exception as error:  # a model failure is a failed sample, not a crash
+                on_failure(task.digest, f"{type(error).__name__}: {error}")
+            else:
+                on_result(result)
+
+
+@dataclass(frozen=True)
+class DaskExecutor:
+    """Runs tasks through a connected ``distributed.Client``.
+
+    Results are taken in batches as they complete (one gather round-trip per batch). While
+    waiting it polls the scheduler's worker count every ``poll`` seconds: with no worker for
+    ``worker_timeout`` seconds it gives up with ClusterError (dask itself would wait forever
+    for a worker to come back); what finished is stored already.
+    """
+
+    client: Any
+    description: str
+    retries: int = 0
+    worker_timeout: float = 120.0
+    poll: float = 1.0
+
+    def run(self, tasks: Sequence[SampleTask], on_result: OnResult,
+            on_failure: OnFailure) -> None:
+        from distributed import as_completed
+
+        if not tasks:
+            return
+        futures = self.client.map(evaluate_sample, list(tasks),
+                                  key=[KEY_PREFIX + task.digest for task in tasks],
+                                  retries=self.retries)
+        digests = {future.key: task.digest for future, task in zip(futures, tasks)}
+        pending = as_completed(futures, with_results=True, raise_errors=False)
+        last_poll = time.monotonic()
+        workers_seen = last_poll
+        try:
+            while not pending.is_empty():
+                if pending.has_ready():
+                    for future, result in pending.next_batch(block=False):
+                        digest = digests[future.key]
+                        error = _error_of(result)
+                        if isinstance(result, dict) and result.get("hash") == digest:
+                            on_result(result)
+                        elif error is not None:
+                            on_failure(digest, f"{type(error).__name__}: {error}")
+                        else:  # evaluate_sample returns its task's hash: cannot happen
+                            on_failure(digest, f"unexpected result {type(result).__name__}")
+                        future.release()  # its result may leave the worker's memory
+                    continue
+                time.sleep(0.02)
+                now = time.monotonic()
+                if now - last_poll >= self.poll:
+                    last_poll = now
+                    if self.client.nthreads():
+                        workers_seen = now
+                    elif now - workers_seen > self.worker_timeout:
+                        raise ClusterError(
+                            f"no dask worker left for {self.worker_timeout:g} s; "
+                            f"{pending.count()} samples not computed (run again to resume)")
+        finally:
+            remaining = [future for future in futures if not future.done()]
+            if remaining:  # interrupted: free the cluster (a remote one lives on)
+                self.client.cancel(remaining)
+
+
+def _error_of(result: Any) -> BaseException | None:
+    """The exception in an as_completed(with_results=True, raise_errors=False) result.
+
+    For an erred future that "result" is the ``(type, exception, traceback)`` tuple of
+    ``distributed.utils.clean_exception``; for a cancelled one, the CancelledError. Decide
+    from the result, never from ``future.status`` read later: by then a worker may have died
+    and its finished key be "lost" (recomputing), and ``future.exception()`` would *block*
+    until the recomputation ends -- forever if no worker is left.
+    """
+    if isinstance(result, BaseException):
+        return result
+    if isinstance(result, tuple) and len(result) == 3 and isinstance(result[1], BaseException):
+        return result[1]
+    return None
+
+
+def _probe(open_session: str) -> dict[str, str]:
+    """Runs on each worker: can it import the engine, and with which versions."""
+    import distributed
+    import numpy
+
+    from jawport.sweep.engines import load_function
+    from jawport.version import __version__
+
+    load_function(open_session)
+    return {"jawport": __version__, "numpy": numpy.__version__, "distributed": distributed.__version__}
+
+
+def check_workers(client: Any, timeout: float, open_session: str) -> int:
+    """Wait for a worker, check that all import the engine with our versions; return count."""
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise ClusterError(f"no dask worker joined the scheduler within {timeout:g} s "
+                           f"(start some with: dask worker {client.scheduler.address})") from None
+    local = _probe(open_session)
+    try:
+        remote = client.run(_probe, open_session)
+    except Exception as error:
+        raise ClusterError(f"the dask workers cannot run the sweep: {type(error).__name__}: "
+                           f"{error} (is jawport installed on every worker?)") from None
+    for worker, versions in remote.items():
+        if versions != local:
+            raise ClusterError(f"worker {worker} runs {versions}, this client {local}: install "
+                               f"the same versions on every worker")
+    return len(remote)
+
+
+@dataclass(frozen=True)
+class ClusterOptions:
+    """Where the samples run, and the dask settings a LocalCluster's scheduler gets."""
+
+    scheduler: str | None = None  # None: start a LocalCluster
+    workers: int | None = None    # LocalCluster size; None: one per core; 0: serial
+    retries: int = 0
+    allowed_failures: int = 3     # for a LocalCluster's scheduler
+    worker_saturation: float = 1.0  # idem: tasks in flight per worker thread (dask: 1.1)
+    connect_timeout: float = 10.0
+    worker_timeout: float = 120.0  # for the first worker to join, or while none is left
+
+
+@contextlib.contextmanager
+def _local_cluster(options: ClusterOptions) -> Iterator[tuple[Any, str]]:
+    import dask
+    from dask.system import CPU_COUNT
+    from distributed import Client, LocalCluster
+
+    workers = options.workers or CPU_COUNT
+    with dask.config.set({"distributed.scheduler.allowed-failures": options.allowed_failures,
+                          "distributed.scheduler.worker-saturation": options.worker_saturation}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               host="127.0.0.1")
+    with cluster, Client(cluster) as client:
+        yield client, f"LocalCluster({workers} workers x 1 thread)"
+
+
+@contextlib.contextmanager
+def _remote_client(options: ClusterOptions) -> Iterator[tuple[Any, str]]:
+    from distributed import Client
+
+    try:
+        client = Client(options.scheduler, timeout=options.connect_timeout)
+    except (OSError, TimeoutError, ValueError) as error:
+        raise ClusterError(f"cannot reach the dask scheduler at {options.scheduler}: {error}") from None
+    with client:
+        yield client, options.scheduler
+
+
+@contextlib.contextmanager
+def _plugin_registered(client: Any, base: SweepBase) -> Iterator[None]:
+    """The sweep's worker plugin on every worker (joining ones too) while the sweep runs."""
+    from jawport.sweep.worker_plugin import SweepPlugin
+
+    plugin = SweepPlugin(base)
+    client.register_plugin(plugin)
+    try:
+        yield
+    finally:
+        with contextlib.suppress(Exception):  # a closed or unreachable cluster keeps nothing of ours
+            client.unregister_worker_plugin(plugin.name)
+
+
+@contextlib.contextmanager
+def open_executor(options: ClusterOptions, base: SweepBase,
+                  open_session: str) -> Iterator[tuple[Executor, float]]:
+    """Yield (executor, seconds spent starting or connecting); close everything afterwards."""
+    start = time.perf_counter()
+    if options.scheduler is None and options.workers == 0:
+        sessions = Sessions(base)
+        try:
+            yield SerialExecutor(sessions), 0.0
+        finally:
+            sessions.close()
+        return
+    opened = _local_cluster(options) if options.scheduler is None else _remote_client(options)
+    with opened as (client, description):
+        count = check_workers(client, options.worker_timeout, open_session)
+        with _plugin_registered(client, base):
+            yield (DaskExecutor(client, f"{description} ({count} workers at start)", options.retries,
+                                options.worker_timeout), time.perf_counter() - start)

@@ -1,0 +1,73 @@
+"""The scenarios a sample runs and the outputs it records of each.
+
+Forward scenarios start from ICP at rest: ``passive-opening`` (no excitation, gravity on) and
+``maximal-opening`` (the thesis's opener set, bilateral ip, sp, ad, gh, at full excitation),
+``duration_s`` long (default 1 s). Their outputs come from the lower-incisor path (SI frame,
+displacement from the start): ``gape_mm`` (vertical opening at the end), ``max_gape_mm``
+(largest opening) and ``incisor_forward_mm`` (anterior displacement at the end).
+
+Inverse scenarios are the jaw studies of the inverse catalogue (sleep bruxism, lateral
+pterygoid, ArtiSynth's inverse run) at ``step_s`` (default 0.01 s); outputs: the RMS tracking
+error of the target point (mm), the mean and the largest activation over all muscles and
+steps, the RMS error of the force goals (N; 0 when the study has none) and each jaw muscle's
+mean activation (``mean_activation_<muscle>``; NaN for a muscle the study does not have).
+
+A table column is ``<scenario>_<output>`` with the scenario's hyphens as underscores,
+e.g. ``maximal_opening_gape_mm``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from jawport.models.frames import MM_TO_M
+
+OPENER_SET = ("ip", "sp", "ad", "gh")
+FORWARD_SCENARIOS = {
+    "passive-opening": {},
+    "maximal-opening": {f"{side}{name}": 1.0 for side in "lr" for name in OPENER_SET},
+}
+FORWARD_OPTIONS = {"duration_s": 1.0}
+FORWARD_OUTPUTS = ("gape_mm", "max_gape_mm", "incisor_forward_mm")
+REPORT_STEP_S = 0.005
+INVERSE_SCENARIOS = ("bruxism-molar-out", "bruxism-molar-in", "bruxism-canine-out", "bruxism-canine-in",
+                     "lateral-pterygoid", "artisynth-inverse")
+INVERSE_OPTIONS = {"step_s": 0.01}
+INVERSE_OUTPUTS = ("tracking_rmse_mm", "mean_activation", "peak_activation", "force_goal_rmse_n")
+
+
+def column(scenario: str, output: str) -> str:
+    return f"{scenario.replace('-', '_')}_{output}"
+
+
+def inverse_outputs(muscles: Sequence[str]) -> tuple[str, ...]:
+    return (*INVERSE_OUTPUTS, *(f"mean_activation_{m}" for m in muscles))
+
+
+def incisor_outputs(incisor_m) -> dict[str, float]:
+    """The forward outputs of a lower-incisor path ((n, 3) m, SI frame, any origin)."""
+    track = np.asarray(incisor_m, dtype=float)
+    displacement_mm = (track - track[0]) / MM_TO_M
+    gape = -displacement_mm[:, 1]
+    return {"gape_mm": float(gape[-1]), "max_gape_mm": float(gape.max()),
+            "incisor_forward_mm": float(displacement_mm[-1, 0])}
+
+
+def inverse_result_outputs(result, muscles: Sequence[str]) -> dict[str, float]:
+    """The inverse outputs of an :class:`~jawport.inverse.controller.InverseResult`."""
+    tracking = np.linalg.norm(np.asarray(result.tracked_m) - np.asarray(result.target_m), axis=1) / MM_TO_M
+    goals = np.asarray(result.force_goals_n, dtype=float)
+    if goals.size:
+        reached = np.column_stack([result.force(name) for name in result.force_goal_names])
+        goal_rmse = float(np.sqrt(np.mean((reached - goals) ** 2)))
+    else:
+        goal_rmse = 0.0
+    activations = np.asarray(result.activations, dtype=float)
+    found = {"tracking_rmse_mm": float(np.sqrt(np.mean(tracking**2))), "mean_activation": float(activations.mean()),
+             "peak_activation": float(activations.max()), "force_goal_rmse_n": goal_rmse}
+    for muscle in muscles:
+        found[f"mean_activation_{muscle}"] = (float(result.activation(muscle).mean())
+                                              if muscle in result.muscle_names else float("nan"))
+    return found
