@@ -87,11 +87,12 @@ def run_inverse(scenario: str | InverseScenario | OpenSimScenario, reg: str = "l
 
 
 def build_report(output: str | Path, model_folder: str | Path | None = None, converted: str | Path | None = None,
-                 quick: bool = False, only: tuple[str, ...] | None = None) -> Path:
-    """Write the validation report (index.html, report.json) into ``output``; returns index.html."""
+                 quick: bool = False, only: tuple[str, ...] | None = None, sweep: str | Path | None = None) -> Path:
+    """Write the validation report (index.html, report.json) into ``output``; returns index.html.
+    ``sweep`` is a ``jawport sweep`` output folder for the report's sweep section."""
     settings = ReportSettings.quick() if quick else ReportSettings()
     return _build_report(Path(output), Path(model_folder) if model_folder else hannam2008_folder(),
-                         Path(converted) if converted else None, settings, only)
+                         Path(converted) if converted else None, settings, only, None, Path(sweep) if sweep else None)
 
 
 def _source_folder(ported: PortedModel) -> Path:

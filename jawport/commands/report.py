@@ -26,6 +26,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--converted", type=Path, default=None, metavar="DIR",
                         help="output folder of `jawport convert` and `jawport fmu build` (default: the folder "
                              "above the report folder when it holds conversion outputs; else all is computed)")
+    parser.add_argument("--sweep", type=Path, default=None, metavar="OUT",
+                        help="a `jawport sweep` output folder to show (default: sweep/ beside the conversion output)")
     parser.add_argument("--quick", action="store_true", help="short simulations and coarse sampling")
     parser.add_argument("--only", type=section_names, default=None, metavar="SECTION[,SECTION]",
                         help=f"build only these sections (of: {', '.join(SECTION_NAMES)})")
@@ -61,6 +63,6 @@ def run(args: argparse.Namespace) -> int:
         raise ConversionError("expected an ArtiSynth model folder, found no folder", model_folder)
     progress = Progress(0, sys.stderr, enabled=not args.no_progress)
     index = build_report(args.output, model_folder, converted_folder(args.converted, args.output), settings,
-                         args.only, progress)
+                         args.only, progress, args.sweep)
     print(index)
     return 0

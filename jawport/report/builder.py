@@ -29,6 +29,7 @@ SECTION_MODULES = (
     ("inverse", "jawport.report.inverse_studies"),
     ("opensim_inverse", "jawport.report.opensim_inverse"),
     ("timings", "jawport.report.timings"),
+    ("sweep", "jawport.report.sweep"),
 )
 REPORT_JSON = "report.json"
 INDEX_HTML = "index.html"
@@ -97,16 +98,18 @@ def report_document(outcomes: list[SectionOutcome], context: ReportContext) -> d
 
 def build_report(output: Path, model_folder: Path, converted_dir: Path | None = None,
                  settings: ReportSettings | None = None, only: tuple[str, ...] | None = None,
-                 progress: Progress | None = None) -> Path:
+                 progress: Progress | None = None, sweep_dir: Path | None = None) -> Path:
     """Compute every section (or ``only`` those) and write the report into ``output``; returns index.html.
 
     ``converted_dir`` is a ``jawport convert`` output folder whose models the report uses (and
-    whose choices it follows); without it the report makes every model itself.
+    whose choices it follows); without it the report makes every model itself. ``sweep_dir`` is a
+    ``jawport sweep`` output folder the sweep section shows (default: ``sweep/`` beside the conversion).
     """
     settings = settings or ReportSettings()
     progress = progress or Progress(0, None, enabled=False)
     with tempfile.TemporaryDirectory(prefix="jawport-report.") as workdir:
         context = ReportContext(Path(model_folder), converted_dir, settings, Path(workdir))
+        context.sweep_dir = None if sweep_dir is None else Path(sweep_dir)
         context.model  # a model that cannot be read is the user's error, before any section runs
         outcomes = build_sections(context, progress, only)
         return write_report(output, report_document(outcomes, context), outcomes)

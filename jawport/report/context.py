@@ -54,6 +54,7 @@ class ReportContext:
         self.workdir = Path(workdir)
         self.measured_s: dict[str, float] = {}
         self.progress = None
+        self.sweep_dir: Path | None = None  # a `jawport sweep` folder for the sweep section
         self._ports: dict[tuple[str, str], object] = {}
 
     def note(self, label: str) -> None:

@@ -169,7 +169,7 @@ def _write_results(spec: SweepSpec, design: Design, tasks: list[SampleTask], sto
     write_table(analysis.indices, out / INDICES)
     write_bytes_atomically(out / "indices.csv", analysis.indices.to_csv(index=False).encode())
     if plots:
-        from jawport.sweep.plots import plot_all
+        from jawport.sweep.plots import plot_tables
 
-        plot_all(spec, table, analysis.indices, out / PLOTS)
+        plot_tables(spec_summary(spec), table, analysis.indices, out / PLOTS)
     return analysis.notes

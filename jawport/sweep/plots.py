@@ -1,7 +1,9 @@
 """PNG plots of a sweep: indices per output, output distributions, scatter of top factors.
 
 Figures are built with ``matplotlib.figure.Figure`` and the Agg canvas directly, not
-pyplot: no global backend switch, no figure registry to leak, safe in any process.
+pyplot: no global backend switch, no figure registry to leak, safe in any process. They are
+drawn from the table, the indices and the spec's summary (``sweep.json``'s ``spec``:
+design method, output columns, factors), so the report can draw them again.
 """
 
 from __future__ import annotations
@@ -14,7 +16,6 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from jawport.sweep.spec import SweepSpec
 
 # The index that ranks factors, and the others drawn beside it, per design method.
 MAIN_INDEX = {"sobol": ("ST", ("S1", "ST")), "morris": ("mu_star", ("mu_star",)),
@@ -32,8 +33,8 @@ def _save(figure: Figure, path: Path) -> Path:
     return path
 
 
-def plot_indices(spec: SweepSpec, indices: pd.DataFrame, folder: Path) -> list[Path]:
-    main, drawn = MAIN_INDEX[spec.design.method]
+def plot_indices(method: str, indices: pd.DataFrame, folder: Path) -> list[Path]:
+    main, drawn = MAIN_INDEX[method]
     paths = []
     for output, rows in indices.groupby("output", sort=False):
         factors = list(dict.fromkeys(rows.loc[rows["index"] == main, "factor"]))
@@ -46,17 +47,17 @@ def plot_indices(spec: SweepSpec, indices: pd.DataFrame, folder: Path) -> list[P
             axes.bar(x + (k - (len(drawn) - 1) / 2) * width, part["value"], width,
                      yerr=part["conf"].fillna(0.0), capsize=2, label=index)
         axes.set_xticks(x, factors, rotation=45, ha="right", fontsize=8)
-        axes.set_title(f"{output}: {spec.design.method} indices")
+        axes.set_title(f"{output}: {method} indices")
         axes.axhline(0.0, color="black", linewidth=0.5)
         axes.legend(fontsize=8)
         paths.append(_save(figure, folder / f"indices_{_safe(output)}.png"))
     return paths
 
 
-def plot_distributions(spec: SweepSpec, table: pd.DataFrame, folder: Path) -> Path:
-    count = len(spec.columns)
+def plot_distributions(columns: list[str], table: pd.DataFrame, folder: Path) -> Path:
+    count = len(columns)
     figure = Figure(figsize=(3.2 * count, 3.0))
-    for k, output in enumerate(spec.columns):
+    for k, output in enumerate(columns):
         axes = figure.add_subplot(1, count, k + 1)
         values = table[output].to_numpy(dtype=float)
         axes.hist(values[np.isfinite(values)], bins=30, color="tab:blue", alpha=0.8)
@@ -67,15 +68,16 @@ def plot_distributions(spec: SweepSpec, table: pd.DataFrame, folder: Path) -> Pa
     return _save(figure, folder / "distributions.png")
 
 
-def plot_scatter(spec: SweepSpec, table: pd.DataFrame, indices: pd.DataFrame, folder: Path,
+def plot_scatter(summary: dict, table: pd.DataFrame, indices: pd.DataFrame, folder: Path,
                  top: int = 3) -> list[Path]:
-    main, _ = MAIN_INDEX[spec.design.method]
+    main, _ = MAIN_INDEX[summary["design"]["method"]]
+    names = [factor["name"] for factor in summary["factors"]]
     paths = []
-    for output in spec.columns:
+    for output in summary["columns"]:
         ranked = indices[(indices["output"] == output) & (indices["index"] == main)]
         factors = list(ranked.sort_values("value", ascending=False)["factor"][:top])
         if not factors:
-            factors = list(spec.factor_names[:top])
+            factors = names[:top]
         figure = Figure(figsize=(3.2 * len(factors), 3.0))
         for k, factor in enumerate(factors):
             axes = figure.add_subplot(1, len(factors), k + 1)
@@ -87,8 +89,8 @@ def plot_scatter(spec: SweepSpec, table: pd.DataFrame, indices: pd.DataFrame, fo
     return paths
 
 
-def plot_all(spec: SweepSpec, table: pd.DataFrame, indices: pd.DataFrame,
-             folder: Path) -> list[Path]:
+def plot_tables(summary: dict, table: pd.DataFrame, indices: pd.DataFrame, folder: Path) -> list[Path]:
+    """Every PNG of a sweep into ``folder``; ``summary`` is :func:`jawport.sweep.pipeline.spec_summary`'s."""
     folder.mkdir(parents=True, exist_ok=True)
-    return [*plot_indices(spec, indices, folder), plot_distributions(spec, table, folder),
-            *plot_scatter(spec, table, indices, folder)]
+    return [*plot_indices(summary["design"]["method"], indices, folder),
+            plot_distributions(summary["columns"], table, folder), *plot_scatter(summary, table, indices, folder)]
