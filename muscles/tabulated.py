@@ -6,12 +6,14 @@ fixed-width pennation model, clamping at the minimum fibre length, fibre damping
 the three curves (active force-length, passive force-length, force-velocity) are read from
 :class:`HermiteTable` s: cubic Hermite interpolants of millard.py's exact values and slopes on
 uniform grids of :data:`HERMITE_KNOTS` knots, continued by the curves' own linear extensions.
-The exact curves need a bisection per evaluation; the tables need a few array operations.
+The exact curves need a bisection per evaluation; the tables need a few array operations (each
+piece's cubic is kept in power form, so one gather and a Horner step evaluate it).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -25,7 +27,9 @@ class HermiteTable:
     """A stacked segmented curve (batch shape (rows,)) as cubic Hermite pieces on uniform grids.
 
     Knot values and slopes are the exact curve's; outside its domain the curve's linear
-    extension holds, as in :func:`jawport.muscles.millard.curve_value_and_slope`.
+    extension holds, as in :func:`jawport.muscles.millard.curve_value_and_slope`: each row's pieces
+    (:attr:`cubic`) are one line before the domain, the ``knots - 1`` cubics, one line after it, and
+    the end lines carry on beyond their piece.
     """
 
     x_start: np.ndarray
@@ -57,19 +61,31 @@ class HermiteTable:
                   for name in ("x_start", "spacing", "values", "slopes", "slope_start", "slope_end")}
         return cls(**arrays, knots=knots.pop())
 
+    @cached_property
+    def cubic(self) -> np.ndarray:
+        """Per piece (rows x (knots + 1), 4): the coefficients c0..c3 in t of its polynomial."""
+        rows, h = self.x_start.size, self.spacing[:, None]
+        values, slopes = self.values.reshape(rows, -1), self.slopes.reshape(rows, -1)
+        y0, y1 = values[:, :-1], values[:, 1:]
+        m0, m1 = slopes[:, :-1] * h, slopes[:, 1:] * h
+        inner = np.stack([y0, m0, 3 * (y1 - y0) - 2 * m0 - m1, 2 * (y0 - y1) + m0 + m1], axis=-1)
+        zero = np.zeros(rows)
+        start_slope, end_slope = self.slope_start * self.spacing, self.slope_end * self.spacing
+        before = np.stack([values[:, 0] - start_slope, start_slope, zero, zero], axis=-1)[:, None]
+        after = np.stack([values[:, -1], end_slope, zero, zero], axis=-1)[:, None]
+        return np.ascontiguousarray(np.concatenate([before, inner, after], axis=1).reshape(-1, 4))
+
+    @cached_property
+    def piece_offsets(self) -> np.ndarray:
+        """The first piece of each row in :attr:`cubic`."""
+        return np.arange(self.x_start.size) * (self.knots + 1)
+
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        position = (x - self.x_start) / self.spacing
-        index = np.minimum(np.maximum(np.floor(position), 0), self.knots - 2).astype(np.intp)
+        position = (x - self.x_start) / self.spacing + 1.0
+        index = np.minimum(np.maximum(np.floor(position), 0), self.knots).astype(np.intp)
         t = position - index
-        flat = index + np.arange(self.x_start.size) * self.knots
-        y0, y1 = self.values[flat], self.values[flat + 1]
-        m0, m1 = self.slopes[flat] * self.spacing, self.slopes[flat + 1] * self.spacing
-        t2, t3 = t * t, t * t * t
-        inside = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * m1
-        end = self.x_start + self.spacing * (self.knots - 1)
-        below = self.values[flat] + self.slope_start * (x - self.x_start)
-        above = self.values[flat + 1] + self.slope_end * (x - end)
-        return np.where(position < 0, below, np.where(position > self.knots - 1, above, inside))
+        c = self.cubic[index + self.piece_offsets]
+        return c[..., 0] + t * (c[..., 1] + t * (c[..., 2] + t * c[..., 3]))
 
 
 _CURVE_FIELDS = ("control_x", "control_y", "x_start", "x_end", "y_start", "y_end", "slope_start", "slope_end")
@@ -115,24 +131,43 @@ class TabulatedMillard:
                    muscle.optimal_fiber_length_mm * muscle.max_contraction_velocity)
 
     def tendon_force_n(self, length_mm, speed_mm_s, activation) -> np.ndarray:
-        """Tension (N) as :func:`jawport.muscles.millard.tendon_force_n` computes it."""
-        muscle = self.muscle
-        along = length_mm - muscle.tendon_slack_length_mm
-        fiber = np.where(along >= self.min_along_tendon_mm, np.sqrt(self.fiber_width_mm**2 + along**2),
+        """Tension (N) as :func:`jawport.muscles.millard.tendon_force_n` computes it; the arrays'
+        last axis is the muscles' (leading axes are states evaluated at once).
+
+        A clamped fibre has no force, so its speed and force-velocity value need no masking
+        before the final one; an unpennated muscle's width is 0, so its cos(phi) is 1 without a
+        mask of its own (its shortest fibre of the pennation model is 0).
+        """
+        along = length_mm - self.muscle.tendon_slack_length_mm
+        fiber = np.where(along >= self.min_along_tendon_mm, np.sqrt(self.width_squared_mm2 + along * along),
                          self.pennation_min_fiber_mm)
         fiber = np.maximum(fiber, self.min_fiber_mm)
-        sin_phi = np.where(fiber > self.pennation_min_fiber_mm,
-                           np.minimum(self.fiber_width_mm / fiber, self.max_sin_pennation), self.max_sin_pennation)
-        cos_phi = np.where(self.pennated, np.sqrt(1.0 - sin_phi**2), 1.0)
-        tendon_short = length_mm - fiber * cos_phi < muscle.tendon_slack_length_mm - SIGNIFICANT_REAL
-        velocity = np.where(tendon_short, 0.0, speed_mm_s * cos_phi)
-        clamped = ((fiber <= self.min_fiber_mm) & (velocity <= 0)) | (fiber < self.min_fiber_mm)
-        norm_velocity = np.where(clamped, 0.0, velocity / self.speed_scale_mm_s)
-        norm_length = fiber / muscle.optimal_fiber_length_mm
-        count = norm_length.size
-        curves = self.curves(np.concatenate([norm_length, norm_length, norm_velocity]))
-        active, passive, fv = curves[:count], curves[count:2 * count], curves[2 * count:]
-        a = np.minimum(np.maximum(activation, muscle.minimum_activation), 1.0)
-        parts = a * active * np.where(clamped, 1.0, fv) + passive + muscle.fiber_damping * norm_velocity
-        fiber_force = np.where(clamped, 0.0, muscle.max_isometric_force_n * parts)
+        sin_phi = np.where(fiber > self.pennation_min_fiber_mm, np.minimum(self.fiber_width_mm / fiber,
+                                                                           self.max_sin_pennation),
+                           self.max_sin_pennation)
+        cos_phi = np.sqrt(1.0 - sin_phi * sin_phi)
+        tendon_slack = length_mm - fiber * cos_phi >= self.short_tendon_mm
+        velocity = speed_mm_s * cos_phi * tendon_slack
+        clamped = (fiber < self.min_fiber_mm) | ((fiber <= self.min_fiber_mm) & (velocity <= 0))
+        norm_velocity = velocity / self.speed_scale_mm_s
+        norm_length = fiber / self.muscle.optimal_fiber_length_mm
+        count = norm_length.shape[-1]
+        curves = self.curves(np.concatenate([norm_length, norm_length, norm_velocity], axis=-1))
+        a = np.minimum(np.maximum(activation, self.muscle.minimum_activation), 1.0)
+        active, passive, velocity_factor = curves[..., :count], curves[..., count:2 * count], curves[..., 2 * count:]
+        parts = a * active * velocity_factor + passive + self.damping * norm_velocity
+        fiber_force = self.muscle.max_isometric_force_n * parts * ~clamped
         return np.maximum(fiber_force, 0.0) * cos_phi
+
+    @cached_property
+    def width_squared_mm2(self) -> np.ndarray:
+        return self.fiber_width_mm**2
+
+    @cached_property
+    def short_tendon_mm(self) -> np.ndarray:
+        """Below this along the path, less the fibre's projection, the tendon is slack (no fibre speed)."""
+        return self.muscle.tendon_slack_length_mm - SIGNIFICANT_REAL
+
+    @cached_property
+    def damping(self) -> np.ndarray:
+        return np.asarray(self.muscle.fiber_damping, dtype=float)

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-PYTHON = sys.executable
-DASK = str(Path(PYTHON).with_name("dask"))  # the `dask` command of the same environment
+# The `dask` command of this interpreter (`dask scheduler`, `dask worker`), whatever the script's shebang.
+DASK = (sys.executable, "-m", "dask")
 TIMING_COLUMNS = ["wall_time", "cpu_time"]
 
 
@@ -117,12 +117,12 @@ def dask_cluster(folder: Path, workers: int = 2) -> Iterator[tuple[str, list[sub
         return process
 
     try:
-        start("scheduler", [DASK, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+        start("scheduler", [*DASK, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                             "--scheduler-file", str(scheduler_file)])
         wait_for(lambda: scheduler_file.exists() and scheduler_file.stat().st_size, 60, "the scheduler file")
         address = json.loads(scheduler_file.read_text())["address"]
         worker_processes = [
-            start(f"worker{k}", [DASK, "worker", address, "--nthreads", "1", "--nworkers", "1", "--host", "127.0.0.1",
+            start(f"worker{k}", [*DASK, "worker", address, "--nthreads", "1", "--nworkers", "1", "--host", "127.0.0.1",
                                  "--no-dashboard", "--name", f"w{k}", "--death-timeout", "30",
                                  "--local-directory", str(folder / f"worker{k}")])
             for k in range(workers)]

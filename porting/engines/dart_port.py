@@ -203,6 +203,31 @@ class PlanarMap:
 
 
 @dataclass(frozen=True, eq=False)
+class PlanarGeometry:
+    """The muscle and damping points relative to the joint centre, for the two-DOF port's fast path.
+
+    The planar joint's frames both sit at the TMJ centre c (body frame = world frame at ICP), so a
+    jaw point p is at c + t + R(phi) (p - c) for the planar positions x = (t_x, t_y, phi): DART's
+    PlanarJoint transform, written out (the tests check it against DART's world transform). Jaw
+    points only turn about z, so each muscle's z span is fixed.
+    """
+
+    jaw_x: np.ndarray        # (muscles,) m, jaw points - c
+    jaw_y: np.ndarray
+    fixed_x: np.ndarray      # (muscles,) m, fixed points - c
+    fixed_y: np.ndarray
+    span_z_squared: np.ndarray  # (muscles,) m^2
+    damping_x: float         # m, damped jaw point - c
+    damping_y: float
+
+    @classmethod
+    def of(cls, centre_m: np.ndarray, fixed_m: np.ndarray, jaw_m: np.ndarray, damping_m: np.ndarray):
+        jaw, fixed, damping = jaw_m - centre_m, fixed_m - centre_m, damping_m - centre_m
+        return cls(jaw[:, 0].copy(), jaw[:, 1].copy(), fixed[:, 0].copy(), fixed[:, 1].copy(),
+                   (fixed[:, 2] - jaw[:, 2]) ** 2, float(damping[0]), float(damping[1]))
+
+
+@dataclass(frozen=True, eq=False)
 class DartPort:
     """A DART skeleton of the port plus its muscles, TMJ map and coordinate laws."""
 
@@ -214,6 +239,7 @@ class DartPort:
     jaw_points_m: np.ndarray
     planar: PlanarMap
     damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    geometry: PlanarGeometry | None = None
 
     @classmethod
     def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartPort":
@@ -222,10 +248,11 @@ class DartPort:
         skeleton = build_skeleton(spec) if skeleton is None else skeleton
         _check_skeleton(skeleton)
         muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None
-        return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles,
-                   np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3),
-                   np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3),
-                   PlanarMap.of(spec.tmj.path), point_to_si(spec.tmj.jaw_damping.point_mm))
+        fixed = np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3)
+        jaw = np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3)
+        damping = point_to_si(spec.tmj.jaw_damping.point_mm)
+        return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles, fixed, jaw, PlanarMap.of(spec.tmj.path),
+                   damping, PlanarGeometry.of(spec.tmj_centre_m, fixed, jaw, damping))
 
     @classmethod
     def from_ported(cls, ported: PortedModel) -> "DartPort":
@@ -293,16 +320,51 @@ class DartPort:
         return np.array([float(opening), float(protrusion)])
 
     def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
-        """qddot of the reduced dynamics (module docstring)."""
-        jacobian = self.set_state(q, qdot)
+        """qddot of the reduced dynamics (module docstring).
+
+        DART gives the mass matrix and the Coriolis and gravity forces at the mapped state; the
+        muscle, damping and law forces and the 2x2 reduction are written out for the planar joint
+        (:meth:`planar_forces`), in floats where they are scalars: no per-evaluation Jacobians.
+        """
+        theta, travel, theta_dot, travel_dot = float(q[0]), float(q[1]), float(qdot[0]), float(qdot[1])
+        height_mm, slope, curvature_per_mm = self.planar._height_slope_curvature(travel * M_TO_MM)
+        x, xdot = (travel, height_mm / M_TO_MM, -theta), (travel_dot, slope * travel_dot, -theta_dot)
+        self.skeleton.setPositions(np.array(x))
+        self.skeleton.setVelocities(np.array(xdot))
         mass = self.skeleton.getMassMatrix()
-        bias = self.skeleton.getCoriolisAndGravityForces() + mass @ self.planar.bias_acceleration(q[1], qdot[1])
-        xdot = jacobian @ qdot
-        applied = self.muscle_generalized_forces(activations, xdot) + self.damping_generalized_forces(xdot)
-        rhs = jacobian.T @ (applied - bias) + self.law_forces(q, qdot)
-        (m00, m01), (m10, m11) = jacobian.T @ mass @ jacobian
-        determinant = m00 * m11 - m01 * m10
-        return np.array([m11 * rhs[0] - m01 * rhs[1], m00 * rhs[1] - m10 * rhs[0]]) / determinant
+        bias = self.skeleton.getCoriolisAndGravityForces()
+        lift = curvature_per_mm * M_TO_MM * travel_dot * travel_dot  # y of Jdot qdot
+        applied = self.planar_forces(x, xdot, activations)
+        f0, f1, f2 = (applied[k] - bias[k] - mass[k, 1] * lift for k in range(3))
+        opening, protrusion = self.law_forces_of(theta, theta_dot, travel, travel_dot)
+        return np.array(_reduced_solve(mass, slope, -f2 + opening, f0 + slope * f1 + protrusion))
+
+    def planar_forces(self, x, xdot, activations) -> tuple[float, float, float]:
+        """Generalised forces of the muscles and the jaw damping on the planar positions
+        x = (t_x, t_y, phi) at speeds ``xdot`` (floats)."""
+        g = self.geometry
+        c, s = math.cos(x[2]), math.sin(x[2])
+        forces = (0.0, 0.0, 0.0)
+        if self.muscles is not None:
+            rx, ry = c * g.jaw_x - s * g.jaw_y, s * g.jaw_x + c * g.jaw_y
+            dx, dy = (g.fixed_x - x[0]) - rx, (g.fixed_y - x[1]) - ry
+            lengths = np.sqrt(dx * dx + dy * dy + g.span_z_squared)
+            ux, uy = dx / lengths, dy / lengths
+            speeds = -(ux * (xdot[0] - xdot[2] * ry) + uy * (xdot[1] + xdot[2] * rx))
+            tensions = self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
+            forces = (float(tensions @ ux), float(tensions @ uy), float(tensions @ (rx * uy - ry * ux)))
+        damping = self.spec.tmj.two_dof.jaw_damping
+        px, py = c * g.damping_x - s * g.damping_y, s * g.damping_x + c * g.damping_y
+        fx = -damping.translational_n_s_per_m * (xdot[0] - xdot[2] * py)
+        fy = -damping.translational_n_s_per_m * (xdot[1] + xdot[2] * px)
+        return (forces[0] + fx, forces[1] + fy,
+                forces[2] + px * fy - py * fx - damping.rotational_n_m_s_per_rad * xdot[2])
+
+    def law_forces_of(self, theta: float, theta_dot: float, travel_m: float, travel_speed_m_s: float):
+        """The coordinate laws' generalised forces (N*m, N), in floats."""
+        tmj = self.spec.tmj.two_dof
+        return (_law_force(tmj.opening_law, theta, theta_dot),
+                _law_force(tmj.protrusion_law, travel_m * M_TO_MM, travel_speed_m_s * M_TO_MM))
 
     def marker_positions_m(self, names) -> dict[str, np.ndarray]:
         """World positions of jaw (or fixed) markers at the skeleton's current pose."""
@@ -313,6 +375,22 @@ class DartPort:
             point = np.asarray(marker.position_m)
             positions[name] = transform[:3, :3] @ point + transform[:3, 3] if marker.body == JAW_BODY else point
         return positions
+
+
+def _reduced_solve(mass: np.ndarray, slope: float, r0: float, r1: float) -> tuple[float, float]:
+    """(J^T M J)^-1 (r0, r1) for the planar map's J = [[0, 1], [0, slope], [-1, 0]], in floats."""
+    m00 = mass[2, 2]
+    m01 = -(mass[2, 0] + slope * mass[2, 1])
+    m10 = -(mass[0, 2] + slope * mass[1, 2])
+    m11 = mass[0, 0] + slope * (mass[0, 1] + mass[1, 0]) + slope * slope * mass[1, 1]
+    determinant = m00 * m11 - m01 * m10
+    return (m11 * r0 - m01 * r1) / determinant, (m00 * r1 - m10 * r0) / determinant
+
+
+def _law_force(law, q: float, qdot: float) -> float:
+    """:meth:`~jawport.joints.two_dof.CoordinateForceLaw.generalized_force` in floats."""
+    below, above = max(law.lower - q, 0.0), max(q - law.upper, 0.0)
+    return law.stiffness * (below * below - above * above) - law.damping * qdot
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -385,10 +463,11 @@ def _mechanical_jacobian(port, state, rate) -> np.ndarray:
     """d(qdot, qddot)/d(q, qdot) (4x4) by forward differences of the reduced dynamics."""
     jacobian = np.zeros((4, 4))
     jacobian[:2, 2:] = np.eye(2)
+    q, qdot, activations = state[:2], state[2:4], state[4:]
     for column, delta in enumerate(JACOBIAN_DELTAS):
-        shifted = state.copy()
+        shifted = np.array((*q, *qdot))
         shifted[column] += delta
-        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:4], shifted[4:]) - rate[2:4]) / delta
+        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:], activations) - rate[2:4]) / delta
     return jacobian
 
 

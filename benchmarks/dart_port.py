@@ -1,0 +1,98 @@
+"""DART port speed benchmark: real-time factor at 1 ms steps and at the default step, 24 muscles.
+
+    .venv/bin/python benchmarks/dart_port.py [--repeats N] [--duration S]
+
+The shipped model is ported (thesis workflow, rest lengths standing in for the passive
+opening: the speed does not depend on them) and its DART port runs the passive opening and
+the maximal opening (opener set at full excitation) for ``--duration`` seconds with ROS2 at
+fixed 1 ms steps and at the default step. Each run is repeated (the fastest counts); wall and
+CPU times are printed with the real-time factor (simulated / wall time; goal >= 20x at 1 ms).
+
+In the same run, one evaluation of the reduced dynamics (:meth:`DartPort.accelerations`: DART's
+mass matrix and bias forces, the muscle and damping forces written out for the planar joint)
+is timed beside the same dynamics assembled through DART's world Jacobians
+(:meth:`DartPort.muscle_generalized_forces`, :meth:`DartPort.damping_generalized_forces`, the
+formulation the port used before), with the largest difference of the two.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+OPENERS = {f"{side}{name}": 1.0 for side in "lr" for name in ("ip", "sp", "ad", "gh")}
+GOAL_AT_1_MS = 20.0
+
+
+def _timed(function, repeats: int):
+    best_wall, best_cpu, result = float("inf"), float("inf"), None
+    for _ in range(repeats):
+        wall, cpu = time.perf_counter(), time.process_time()
+        result = function()
+        best_wall = min(best_wall, time.perf_counter() - wall)
+        best_cpu = min(best_cpu, time.process_time() - cpu)
+    return result, best_wall, best_cpu
+
+
+def jacobian_accelerations(port, q, qdot, activations) -> np.ndarray:
+    """The reduced dynamics through DART's world Jacobians (the port's earlier formulation)."""
+    jacobian = port.set_state(q, qdot)
+    mass = port.skeleton.getMassMatrix()
+    bias = port.skeleton.getCoriolisAndGravityForces() + mass @ port.planar.bias_acceleration(q[1], qdot[1])
+    xdot = jacobian @ qdot
+    applied = port.muscle_generalized_forces(activations, xdot) + port.damping_generalized_forces(xdot)
+    rhs = jacobian.T @ (applied - bias) + port.law_forces(q, qdot)
+    return np.linalg.solve(jacobian.T @ mass @ jacobian, rhs)
+
+
+def _per_call_us(function, count: int = 2000) -> float:
+    start = time.process_time()
+    for _ in range(count):
+        function()
+    return (time.process_time() - start) / count * 1e6
+
+
+def evaluation_figures(port) -> tuple[float, float, float]:
+    """(fast us, Jacobian-formulation us, largest relative difference) over random states."""
+    rng = np.random.default_rng(3)
+    states = [(np.array([rng.uniform(-0.05, 0.6), rng.uniform(0.0, 0.016)]),
+               np.array([rng.uniform(-3, 3), rng.uniform(-0.08, 0.08)]), rng.uniform(0, 1, 24)) for _ in range(20)]
+    worst = max(float(np.max(np.abs(port.accelerations(*s) - jacobian_accelerations(port, *s))
+                             / np.maximum(np.abs(jacobian_accelerations(port, *s)), 1e-9))) for s in states)
+    q, qdot, a = states[0]
+    return (_per_call_us(lambda: port.accelerations(q, qdot, a)),
+            _per_call_us(lambda: jacobian_accelerations(port, q, qdot, a)), worst)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--duration", type=float, default=1.0)
+    args = parser.parse_args(argv)
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.porting.engines.dart_port import DEFAULT_STEP_S, DartPort, simulate_dart_port
+    from jawport.porting.methods.thesis import port_thesis_workflow
+
+    port = DartPort.from_ported(port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None))
+    print(f"DART port, 24 muscles, ROS2, {args.duration:g} s simulated, fastest of {args.repeats}")
+    for step in (1e-3, DEFAULT_STEP_S):
+        for label, excitations in (("passive opening", {}), ("maximal opening", OPENERS)):
+            run, wall, cpu = _timed(lambda: simulate_dart_port(port, excitations, args.duration, step_s=step),
+                                    args.repeats)
+            factor = args.duration / wall
+            goal = f"  goal >= {GOAL_AT_1_MS:g}x: {'met' if factor >= GOAL_AT_1_MS else 'NOT met'}" \
+                if step == 1e-3 else ""
+            print(f"step {step * 1e3:g} ms, {label:16s} wall {wall:.3f} s (real-time factor {factor:5.1f}x), "
+                  f"CPU {cpu:.3f} s ({args.duration / cpu:5.1f}x), gape {run.gape_mm()[-1]:.4f} mm{goal}")
+    fast_us, jacobian_us, worst = evaluation_figures(port)
+    print(f"one evaluation of the reduced dynamics: {fast_us:.1f} us written out for the planar joint, "
+          f"{jacobian_us:.1f} us through DART's world Jacobians (ratio {jacobian_us / fast_us:.2f}); largest "
+          f"relative difference {worst:.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
