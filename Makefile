@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 JAWPORT := $(VENV)/bin/jawport
 OUT ?= out
 
-.PHONY: run test test-slow results-table clean
+.PHONY: run test test-slow sweep results-table clean
 
 # The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
 $(VENV)/.installed: pyproject.toml setup.py
@@ -24,6 +24,12 @@ test: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
+
+# The shipped gape example (1000-sample Morris screening on the FMU engine) on a LocalCluster of 2
+# workers, and its report section; `jawport sweep` prints its times.
+sweep: $(VENV)/.installed
+	$(JAWPORT) sweep --example gape -o $(OUT)/sweep --workers 2
+	$(JAWPORT) report --only sweep --sweep $(OUT)/sweep -o $(OUT)/sweep/report --no-progress
 
 results-table: $(VENV)/.installed
 	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md
