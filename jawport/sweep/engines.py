@@ -29,8 +29,14 @@ from jawport.sweep.parameters import (
     opensim_support,
     peck_support,
 )
-from jawport.sweep.scenarios import FORWARD_OPTIONS, FORWARD_OUTPUTS, FORWARD_SCENARIOS, INVERSE_OPTIONS, \
-    INVERSE_SCENARIOS, inverse_outputs
+from jawport.sweep.scenarios import (
+    FORWARD_OPTIONS,
+    FORWARD_OUTPUTS,
+    FORWARD_SCENARIOS,
+    INVERSE_OPTIONS,
+    INVERSE_SCENARIOS,
+    inverse_outputs,
+)
 from jawport.version import __version__
 
 PORT_ENGINES = ("fmu", "dart-port", "opensim")

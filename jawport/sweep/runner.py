@@ -96,41 +96,54 @@ class DaskExecutor:
 
         if not tasks:
             return
-        futures = self.client.map(evaluate_sample, list(tasks),
-                                  key=[KEY_PREFIX + task.digest for task in tasks],
+        futures = self.client.map(evaluate_sample, list(tasks), key=[KEY_PREFIX + task.digest for task in tasks],
                                   retries=self.retries)
         digests = {future.key: task.digest for future, task in zip(futures, tasks)}
         pending = as_completed(futures, with_results=True, raise_errors=False)
-        last_poll = time.monotonic()
-        workers_seen = last_poll
+        watch = _WorkerWatch(self.client, self.worker_timeout, self.poll)
         try:
             while not pending.is_empty():
                 if pending.has_ready():
                     for future, result in pending.next_batch(block=False):
-                        digest = digests[future.key]
-                        error = _error_of(result)
-                        if isinstance(result, dict) and result.get("hash") == digest:
-                            on_result(result)
-                        elif error is not None:
-                            on_failure(digest, f"{type(error).__name__}: {error}")
-                        else:  # evaluate_sample returns its task's hash: cannot happen
-                            on_failure(digest, f"unexpected result {type(result).__name__}")
+                        _deliver(digests[future.key], result, on_result, on_failure)
                         future.release()  # its result may leave the worker's memory
                     continue
                 time.sleep(0.02)
-                now = time.monotonic()
-                if now - last_poll >= self.poll:
-                    last_poll = now
-                    if self.client.nthreads():
-                        workers_seen = now
-                    elif now - workers_seen > self.worker_timeout:
-                        raise ClusterError(
-                            f"no dask worker left for {self.worker_timeout:g} s; "
-                            f"{pending.count()} samples not computed (run again to resume)")
+                watch.check(pending.count())
         finally:
             remaining = [future for future in futures if not future.done()]
             if remaining:  # interrupted: free the cluster (a remote one lives on)
                 self.client.cancel(remaining)
+
+
+def _deliver(digest: str, result: Any, on_result: OnResult, on_failure: OnFailure) -> None:
+    """Hand one as_completed result to the callbacks (a sample's dict, or its error)."""
+    error = _error_of(result)
+    if isinstance(result, dict) and result.get("hash") == digest:
+        on_result(result)
+    elif error is not None:
+        on_failure(digest, f"{type(error).__name__}: {error}")
+    else:  # evaluate_sample returns its task's hash: cannot happen
+        on_failure(digest, f"unexpected result {type(result).__name__}")
+
+
+class _WorkerWatch:
+    """Polls the scheduler's worker count; gives up after ``timeout`` seconds without a worker."""
+
+    def __init__(self, client: Any, timeout: float, poll: float):
+        self.client, self.timeout, self.poll = client, timeout, poll
+        self.last_poll = self.seen = time.monotonic()
+
+    def check(self, waiting: int) -> None:
+        now = time.monotonic()
+        if now - self.last_poll < self.poll:
+            return
+        self.last_poll = now
+        if self.client.nthreads():
+            self.seen = now
+        elif now - self.seen > self.timeout:
+            raise ClusterError(f"no dask worker left for {self.timeout:g} s; {waiting} samples not computed "
+                               f"(run again to resume)")
 
 
 def _error_of(result: Any) -> BaseException | None:
