@@ -50,7 +50,7 @@ def incisor_outputs(incisor_m) -> dict[str, float]:
     """The forward outputs of a lower-incisor path ((n, 3) m, SI frame, any origin)."""
     track = np.asarray(incisor_m, dtype=float)
     displacement_mm = (track - track[0]) / MM_TO_M
-    gape = -displacement_mm[:, 1]
+    gape = (track[0, 1] - track[:, 1]) / MM_TO_M
     return {"gape_mm": float(gape[-1]), "max_gape_mm": float(gape.max()),
             "incisor_forward_mm": float(displacement_mm[-1, 0])}
 
