@@ -3,21 +3,31 @@
 ``model_file`` finds the engine's file: an ``.osim`` for OpenSim, a ``.skel`` for DART, given
 directly or as the one named by a conversion folder's manifest (or the one such file in a
 folder). :func:`simulate` runs it from ICP at rest under constant excitations; the DART
-engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door).
+engine realises whichever TMJ the ``.skel`` holds (two-DOF or saloon door). The ``replica``
+engine runs the original model, not a port: the replica of the ArtiSynth configuration a
+conversion folder's manifest records (or of an ArtiSynth model folder, ``jawmodel``), by
+default stepped as ArtiSynth steps it where the replica can (``jawdemo``: BackwardEuler at 1 ms).
+External loads (an OpenSim ExternalLoads XML, :func:`external_loads_for`) go to OpenSim as its
+own ``ExternalLoads``, to the two-DOF DART port as generalised forces and to the replica as a
+force on the lower incisor; their data must cover the simulated time.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
-from jawport.errors import ConversionError
+import numpy as np
+
+from jawport.errors import ConversionError, ModelError
 from jawport.joints.saloon import LATERAL
 from jawport.joints.two_dof import OPENING, PROTRUSION
-from jawport.models.types import TRACKED_MARKERS
+from jawport.models.types import INCISOR, JAW_BODY, TRACKED_MARKERS
 from jawport.porting.conversion import is_conversion, read_conversion
+from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
 
-ENGINES = ("opensim", "dart")
+ENGINES = ("opensim", "dart", "replica")
 MODEL_SUFFIX = {"opensim": ".osim", "dart": ".skel"}
 TMJ_COORDINATES = (OPENING, PROTRUSION, LATERAL)
 DEFAULT_REPORT_STEP_S = 0.005
@@ -42,15 +52,89 @@ def model_file(path: Path, engine: str) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class ReplicaRun:
+    """A replica run as the engines' runs are: SI, OpenSim frame; no TMJ coordinates."""
+
+    times_s: np.ndarray
+    markers_m: dict
+    coordinates: dict
+    stepping: str
+    configuration: str
+
+
+def replica_model(path: Path | None):
+    """The neutral model a conversion folder was made from, in the configuration its manifest
+    records, or an ArtiSynth model folder's (default: the embedded model) as ``jawmodel``."""
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+
+    if path is not None and Path(path).is_dir() and is_conversion(path):
+        manifest = read_conversion(path).manifest
+        folder = Path(manifest.get("options", {}).get("model_dir") or hannam2008_folder())
+        return read_artisynth_model(folder).configured(manifest.get("artisynth", "jawmodel"))
+    folder = hannam2008_folder() if path is None else Path(path)
+    if not folder.is_dir():
+        raise ConversionError("the replica needs a conversion folder or an ArtiSynth model folder", folder)
+    return read_artisynth_model(folder)
+
+
+def simulate_replica_of(path: Path | None, excitations: Mapping[str, float], duration_s: float,
+                        report_step_s: float = DEFAULT_REPORT_STEP_S, stepping: str | None = None,
+                        incisor_load_n=None) -> ReplicaRun:
+    """The replica of :func:`replica_model` (``stepping`` ``artisynth`` or ``converged``; default:
+    ArtiSynth's own where the replica has it); ``incisor_load_n(t)`` in N, ArtiSynth axes."""
+    from jawport.models import frames
+    from jawport.porting.engines.artisynth_replica import replica_stepping, simulate_replica
+
+    model = replica_model(path)
+    stepping = replica_stepping(model, stepping)
+    run = simulate_replica(model, excitations, duration_s, incisor_load_n, stepping, record_every_s=report_step_s)
+    markers = {name: frames.point_to_si(track) for name, track in run.trajectories_mm.items()}
+    return ReplicaRun(run.times_s, markers, {}, stepping, model.artisynth.name)
+
+
 def simulate(path: Path, engine: str, excitations: Mapping[str, float], duration_s: float,
-             report_step_s: float = DEFAULT_REPORT_STEP_S):
+             report_step_s: float = DEFAULT_REPORT_STEP_S, external_loads: Path | None = None):
     """Run one engine on one model file; returns a run with ``times_s``, ``markers_m``, ``coordinates``."""
+    loads = None if external_loads is None else external_loads_for(external_loads, duration_s)
+    if engine == "replica":
+        return simulate_replica_of(path, excitations, duration_s, report_step_s,
+                                   incisor_load_n=None if loads is None else incisor_load_of(loads))
     if engine == "opensim":
         from jawport.porting.engines.opensim import simulate_constant_excitations
 
         return simulate_constant_excitations(path, excitations, duration_s, report_step_s=report_step_s,
-                                             markers=TRACKED_MARKERS)
-    return _simulate_dart(Path(path), excitations, duration_s, report_step_s)
+                                             markers=TRACKED_MARKERS, external_loads=loads)
+    return _simulate_dart(Path(path), excitations, duration_s, report_step_s, loads)
+
+
+def external_loads_for(path: Path, duration_s: float) -> ExternalLoads:
+    """The ExternalLoads of ``path``, refused when its data do not cover [0, duration] (OpenSim
+    would continue the data linearly beyond their rows)."""
+    loads = read_external_loads(path)
+    times = loads.times_s
+    if len(times) == 0 or times[0] > 0.0 or times[-1] < duration_s - 1e-12:
+        span = "no rows" if len(times) == 0 else f"{times[0]:g} s to {times[-1]:g} s"
+        raise ConversionError(f"the external loads' data cover {span}; the simulation needs 0 s to "
+                              f"{duration_s:g} s", path)
+    return loads
+
+
+def incisor_load_of(loads: ExternalLoads, tolerance_m: float = 1e-6):
+    """The replica's incisor load ``f(t)`` (N, ArtiSynth axes) of external loads that push on the
+    jaw at its lower-incisor point only (what ``jawport artisynth-probe --force-on lowerincisor``
+    writes); other loads are refused with one line."""
+    from jawport.models import frames
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+
+    incisor_m = frames.point_to_si(read_artisynth_model(hannam2008_folder()).marker(INCISOR).position_mm)
+    _, point = loads.force_on(JAW_BODY, float(loads.times_s[0]))
+    if np.linalg.norm(np.asarray(point) - incisor_m) > tolerance_m:
+        raise ModelError(f"the replica takes external loads at the lower incisor ({INCISOR}) only; this one "
+                         f"acts at {np.round(1e3 * np.asarray(point), 3).tolist()} mm")
+    return lambda time_s: frames.force_from_si(loads.force_on(JAW_BODY, time_s)[0]) * frames.MN_TO_N
 
 
 def load_dart_model(path: Path):
@@ -72,14 +156,16 @@ def load_dart_model(path: Path):
     return DartSaloon.from_skel(path)
 
 
-def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float):
+def _simulate_dart(path: Path, excitations, duration_s: float, report_step_s: float, loads=None):
     from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
     from jawport.porting.engines.dart_saloon import simulate_dart_saloon
 
     model = load_dart_model(path)
     if isinstance(model, DartPort):
         return simulate_dart_port(model, excitations, duration_s, report_step_s=report_step_s,
-                                  markers=TRACKED_MARKERS)
+                                  markers=TRACKED_MARKERS, external_loads=loads)
+    if loads is not None:
+        raise ModelError("external loads are applied by the two-DOF DART port only, not by the saloon-door one")
     return simulate_dart_saloon(model, excitations, duration_s, report_step_s=report_step_s,
                                 markers=TRACKED_MARKERS)
 

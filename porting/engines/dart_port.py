@@ -23,13 +23,17 @@ of the jaw in this TMJ, so the jaw moves on the two-dimensional configuration ma
 
 Reduced dynamics. With DART's mass matrix M(x), Coriolis forces C(x, xdot) and gravity
 forces g(x) of the skeleton at the mapped state (x(q), J qdot), and tau the generalised
-forces of the muscle forces and of the jaw damping on the planar coordinates (DART's world
-Jacobian of the jaw body), d'Alembert's principle on the manifold gives
+forces of the muscle forces, of the jaw damping and of any external loads (OpenSim's
+ExternalLoads convention, :mod:`~jawport.porting.engines.dart_external_loads`) on the planar
+coordinates (DART's world Jacobian of the jaw body), d'Alembert's principle on the manifold gives
 
     (J^T M J) qddot = J^T (tau - C - g - M Jdot qdot) + Q_law(q, qdot),
 
 where Q_law is each coordinate's :class:`~jawport.joints.two_dof.CoordinateForceLaw` (the
-law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N).
+law OpenSim realises as ``ExpressionBasedCoordinateForce``; protrusion law in mm and N) and, with
+the ``jawdemo`` configuration, the bite contact's generalized force
+(:meth:`~jawport.joints.two_dof.TwoDofTmj.contact_generalized_force_si`; OpenSim: an
+``ExpressionBasedBushingForce`` per bite point).
 The constraint forces that hold the jaw on the manifold do no work along J and drop out.
 The jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
 the wrench F = -d_t v(p), T = -d_r omega at the damped jaw point p, applied each evaluation
@@ -62,6 +66,7 @@ incisor-path difference, the accuracy check the tests assert.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -239,6 +244,7 @@ class DartPort:
     jaw_points_m: np.ndarray
     planar: PlanarMap
     damping_point_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    external_loads: object = None  # a DartExternalLoads (time-dependent point forces), or None
     geometry: PlanarGeometry | None = None
 
     @classmethod
@@ -252,7 +258,7 @@ class DartPort:
         jaw = np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3)
         damping = point_to_si(spec.tmj.jaw_damping.point_mm)
         return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles, fixed, jaw, PlanarMap.of(spec.tmj.path),
-                   damping, PlanarGeometry.of(spec.tmj_centre_m, fixed, jaw, damping))
+                   damping, geometry=PlanarGeometry.of(spec.tmj_centre_m, fixed, jaw, damping))
 
     @classmethod
     def from_ported(cls, ported: PortedModel) -> "DartPort":
@@ -314,13 +320,18 @@ class DartPort:
         return world_jacobian.T @ wrench
 
     def law_forces(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """The coordinate laws and (``jawdemo``) the bite contact, in (N*m, N)."""
         tmj = self.spec.tmj.two_dof
         opening = tmj.opening_law.generalized_force(q[0], qdot[0])
         protrusion = tmj.protrusion_law.generalized_force(q[1] * M_TO_MM, qdot[1] * M_TO_MM)
-        return np.array([float(opening), float(protrusion)])
+        laws = np.array([float(opening), float(protrusion)])
+        if tmj.bite_contact is not None:
+            laws += tmj.contact_generalized_force_si(float(q[0]), float(q[1]) * M_TO_MM)
+        return laws
 
-    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray) -> np.ndarray:
-        """qddot of the reduced dynamics (module docstring).
+    def accelerations(self, q: np.ndarray, qdot: np.ndarray, activations: np.ndarray,
+                      time_s: float = 0.0) -> np.ndarray:
+        """qddot of the reduced dynamics (module docstring) at ``time_s`` (the external loads' time).
 
         DART gives the mass matrix and the Coriolis and gravity forces at the mapped state; the
         muscle, damping and law forces and the 2x2 reduction are written out for the planar joint
@@ -335,11 +346,13 @@ class DartPort:
         bias = self.skeleton.getCoriolisAndGravityForces()
         lift = curvature_per_mm * M_TO_MM * travel_dot * travel_dot  # y of Jdot qdot
         applied = self.planar_forces(x, xdot, activations)
+        if self.external_loads is not None:
+            applied = applied + self.external_loads.generalized_forces(self.jaw, time_s)
         f0, f1, f2 = (applied[k] - bias[k] - mass[k, 1] * lift for k in range(3))
         opening, protrusion = self.law_forces_of(theta, theta_dot, travel, travel_dot)
         return np.array(_reduced_solve(mass, slope, -f2 + opening, f0 + slope * f1 + protrusion))
 
-    def planar_forces(self, x, xdot, activations) -> tuple[float, float, float]:
+    def planar_forces(self, x, xdot, activations) -> np.ndarray:
         """Generalised forces of the muscles and the jaw damping on the planar positions
         x = (t_x, t_y, phi) at speeds ``xdot`` (floats)."""
         g = self.geometry
@@ -357,14 +370,18 @@ class DartPort:
         px, py = c * g.damping_x - s * g.damping_y, s * g.damping_x + c * g.damping_y
         fx = -damping.translational_n_s_per_m * (xdot[0] - xdot[2] * py)
         fy = -damping.translational_n_s_per_m * (xdot[1] + xdot[2] * px)
-        return (forces[0] + fx, forces[1] + fy,
-                forces[2] + px * fy - py * fx - damping.rotational_n_m_s_per_rad * xdot[2])
+        return np.array((forces[0] + fx, forces[1] + fy,
+                         forces[2] + px * fy - py * fx - damping.rotational_n_m_s_per_rad * xdot[2]))
 
     def law_forces_of(self, theta: float, theta_dot: float, travel_m: float, travel_speed_m_s: float):
-        """The coordinate laws' generalised forces (N*m, N), in floats."""
+        """The coordinate laws' (and the bite contact's) generalised forces (N*m, N), in floats."""
         tmj = self.spec.tmj.two_dof
-        return (_law_force(tmj.opening_law, theta, theta_dot),
-                _law_force(tmj.protrusion_law, travel_m * M_TO_MM, travel_speed_m_s * M_TO_MM))
+        opening = _law_force(tmj.opening_law, theta, theta_dot)
+        protrusion = _law_force(tmj.protrusion_law, travel_m * M_TO_MM, travel_speed_m_s * M_TO_MM)
+        if tmj.bite_contact is not None:
+            contact = tmj.contact_generalized_force_si(theta, travel_m * M_TO_MM)
+            opening, protrusion = opening + float(contact[0]), protrusion + float(contact[1])
+        return opening, protrusion
 
     def marker_positions_m(self, names) -> dict[str, np.ndarray]:
         """World positions of jaw (or fixed) markers at the skeleton's current pose."""
@@ -443,23 +460,29 @@ def excitation_vector(port: DartPort, excitations: Mapping[str, float]) -> np.nd
     return values
 
 
-def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, constants) -> np.ndarray:
+def _derivative(port: DartPort, state: np.ndarray, excitation: np.ndarray, constants,
+                time_s: float = 0.0) -> np.ndarray:
     q, qdot, activations = state[:2], state[2:4], state[4:]
-    qddot = port.accelerations(q, qdot, activations)
+    qddot = port.accelerations(q, qdot, activations, time_s)
     activation_rate = activation_derivative(excitation, activations, *constants)
     return np.concatenate([qdot, qddot, activation_rate])
 
 
-def rk4_step(derivative, system, state, step, excitation, constants) -> np.ndarray:
-    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``."""
-    k1 = derivative(system, state, excitation, constants)
-    k2 = derivative(system, state + 0.5 * step * k1, excitation, constants)
-    k3 = derivative(system, state + 0.5 * step * k2, excitation, constants)
-    k4 = derivative(system, state + step * k3, excitation, constants)
+def rk4_step(derivative, system, state, step, excitation, constants, time_s: float | None = None) -> np.ndarray:
+    """One classical Runge-Kutta step of ``derivative(system, state, excitation, constants)``;
+    with ``time_s`` the derivative also takes the stage time (the step starting at ``time_s``)."""
+    def rate(y, offset):
+        extra = () if time_s is None else (time_s + offset,)
+        return derivative(system, y, excitation, constants, *extra)
+
+    k1 = rate(state, 0.0)
+    k2 = rate(state + 0.5 * step * k1, 0.5 * step)
+    k3 = rate(state + 0.5 * step * k2, 0.5 * step)
+    k4 = rate(state + step * k3, step)
     return state + step / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def _mechanical_jacobian(port, state, rate) -> np.ndarray:
+def _mechanical_jacobian(port, state, rate, time_s: float = 0.0) -> np.ndarray:
     """d(qdot, qddot)/d(q, qdot) (4x4) by forward differences of the reduced dynamics."""
     jacobian = np.zeros((4, 4))
     jacobian[:2, 2:] = np.eye(2)
@@ -467,7 +490,7 @@ def _mechanical_jacobian(port, state, rate) -> np.ndarray:
     for column, delta in enumerate(JACOBIAN_DELTAS):
         shifted = np.array((*q, *qdot))
         shifted[column] += delta
-        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:], activations) - rate[2:4]) / delta
+        jacobian[2:, column] = (port.accelerations(shifted[:2], shifted[2:], activations, time_s) - rate[2:4]) / delta
     return jacobian
 
 
@@ -477,19 +500,21 @@ class _Ros2Stepper:
     W = I - gamma h A, with A the mechanical Jacobian (forward differences; a W-method keeps
     its order with any A, so A is refreshed at every step while activations still change and
     every ``refresh_steps`` steps once they have settled) and -1/tau on the activations (the
-    activation-to-motion coupling is left out of A, which a W-method allows).
+    activation-to-motion coupling is left out of A, which a W-method allows). A time-dependent
+    load is evaluated at the stage times t and t + h: the method applied to the autonomous system
+    with time as a state, A leaving out d/dt (again allowed), so the order stays 2.
     """
 
     def __init__(self, port, step: float, excitation, constants, refresh_steps: int):
         self.port, self.step, self.excitation, self.constants = port, step, excitation, constants
         self.refresh_steps, self.steps, self.mechanical = refresh_steps, 0, None
 
-    def __call__(self, state: np.ndarray) -> np.ndarray:
+    def __call__(self, state: np.ndarray, time_s: float = 0.0) -> np.ndarray:
         port, step, excitation, constants = self.port, self.step, self.excitation, self.constants
-        k1_rate = _derivative(port, state, excitation, constants)
+        k1_rate = _derivative(port, state, excitation, constants, time_s)
         settled = np.max(np.abs(k1_rate[4:]), initial=0.0) < SETTLED_ACTIVATION_RATE
         if self.steps % (self.refresh_steps if settled else 1) == 0:
-            jacobian = _mechanical_jacobian(port, state, k1_rate)
+            jacobian = _mechanical_jacobian(port, state, k1_rate, time_s)
             self.mechanical = np.linalg.inv(np.eye(4) - ROS2_GAMMA * step * jacobian)
         self.steps += 1
         activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(excitation, state[4:], constants)
@@ -498,13 +523,13 @@ class _Ros2Stepper:
             return np.concatenate([self.mechanical @ vector[:4], vector[4:] / activation])
 
         k1 = solve(k1_rate)
-        k2 = solve(_derivative(port, state + step * k1, excitation, constants) - 2.0 * k1)
+        k2 = solve(_derivative(port, state + step * k1, excitation, constants, time_s + step) - 2.0 * k1)
         return state + step * (1.5 * k1 + 0.5 * k2)
 
 
 def _stepper(method: str, port, step: float, excitation, constants):
     if method == "rk4":
-        return lambda state: rk4_step(_derivative, port, state, step, excitation, constants)
+        return lambda state, time_s=0.0: rk4_step(_derivative, port, state, step, excitation, constants, time_s)
     if method == "ros2":
         return _Ros2Stepper(port, step, excitation, constants, JACOBIAN_REFRESH_STEPS)
     raise ModelError(f"unknown integration method {method!r} (known: {', '.join(METHODS)})")
@@ -548,23 +573,29 @@ def _steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
 
 def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duration_s: float,
                        step_s: float = DEFAULT_STEP_S, report_step_s: float = DEFAULT_REPORT_STEP_S,
-                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD) -> DartRun:
+                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD, external_loads=None) -> DartRun:
     """Constant excitations from ICP at rest, activations at their minimum.
 
     ``method`` integrates at fixed steps of at most ``step_s`` that divide each report interval.
+    ``external_loads`` (an :class:`~jawport.porting.formats.external_loads.ExternalLoads`) adds
+    its point forces and torques on the jaw (:mod:`~jawport.porting.engines.dart_external_loads`).
     """
+    if external_loads is not None:
+        from jawport.porting.engines.dart_external_loads import DartExternalLoads
+
+        port = dataclasses.replace(port, external_loads=DartExternalLoads.of(external_loads))
     times = _report_times(duration_s, step_s, report_step_s)
     excitation = excitation_vector(port, excitations)
     constants = activation_constants(port.spec)
     state = np.concatenate([np.zeros(4), constants[2]])
     samples, steppers = [_sample(port, state, markers)], {}
-    for interval in np.diff(times):
+    for start, interval in zip(times[:-1], np.diff(times)):
         count, step = _steps_within(float(interval), step_s)
         key = round(step, 15)
         if key not in steppers:
             steppers[key] = _stepper(method, port, step, excitation, constants)
-        for _ in range(count):
-            state = steppers[key](state)
+        for index in range(count):
+            state = steppers[key](state, float(start) + index * step)
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
         samples.append(_sample(port, state, markers))
