@@ -42,8 +42,10 @@ class ReusableFmu:
                              modelIdentifier=description.coSimulation.modelIdentifier, instanceName="jawport")
         self.fmu.instantiate()
 
-    def run(self, start_values: dict, duration_s: float, step_s: float, outputs) -> np.ndarray:
-        """(steps + 1, len(outputs)) output values; the last step ends at the duration."""
+    def run(self, start_values: dict, duration_s: float, step_s: float, outputs, inputs=None) -> np.ndarray:
+        """(steps + 1, len(outputs)) output values; the last step ends at the duration.
+
+        ``inputs(time_s, step_s)``, when given, returns input values (by name) set before each step."""
         fmu, references = self.fmu, [self.references[name] for name in outputs]
         fmu.reset()
         fmu.setupExperiment(startTime=0.0)
@@ -55,7 +57,11 @@ class ReusableFmu:
         rows = [fmu.getReal(references)]
         for k in range(count):
             time = k * step_s
-            fmu.doStep(time, min(step_s, duration_s - time))
+            step = min(step_s, duration_s - time)
+            if inputs is not None:
+                values = inputs(time, step)
+                fmu.setReal([self.references[name] for name in values], [float(v) for v in values.values()])
+            fmu.doStep(time, step)
             rows.append(fmu.getReal(references))
         return np.asarray(rows, dtype=float)
 

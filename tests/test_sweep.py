@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -21,6 +22,8 @@ from jawport.sweep.runner import ClusterOptions
 from jawport.sweep.spec import load_spec
 
 BASE = dart_spec_text()
+LOADS = Path(__file__).parent / "fixtures" / "external_loads"
+HAND_LOAD = LOADS / "hand_load.xml"  # on Arm26's hand: not a load the jaw FMU takes
 FMU_BASE = BASE.replace('engine = "dart-port"', 'engine = "fmu"')
 SERIAL = ClusterOptions(workers=0)
 
@@ -204,6 +207,20 @@ def test_the_report_shows_the_sweep_with_its_indices_and_plots(serial, tmp_path)
     assert ranking[0]["conf"] is not None
     assert document["tables"]["sweep"] == ["sweep-setup", "sweep-indices", "sweep-outputs"]
     assert "plot-sweep-indices-maximal-opening-gape-mm" in {p["id"] for p in document["plots"]["sweep"]}
+
+
+def test_an_external_loads_sweep_applies_the_file_and_hashes_its_contents(tmp_path, model, passive_lengths):
+    text = BASE.replace('names = ["passive-opening", "maximal-opening"]',
+                        f'names = ["external-loads"]\nexternal_loads = "{LOADS / "loads.xml"}"')
+    spec = write_spec(tmp_path, text.replace("samples = 2", "samples = 1"))
+    report = run_sweep(spec, tmp_path / "out", SERIAL, progress=False, plots=False, model=model,
+                       passive_lengths_mm=passive_lengths)
+    table = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    assert report.computed == 4 and list(table.columns[5:8]) == [
+        "external_loads_gape_mm", "external_loads_incisor_forward_mm", "status"]
+    assert table["external_loads_gape_mm"].min() > 0.1  # the load opens the jaw (it does not close it)
+    base = json.loads((tmp_path / "out" / "base.json").read_text())
+    assert base["external_loads"]["path"] == str(LOADS / "loads.xml") and len(base["external_loads"]["sha256"]) == 64
 
 
 # ---------------------------------------------------------------- the parts

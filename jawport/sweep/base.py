@@ -11,6 +11,7 @@ another base (another model, porting method or jawport version) are other sample
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Mapping
@@ -39,11 +40,14 @@ class SweepBase:
     passive_lengths_mm: tuple[tuple[str, float], ...] = ()
     millard: tuple[tuple[str, MillardParameters], ...] = ()
     fmu_bytes: bytes = field(default=b"", repr=False)
+    external_loads: object = field(default=None, repr=False)  # ExternalLoads of the external-loads scenario
+    external_loads_sha256: str = ""  # of its XML and data file
 
     def canonical(self) -> str:
         return json.dumps({"jawport": __version__, "engine": self.engine, "porting": self.porting,
                            "passive_lengths_mm": [[n, float(v).hex()] for n, v in self.passive_lengths_mm],
-                           "millard": [[n, _millard_text(p)] for n, p in self.millard]}, separators=(",", ":"))
+                           "millard": [[n, _millard_text(p)] for n, p in self.millard],
+                           "external_loads": self.external_loads_sha256}, separators=(",", ":"))
 
     @cached_property
     def digest(self) -> str:
@@ -95,22 +99,38 @@ def _fmu_bytes(ported: PortedModel, out: Path, digest: str) -> bytes:
     return path.read_bytes()
 
 
+def _loads(path: Path | None) -> tuple[object, str]:
+    """The ExternalLoads of ``path`` and the SHA-256 of its XML and data file (or None, "")."""
+    from jawport.porting.formats.external_loads import read_external_loads
+
+    if path is None:
+        return None, ""
+    loads = read_external_loads(path)
+    digest = hashlib.sha256(Path(path).read_bytes())
+    if loads.datafile is not None:
+        digest.update(Path(loads.datafile).read_bytes())
+    return loads, digest.hexdigest()
+
+
 def prepare_base(engine: str, porting: str | None, model: JawModel, out: Path,
-                 passive_lengths_mm: Mapping[str, float] | None = None) -> SweepBase:
+                 passive_lengths_mm: Mapping[str, float] | None = None,
+                 external_loads_path: Path | None = None) -> SweepBase:
     """The base of a sweep on ``engine``, computed once (or read back from ``out``) and recorded there."""
     from jawport.porting.methods.catalogue import port
 
+    loads, loads_digest = _loads(external_loads_path)
     if porting is None:
-        base = SweepBase(engine, None)
+        base = SweepBase(engine, None, external_loads=loads, external_loads_sha256=loads_digest)
     else:
         lengths = _lengths(model, out, passive_lengths_mm)
         ported = port(model, porting, "two-dof", lengths)
-        base = SweepBase(engine, porting, tuple(sorted(lengths.items())),
-                         tuple((m.name, m.millard) for m in ported.muscles))
+        base = SweepBase(engine, porting, tuple(sorted(lengths.items())), tuple((m.name, m.millard) for m in ported.muscles),
+                         external_loads=loads, external_loads_sha256=loads_digest)
         if engine == "fmu":
-            base = SweepBase(base.engine, porting, base.passive_lengths_mm, base.millard,
-                             _fmu_bytes(port_base(model, base).ported, out, base.digest))
+            base = dataclasses.replace(base, fmu_bytes=_fmu_bytes(port_base(model, base).ported, out, base.digest))
     record = {"digest": base.digest, "engine": engine, "porting": porting,
-              "passive_lengths_mm": dict(base.passive_lengths_mm)}
+              "passive_lengths_mm": dict(base.passive_lengths_mm),
+              "external_loads": None if external_loads_path is None else
+              {"path": str(external_loads_path), "sha256": loads_digest}}
     write_bytes_atomically(out / BASE_JSON, json.dumps(record, indent=1).encode())
     return base

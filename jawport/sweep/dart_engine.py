@@ -11,7 +11,7 @@ from collections.abc import Mapping
 
 from jawport.models.types import INCISOR
 from jawport.sweep.base import SweepBase, port_base
-from jawport.sweep.scenarios import FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
+from jawport.sweep.scenarios import EXTERNAL_LOADS, FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
 from jawport.sweep.variation import SampleValues, varied_port
 
 
@@ -25,6 +25,7 @@ class DartSession:
 
         self.base = port_base(read_artisynth_model(hannam2008_folder()), base)
         self.skeleton = DartPort.from_ported(self.base.ported).skeleton
+        self.loads = base.external_loads
 
     def evaluate(self, values: SampleValues, scenario: str, options: Mapping[str, float]) -> dict[str, float]:
         from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
@@ -32,7 +33,8 @@ class DartSession:
 
         port = DartPort.from_spec(port_spec(varied_port(self.base, values)), self.skeleton)
         run = simulate_dart_port(port, FORWARD_SCENARIOS[scenario], options["duration_s"],
-                                 report_step_s=REPORT_STEP_S, markers=(INCISOR,))
+                                 report_step_s=REPORT_STEP_S, markers=(INCISOR,),
+                                 external_loads=self.loads if scenario == EXTERNAL_LOADS else None)
         return incisor_outputs(run.markers_m[INCISOR])
 
     def close(self) -> None:

@@ -17,11 +17,12 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from jawport.fmu.constants import path_cubic_si
+from jawport.fmu.forward import FORCE_INPUTS, POINT_PARAMETERS, fmu_force_point
 from jawport.fmu.simulation import ReusableFmu
 from jawport.models.frames import MM_TO_M
 from jawport.models.types import INCISOR
 from jawport.sweep.base import SweepBase, port_base
-from jawport.sweep.scenarios import FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
+from jawport.sweep.scenarios import EXTERNAL_LOADS, FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
 from jawport.sweep.variation import SampleValues, varied_millard, varied_tmj
 
 INCISOR_OUTPUTS = tuple(f"{INCISOR}_{axis}" for axis in "xyz")
@@ -50,6 +51,7 @@ class FmuSession:
         from jawport.porting.artisynth.model import read_artisynth_model
 
         self.base = port_base(read_artisynth_model(hannam2008_folder()), base)
+        self.loads = base.external_loads
         self.folder = Path(tempfile.mkdtemp(prefix="jawport-sweep-fmu-"))
         path = self.folder / "base.fmu"
         path.write_bytes(base.fmu_bytes)
@@ -57,8 +59,18 @@ class FmuSession:
 
     def evaluate(self, values: SampleValues, scenario: str, options: Mapping[str, float]) -> dict[str, float]:
         start = {**fmu_parameter_values(self.base, values), **FORWARD_SCENARIOS[scenario]}
-        rows = self.fmu.run(start, options["duration_s"], REPORT_STEP_S, INCISOR_OUTPUTS)
+        inputs = None
+        if scenario == EXTERNAL_LOADS:
+            start.update(zip(POINT_PARAMETERS, fmu_force_point(self.loads)))
+            inputs = self._force_inputs
+        rows = self.fmu.run(start, options["duration_s"], REPORT_STEP_S, INCISOR_OUTPUTS, inputs)
         return incisor_outputs(rows)
+
+    def _force_inputs(self, time_s: float, step_s: float) -> dict[str, float]:
+        """The external force for the step from ``time_s``: its value at the step's midpoint, as
+        ``jawport simulate --engine fmu`` gives it (:func:`jawport.fmu.forward.force_signal`)."""
+        load = next(load for load in self.loads.loads if load.enabled)
+        return dict(zip(FORCE_INPUTS, load.force_at(time_s + 0.5 * step_s)))
 
     def close(self) -> None:
         self.fmu.close()

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from jawport.models.types import INCISOR
 from jawport.sweep.base import SweepBase, port_base
-from jawport.sweep.scenarios import FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
+from jawport.sweep.scenarios import EXTERNAL_LOADS, FORWARD_SCENARIOS, REPORT_STEP_S, incisor_outputs
 from jawport.sweep.variation import SampleValues, varied_port
 
 
@@ -24,6 +24,7 @@ class OpenSimSession:
 
         self.base = port_base(read_artisynth_model(hannam2008_folder()), base)
         self.folder = Path(tempfile.mkdtemp(prefix="jawport-sweep-opensim-"))
+        self.loads = base.external_loads
 
     def evaluate(self, values: SampleValues, scenario: str, options: Mapping[str, float]) -> dict[str, float]:
         from jawport.porting.engines.opensim import simulate_constant_excitations
@@ -33,7 +34,8 @@ class OpenSimSession:
         try:
             osim = write_opensim_model(varied_port(self.base, values), folder).osim
             run = simulate_constant_excitations(osim, FORWARD_SCENARIOS[scenario], options["duration_s"],
-                                                report_step_s=REPORT_STEP_S, markers=(INCISOR,))
+                                                report_step_s=REPORT_STEP_S, markers=(INCISOR,),
+                                                external_loads=self.loads if scenario == EXTERNAL_LOADS else None)
         finally:
             shutil.rmtree(folder, ignore_errors=True)
         return incisor_outputs(run.markers_m[INCISOR])

@@ -82,7 +82,7 @@ def run_sweep(spec_path: str | Path, out: str | Path, options: ClusterOptions, p
     with store.locked():
         write_bytes_atomically(store.root / "spec.toml", Path(spec_path).read_bytes())
         base_start = time.perf_counter()
-        base = prepare_base(spec.engine.name, spec.porting, model, store.root, passive_lengths_mm)
+        base = prepare_base(spec.engine.name, spec.porting, model, store.root, passive_lengths_mm, spec.external_loads)
         base_s = time.perf_counter() - base_start
         tasks = sample_tasks(spec, design, base.digest)
         line = ProgressLine(progress_stream, enabled=progress)

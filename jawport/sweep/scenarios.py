@@ -1,7 +1,9 @@
 """The scenarios a sample runs and the outputs it records of each.
 
-Forward scenarios start from ICP at rest: ``passive-opening`` (no excitation, gravity on) and
-``maximal-opening`` (the thesis's opener set, bilateral ip, sp, ad, gh, at full excitation),
+Forward scenarios start from ICP at rest: ``passive-opening`` (no excitation, gravity on),
+``maximal-opening`` (the thesis's opener set, bilateral ip, sp, ad, gh, at full excitation) and
+``external-loads`` (no excitation, the loads of the OpenSim ExternalLoads file the spec's
+``external_loads`` names, applied as ``jawport simulate --external-loads`` applies them),
 ``duration_s`` long (default 1 s). Their outputs come from the lower-incisor path (SI frame,
 displacement from the start): ``gape_mm`` (vertical opening at the end), ``max_gape_mm``
 (largest opening) and ``incisor_forward_mm`` (anterior displacement at the end).
@@ -28,7 +30,9 @@ OPENER_SET = ("ip", "sp", "ad", "gh")
 FORWARD_SCENARIOS = {
     "passive-opening": {},
     "maximal-opening": {f"{side}{name}": 1.0 for side in "lr" for name in OPENER_SET},
+    "external-loads": {},
 }
+EXTERNAL_LOADS = "external-loads"
 FORWARD_OPTIONS = {"duration_s": 1.0}
 FORWARD_OUTPUTS = ("gape_mm", "max_gape_mm", "incisor_forward_mm")
 REPORT_STEP_S = 0.005

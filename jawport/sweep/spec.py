@@ -9,6 +9,8 @@ Layout (every table but ``[parameters]`` is optional)::
     [scenario]
     names = ["passive-opening", "maximal-opening"]   # or name = "..."; every sample runs each
     duration_s = 1.0                        # numeric options of the engine's scenarios
+    external_loads = "loads.xml"            # the "external-loads" scenario's OpenSim ExternalLoads
+                                            # file (relative to the spec's folder)
 
     [design]
     method = "morris"                       # sobol | morris | montecarlo
@@ -62,7 +64,7 @@ from jawport.sweep.design_spec import DesignSpec, design_spec
 from jawport.sweep.distributions import Distribution
 from jawport.sweep.engines import DEFAULT_GROUPS, ENGINE_NAMES, EngineInfo, engines
 from jawport.sweep.parameters import PARAMETER_NAMES, THESIS_ONLY, THESIS_PARAMETERS, parameter
-from jawport.sweep.scenarios import column
+from jawport.sweep.scenarios import EXTERNAL_LOADS, column
 from jawport.sweep.spec_checks import SpecChecker, distribution
 
 TOP_LEVEL_KEYS = ("engine", "porting", "outputs", "scenario", "design", "groups", "parameters")
@@ -96,6 +98,7 @@ class SweepSpec:
     outputs: tuple[str, ...]
     factors: tuple[Factor, ...]
     design: DesignSpec
+    external_loads: Path | None = None  # the external-loads scenario's ExternalLoads XML
 
     @property
     def factor_names(self) -> tuple[str, ...]:
@@ -148,6 +151,7 @@ def parse_spec(data: Mapping[str, Any], check: SpecChecker, digest: str, model: 
     if "outputs" in data:
         outputs = check.names(data["outputs"], engine.outputs, "output", "outputs")
     scenarios = _scenarios(check, engine, data.get("scenario", {}))
+    loads = _external_loads(check, engine, data.get("scenario", {}), scenarios)
     design = design_spec(check, data.get("design", {}))
     groups = _groups(check, model, data.get("groups"))
     parameters = check.table(data.get("parameters", {}), "parameters")
@@ -163,7 +167,7 @@ def parse_spec(data: Mapping[str, Any], check: SpecChecker, digest: str, model: 
                 raise check.fail(f"Morris needs bounded distributions: '{factor.parameter}' is "
                                  f"{factor.distribution.kind} (use uniform, triangular or truncnormal)",
                                  "parameters", factor.parameter, "distribution")
-    return SweepSpec(check.path, digest, engine, porting, scenarios, outputs, tuple(factors), design)
+    return SweepSpec(check.path, digest, engine, porting, scenarios, outputs, tuple(factors), design, loads)
 
 
 def _porting(check: SpecChecker, engine: EngineInfo, data: Mapping[str, Any]) -> str | None:
@@ -186,12 +190,47 @@ def _scenarios(check: SpecChecker, engine: EngineInfo, value: Any) -> tuple[Scen
         names = (check.choice(table, "name", known[0], known, f"scenario for engine '{engine.name}'",
                               "scenario"),)
     defaults = engine.scenarios[names[0]]
-    check.known_keys(table, ("name", "names", *defaults), "scenario")
+    check.known_keys(table, ("name", "names", *defaults, *(("external_loads",) if EXTERNAL_LOADS in known else ())),
+                     "scenario")
     options = {**defaults, **{k: check.number(table, k, "scenario") for k in table if k in defaults}}
+    if (EXTERNAL_LOADS in names) != ("external_loads" in table):
+        raise check.fail("the external-loads scenario and 'external_loads' (its ExternalLoads file) go together",
+                         "scenario", *(("external_loads",) if "external_loads" in table else ()))
     for name, number in options.items():
         if number <= 0:
             raise check.fail(f"'{name}' must be positive", "scenario", name)
     return tuple(Scenario(name, tuple(sorted(options.items()))) for name in names)
+
+
+def _external_loads(check: SpecChecker, engine: EngineInfo, table, scenarios: tuple[Scenario, ...]) -> Path | None:
+    """The ExternalLoads file of the external-loads scenario, read and checked for the engine now."""
+    from jawport.errors import ModelError
+    from jawport.porting.simulation import external_loads_for
+
+    if "external_loads" not in table:
+        return None
+    if not isinstance(table["external_loads"], str):
+        raise check.fail("'external_loads' must be the path of an ExternalLoads XML", "scenario", "external_loads")
+    path = (check.path.parent / table["external_loads"]).resolve()
+    duration = max(dict(s.options).get("duration_s", 0.0) for s in scenarios)
+    loads = external_loads_for(path, duration)  # a bad file: its own error at its own line
+    try:
+        applicable_loads(engine.name, loads)
+    except ModelError as error:
+        raise check.fail(str(error), "scenario", "external_loads") from None
+    return path
+
+
+def applicable_loads(engine: str, loads) -> None:
+    """Raise ModelError when ``engine`` cannot apply ``loads`` as ``jawport simulate`` would."""
+    if engine == "fmu":
+        from jawport.fmu.forward import fmu_force_point
+
+        fmu_force_point(loads)
+    elif engine == "replica":
+        from jawport.porting.simulation import incisor_load_of
+
+        incisor_load_of(loads)
 
 
 def _groups(check: SpecChecker, model: JawModel, value: Any) -> tuple[dict[str, tuple[str, ...]], tuple[str, ...]]:
