@@ -76,6 +76,12 @@ BAD_SPECS = [
                                            "pennation_offset_deg", 'per = "all"\nrange = [-2.0, 2.0]'),
      "applies to the thesis workflow only"),
     ("zero-duration", _case(BASE, "duration_s = 0.05", "duration_s = 0.0"), "'duration_s' must be positive"),
+    ("external-loads-without-file", _case(BASE, 'names = ["passive-opening", "maximal-opening"]',
+                                          'names = ["external-loads"]'),
+     "the external-loads scenario and 'external_loads' (its ExternalLoads file) go together"),
+    ("external-loads-the-fmu-cannot-apply", _case(FMU_BASE, 'names = ["passive-opening", "maximal-opening"]',
+                                                  f'names = ["external-loads"]\nexternal_loads = "{HAND_LOAD}"'),
+     "the FMU cannot apply external force"),
 ]
 
 

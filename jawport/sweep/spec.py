@@ -195,7 +195,8 @@ def _scenarios(check: SpecChecker, engine: EngineInfo, value: Any) -> tuple[Scen
     options = {**defaults, **{k: check.number(table, k, "scenario") for k in table if k in defaults}}
     if (EXTERNAL_LOADS in names) != ("external_loads" in table):
         raise check.fail("the external-loads scenario and 'external_loads' (its ExternalLoads file) go together",
-                         "scenario", *(("external_loads",) if "external_loads" in table else ()))
+                         "scenario", "external_loads" if "external_loads" in table else
+                         ("names" if "names" in table else "name"))
     for name, number in options.items():
         if number <= 0:
             raise check.fail(f"'{name}' must be positive", "scenario", name)
