@@ -272,6 +272,27 @@ def test_monte_carlo_designs_are_deterministic_and_grow_by_prefix(tmp_path, mode
     assert not set(digests) & {t.digest for t in sample_tasks(small, a, "another base")}
 
 
+@pytest.mark.parametrize("method, samples, index", [("sobol", 256, "ST"), ("montecarlo", 300, "S1")])
+def test_sobol_and_monte_carlo_indices_rank_a_known_function(tmp_path, model, method, samples, index):
+    from jawport.sweep.analysis import analyze
+    from jawport.sweep.design import build_design
+
+    import dataclasses
+
+    spec = load_spec(write_spec(tmp_path, dart_spec_text(samples, method=method)), model)
+    spec = dataclasses.replace(spec, scenarios=spec.scenarios[:1], outputs=spec.outputs[:1])  # one column
+    design = build_design(spec)
+    close, open_, damping = design.unit.T  # y = 3 x_close + x_open (damping inert), in unit coordinates
+    y = 3.0 * close + open_ + 0.0 * damping
+    table = pd.DataFrame({column: y for column in spec.columns})
+    found = analyze(spec, design, table).indices
+    ranked = found[(found["output"] == spec.columns[0]) & (found["index"] == index)].set_index("factor")["value"]
+    assert list(ranked.sort_values(ascending=False).index) == ["max_force_scale[close]", "max_force_scale[open]",
+                                                               "jaw_damping_scale"]
+    assert ranked["max_force_scale[close]"] == pytest.approx(0.9, abs=0.12)  # 9 / (9 + 1)
+    assert abs(ranked["jaw_damping_scale"]) < 0.1
+
+
 def test_the_progress_line_counts_done_failed_remaining_and_the_time_left():
     from jawport.sweep.progress import Counts, ProgressLine, render
 

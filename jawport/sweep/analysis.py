@@ -36,6 +36,8 @@ COLUMNS = ("output", "factor", "index", "value", "conf")
 
 @dataclass(frozen=True)
 class Analysis:
+    """The indices of a sweep and what kept some outputs from having them."""
+
     indices: pd.DataFrame          # long form: output, factor, index, value, conf
     notes: tuple[str, ...] = ()
 
@@ -63,7 +65,43 @@ def analysis_seed(design_seed: int) -> int:
     return int(np.random.SeedSequence(design_seed).generate_state(1)[0]) | 1
 
 
+def _sobol(problem, design: Design, y, output: str, names, spec: SweepSpec, seed: int) -> list[tuple]:
+    from SALib.analyze import sobol
+
+    options = spec.design
+    si = sobol.analyze(problem, y, calc_second_order=options.second_order, num_resamples=options.resamples,
+                       conf_level=options.confidence, seed=seed)
+    rows = _rows(output, names, "S1", si["S1"], si["S1_conf"]) + _rows(output, names, "ST", si["ST"], si["ST_conf"])
+    if options.second_order:
+        rows += [(output, f"{names[i]},{names[j]}", "S2", float(si["S2"][i, j]), float(si["S2_conf"][i, j]))
+                 for i in range(len(names)) for j in range(i + 1, len(names))]
+    return rows
+
+
+def _morris(problem, design: Design, y, output: str, names, spec: SweepSpec, seed: int) -> list[tuple]:
+    from SALib.analyze import morris
+
+    options = spec.design
+    si = morris.analyze(problem, design.unit, y, num_resamples=options.resamples, conf_level=options.confidence,
+                        num_levels=options.levels, seed=seed)
+    return (_rows(output, names, "mu_star", si["mu_star"], si["mu_star_conf"])
+            + _rows(output, names, "mu", si["mu"], None) + _rows(output, names, "sigma", si["sigma"], None))
+
+
+def _monte_carlo(problem, design: Design, y, output: str, names, spec: SweepSpec, seed: int) -> list[tuple]:
+    from SALib.analyze import delta
+
+    options = spec.design
+    si = delta.analyze(problem, design.unit, y, num_resamples=options.resamples, conf_level=options.confidence,
+                       seed=seed, method="sobol")
+    return _rows(output, names, "S1", si["S1"], si["S1_conf"])
+
+
+ANALYSES = {"sobol": _sobol, "morris": _morris, "montecarlo": _monte_carlo}
+
+
 def analyze(spec: SweepSpec, design: Design, table: pd.DataFrame) -> Analysis:
+    """The indices of every output column (none, with a note, for a column with a missing value)."""
     problem = unit_problem(spec)
     problem["names"] = [f"f{k}" for k in range(len(spec.factors))]
     names = list(spec.factor_names)
@@ -77,34 +115,5 @@ def analyze(spec: SweepSpec, design: Design, table: pd.DataFrame) -> Analysis:
             notes.append(f"{output}: no indices, {bad} of {len(y)} samples have no finite value")
             continue
         with _salib_sandbox():
-            if spec.design.method == "sobol":
-                from SALib.analyze import sobol
-
-                si = sobol.analyze(problem, y, calc_second_order=spec.design.second_order,
-                                   num_resamples=spec.design.resamples,
-                                   conf_level=spec.design.confidence, seed=seed)
-                rows += _rows(output, names, "S1", si["S1"], si["S1_conf"])
-                rows += _rows(output, names, "ST", si["ST"], si["ST_conf"])
-                if spec.design.second_order:
-                    for i in range(len(names)):
-                        for j in range(i + 1, len(names)):
-                            rows.append((output, f"{names[i]},{names[j]}", "S2",
-                                         float(si["S2"][i, j]), float(si["S2_conf"][i, j])))
-            elif spec.design.method == "morris":
-                from SALib.analyze import morris
-
-                si = morris.analyze(problem, design.unit, y, num_resamples=spec.design.resamples,
-                                    conf_level=spec.design.confidence,
-                                    num_levels=spec.design.levels, seed=seed)
-                rows += _rows(output, names, "mu_star", si["mu_star"], si["mu_star_conf"])
-                rows += _rows(output, names, "mu", si["mu"], None)
-                rows += _rows(output, names, "sigma", si["sigma"], None)
-            else:
-                from SALib.analyze import delta
-
-                si = delta.analyze(problem, design.unit, y, num_resamples=spec.design.resamples,
-                                   conf_level=spec.design.confidence, seed=seed,
-                                   method="sobol")
-                rows += _rows(output, names, "S1", si["S1"], si["S1_conf"])
-    indices = pd.DataFrame(rows, columns=list(COLUMNS))
-    return Analysis(indices=indices, notes=tuple(notes))
+            rows += ANALYSES[spec.design.method](problem, design, y, output, names, spec, seed)
+    return Analysis(indices=pd.DataFrame(rows, columns=list(COLUMNS)), notes=tuple(notes))
