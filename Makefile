@@ -26,9 +26,10 @@ test-slow: $(VENV)/.installed
 	$(PY) -m pytest -q -m slow
 
 # The shipped gape example (1000-sample Morris screening on the FMU engine) on a LocalCluster of 2
-# workers, and its report section; `jawport sweep` prints its times.
+# workers, 10 samples per dask task (an FMU sample takes milliseconds), and its report section;
+# `jawport sweep` prints its times.
 sweep: $(VENV)/.installed
-	$(JAWPORT) sweep --example gape -o $(OUT)/sweep --workers 2
+	$(JAWPORT) sweep --example gape -o $(OUT)/sweep --workers 2 --batch 10
 	$(JAWPORT) report --only sweep --sweep $(OUT)/sweep -o $(OUT)/sweep/report --no-progress
 
 results-table: $(VENV)/.installed

@@ -182,13 +182,15 @@ def test_a_sweep_started_again_computes_only_the_samples_not_stored(serial, tmp_
 
 def test_a_local_cluster_of_2_workers_gives_the_serial_table(serial, tmp_path, model, passive_lengths):
     spec, reference, _ = serial
-    report = run_sweep(spec, tmp_path / "local", ClusterOptions(workers=2), progress=False, plots=False, model=model,
+    options = ClusterOptions(workers=2, batch=3)  # 3 tasks of 3, 3 and 2 samples
+    report = run_sweep(spec, tmp_path / "local", options, progress=False, plots=False, model=model,
                        passive_lengths_mm=passive_lengths)
     assert report.computed == 8 and report.executor.startswith("LocalCluster(2 workers")
     table = pd.read_parquet(tmp_path / "local" / "results.parquet")
     assert_tables_identical(pd.read_parquet(reference / "results.parquet"), table)
     pids = {json.loads(p.read_text())["pid"] for p in (tmp_path / "local" / "samples").iterdir()}
     assert len(pids) == 2  # both workers computed samples
+    assert len(list((tmp_path / "local" / "samples").iterdir())) == 8  # one file per sample
 
 
 def test_a_second_sweep_on_the_same_folder_is_refused_while_one_runs(serial, tmp_path, model):

@@ -55,6 +55,9 @@ def add_parser(subparsers) -> None:
                         help="run on an existing dask cluster, e.g. tcp://HOST:8786 (default: a LocalCluster)")
     parser.add_argument("--workers", type=_count, metavar="N",
                         help="LocalCluster worker processes (default: one per core; 0: serially in this process)")
+    parser.add_argument("--batch", type=_count, default=1, metavar="N",
+                        help="samples per dask task (default 1; more for samples of a few milliseconds, e.g. the "
+                             "FMU's: each task costs a scheduler round trip)")
     parser.add_argument("--retries", type=_count, default=0, metavar="N",
                         help="re-run a sample that raised up to N times (default 0)")
     parser.add_argument("--worker-timeout", type=_seconds, default=120.0, metavar="S",
@@ -89,8 +92,10 @@ def run(args: argparse.Namespace) -> int:
     path = spec_path(args)
     if args.scheduler and args.workers is not None:
         raise ConversionError("--workers applies to the LocalCluster; omit it with --scheduler")
+    if args.batch < 1:
+        raise ConversionError("--batch must be at least 1")
     options = ClusterOptions(scheduler=args.scheduler, workers=args.workers, retries=args.retries,
-                             worker_timeout=args.worker_timeout)
+                             worker_timeout=args.worker_timeout, batch=args.batch)
     try:
         report = run_sweep(path, args.output, options, progress=not args.no_progress, plots=not args.no_plots)
     except KeyboardInterrupt:

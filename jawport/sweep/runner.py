@@ -31,6 +31,7 @@ the scheduler starts.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -38,7 +39,7 @@ from typing import Any, Protocol
 
 from jawport.errors import ClusterError
 from jawport.sweep.base import SweepBase
-from jawport.sweep.sample import SampleTask, evaluate_sample
+from jawport.sweep.sample import SampleTask, evaluate_batch, evaluate_sample
 from jawport.sweep.sessions import Sessions
 
 OnResult = Callable[[dict[str, Any]], None]
@@ -89,6 +90,7 @@ class DaskExecutor:
     retries: int = 0
     worker_timeout: float = 120.0
     poll: float = 1.0
+    batch: int = 1  # samples per dask task
 
     def run(self, tasks: Sequence[SampleTask], on_result: OnResult,
             on_failure: OnFailure) -> None:
@@ -96,16 +98,16 @@ class DaskExecutor:
 
         if not tasks:
             return
-        futures = self.client.map(evaluate_sample, list(tasks), key=[KEY_PREFIX + task.digest for task in tasks],
-                                  retries=self.retries)
-        digests = {future.key: task.digest for future, task in zip(futures, tasks)}
+        chunks = [tuple(tasks[k:k + self.batch]) for k in range(0, len(tasks), self.batch)]
+        futures = self.client.map(evaluate_batch, chunks, key=[_key(chunk) for chunk in chunks], retries=self.retries)
+        members = {future.key: chunk for future, chunk in zip(futures, chunks)}
         pending = as_completed(futures, with_results=True, raise_errors=False)
         watch = _WorkerWatch(self.client, self.worker_timeout, self.poll)
         try:
             while not pending.is_empty():
                 if pending.has_ready():
                     for future, result in pending.next_batch(block=False):
-                        _deliver(digests[future.key], result, on_result, on_failure)
+                        _deliver(members[future.key], result, on_result, on_failure)
                         future.release()  # its result may leave the worker's memory
                     continue
                 time.sleep(0.02)
@@ -116,15 +118,28 @@ class DaskExecutor:
                 self.client.cancel(remaining)
 
 
-def _deliver(digest: str, result: Any, on_result: OnResult, on_failure: OnFailure) -> None:
-    """Hand one as_completed result to the callbacks (a sample's dict, or its error)."""
+def _key(chunk: tuple[SampleTask, ...]) -> str:
+    """A dask key per task: the sample's hash, or the hash of a batch's hashes."""
+    if len(chunk) == 1:
+        return KEY_PREFIX + chunk[0].digest
+    return KEY_PREFIX + "batch-" + hashlib.sha256("".join(t.digest for t in chunk).encode()).hexdigest()
+
+
+def _deliver(chunk: tuple[SampleTask, ...], result: Any, on_result: OnResult, on_failure: OnFailure) -> None:
+    """Hand one as_completed result (a batch's list of samples, or the task's error) to the callbacks."""
     error = _error_of(result)
-    if isinstance(result, dict) and result.get("hash") == digest:
-        on_result(result)
-    elif error is not None:
-        on_failure(digest, f"{type(error).__name__}: {error}")
-    else:  # evaluate_sample returns its task's hash: cannot happen
-        on_failure(digest, f"unexpected result {type(result).__name__}")
+    if error is not None or not isinstance(result, list) or len(result) != len(chunk):
+        reason = f"{type(error).__name__}: {error}" if error is not None else f"unexpected result {type(result).__name__}"
+        for task in chunk:
+            on_failure(task.digest, reason)
+        return
+    for task, item in zip(chunk, result):
+        if not isinstance(item, dict) or item.get("hash") != task.digest:  # cannot happen: a batch keeps its order
+            on_failure(task.digest, "unexpected result")
+        elif "error" in item:
+            on_failure(task.digest, item["error"])
+        else:
+            on_result(item)
 
 
 class _WorkerWatch:
@@ -142,7 +157,7 @@ class _WorkerWatch:
         if self.client.nthreads():
             self.seen = now
         elif now - self.seen > self.timeout:
-            raise ClusterError(f"no dask worker left for {self.timeout:g} s; {waiting} samples not computed "
+            raise ClusterError(f"no dask worker left for {self.timeout:g} s; {waiting} tasks not computed "
                                f"(run again to resume)")
 
 
@@ -205,6 +220,7 @@ class ClusterOptions:
     worker_saturation: float = 1.0  # idem: tasks in flight per worker thread (dask: 1.1)
     connect_timeout: float = 10.0
     worker_timeout: float = 120.0  # for the first worker to join, or while none is left
+    batch: int = 1                 # samples per dask task
 
 
 @contextlib.contextmanager
@@ -265,4 +281,4 @@ def open_executor(options: ClusterOptions, base: SweepBase,
         count = check_workers(client, options.worker_timeout, open_session)
         with _plugin_registered(client, base):
             yield (DaskExecutor(client, f"{description} ({count} workers at start)", options.retries,
-                                options.worker_timeout), time.perf_counter() - start)
+                                options.worker_timeout, batch=options.batch), time.perf_counter() - start)

@@ -88,3 +88,16 @@ def evaluate_sample(task: SampleTask, sessions=None) -> dict[str, Any]:
     return {"hash": task.digest, "outputs": outputs, "wall_time": wall_time,
             "cpu_time": cpu_time,  # this thread's CPU: below wall_time when the CPU was shared
             "versions": versions(task.engine_version), "host": socket.gethostname(), "pid": os.getpid()}
+
+
+def evaluate_batch(tasks: tuple[SampleTask, ...]) -> list[dict[str, Any]]:
+    """:func:`evaluate_sample` of several samples in one dask task (cheap samples, e.g. the FMU's,
+    would otherwise pay a scheduler round trip each); a sample that raises gives
+    ``{"hash": ..., "error": "Type: message"}`` and the others still run."""
+    results = []
+    for task in tasks:
+        try:
+            results.append(evaluate_sample(task))
+        except Exception as error:  # a model failure is a failed sample, not a failed batch
+            results.append({"hash": task.digest, "error": f"{type(error).__name__}: {error}"})
+    return results
