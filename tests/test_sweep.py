@@ -163,6 +163,26 @@ def test_a_serial_sweep_writes_morris_indices_with_confidence_and_its_plots(seri
     assert json.loads((out / "sweep.json").read_text())["spec"]["engine"] == "dart-port"
 
 
+def test_the_rows_record_the_versions_of_jawport_and_the_engine(serial):
+    from jawport.version import __version__
+
+    table = pd.read_parquet(serial[1] / "results.parquet")
+    versions = json.loads(table["versions"].iloc[0])
+    assert versions["jawport"] == __version__ and "dartpy" in versions and "numpy" in versions
+    assert (table["engine_version"] == __version__).all() and table["seed"].is_unique
+
+
+def test_the_report_finds_a_sweep_folder_beside_the_conversion(serial, tmp_path):
+    import shutil
+
+    converted = tmp_path / "out"
+    shutil.copytree(serial[1], converted / "sweep")
+    assert main(["report", "--quick", "--no-progress", "--only", "sweep", "--converted", str(converted),
+                 "-o", str(tmp_path / "report")]) == 0
+    section = json.loads((tmp_path / "report" / "report.json").read_text())["sections"]["sweep"]
+    assert section["folder"] == str(converted / "sweep") and section["status"] == {"ok": 8}
+
+
 def test_a_sweep_started_again_computes_only_the_samples_not_stored(serial, tmp_path, model, passive_lengths):
     import shutil
 

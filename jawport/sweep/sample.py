@@ -62,13 +62,25 @@ class SampleTask:
         return SampleValues(dict(self.scalars), {parameter: dict(values) for parameter, values in self.muscles})
 
 
+ENGINE_PACKAGES = ("dartpy", "opensim", "FMPy", "cvxpy", "osqp")
+
+
 def versions(engine_version: str) -> dict[str, str]:
-    """The versions a sample's row records: jawport (the engine's), Python, numpy, libc, machine."""
+    """The versions a sample's row records: jawport (the engine's), Python, numpy, libc, machine and
+    the installed engine libraries (DART, OpenSim, FMPy, cvxpy, OSQP; absent ones left out)."""
+    from importlib import metadata
+
     import numpy
 
     libc, libc_version = platform.libc_ver()
-    return {"jawport": engine_version, "python": platform.python_version(), "numpy": numpy.__version__,
-            "libc": f"{libc} {libc_version}".strip(), "machine": platform.machine()}
+    found = {"jawport": engine_version, "python": platform.python_version(), "numpy": numpy.__version__,
+             "libc": f"{libc} {libc_version}".strip(), "machine": platform.machine()}
+    for package in ENGINE_PACKAGES:
+        try:
+            found[package.lower()] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            continue
+    return found
 
 
 def evaluate_sample(task: SampleTask, sessions=None) -> dict[str, Any]:
