@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 JAWPORT := $(VENV)/bin/jawport
 OUT ?= out
 
-.PHONY: run test test-slow fuzz results-table clean
+.PHONY: run test test-slow fuzz sweep results-table clean
 
 # The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
 $(VENV)/.installed: pyproject.toml setup.py
@@ -31,6 +31,13 @@ fuzz: $(VENV)/.installed
 	JAWPORT_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) JAWPORT_FUZZ_SUMMARY=$(OUT)/fuzz/summary.json \
 		$(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz_readers.py
 	$(PY) scripts/fuzz_summary.py $(OUT)/fuzz/summary.json
+
+# The shipped gape example (1000-sample Morris screening on the FMU engine) on a LocalCluster of 2
+# workers, 10 samples per dask task (an FMU sample takes milliseconds), and its report section;
+# `jawport sweep` prints its times.
+sweep: $(VENV)/.installed
+	$(JAWPORT) sweep --example gape -o $(OUT)/sweep --workers 2 --batch 10
+	$(JAWPORT) report --only sweep --sweep $(OUT)/sweep -o $(OUT)/sweep/report --no-progress
 
 results-table: $(VENV)/.installed
 	$(PY) scripts/results_table.py $(OUT)/report/report.json --readme README.md

@@ -43,6 +43,7 @@ COMMAND_MODULES = (
     "jawport.commands.fmu",
     "jawport.commands.inverse",
     "jawport.commands.artisynth_probe",
+    "jawport.commands.sweep",
 )
 TRACEBACK_VARIABLE = "JAWPORT_TRACEBACK"
 MAX_LINE = 600

@@ -16,6 +16,7 @@ code  meaning
       the file exists (``--force`` replaces it) or the folder is not writable
 5     an optional engine is not installed; the line names the extra (``pip install 'jawport[dart]'``)
 6     the report was written, but some of its figures failed (the line names them)
+7     a sweep's dask cluster cannot be reached, or its workers cannot run the sweep
 130   interrupted (Ctrl-C); no partial output is left
 ====  =====================================================================================
 """
@@ -32,6 +33,7 @@ EXIT_SOLVER = 3
 EXIT_OUTPUT = 4
 EXIT_MISSING_EXTRA = 5
 EXIT_REPORT_INCOMPLETE = 6
+EXIT_CLUSTER = 7
 EXIT_INTERRUPTED = 130
 
 EXIT_CODES = MappingProxyType({
@@ -44,6 +46,7 @@ EXIT_CODES = MappingProxyType({
                  "file (--force replaces it), a folder that is not writable",
     EXIT_MISSING_EXTRA: "an optional engine is not installed: the message names the extra to install",
     EXIT_REPORT_INCOMPLETE: "the report was written, but some of its figures failed (the message names them)",
+    EXIT_CLUSTER: "a sweep's dask cluster cannot be reached, or its workers cannot run the sweep",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C): nothing partial is left behind",
 })
 
@@ -56,6 +59,11 @@ EXTRAS = MappingProxyType({
     "clarabel": ("inverse", "Clarabel"),
     "osqp": ("inverse", "OSQP"),
     "matplotlib": ("report", "matplotlib"),
+    "dask": ("sweep", "Dask"),
+    "distributed": ("sweep", "dask.distributed"),
+    "SALib": ("sweep", "SALib"),
+    "pandas": ("sweep", "pandas"),
+    "pyarrow": ("sweep", "pyarrow"),
 })
 
 
@@ -155,3 +163,9 @@ def missing_extra(error: ImportError, needed_for: str = "") -> MissingExtraError
     if isinstance(error, ModuleNotFoundError) and error.name == root:
         return MissingExtraError(root, needed_for)
     return MissingExtraError(root, needed_for, " ".join(str(error).split()))
+
+
+class ClusterError(JawportError):
+    """A dask cluster cannot be reached, or its workers cannot run a sweep."""
+
+    exit_code = EXIT_CLUSTER
