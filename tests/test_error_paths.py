@@ -24,6 +24,7 @@ import pytest
 
 from jawport.cli import main
 from jawport.errors import (
+    EXIT_CLUSTER,
     EXIT_CODES,
     EXIT_INPUT,
     EXIT_INTERNAL,
@@ -108,6 +109,14 @@ CASES = {
                                             "--stepping applies to --engine replica only"),
     "convert --artisynth unknown": (["convert", "--artisynth", "jawlarynx", "-o", "{out}"], EXIT_INPUT,
                                     "invalid choice: 'jawlarynx'"),
+    "sweep -o an existing file": (["sweep", "--example", "gape", "-o", "{file}"], EXIT_OUTPUT,
+                                  "exists and is not a folder"),
+    "sweep into an unwritable folder": (["sweep", "--example", "gape", "-o", "{locked}/out"], EXIT_OUTPUT,
+                                        "cannot write"),
+    "sweep a spec with an unknown parameter": (["sweep", "{sweeps}/unknown_parameter.toml", "-o", "{out}"],
+                                               EXIT_INPUT, "unknown_parameter.toml:9: unknown parameter"),
+    "sweep on a scheduler nobody listens at": (["sweep", "--example", "gape", "--scheduler", "tcp://127.0.0.1:1",
+                                                "-o", "{out}"], EXIT_CLUSTER, "cannot reach the dask scheduler"),
     # broken inputs, refused with their file and line
     "convert without jawFixedMarkers.landmarkAscii": (["convert", "{bad}", "-o", "{out}"], EXIT_INPUT,
                                                       "jawFixedMarkers.landmarkAscii: file not found"),
@@ -203,7 +212,7 @@ def test_error_path_is_one_line_with_its_exit_code_and_leaves_nothing(case, tmp_
               "locked": str(locked), "model": str(converted_folder), "bad": str(broken_model(tmp_path, case)),
               "arm26": str(ARM26 / "arm26.osim"), "motion": str(ARM26 / "arm26_InverseKinematics.mot"),
               "badmotion": str(bad_motion), "probes": str(FIXTURES / "probes"),
-              "loads": str(FIXTURES / "external_loads")}
+              "loads": str(FIXTURES / "external_loads"), "sweeps": str(FIXTURES / "sweeps")}
     before = snapshot(work)
     assert run_main([a.format(**values) for a in arguments]) == code
     assert_one_line(capsys.readouterr().err, fragment)

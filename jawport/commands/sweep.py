@@ -20,7 +20,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from jawport.errors import ConversionError
+from jawport.errors import EXIT_SOLVER, ConversionError
 
 
 def _count(text: str) -> int:
@@ -64,7 +64,7 @@ def add_parser(subparsers) -> None:
                         help="give up when no dask worker is there for this long (default 120)")
     parser.add_argument("--no-progress", action="store_true", help="no progress line")
     parser.add_argument("--no-plots", action="store_true", help="write no PNG plots")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=run, output_kind="folder")
 
 
 def spec_path(args: argparse.Namespace) -> Path:
@@ -104,5 +104,9 @@ def run(args: argparse.Namespace) -> int:
         return 130
     for line in _summary(report):
         print(line, file=sys.stderr)
-    print(args.output / "results.parquet")
-    return 1 if report.failed else 0
+    print(f"{args.output / 'results.parquet'}: one row per sample: parameters, outputs, engine, versions, seed, "
+          "wall time (pandas.read_parquet)")
+    print(f"{args.output / 'indices.csv'}: the sensitivity indices with 95 % confidence half-widths (a spreadsheet)")
+    if not args.no_plots:
+        print(f"{args.output / 'plots'}: indices per output, output distributions, top parameters (PNG)")
+    return EXIT_SOLVER if report.failed else 0

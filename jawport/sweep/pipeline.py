@@ -31,7 +31,7 @@ from jawport.sweep.analysis import analyze
 from jawport.sweep.base import SweepBase, prepare_base
 from jawport.sweep.design import Design, build_design, sample_tasks
 from jawport.sweep.progress import Counts, ProgressLine
-from jawport.sweep.runner import ClusterOptions, open_executor
+from jawport.sweep.runner import ClusterOptions, check_scheduler, open_executor
 from jawport.sweep.sample import SampleTask
 from jawport.sweep.spec import SweepSpec, load_spec
 from jawport.sweep.store import SampleStore
@@ -78,6 +78,7 @@ def run_sweep(spec_path: str | Path, out: str | Path, options: ClusterOptions, p
     model = model or _shipped_model()
     spec = load_spec(spec_path, model)
     design = build_design(spec)
+    check_scheduler(options)
     store = SampleStore(Path(out))
     with store.locked():
         write_bytes_atomically(store.root / "spec.toml", Path(spec_path).read_bytes())

@@ -250,6 +250,13 @@ def _remote_client(options: ClusterOptions) -> Iterator[tuple[Any, str]]:
         yield client, options.scheduler
 
 
+def check_scheduler(options: ClusterOptions) -> None:
+    """Refuse a ``--scheduler`` that cannot be reached, before the sweep writes anything."""
+    if options.scheduler is not None:
+        with _remote_client(options):
+            pass
+
+
 @contextlib.contextmanager
 def _plugin_registered(client: Any, base: SweepBase) -> Iterator[None]:
     """The sweep's worker plugin on every worker (joining ones too) while the sweep runs."""
