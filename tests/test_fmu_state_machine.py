@@ -279,10 +279,9 @@ def test_limits_in_the_wrong_order_fail_at_the_end_of_initialization(instance, v
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_lateral_limits_in_the_wrong_order_fail_at_the_end_of_initialization(instance, version):
-    item = instance(version)
-    if "tmj_lateral_lower_limit" not in item.references:
-        pytest.skip("the two-DOF TMJ has no lateral coordinate")
+def test_lateral_limits_in_the_wrong_order_fail_at_the_end_of_initialization(saloon_fmu, open_instances, version):
+    item = Instance(saloon_fmu("saloon-path", version), version)  # the two-DOF TMJ has no lateral coordinate
+    open_instances.append(item)
     item.set({"tmj_lateral_lower_limit": 0.3})
     item.enter()
     assert_refused(item, ERROR, item.fmu.exitInitializationMode,

@@ -24,3 +24,13 @@ def test_the_readme_python_example_runs(tmp_path, monkeypatch, capsys):
     assert "DartSaloon 6 DART degrees of freedom" in printed
     assert re.search(r"jaw\.fmu: \d+ variables; toy reaction force 50\.0 N", printed)
     assert (tmp_path / "out-saloon" / "manifest.json").is_file() and (tmp_path / "jaw.fmu").is_file()
+
+
+def test_the_readme_exit_codes_are_those_of_errors_py():
+    from jawport.errors import EXIT_CODES
+
+    text = README.read_text(encoding="utf-8")
+    block = re.search(r"<!-- exit-codes:start -->\n(.*?)\n<!-- exit-codes:end -->", text, re.S)
+    assert block, "README.md has no exit-code table between the exit-codes markers"
+    expected = ["| code | meaning |", "|---|---|", *(f"| {code} | {meaning} |" for code, meaning in EXIT_CODES.items())]
+    assert block.group(1).splitlines() == expected
