@@ -631,6 +631,9 @@ def test_results_table_script_rewrites_only_between_the_markers(built, tmp_path)
     assert text.startswith("# jawport\n\nbefore\n<!-- results:start -->\n")
     assert text.endswith("<!-- results:end -->\nafter\n")
     assert "old table" not in text and "| " in text
+    assert re.search(r"ArtiSynth's stepping\) incisor RMSE \| 0\.0[4-7]\d mm \| <= 0\.5 mm", text)
+    assert re.search(r"handle \(Arm26\): force target at 10 N / hand off its goal \| 10\.000 N", text)
+    assert re.search(r"QP vs OpenSim SO, largest activation difference \(121 frames\) \| 0\.004\d", text)
     again = readme.read_text()
     subprocess.run([sys.executable, str(script), str(built[1] / "report.json"), "--readme", str(readme)], check=True)
     assert readme.read_text() == again
