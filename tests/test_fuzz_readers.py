@@ -23,8 +23,8 @@ from hypothesis import strategies as st
 
 from jawport.errors import ConversionError
 from jawport.models.shipped import hannam2008_folder
-from jawport.porting.artisynth import readers
 from jawport.porting.artisynth import model as artisynth_model
+from jawport.porting.artisynth import readers
 
 EXAMPLES = int(os.environ.get("JAWPORT_FUZZ_EXAMPLES", "50"))
 SHORT_RUN = 200

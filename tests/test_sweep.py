@@ -296,10 +296,10 @@ def test_monte_carlo_designs_are_deterministic_and_grow_by_prefix(tmp_path, mode
 
 @pytest.mark.parametrize("method, samples, index", [("sobol", 256, "ST"), ("montecarlo", 300, "S1")])
 def test_sobol_and_monte_carlo_indices_rank_a_known_function(tmp_path, model, method, samples, index):
+    import dataclasses
+
     from jawport.sweep.analysis import analyze
     from jawport.sweep.design import build_design
-
-    import dataclasses
 
     spec = load_spec(write_spec(tmp_path, dart_spec_text(samples, method=method)), model)
     spec = dataclasses.replace(spec, scenarios=spec.scenarios[:1], outputs=spec.outputs[:1])  # one column

@@ -78,7 +78,6 @@ def stdout_into(path: Path) -> Iterator[None]:
     level; this keeps them off the terminal (C stdio is flushed before and after).
     """
     import ctypes
-    import os
     import sys
 
     libc = ctypes.CDLL(None)

@@ -16,7 +16,6 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-
 # The index that ranks factors, and the others drawn beside it, per design method.
 MAIN_INDEX = {"sobol": ("ST", ("S1", "ST")), "morris": ("mu_star", ("mu_star",)),
               "montecarlo": ("S1", ("S1",))}

@@ -23,7 +23,6 @@ class ReplicaSession:
     def __init__(self, base: SweepBase):
         from jawport.models.shipped import hannam2008_folder
         from jawport.porting.artisynth.model import read_artisynth_model
-
         from jawport.porting.simulation import incisor_load_of
 
         self.model = read_artisynth_model(hannam2008_folder())
