@@ -87,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"ratio OpenSim / DART: {result.speed_ratio:.2f} (goal >= {GOAL_RATIO:g}; "
           f"{'met' if result.speed_ratio >= GOAL_RATIO else 'NOT met'}); "
           f"against the single-call OpenSim time: {single_s / dart_s:.2f}")
-    print(f"incisor path difference: RMSE {result.incisor_rmse_mm:.4f} mm, max {result.incisor_max_difference_mm:.4f} mm "
+    print(f"incisor path difference: RMSE {result.incisor_rmse_mm:.4f} mm, "
+          f"max {result.incisor_max_difference_mm:.4f} mm "
           f"(goal within {GOAL_DIFFERENCE_MM:g} mm; "
           f"{'met' if result.incisor_max_difference_mm <= GOAL_DIFFERENCE_MM else 'NOT met'})")
     print(f"final gape: OpenSim {result.final_gape_opensim_mm:.3f} mm, DART {result.final_gape_dart_mm:.3f} mm")

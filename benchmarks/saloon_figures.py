@@ -44,7 +44,8 @@ def lateral_figures(saloon, runs) -> None:
     condyle = _mm(runs["right"], "ltmj")
     print(f"  right LP: incisor moves {-right[-1, 2]:.3f} mm left; left condyle moves at most "
           f"{np.max(np.hypot(condyle[:, 0], condyle[:, 2])):.3f} mm horizontally")
-    print(f"  left LP: incisor moves {left[-1, 2]:.3f} mm right; mirror difference {abs(left[-1, 2] + right[-1, 2]):.2e} mm")
+    print(f"  left LP: incisor moves {left[-1, 2]:.3f} mm right; "
+          f"mirror difference {abs(left[-1, 2] + right[-1, 2]):.2e} mm")
     for drive in ("right", "left"):
         c = runs[drive].coordinates
         phi, pin_left, pin_right = c["tmj_lateral"], c["tmj_pin_left"], c["tmj_pin_right"]
@@ -65,7 +66,8 @@ def two_dof_figures(runs, two_dof_runs) -> None:
 def dart_figure(ported, saloon, opensim_run) -> None:
     from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
 
-    run = simulate_dart_saloon(DartSaloon.from_ported(dataclasses.replace(ported, tmj=saloon)), DRIVES["right"], DURATION_S, step_s=2.5e-4)
+    run = simulate_dart_saloon(DartSaloon.from_ported(dataclasses.replace(ported, tmj=saloon)), DRIVES["right"],
+                               DURATION_S, step_s=2.5e-4)
     difference = (run.markers_m["lowerincisor"] - opensim_run.markers_m["lowerincisor"]) * 1e3
     print(f"  DART vs OpenSim (right LP): incisor RMSE {math.sqrt(np.mean(np.sum(difference**2, axis=1))):.3g} mm")
 
@@ -79,12 +81,14 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         two_dof = Path(folder) / "two_dof.osim"
         two_dof.write_bytes(opensim_document(ported))
-        two_dof_runs = {d: simulate_constant_excitations(two_dof, DRIVES[d], DURATION_S) for d in ("opening", "protrusion")}
+        two_dof_runs = {d: simulate_constant_excitations(two_dof, DRIVES[d], DURATION_S)
+                        for d in ("opening", "protrusion")}
         for variant in VARIANTS:
             saloon = saloon_tmj_of(model, variant)
             path = Path(folder) / f"{variant}.osim"
             path.write_bytes(opensim_document(dataclasses.replace(ported, tmj=saloon)))
-            print(f"{variant}: SimmSpline error at most {max(e.value_rad for e in check_spline_errors(saloon)):.2e} rad, "
+            print(f"{variant}: SimmSpline error at most "
+                  f"{max(e.value_rad for e in check_spline_errors(saloon)):.2e} rad, "
                   f"blend leak {saloon.ramp.leak_rad:.3g} rad")
             runs = {d: simulate_constant_excitations(path, e, DURATION_S) for d, e in DRIVES.items()}
             lateral_figures(saloon, runs)

@@ -80,7 +80,8 @@ def duplicated_port(ported, copies: int):
     for k in range(copies):
         for item in ported.muscles:
             muscle = dataclasses.replace(item.muscle, name=item.name if k == 0 else f"{item.name}_{k}")
-            millard = dataclasses.replace(item.millard, max_isometric_force_n=item.millard.max_isometric_force_n / copies)
+            millard = dataclasses.replace(item.millard,
+                                          max_isometric_force_n=item.millard.max_isometric_force_n / copies)
             muscles.append(dataclasses.replace(item, muscle=muscle, millard=millard))
     return dataclasses.replace(ported, muscles=tuple(muscles))
 

@@ -118,9 +118,10 @@ def main(argv=None) -> int:
     print(f"tables identical (every column but the timings, floats bit for bit): "
           f"{_identical(serial_table, local_table)}")
     for name, (report, load, _) in runs.items():
-        print(f"{name:16s} start-up {report.startup_s:6.2f} s, compute {report.compute_s:7.2f} s, engine CPU per sample "
-              f"{report.sample_cpu_s / report.computed * 1e3:7.1f} ms, wall per sample in the engine "
-              f"{report.sample_wall_s / report.computed * 1e3:7.1f} ms, foreign load {load.fraction:.0%}")
+        print(f"{name:16s} start-up {report.startup_s:6.2f} s, compute {report.compute_s:7.2f} s, "
+              f"engine CPU per sample {report.sample_cpu_s / report.computed * 1e3:7.1f} ms, "
+              f"wall per sample in the engine {report.sample_wall_s / report.computed * 1e3:7.1f} ms, "
+              f"foreign load {load.fraction:.0%}")
     print(f"speed-up: compute {compute:.2f}x, end to end (start-up included) {end_to_end:.2f}x "
           f"(goal >= {GOAL:g}x: {'met' if compute >= GOAL else 'NOT met'} for the compute phase)")
     bound = 2.0 * (serial.sample_cpu_s / serial.computed) / (local.sample_cpu_s / local.computed)

@@ -9,9 +9,10 @@ of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updateP
 ``updateLtrlWallPose``, ``updateBitePose``, ``addCurvConstraint``/``getCurvPts``) and
 ``SegmentedPlanarCoupling``:
 
-- Articular surface (configuration ``jawmodel``, ``curvJoint`` true): a cubic z(s) of forward travel s (0..12 mm; y = y0 - s) with z(0) = 0,
-  z(12) = -5 mm and end slopes given as -40 and -10 *degrees converted to radians* (ArtiSynth
-  passes ``Math.toRadians`` of the angles as the slopes dz/ds: -0.698 and -0.175). ArtiSynth
+- Articular surface (configuration ``jawmodel``, ``curvJoint`` true): a cubic z(s) of forward
+  travel s (0..12 mm; y = y0 - s) with z(0) = 0, z(12) = -5 mm and end slopes given as -40 and
+  -10 *degrees converted to radians* (ArtiSynth passes ``Math.toRadians`` of the angles as the
+  slopes dz/ds: -0.698 and -0.175). ArtiSynth
   samples it at 21 points into 20 planar segments; the first and last planes extend to
   infinity; the active plane is the nearest segment (plane distance plus the distance beyond
   the segment ends). That piecewise surface is modelled here, not the smooth cubic, because
@@ -25,8 +26,9 @@ of the points. Facts from ArtiSynth's ``JawModel`` (``updateTmjPose``, ``updateP
 - Posterior wall: through the ICP condyle point, normal = z axis of Rx(220 deg)*Rx(180 deg)*
   Rx(90 deg) = Rx(130 deg), i.e. (0, -sin 130, cos 130): forward and down (offset 0).
 - Lateral walls: through the condyle point moved laterally by the configuration's lateral
-  wall offset (JawModel: -0.1 mm, negative meaning outward), normal = z axis of Rx(220)*Rz(-1/+1)*Rz(180)*Ry(+90/-90) (left/right):
-  medial, tilted by the 1 degree wall angle and the 40 degree condylar angle.
+  wall offset (JawModel: -0.1 mm, negative meaning outward), normal = z axis of
+  Rx(220)*Rz(-1/+1)*Rz(180)*Ry(+90/-90) (left/right): medial, tilted by the 1 degree wall angle
+  and the 40 degree condylar angle.
 - Medial walls: present in ArtiSynth but disabled in the default model: not modelled.
 - Bite planes: through the ICP bite points, normal = z axis of Rx(190 deg): down (and a
   little back); the bite point stays below. They do not engage in opening.

@@ -212,8 +212,8 @@ def test_stacked_muscles_give_the_single_muscle_forces():
     lengths = np.array([p.tendon_slack_length_mm + 1.1 * p.optimal_fiber_length_mm for p in params])
     speeds = np.linspace(-200.0, 200.0, len(params))
     forces = millard.tendon_force_n(stacked, lengths, speeds, 0.7)
-    singles = [float(millard.tendon_force_n(millard.millard_muscle(p), l, v, 0.7))
-               for p, l, v in zip(params, lengths, speeds)]
+    singles = [float(millard.tendon_force_n(millard.millard_muscle(p), length, v, 0.7))
+               for p, length, v in zip(params, lengths, speeds)]
     np.testing.assert_allclose(forces, singles, rtol=1e-14)
 
 

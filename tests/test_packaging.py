@@ -63,7 +63,8 @@ def installed(wheel, tmp_path_factory) -> Path:
     """A fresh virtual environment with the wheel; its dependencies come from the test's environment."""
     venv = tmp_path_factory.mktemp("venv")
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-    site = Path(subprocess.run([str(venv / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+    site = Path(subprocess.run([str(venv / "bin" / "python"), "-c",
+                                "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                                capture_output=True, text=True, check=True).stdout.strip())
     # a plain path entry: the test environment's own .pth files (its editable jawport) are not processed
     (site / "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")

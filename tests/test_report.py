@@ -303,7 +303,8 @@ def test_replica_run_is_dart_replica_simulate(sections, model):
 
     run = _present(sections, "forward", "passive_opening", "runs", "dart_replica")
     result = simulate(model, {}, QUICK.passive_duration_s)
-    expected = frames.vector_to_si(result.trajectories_mm["lowerincisor"][-1] - result.trajectories_mm["lowerincisor"][0])
+    expected = frames.vector_to_si(result.trajectories_mm["lowerincisor"][-1]
+                                   - result.trajectories_mm["lowerincisor"][0])
     np.testing.assert_allclose(run["incisor_mm"][-1], expected, atol=1e-9)
     assert run["final_gape_mm"] == pytest.approx(result.gape_mm()[-1], abs=1e-9)
 
@@ -363,7 +364,8 @@ def test_passive_stiffness_rmse_is_the_rms_distance_of_the_reported_paths(sectio
     for key in ("fit", "thesis_workflow"):
         distance = np.linalg.norm(np.array(stiffness[key]["incisor_mm"]) - replica, axis=1)
         assert stiffness[key]["rmse_3d_mm"] == pytest.approx(float(np.sqrt(np.mean(distance**2))), rel=1e-9)
-    assert len(stiffness["times_s"]) == replica.shape[0] and stiffness["times_s"][-1] == pytest.approx(QUICK.stiffness_duration_s)
+    assert (len(stiffness["times_s"]) == replica.shape[0]
+            and stiffness["times_s"][-1] == pytest.approx(QUICK.stiffness_duration_s))
 
 
 # ---------------------------------------------------------------- inverse and timings
@@ -389,7 +391,8 @@ def test_bruxism_and_lateral_pterygoid_figures_are_run_inverse_s(sections, model
     lateral = _present(sections, "inverse", "lateral_pterygoid", "cases", "l2_0.1")
     result = run_inverse(lateral_pterygoid_scenario(model, l2=0.1, step_s=QUICK.inverse_step_s))
     for name in result.muscle_names:
-        assert lateral["peak_activation"][name] == pytest.approx(float(result.activation(name).max()), rel=1e-6, abs=1e-9)
+        assert lateral["peak_activation"][name] == pytest.approx(float(result.activation(name).max()),
+                                                                 rel=1e-6, abs=1e-9)
     molar = _present(sections, "inverse", "bruxism", "bruxism-molar-out")
     result = run_inverse(bruxism_scenario(model, "bruxism-molar-out", step_s=QUICK.inverse_step_s, l2=0.01))
     assert molar["bite_force_n"]["last"] == pytest.approx(float(result.force(BITE_NAME)[-1]), rel=1e-6)

@@ -64,8 +64,10 @@ def test_jaw_damping_comes_from_the_model_and_acts_at_the_jaw_origin(model, tmj)
 def test_point_jacobian_equals_differences_of_move_points(tmj):
     point, step = np.array([3.0, -80.0, 10.0]), 1e-6
     for opening, protrusion in ((0.0, 0.0), (0.4, 6.0), (0.6, 15.0)):
-        columns = [(tmj.move_points(point, opening + step, protrusion) - tmj.move_points(point, opening - step, protrusion)),
-                   (tmj.move_points(point, opening, protrusion + step) - tmj.move_points(point, opening, protrusion - step))]
+        columns = [(tmj.move_points(point, opening + step, protrusion)
+                    - tmj.move_points(point, opening - step, protrusion)),
+                   (tmj.move_points(point, opening, protrusion + step)
+                    - tmj.move_points(point, opening, protrusion - step))]
         expected = np.column_stack(columns) / (2 * step)
         assert tmj.point_jacobian_mm(point, opening, protrusion) == pytest.approx(expected, abs=1e-6)
 

@@ -46,8 +46,10 @@ condyle) separates compartments; ch. 5 gives no coordinates that would separate 
 Movement: the lower incisor follows an admissible path to 9 mm left (a turn about the left
 condyle point along the right articular plane's normal, see
 :mod:`jawport.inverse.studies.lateral_path`), with a cubic ease over ``MOVE_S``; the incisor's
-forward (3.7 mm) and downward (3.1 mm) drift is the one that turn imposes. Cost terms are normalised as in ArtiSynth's tracking controller (its default), the
-position error is chased in one step (gain 1/h), so the ch. 5 weights keep their meaning. Velocities in the movement term are in mm/s, as in ArtiSynth's mm model.
+forward (3.7 mm) and downward (3.1 mm) drift is the one that turn imposes. Cost terms are
+normalised as in ArtiSynth's tracking controller (its default), the position error is chased
+in one step (gain 1/h), so the ch. 5 weights keep their meaning. Velocities in the movement
+term are in mm/s, as in ArtiSynth's mm model.
 """
 
 from __future__ import annotations

@@ -13,7 +13,8 @@ seconds (the stop included), interpolated as ArtiSynth does (``--interpolation p
 cubic end rule of the ArtiSynth that recorded ``stiffness/``), or with ``--step knots`` its
 knots as they are. Default: 0.001 s (JawDemo's step) for an input probe, whose values
 ArtiSynth interpolates; the knots for an output probe (a recording). Forces are converted
-from mN to N and positions from mm to m, vectors from ArtiSynth's frame (x left, y posterior, z up) to OpenSim's (x anterior, y up, z right).
+from mN to N and positions from mm to m, vectors from ArtiSynth's frame (x left, y posterior,
+z up) to OpenSim's (x anterior, y up, z right).
 
 ``--force-on MARKER`` takes the probe as a force on MARKER (what ArtiSynth's
 ``frameMarkers/MARKER:externalForce`` is: a ground-frame force at a point fixed on the jaw) and

@@ -108,7 +108,8 @@ def report_document(outcomes: list[SectionOutcome], context: ReportContext) -> d
 
 
 def report_mode(settings: ReportSettings) -> dict:
-    """``full``, ``quick`` (``jawport report --quick``) or ``custom``, and the settings that differ from a full report."""
+    """``full``, ``quick`` (``jawport report --quick``) or ``custom``, and the settings that differ from a full
+    report."""
     full = ReportSettings()
     kind = "full" if settings == full else "quick" if settings == ReportSettings.quick() else "custom"
     changed = {name: {"this_report": value, "full_report": getattr(full, name)}

@@ -330,6 +330,7 @@ def plots(data: dict) -> list:
                 if series:
                     panels.append(Panel(f"incisor {label.split(' ')[0]}: {group}", series, "time [s]", label,
                                         references, legend=True))
-        found.append(panel_plot(f"plot-forward-{name.replace('_', '-')}", f"Incisor trajectory: {name.replace('_', ' ')}",
+        found.append(panel_plot(f"plot-forward-{name.replace('_', '-')}",
+                                f"Incisor trajectory: {name.replace('_', ' ')}",
                                 panels, columns=3, panel_width_in=4.0))
     return found

@@ -89,7 +89,8 @@ def _bruxism_case(context: ReportContext, name: str) -> dict:
                                                   l2=l2, l1=l1))
     peaks = {n: float(result.activation(n).max()) for n in result.muscle_names}
     return {"peak_activations": peaks,
-            "bite_force_n": {"first": float(result.force(BITE_NAME)[0]), "last": float(result.force(BITE_NAME)[-1])}, "thesis": THESIS_BRUXISM.get(name, ""), "warnings": notes,
+            "bite_force_n": {"first": float(result.force(BITE_NAME)[0]), "last": float(result.force(BITE_NAME)[-1])},
+            "thesis": THESIS_BRUXISM.get(name, ""), "warnings": notes,
             "final_constraint_forces_n": {n: float(result.force(n)[-1]) for n in result.constraint_names},
             "series": series(result)}
 
@@ -116,7 +117,8 @@ def lateral_pterygoid_study(context: ReportContext) -> dict:
         found[name] = {"l2": l2, "l1": l1, "warnings": notes,
                        "peak_activation": {n: float(result.activation(n).max()) for n in result.muscle_names},
                        "peak_time_s": peaks,
-                       "initial_group_peaks_first": max(peaks[m] for m in INITIAL_GROUP) < min(peaks[m] for m in FINE_GROUP),
+                       "initial_group_peaks_first": (max(peaks[m] for m in INITIAL_GROUP)
+                                                     < min(peaks[m] for m in FINE_GROUP)),
                        "mean_active_compartments": float(counts.mean()) if counts.size else 0.0,
                        "max_active_compartments": int(counts.max()) if counts.size else 0,
                        "series": series(result)}

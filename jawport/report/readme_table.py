@@ -82,8 +82,8 @@ def geometry_rows(sections: dict) -> list[tuple[str, str, str]]:
             table, reason = None, "no figures"
         if reason is not None:
             _, engine_reason = _get(sections, "muscle_geometry", "engines", engine)
-            found.append((f"{label} moment arm vs neutral model, worst muscle RMS", _cell(None, engine_reason or reason),
-                          "< 0.1 mm"))
+            found.append((f"{label} moment arm vs neutral model, worst muscle RMS",
+                          _cell(None, engine_reason or reason), "< 0.1 mm"))
             continue
         worst = max(v["moment_arm_mm_rms_diff"] for v in table.values() if "missing" not in v)
         found.append((f"{label} moment arm vs neutral model, worst muscle RMS", f"{worst:.2e} mm", "< 0.1 mm"))
@@ -153,7 +153,8 @@ def inverse_rows(sections: dict) -> list[tuple[str, str, str]]:
         found.append(("lateral pterygoid: mean active compartments L2 / L1", _cell(None, reason), "L1 fewer"))
     else:
         found.append(("lateral pterygoid: mean active compartments, L2 0.1 / L1 0.1",
-                      f"{cases['l2_0.1']['mean_active_compartments']:.2f} / {cases['l1_0.1']['mean_active_compartments']:.2f}",
+                      f"{cases['l2_0.1']['mean_active_compartments']:.2f} / "
+                      f"{cases['l1_0.1']['mean_active_compartments']:.2f}",
                       "fewer with L1"))
     return found
 
@@ -170,7 +171,8 @@ def recording_rows(sections: dict) -> list[tuple[str, str, str]]:
     duration = sections["artisynth_recordings"]["duration_s"]
     where = f"ArtiSynth's stiffness recording ({duration:g} s)"
     ports = "; ".join(f"{engine} fit {_track_figure(tracks, f'{key}_jawdemo_fit', 'rmse_vs_converged_replica_mm')}, "
-                      f"thesis workflow {_track_figure(tracks, f'{key}_jawdemo_passive-opening', 'rmse_vs_converged_replica_mm')}"
+                      f"thesis workflow "
+                      f"{_track_figure(tracks, f'{key}_jawdemo_passive-opening', 'rmse_vs_converged_replica_mm')}"
                       for key, engine in (("opensim", "OpenSim"), ("dart", "DART")))
     recorded = "; ".join(f"{engine} fit {_track_figure(tracks, f'{key}_jawdemo_fit', 'rmse_vs_recording_mm')}"
                          for key, engine in (("opensim", "OpenSim"), ("dart", "DART")))

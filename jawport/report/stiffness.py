@@ -49,7 +49,8 @@ def tables(data: dict) -> list:
         note = f"target < {data['fit_target_rmse_mm']:g} mm" if key == "fit" else "reported beside it"
         rows.append((f"OpenSim port, {track['porting_method']}", track["rmse_3d_mm"], track["rmse_vertical_mm"],
                      track["max_distance_mm"], track["final_gape_mm"], note))
-    return [table("passive-stiffness", f"Incisor path vs the replica under the incisor load ({data['times_s'][-1]:g} s)",
+    return [table("passive-stiffness",
+                  f"Incisor path vs the replica under the incisor load ({data['times_s'][-1]:g} s)",
                   ("model", "RMSE 3D [mm]", "RMSE vertical [mm]", "max distance [mm]", "final gape [mm]", "note"),
                   rows)]
 

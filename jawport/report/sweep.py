@@ -44,7 +44,8 @@ def _output_figures(table, indices, column: str, main: str) -> dict:
     return {"samples": int(values.size), "finite": int(finite.size),
             "mean": _finite(finite.mean()) if finite.size else None,
             "sd": _finite(finite.std()) if finite.size else None,
-            "min": _finite(finite.min()) if finite.size else None, "max": _finite(finite.max()) if finite.size else None,
+            "min": _finite(finite.min()) if finite.size else None,
+            "max": _finite(finite.max()) if finite.size else None,
             "ranking": [{"factor": row.factor, "value": _finite(row.value), "conf": _finite(row.conf)}
                         for row in ranked.itertuples()]}
 

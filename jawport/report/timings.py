@@ -67,7 +67,8 @@ def forward_timings(context: ReportContext) -> dict:
     for slower, faster in (("opensim_port", "dart_port"), ("opensim_port", "fmu"), ("dart_port", "fmu")):
         if not (is_missing(runs[slower]) or is_missing(runs[faster])):
             ratios[f"{slower}_over_{faster}"] = runs[slower]["wall_s"] / runs[faster]["wall_s"]
-    return {"simulated_s": duration, "work": "passive opening (no excitation)", "runs": runs, "wall_time_ratios": ratios}
+    return {"simulated_s": duration, "work": "passive opening (no excitation)", "runs": runs,
+            "wall_time_ratios": ratios}
 
 
 def compute(context: ReportContext) -> dict:
@@ -90,7 +91,8 @@ def tables(data: dict) -> list:
     if not is_missing(forward):
         rows = [(k, None, None, v["missing"]) if is_missing(v) else (k, v["wall_s"], v["real_time_factor"], "")
                 for k, v in forward["runs"].items()]
-        rows += [(k.replace("_over_", " / "), v, None, "wall-time ratio") for k, v in forward["wall_time_ratios"].items()]
+        rows += [(k.replace("_over_", " / "), v, None, "wall-time ratio")
+                 for k, v in forward["wall_time_ratios"].items()]
         found.append(table("timings-forward", f"Forward simulation: {forward['simulated_s']:g} s of "
                            f"{forward['work']}", ("engine", "wall [s]", "real-time factor", "note"), rows))
     return found

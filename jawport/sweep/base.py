@@ -124,7 +124,8 @@ def prepare_base(engine: str, porting: str | None, model: JawModel, out: Path,
     else:
         lengths = _lengths(model, out, passive_lengths_mm)
         ported = port(model, porting, "two-dof", lengths)
-        base = SweepBase(engine, porting, tuple(sorted(lengths.items())), tuple((m.name, m.millard) for m in ported.muscles),
+        base = SweepBase(engine, porting, tuple(sorted(lengths.items())),
+                         tuple((m.name, m.millard) for m in ported.muscles),
                          external_loads=loads, external_loads_sha256=loads_digest)
         if engine == "fmu":
             base = dataclasses.replace(base, fmu_bytes=_fmu_bytes(port_base(model, base).ported, out, base.digest))

@@ -129,7 +129,8 @@ def _deliver(chunk: tuple[SampleTask, ...], result: Any, on_result: OnResult, on
     """Hand one as_completed result (a batch's list of samples, or the task's error) to the callbacks."""
     error = _error_of(result)
     if error is not None or not isinstance(result, list) or len(result) != len(chunk):
-        reason = f"{type(error).__name__}: {error}" if error is not None else f"unexpected result {type(result).__name__}"
+        reason = (f"{type(error).__name__}: {error}" if error is not None
+                  else f"unexpected result {type(result).__name__}")
         for task in chunk:
             on_failure(task.digest, reason)
         return

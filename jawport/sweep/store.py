@@ -1,8 +1,9 @@
 """The sample store: one small JSON file per finished sample, named by its input hash.
 
 ``OUT/samples/<sha256>.json`` is written atomically (a temporary file in the same folder,
-then ``os.replace``: :func:`jawport.staging.write_bytes_atomically`), so a sweep killed at any moment leaves either a whole result or
-none, and a sweep started again computes only the hashes not stored yet.
+then ``os.replace``: :func:`jawport.staging.write_bytes_atomically`), so a sweep killed at
+any moment leaves either a whole result or none, and a sweep started again computes only the
+hashes not stored yet.
 Writing the same hash twice (a sample rerun after its worker died) replaces a file with an
 identical one. Results are written by the client as each future completes, so remote
 workers need no shared file system.
@@ -66,7 +67,8 @@ class SampleStore:
         (self.failures_dir / f"{digest}.json").unlink(missing_ok=True)
 
     def put_failure(self, digest: str, error: str) -> None:
-        write_bytes_atomically(self.failures_dir / f"{digest}.json", json.dumps({"hash": digest, "error": error}).encode())
+        write_bytes_atomically(self.failures_dir / f"{digest}.json",
+                               json.dumps({"hash": digest, "error": error}).encode())
 
     def get(self, digest: str) -> dict[str, Any] | None:
         try:

@@ -56,7 +56,8 @@ class PortBase:
 def _thesis_millard(muscle: Muscle, passive_length_mm: float, values: SampleValues) -> MillardParameters:
     offset = values.of_muscle("pennation_offset_deg", muscle.name)
     shifted = dataclasses.replace(muscle, pennation_deg=max(muscle.pennation_deg + offset, 0.0))
-    return port_muscle_thesis(shifted, passive_length_mm, values.of_muscle("tendon_slack_fraction", muscle.name)).millard
+    return port_muscle_thesis(shifted, passive_length_mm,
+                              values.of_muscle("tendon_slack_fraction", muscle.name)).millard
 
 
 def _scaled(millard: MillardParameters, name: str, values: SampleValues) -> MillardParameters:

@@ -5,8 +5,9 @@ Usage::
     from jawport.porting.engines.opensim_external_loads import add_external_loads
     add_external_loads(opensim, model, "incforce_external_loads.xml")   # before model.initSystem()
 
-The file is read by jawport first (or given as jawport's record of it, which knows its file) (:func:`~jawport.porting.formats.external_loads.read_external_loads`:
-a mistake is one line naming file and line, and every body it loads must be a body of the
+The file is read by jawport first (or given as jawport's record of it, which knows its file)
+(:func:`~jawport.porting.formats.external_loads.read_external_loads`: a mistake is one line
+naming file and line, and every body it loads must be a body of the
 model); then OpenSim's ``ExternalLoads(path, True)`` object, with its data file given as an
 absolute path (OpenSim looks in the working folder before the XML's), is added to the model
 as a component: OpenSim's ``ExternalForce`` entries apply the loads as OpenSim defines them.

@@ -19,9 +19,10 @@ Layout of the written model:
   ``ExpressionBasedCoordinateForce`` named ``<coordinate>_law``;
 - the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, ArtiSynth's frame damping) is
   a ``BushingForce`` named ``jaw_damping`` between frames on ground and on the jaw at the
-  damped point, stiffness 0 (for ``jawdemo`` at the jaw frame origin, as for ``jawmodel``). Simbody's ``LinearBushing`` applies f = -D dqdot, where dqdot is
-  the velocity of the jaw-side frame's origin (the damped point) in ground (translations) and
-  the body-fixed X-Y-Z angle rates (rotations), as a force at that point and a moment. The jaw turns about
+  damped point, stiffness 0 (for ``jawdemo`` at the jaw frame origin, as for ``jawmodel``).
+  Simbody's ``LinearBushing`` applies f = -D dqdot, where dqdot is the velocity of the jaw-side
+  frame's origin (the damped point) in ground (translations) and the body-fixed X-Y-Z angle
+  rates (rotations), as a force at that point and a moment. The jaw turns about
   ground z only, where the Z angle rate is the angular velocity and the moment is the Z
   component, so the bushing is F = -d_t v(point), T = -d_r omega exactly;
 - the bite contact (:class:`~jawport.joints.two_dof.BiteContact`, ``jawdemo``): one

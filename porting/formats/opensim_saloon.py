@@ -191,7 +191,8 @@ def _saloon_joints(saloon: SaloonTmj, functions) -> list[etree._Element]:
     centre = frames.point_to_si(saloon.two_dof.centre_mm)
     vertical = frames.vector_to_si((0.0, 0.0, 1.0))
     lateral = _custom_joint(LATERAL, ("/ground", centre), (f"/bodyset/{LATERAL_PHANTOM}", centre, np.zeros(3)),
-                            coordinate_element(LATERAL, saloon.lateral_range_rad), _pin_transform(LATERAL, vertical, None))
+                            coordinate_element(LATERAL, saloon.lateral_range_rad),
+                            _pin_transform(LATERAL, vertical, None))
     pins = []
     for pin, parent, child, child_transform in (
             (left, "/ground", PHANTOM_1, np.eye(4)),
