@@ -324,7 +324,7 @@ def _resolve_datafile(path: Path, datafile: str, line: int) -> Path:
     candidate = Path(datafile)
     resolved = candidate if candidate.is_absolute() else path.parent / candidate
     if not resolved.is_file():
-        raise ConversionError(f"the datafile {datafile!r} does not exist (looked for {resolved})", path, line)
+        raise ConversionError(f"the datafile {datafile!r} does not exist (looked for {str(resolved)!r})", path, line)
     return resolved
 
 
