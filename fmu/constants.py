@@ -7,15 +7,20 @@ is :class:`JawParameters`, its defaults: the muscles' Millard parameters, the co
 the articular path (the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to its length,
 its end tangent beyond), the jaw damping (:class:`~jawport.joints.two_dof.JawDamping`, a force
 on the velocity of one jaw point and a torque on the angular velocity), gravity, the point of
-the external force and the integrator's substep limits. The numbers that follow from the
-parameters (the fibre width, the shortest fibre, the path's end, inverse time constants, the
-saloon door's leak compensation) are computed by the C code from the parameters at
-initialization, and nowhere else.
+the external force, the integrator's substep limits and, with the two-DOF TMJ, the bite contact
+(:class:`~jawport.joints.two_dof.BiteContact`: ``jawdemo``'s stiff one-sided contact of two
+bite points with their planes, :class:`BiteParameters`; stiffness 0, the contact off, for a
+joint without it). The numbers that follow from the parameters (the fibre width, the shortest
+fibre, the path's end, inverse time constants, the bite planes' unit normal, the saloon door's
+leak compensation) are computed by the C code from the parameters at initialization, and
+nowhere else.
 
 The TMJ is the ported model's (:attr:`PortSpec.tmj <jawport.porting.port_spec.PortSpec>`):
 the two-DOF joint, or the saloon door in front of it (:class:`~jawport.joints.saloon.SaloonTmj`,
 variants ``saloon`` and ``saloon-path``), whose pins, blend ramp width and path tilt axes
 :class:`SaloonData` carries to the C code (SI) and whose lateral coordinate law is a parameter.
+The saloon-door FMU has no bite contact: a saloon-door TMJ that carries one (``jawdemo``) is
+refused.
 
 The curves are the Millard2012 rigid-tendon curves of :mod:`jawport.muscles.millard` (one entry
 per distinct curve), tabulated for the C code: each quintic Bezier segment of a curve is split
@@ -32,13 +37,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jawport.errors import ModelError
+from jawport.errors import ConversionError, ModelError
+from jawport.joints.artisynth_tmj import bite_plane
 from jawport.joints.saloon import SaloonPin, SaloonTmj
-from jawport.joints.two_dof import CoordinateForceLaw, CubicPath, TwoDofTmj
+from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, TwoDofTmj
 from jawport.models.frames import MM_TO_M, point_to_si, vector_to_si
 from jawport.models.types import INCISOR, JAW_BODY, LEFT_CONDYLE, RIGHT_CONDYLE, TRACKED_MARKERS
 from jawport.muscles.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
 from jawport.porting.port_spec import PortSpec, SkelMuscle
+from jawport.porting.tmj import BITE_MARKERS
 
 MIN_PIECES = 16
 MAX_PIECES = 4096
@@ -120,6 +127,17 @@ class LawParameters:
 
 
 @dataclass(frozen=True)
+class BiteParameters:
+    """The bite contact in SI (C ``jm_bite_contact``, same member names): a jaw point at ICP
+    position p_i meets the plane through p_i of normal n with d_i = n . (x_i - p_i) and is pushed
+    by F_i = stiffness max(-d_i, 0)^2 n (stiffness N/m^2; 0: no contact)."""
+
+    stiffness: float
+    normal: Vec3
+    point: tuple[Vec3, Vec3]
+
+
+@dataclass(frozen=True)
 class JawParameters:
     """Every FMU parameter's default, SI (C ``jm_parameters``, same member names, so that one
     member path such as ``muscle[3].tendon_slack_length`` names a parameter in both).
@@ -127,7 +145,8 @@ class JawParameters:
     The articular path drops ((a s + b) s + c) s (``path_cubic`` = (a, b, c)) up to
     ``path_length`` and follows its end tangent beyond; the jaw damping is a force
     -translational_damping v(damping point) and a torque -rotational_damping omega; the
-    external force acts at the jaw point whose ICP position is ``external_force_point``.
+    external force acts at the jaw point whose ICP position is ``external_force_point``; ``bite``
+    is the bite contact (two-DOF TMJ; None for the saloon door, whose C structure has none).
     """
 
     gravity: float
@@ -143,6 +162,7 @@ class JawParameters:
     path_length: float
     muscle: tuple[MuscleParameters, ...]
     lateral: LawParameters | None = None  # the saloon door's lateral coordinate (rad); None: two-DOF TMJ
+    bite: BiteParameters | None = None  # the two-DOF TMJ's bite contact; None: saloon door
 
 
 @dataclass(frozen=True)
@@ -293,6 +313,32 @@ def _gravity_si(spec: PortSpec) -> tuple[float, Vec3]:
     return magnitude, _vec(gravity / magnitude) if magnitude > 0 else (0.0, -1.0, 0.0)
 
 
+def bite_parameters(contact: BiteContact) -> BiteParameters:
+    """The bite contact in SI: its stiffness in N/m^2, normal and ICP points in the SI frame."""
+    if len(contact.points_mm) != 2:
+        raise ModelError(f"the FMU's bite contact has two points, the ported model's {len(contact.points_mm)} "
+                         f"({', '.join(contact.names)})")
+    points = tuple(_vec(point_to_si(point)) for point in contact.points_mm)
+    return BiteParameters(contact.stiffness_n_per_mm2 / MM_TO_M**2, _vec(vector_to_si(contact.normal)), points)
+
+
+def switched_off_bite(spec: PortSpec) -> BiteParameters:
+    """No bite contact (stiffness 0), its geometry ArtiSynth's bite planes at the bite markers
+    (the origin where the model has none), for an importer to switch it on."""
+    names = {m.name for m in spec.markers}
+    points = tuple(_vec(spec.marker(name).position_m) if name in names else (0.0, 0.0, 0.0) for name in BITE_MARKERS)
+    normal = bite_plane("LBITE", BITE_MARKERS[0], (0.0, 0.0, 0.0)).normal
+    return BiteParameters(0.0, _vec(vector_to_si(normal)), points)
+
+
+def _bite(spec: PortSpec) -> BiteParameters | None:
+    """The two-DOF TMJ's bite contact parameters (switched off without one); None for the saloon door."""
+    if isinstance(spec.tmj, SaloonTmj):
+        return None
+    contact = spec.tmj.bite_contact
+    return switched_off_bite(spec) if contact is None else bite_parameters(contact)
+
+
 def _parameters(spec: PortSpec, internal_step_s: float, max_substeps: int) -> JawParameters:
     """The defaults of the FMU parameters: the ported model's, the TMJ's and the integrator's."""
     tmj = spec.tmj.two_dof
@@ -304,7 +350,7 @@ def _parameters(spec: PortSpec, internal_step_s: float, max_substeps: int) -> Ja
         internal_step_s, float(first.minimum_activation) if first else 0.0, float(max_substeps),
         _vec(spec.marker(INCISOR).position_m), _law(tmj.opening_law, 1.0),
         _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path), tmj.path.length_mm * MM_TO_M,
-        tuple(_muscle_parameters(m) for m in spec.muscles), lateral)
+        tuple(_muscle_parameters(m) for m in spec.muscles), lateral, _bite(spec))
 
 
 def _pin_data(pin: SaloonPin) -> PinData:
@@ -328,6 +374,9 @@ def jaw_constants(spec: PortSpec, internal_step_s: float = DEFAULT_INTERNAL_STEP
     """The FMU constants of a ported jaw (its SI description) with its TMJ: two-DOF or saloon door."""
     if not isinstance(spec.tmj, (TwoDofTmj, SaloonTmj)):
         raise ModelError(f"the FMU generator realises the two-DOF and saloon-door TMJs, not {spec.tmj.kind!r}")
+    if isinstance(spec.tmj, SaloonTmj) and spec.tmj.two_dof.bite_contact is not None:
+        raise ConversionError(f"the {spec.tmj.kind} FMU has no bite contact, which this conversion's TMJ carries "
+                              "(jawdemo's bite planes): build the FMU of a two-dof conversion")
     jaw = next((b for b in spec.bodies if b.name == JAW_BODY), None)
     if jaw is None:
         raise ModelError(f"the ported model has no dynamic body named {JAW_BODY!r}")

@@ -14,7 +14,10 @@ on the jaw from ground, not through the joint; it is set by the parameters
 With the saloon-door TMJ the outputs gain the lateral coordinate ``tmj_lateral`` and its rate
 (:data:`LATERAL_OUTPUTS`), the parameters the lateral coordinate's law (:data:`SALOON_PARAMETERS`);
 the joint centre and the intercondylar axis of the split are then those of the condyle points
-where the jaw has taken them.
+where the jaw has taken them. With the two-DOF TMJ the parameters hold the bite contact
+(:data:`BITE_PARAMETERS`: stiffness, the planes' normal, the two bite points; ``jawdemo``'s bite
+planes, stiffness 0 for ``jawmodel``), whose force, like the damping's and the external force's,
+acts on the jaw from ground and is not part of the TMJ reaction outputs.
 
 Every parameter names the member of the C ``jm_parameters`` structure it is stored in (the
 same path reads its default from :class:`~jawport.fmu.constants.JawParameters`) and the rule
@@ -63,10 +66,10 @@ VECTOR_OUTPUTS = (
     ("lowerincisor", "INCISOR", "m", "lower-incisor point position"),
     ("tmj_left_force", "LEFT_FORCE", "N",
      "force of the TMJ on the jaw at the left condyle (its share of the joint's resultant wrench: "
-     "constraint and coordinate limit forces, not the jaw damping nor the external force)"),
+     "constraint and coordinate limit forces, not the jaw damping, the bite contact nor the external force)"),
     ("tmj_right_force", "RIGHT_FORCE", "N",
      "force of the TMJ on the jaw at the right condyle (its share of the joint's resultant wrench: "
-     "constraint and coordinate limit forces, not the jaw damping nor the external force)"),
+     "constraint and coordinate limit forces, not the jaw damping, the bite contact nor the external force)"),
 )
 EXTERNAL_FORCE_INPUT = ("external_force", "N",
                         "external force on the jaw at its point external_force_point_* (ground frame: "
@@ -139,6 +142,20 @@ SALOON_PARAMETERS = (
     ParameterSpec("tmj_lateral_damping", "lateral.damping", "N.m.s/rad", "fixed", "nonnegative",
                   "coordinate damping of the lateral coordinate (besides the jaw damping)"),
 )
+# The two-DOF TMJ's bite contact (:class:`~jawport.joints.two_dof.BiteContact`), after SALOON_PARAMETERS's
+# references (a saloon-door FMU has no bite contact): stiffness 0 switches it off.
+BITE_POINT_NAMES = ("first", "second")
+BITE_PARAMETERS = (
+    ParameterSpec("bite_contact_stiffness", "bite.stiffness", "N/m2", "fixed", "nonnegative",
+                  "bite contact: force stiffness times the squared penetration of each bite point into its plane, "
+                  "along the planes' normal (0: no contact)"),
+    *(ParameterSpec(f"bite_contact_normal_{axis}", f"bite.normal[{i}]", "1", "fixed", "finite",
+                    f"bite contact: normal of the bite planes (pointing from the jaw's side; made unit), {axis}")
+      for i, axis in enumerate("xyz")),
+    *(ParameterSpec(f"bite_contact_{which}_point_{axis}", f"bite.point[{p}][{i}]", "m", "fixed", "finite",
+                    f"bite contact: ICP position of the {which} bite point (its plane passes through it), {axis}")
+      for p, which in enumerate(BITE_POINT_NAMES) for i, axis in enumerate("xyz")),
+)
 # (member of jm_muscle_parameters, unit, rule, description); variable name "<muscle>_<member>".
 MUSCLE_PARAMETERS = (
     ("max_isometric_force", "N", "nonnegative", "maximum isometric force"),
@@ -156,7 +173,8 @@ UNITS = {  # SI base-unit exponents of each unit used
     "N.m/rad2": {"kg": 1, "m": 2, "s": -2, "rad": -2}, "N/m2": {"kg": 1, "m": -1, "s": -2},
     "1/m2": {"m": -2}, "1/m": {"m": -1},
 }
-_MEMBER_PART = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
+_MEMBER_PART = re.compile(r"([A-Za-z_]\w*)((?:\[\d+\])*)")
+_MEMBER_INDEX = re.compile(r"\[(\d+)\]")
 
 
 @dataclass(frozen=True)
@@ -181,12 +199,12 @@ class FmuVariable:
 
 
 def member_value(parameters: JawParameters, member: str) -> float:
-    """The value at a C member path such as ``muscle[2].tendon_slack_length``."""
+    """The value at a C member path such as ``muscle[2].tendon_slack_length`` or ``bite.point[1][0]``."""
     value = parameters
     for part in member.split("."):
-        name, index = _MEMBER_PART.fullmatch(part).groups()
+        name, indices = _MEMBER_PART.fullmatch(part).groups()
         value = getattr(value, name)
-        if index is not None:
+        for index in _MEMBER_INDEX.findall(indices):
             value = value[int(index)]
     return float(value)
 
@@ -197,9 +215,12 @@ def muscle_parameter_reference(field: int, muscle: int) -> int:
 
 def parameter_specs(muscle_names: Sequence[str], saloon: bool = False) -> tuple[tuple[int, ParameterSpec], ...]:
     """(value reference, spec) of every parameter, in value-reference order (``saloon``: with the
-    saloon door's)."""
-    joint = (*SCALAR_PARAMETERS, *SALOON_PARAMETERS) if saloon else SCALAR_PARAMETERS
-    scalars = tuple((PARAMETER_REFERENCE + i, spec) for i, spec in enumerate(joint))
+    saloon door's; else with the bite contact's)."""
+    first_bite = PARAMETER_REFERENCE + len(SCALAR_PARAMETERS) + len(SALOON_PARAMETERS)
+    joint = SALOON_PARAMETERS if saloon else ()
+    scalars = tuple((PARAMETER_REFERENCE + i, spec) for i, spec in enumerate((*SCALAR_PARAMETERS, *joint)))
+    if not saloon:
+        scalars += tuple((first_bite + i, spec) for i, spec in enumerate(BITE_PARAMETERS))
     muscles = tuple((muscle_parameter_reference(f, i),
                      ParameterSpec(f"{name}_{member}", f"muscle[{i}].{member}", unit, "fixed", rule,
                                    f"{text} of muscle {name}"))

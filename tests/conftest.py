@@ -131,6 +131,32 @@ def rest_length_fmus(rest_length_port, tmp_path_factory):
             for version in FMI_VERSIONS}
 
 
+@pytest.fixture(scope="session")
+def jawdemo_model(model):
+    """The model in ArtiSynth's JawDemo configuration (``--artisynth jawdemo``)."""
+    return model.configured("jawdemo")
+
+
+@pytest.fixture(scope="session")
+def jawdemo_fit_port(jawdemo_model):
+    """``jawport convert --artisynth jawdemo --porting fit``: the force-length fit, two-DOF TMJ on
+    the straight path, with the bite contact."""
+    from jawport.porting.methods.catalogue import port
+    from jawport.porting.methods.passive_opening import passive_opening_lengths
+
+    return port(jawdemo_model, "fit", "two-dof", passive_opening_lengths(jawdemo_model))
+
+
+@pytest.fixture(scope="session")
+def jawdemo_fmus(jawdemo_fit_port, tmp_path_factory):
+    """The FMUs of ``jawdemo_fit_port``: FMI version -> FmuBuild (read-only for tests)."""
+    from jawport.fmu.build import build_fmu
+
+    folder = tmp_path_factory.mktemp("jawdemo_fmus")
+    return {version: build_fmu(jawdemo_fit_port, folder / f"jawdemo_fmi{version}.fmu", version)
+            for version in FMI_VERSIONS}
+
+
 @pytest.fixture(scope="module", params=FMU_KINDS)
 def fmu_kind(request):
     """Each kind of TMJ the FMU tests of a module run on, in turn."""

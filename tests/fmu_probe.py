@@ -1,6 +1,7 @@
 """C probes of the FMU: small C drivers compiled against an FMU's generated sources, fed rows of
 numbers on stdin, printing rows of numbers; and the check of the two-DOF model's analytic
-Jacobian against central differences of its accelerations that two of them serve."""
+Jacobian against central differences of its accelerations that three of them serve (the jaw
+damping, the external force, the bite contact)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-# Reads rows "q0 q1 qd0 qd1 a b", a and b going into the two model fields {inputs} names, and
-# prints qdd (2), the damping Jacobian d qdd / d qd (4, row-major), then the stiffness d qdd / d q (4).
+# Reads rows "q0 q1 qd0 qd1" and one number per model field {inputs} names (into those fields;
+# the working constants derived again, so that fixed parameters count too), and prints qdd (2),
+# the damping Jacobian d qdd / d qd (4, row-major), then the stiffness d qdd / d q (4).
 TWO_DOF_JACOBIAN_PROBE = r"""
 #include <stdio.h>
 #include "jaw_model.c"
@@ -23,7 +25,8 @@ int main(void)
     int i;
     jm_model_reset(&model);
     for (i = 0; i < JM_MUSCLE_COUNT; i++) activation[i] = model.state.excitation[i] = 0.5;
-    while (scanf("%lf %lf %lf %lf %lf %lf", &q[0], &q[1], &qd[0], &qd[1], {inputs}) == 6) {
+    while (scanf("%lf %lf %lf %lf{formats}", &q[0], &q[1], &qd[0], &qd[1], {inputs}) == {count}) {
+        jm_model_derive(&model);
         evaluate(&model.constants, &model.state, q, qd, activation, &ev);
         printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", ev.qdd[0], ev.qdd[1],
                ev.damping[0][0], ev.damping[0][1], ev.damping[1][0], ev.damping[1][1],
@@ -65,15 +68,17 @@ def run_probe(executable: Path, text: str) -> np.ndarray:
     return np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
 
 
-def two_dof_jacobian_probe(inputs: tuple[str, str], sources: Path, executable: Path) -> Path:
-    """:data:`TWO_DOF_JACOBIAN_PROBE` with the two input fields (C lvalues of ``model.state``)."""
-    code = TWO_DOF_JACOBIAN_PROBE.replace("{inputs}", ", ".join(f"&model.state.{field}" for field in inputs))
+def two_dof_jacobian_probe(inputs: tuple[str, ...], sources: Path, executable: Path) -> Path:
+    """:data:`TWO_DOF_JACOBIAN_PROBE` with the input fields (C lvalues of ``model.state``)."""
+    code = (TWO_DOF_JACOBIAN_PROBE.replace("{inputs}", ", ".join(f"&model.state.{field}" for field in inputs))
+            .replace("{formats}", " %lf" * len(inputs)).replace("{count}", str(4 + len(inputs))))
     return compile_probe(code, sources, executable)
 
 
 def two_dof_jacobian_shares(probe: Path, pairs, states=TWO_DOF_STATES, steps=TWO_DOF_STEPS) -> list:
-    """For each state, the share of the first input pair against the second in d qdd / d (q, qd):
-    (analytic, central differences), each 2 x 4 with the columns q0, q1, qd0, qd1."""
+    """For each state, the share of the first inputs (one value per probe field) against the
+    second in d qdd / d (q, qd): (analytic, central differences), each 2 x 4 with the columns q0,
+    q1, qd0, qd1."""
     steps = np.array(steps)
     rows = []
     for state in map(np.array, states):

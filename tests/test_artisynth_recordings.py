@@ -36,8 +36,8 @@ TARGET_RMSE_MM = 0.5
 
 
 @pytest.fixture(scope="module")
-def jawdemo(model):
-    return model.configured("jawdemo")
+def jawdemo(jawdemo_model):
+    return jawdemo_model
 
 
 @pytest.fixture(scope="module")
@@ -61,12 +61,13 @@ def converged_run(jawdemo, recording):
 
 
 @pytest.fixture(scope="module")
-def jawdemo_ports(jawdemo):
+def jawdemo_ports(jawdemo, jawdemo_fit_port):
+    """The fit port (conftest.py, shared with the FMU's bite contact tests) and the thesis workflow's."""
     from jawport.porting.methods.catalogue import port
     from jawport.porting.methods.passive_opening import passive_opening_lengths
 
-    lengths = passive_opening_lengths(jawdemo)
-    return {method: port(jawdemo, method, "two-dof", lengths) for method in ("fit", "passive-opening")}
+    return {"fit": jawdemo_fit_port, "passive-opening": port(jawdemo, "passive-opening", "two-dof",
+                                                             passive_opening_lengths(jawdemo))}
 
 
 # ---------------------------------------------------------------- the configurations

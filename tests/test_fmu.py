@@ -86,10 +86,13 @@ def fmpy_runs(fmus):
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_fmpy_validate_reports_no_problem(fmus, version):
+@pytest.mark.parametrize("configuration", ["jawmodel", "jawdemo"])
+def test_fmpy_validate_reports_no_problem(fmus, configuration, version, request):
+    """jawmodel's FMUs, and jawdemo's (fit port, with the bite contact: conftest.py's jawdemo_fmus)."""
     from fmpy.validation import validate_fmu
 
-    assert validate_fmu(str(fmus[version].path)) == []
+    built = fmus if configuration == "jawmodel" else request.getfixturevalue("jawdemo_fmus")
+    assert validate_fmu(str(built[version].path)) == []
 
 
 @pytest.mark.parametrize("version", [2, 3])

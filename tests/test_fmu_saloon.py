@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from fmu_probe import compile_probe, rows_text, run_probe, unzip_fmu
 
+from jawport.fmu.variables import BITE_PARAMETERS
 from jawport.joints.saloon import VARIANTS
 from jawport.models import frames
 
@@ -100,7 +101,8 @@ def test_model_description_describes_the_saloon_door_and_adds_its_lateral_coordi
     assert ("path tilt" in description) == (variant == "saloon-path")
     variables, two_dof = _variables(path), _variables(two_dof_fmu.path)
     added = {"tmj_lateral", "tmj_lateral_speed", *LATERAL_PARAMETERS}
-    assert set(variables) - set(two_dof) == added and set(two_dof) <= set(variables)
+    bite = {spec.name for spec in BITE_PARAMETERS}  # the two-DOF TMJ's bite contact, which the saloon door has not
+    assert set(variables) - set(two_dof) == added and set(two_dof) - set(variables) == bite
     assert {variables[n].causality for n in ("tmj_lateral", "tmj_lateral_speed")} == {"output"}
     law = saloon_ports[variant].tmj.lateral_law
     assert [float(variables[n].start) for n in LATERAL_PARAMETERS] == [law.lower, law.upper, law.stiffness,

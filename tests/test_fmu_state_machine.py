@@ -289,6 +289,18 @@ def test_lateral_limits_in_the_wrong_order_fail_at_the_end_of_initialization(ins
                    phrases=("tmj_lateral_lower_limit = 0.3 is above tmj_lateral_upper_limit",))
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_bite_contact_without_a_normal_fails_at_the_end_of_initialization(instance, version):
+    item = instance(version)
+    if "bite_contact_stiffness" not in item.references:
+        pytest.skip("the saloon-door TMJ has no bite contact")
+    item.set({"bite_contact_stiffness": 2e9, **{f"bite_contact_normal_{axis}": 0.0 for axis in "xyz"}})
+    item.enter()
+    assert_refused(item, ERROR, item.fmu.exitInitializationMode,
+                   phrases=("bite_contact_stiffness = 2e+09 needs a normal: bite_contact_normal_x, "
+                            "bite_contact_normal_y and bite_contact_normal_z are all 0",))
+
+
 # ---------------------------------------------------------------- the communication step
 
 

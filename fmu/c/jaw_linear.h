@@ -4,6 +4,7 @@
 #ifndef JAW_LINEAR_H
 #define JAW_LINEAR_H
 
+#include <math.h>
 #include "jaw_generated.h"
 
 #define JM_N JM_COORDINATE_COUNT
@@ -64,6 +65,16 @@ static inline void jm_cross(const double a[3], const double b[3], double c[3])
 static inline double jm_dot(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Scales v to unit length (a zero vector stays zero). */
+static inline void jm_unit(double v[3])
+{
+    double length = sqrt(jm_dot(v, v));
+    int i;
+    if (length > 0.0) {
+        for (i = 0; i < 3; i++) v[i] /= length;
+    }
 }
 
 #endif

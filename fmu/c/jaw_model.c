@@ -7,7 +7,10 @@
  * Q_damping is ArtiSynth's frame damping of the jaw, F = -d_t v(p) at the damped jaw point p
  * and T = -d_r omega: Q_damping = -(d_t Jp^T Jp + d_r e0 e0^T) qd with Jp the point's Jacobian,
  * a damping matrix that depends on q. Q_external = Je^T F is the importer's force F (ground
- * frame) at a jaw point with Jacobian Je. Muscles are rigid-tendon Millard2012EquilibriumMuscle
+ * frame) at a jaw point with Jacobian Je. Q_bite = sum_i Jb_i^T F_i is the bite contact
+ * (jm_bite_contact; jawdemo's bite planes): at each of the two bite points, of ICP position p_i
+ * and Jacobian Jb_i, d_i = n . (x_i(q) - p_i) and F_i = k max(-d_i, 0)^2 n; with k = 0 it is not
+ * evaluated at all. Muscles are rigid-tendon Millard2012EquilibriumMuscle
  * (fixed-width pennation, fibre damping; jaw_muscles.h), activations follow OpenSim's
  * first-order model. The dynamics read the working constants of jm_model_derive (JM_DATA with
  * the fixed parameters and what follows from them) and the tunable parameters of the state.
@@ -15,7 +18,8 @@
  * The integrator is that of jaw_integrator.h. Its Jacobian A is analytic here: d qdd / d (q, qd)
  * of the muscles (force-length and force-velocity slopes, the turning of the muscle lines), of
  * the coordinate laws, of the jaw damping (its damping matrix and the turning of Jp), of the
- * external force (the turning of Je), of gravity and of the configuration-dependent mass matrix;
+ * external force (the turning of Je), of the bite contact (its stiffness along the normal and
+ * the turning of Jb_i), of gravity and of the configuration-dependent mass matrix;
  * only the velocity-product terms and the change of pennation with length are left out. */
 #include <math.h>
 #include <string.h>
@@ -158,6 +162,42 @@ static void add_external_force(const jm_point *point, const double force[3], dou
     sum->k11 += fy * drop_curvature;
 }
 
+/* Adds the bite contact at one bite point (ICP position p0, its motion `point`) and stores its
+ * force F = k max(-d, 0)^2 n, d = n . (x - p0) (the point moves in the x-y plane, so x - p0 has
+ * no z part): Q = Jb^T F and K = dQ/dq = -2 k max(-d, 0) g g^T + F . d2x/dq2 with g = Jb^T n
+ * (= dd/dq), the second term that of an external force F at the point. */
+static void add_bite_contact(const jm_bite_contact *bite, const jm_point *point, const double p0[3],
+                             double drop_curvature, double force[3], jm_sums *sum)
+{
+    const double *n = bite->normal;
+    double d = n[0] * (point->position[0] - p0[0]) + n[1] * (point->position[1] - p0[1]);
+    double depth = d < 0.0 ? -d : 0.0, slope = -2.0 * bite->stiffness * depth, g0, g1;
+    int j;
+    for (j = 0; j < 3; j++) force[j] = bite->stiffness * depth * depth * n[j];
+    if (depth == 0.0) return;
+    add_external_force(point, force, drop_curvature, sum);
+    g0 = n[0] * point->jacobian[0][0] + n[1] * point->jacobian[1][0];
+    g1 = n[0] * point->jacobian[0][1] + n[1] * point->jacobian[1][1];
+    sum->k00 += slope * g0 * g0;
+    sum->k01 += slope * g0 * g1;
+    sum->k10 += slope * g1 * g0;
+    sum->k11 += slope * g1 * g1;
+}
+
+/* The bite contact at both bite points, when it is on (stiffness > 0); else its forces are zero. */
+static void add_bite(const jm_constants *k, jm_evaluation *ev, jm_sums *sum)
+{
+    int i;
+    if (!(k->bite.stiffness > 0.0)) {
+        memset(ev->bite_force, 0, sizeof(ev->bite_force));
+        return;
+    }
+    for (i = 0; i < 2; i++) {
+        point_motion(k, &ev->pose, k->bite.point[i], &ev->bite[i]);
+        add_bite_contact(&k->bite, &ev->bite[i], k->bite.point[i], ev->pose.drop_curvature, ev->bite_force[i], sum);
+    }
+}
+
 static void add_sums(const jm_sums *sum, double Q[2], double C[2][2], double K[2][2])
 {
     Q[0] += sum->q0;
@@ -264,6 +304,7 @@ static void evaluate(const jm_constants *k, const jm_state *st, const double q[2
     }
     add_jaw_damping(st, &ev->damped, ev->pose.drop_curvature, qd, &sum);
     add_external_force(&ev->loaded, st->external_force, ev->pose.drop_curvature, &sum);
+    add_bite(k, ev, &sum);
     add_sums(&sum, Q, C, K);
     mass_matrix(k, &ev->com, M);
     jm_invert(&M[0][0], &ev->inverse_mass[0][0]);
@@ -290,6 +331,8 @@ void jm_model_derive(jm_model *model)
     k->opening = p->opening;
     k->protrusion = p->protrusion;
     memcpy(k->external_force_point, p->external_force_point, sizeof(k->external_force_point));
+    k->bite = p->bite;
+    jm_unit(k->bite.normal);
     for (i = 0; i < JM_MUSCLE_COUNT; i++) derive_muscle(&JM_DATA.muscle[i], &p->muscle[i], &k->muscle[i]);
     model->outputs_valid = 0;
 }
@@ -326,8 +369,25 @@ static void remove_external_force(const jm_state *st, const jm_evaluation *ev, d
     for (j = 0; j < 3; j++) moment[j] -= m_push[j];
 }
 
-/* Wrench of the TMJ on the jaw (constraint plus coordinate laws; not the jaw damping nor the
- * external force, which act on the jaw from outside the joint): force, moment about the COM. */
+/* Subtracts the bite contact's forces (at the bite points) from force and moment (about the COM). */
+static void remove_bite_contact(const jm_constants *k, const jm_evaluation *ev, double force[3], double moment[3])
+{
+    double arm[3], m_push[3];
+    int i, j;
+    if (!(k->bite.stiffness > 0.0)) return;
+    for (i = 0; i < 2; i++) {
+        for (j = 0; j < 3; j++) {
+            arm[j] = ev->bite[i].position[j] - ev->com.position[j];
+            force[j] -= ev->bite_force[i][j];
+        }
+        jm_cross(arm, ev->bite_force[i], m_push);
+        for (j = 0; j < 3; j++) moment[j] -= m_push[j];
+    }
+}
+
+/* Wrench of the TMJ on the jaw (constraint plus coordinate laws; not the jaw damping, the bite
+ * contact nor the external force, which act on the jaw from outside the joint): force, moment
+ * about the COM. */
 static void constraint_wrench(const jm_constants *k, const jm_state *st, const jm_evaluation *ev,
                               double force[3], double moment[3])
 {
@@ -354,6 +414,7 @@ static void constraint_wrench(const jm_constants *k, const jm_state *st, const j
     }
     remove_damping(st, ev, force, moment);
     remove_external_force(st, ev, force, moment);
+    remove_bite_contact(k, ev, force, moment);
 }
 
 /* The TMJ wrench as two forces at the condyles: they sum to its force, their moments about

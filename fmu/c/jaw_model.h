@@ -84,6 +84,18 @@ typedef struct {
     double lower, upper, stiffness, damping;
 } jm_coordinate_law;
 
+#if !JM_SALOON
+/* The bite contact of the two-DOF TMJ (joints/two_dof.py, BiteContact; jawdemo's bite planes):
+ * the jaw point whose ICP position is point[i] meets the ground-fixed plane through point[i] of
+ * normal n; at the point's position x, d = n . (x - point[i]) and the point is pushed by
+ * F = stiffness max(-d, 0)^2 n. SI; stiffness 0 switches the contact off. */
+typedef struct {
+    double stiffness;               /* [N/m^2] */
+    double normal[3];               /* the planes' normal (any length; the dynamics use it made unit) */
+    double point[2][3];             /* ICP positions of the two bite points [m] */
+} jm_bite_contact;
+#endif
+
 /* The FMU parameters of one muscle (SI). */
 typedef struct {
     double max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle_at_optimal;
@@ -106,6 +118,9 @@ typedef struct {
 #endif
     double path_cubic[3];           /* drop ((a s + b) s + c) s [m] of the travel s [m] ... */
     double path_length;             /* ... up to this travel, the end tangent beyond */
+#if !JM_SALOON
+    jm_bite_contact bite;
+#endif
     jm_muscle_parameters muscle[JM_MUSCLE_COUNT];
 } jm_parameters;
 

@@ -10,6 +10,7 @@ typedef struct {
     jm_path path;
     jm_coordinate_law opening, protrusion;
     double external_force_point[3];
+    jm_bite_contact bite;       /* the bite contact's parameters, its normal made unit (zero if it was) */
     jm_muscle_constants muscle[JM_MUSCLE_COUNT];
 } jm_constants;
 
@@ -33,6 +34,8 @@ typedef struct {
     jm_point com;
     jm_point damped;            /* the damped jaw point */
     jm_point loaded;            /* the point of the external force */
+    jm_point bite[2];           /* the bite points (evaluated when the bite contact is on) */
+    double bite_force[2][3];    /* the bite contact's force at each bite point [N] */
     jm_point attachment[JM_MUSCLE_COUNT];
     jm_pull pull[JM_MUSCLE_COUNT];
 } jm_evaluation;

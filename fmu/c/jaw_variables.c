@@ -245,8 +245,27 @@ int jm_same_time(double a, double b, double scale)
     return fabs(a - b) <= JM_TIME_TOLERANCE * size;
 }
 
+#if !JM_SALOON
+/* The bite contact, when on, needs a direction to push along. */
+static int check_bite(const jm_bite_contact *bite, char *message, size_t size)
+{
+    if (!(bite->stiffness > 0.0) || bite->normal[0] != 0.0 || bite->normal[1] != 0.0 || bite->normal[2] != 0.0) {
+        return 0;
+    }
+    snprintf(message, size, "%s = %g needs a normal: %s, %s and %s are all 0",
+             parameter_at(offsetof(jm_parameters, bite.stiffness))->name, bite->stiffness,
+             parameter_at(offsetof(jm_parameters, bite.normal[0]))->name,
+             parameter_at(offsetof(jm_parameters, bite.normal[1]))->name,
+             parameter_at(offsetof(jm_parameters, bite.normal[2]))->name);
+    return -1;
+}
+#endif
+
 int jm_check_parameters(const jm_parameters *p, char *message, size_t size)
 {
+#if !JM_SALOON
+    if (check_bite(&p->bite, message, size) != 0) return -1;
+#endif
     if (check_law(&p->opening, offsetof(jm_parameters, opening.lower), offsetof(jm_parameters, opening.upper),
                   message, size) != 0) return -1;
 #if JM_SALOON

@@ -12,9 +12,11 @@ y posterior, z up) at the recording's own sample times (every 0.01 s from 0.01 s
 duration, under the recording's load (the ``.art`` file's probe on
 ``lowerincisor:externalForce``, ArtiSynth's pre-2014 cubic), from ICP at rest, muscles
 unexcited. Engines: the replica of the configuration (ArtiSynth stepping or step-converged),
-the OpenSim port (the load as an OpenSim ``PrescribedForce`` sampled every 5 ms) and the DART
+the OpenSim port (the load as an OpenSim ``PrescribedForce`` sampled every 5 ms), the DART
 port (ROS2 at 1 ms, :data:`DART_STEP_S`; the load's generalized force on the two TMJ
-coordinates at the middle of each step).
+coordinates at the middle of each step) and the jaw FMU through FMPy (communication steps of
+1 ms, the load at each step's middle on the inputs ``external_force_*``, acting at the
+recording's marker).
 """
 
 from __future__ import annotations
@@ -214,6 +216,37 @@ def dart_track(ported: PortedModel, recording: MarkerLoadRecording, duration_s: 
             times.append(step * step_s)
             points.append(_incisor_mm(ported, state))
     return _on_times(f"DART port ({ported.porting_method})", np.array(times), np.array(points),
+                     recording_times(recording, duration), time.perf_counter() - began)
+
+
+def fmu_load_signal(recording: MarkerLoadRecording, duration_s: float, step_s: float) -> np.ndarray:
+    """FMPy input rows: at each communication point t_k the load (SI, ground frame) at t_k + h/2."""
+    times = np.arange(int(round(duration_s / step_s)) + 1) * step_s
+    forces = frames.vector_to_si(recording.load.at_times(times + 0.5 * step_s))
+    names = tuple(f"external_force_{axis}" for axis in "xyz")
+    rows = np.zeros(len(times), dtype=[("time", np.float64), *((name, np.float64) for name in names)])
+    rows["time"] = times
+    for k, name in enumerate(names):
+        rows[name] = forces[:, k]
+    return rows
+
+
+def fmu_track(fmu_path: Path, ported: PortedModel, recording: MarkerLoadRecording, duration_s: float | None = None,
+              start_values: dict | None = None, step_s: float = DART_STEP_S) -> IncisorTrack:
+    """The jaw FMU built from ``ported`` on the recording (``start_values``: parameters by name)."""
+    import fmpy
+
+    duration = recording.duration_s if duration_s is None else duration_s
+    point = frames.point_to_si(ported.source.marker(recording.marker).position_mm)
+    start = {f"external_force_point_{axis}": float(v) for axis, v in zip("xyz", point)}
+    start.update(start_values or {})
+    outputs = [f"{INCISOR}_{axis}" for axis in "xyz"]
+    began = time.perf_counter()
+    result = fmpy.simulate_fmu(str(fmu_path), stop_time=duration, output_interval=step_s,
+                               input=fmu_load_signal(recording, duration, step_s), start_values=start,
+                               output=outputs)
+    incisor = frames.point_from_si(np.column_stack([result[name] for name in outputs]))
+    return _on_times(f"FMU ({ported.porting_method})", np.asarray(result["time"], dtype=float), incisor,
                      recording_times(recording, duration), time.perf_counter() - began)
 
 
