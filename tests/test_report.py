@@ -329,6 +329,11 @@ def test_artisynth_recording_figures_are_the_validation_s(sections, model):
         thesis = data["tracks"][f"{engine}_jawdemo_passive-opening"]
         assert thesis["rmse_vs_converged_replica_mm"] == pytest.approx(5.03, abs=0.2)
         assert thesis["rmse_vs_recording_mm"] == pytest.approx(4.92, abs=0.2)
+    # the FMU of each configuration's port follows its DART port on the recording
+    for configuration in ("jawdemo", "jawmodel"):
+        tracks = {e: data["tracks"][f"{e}_{configuration}_passive-opening"] for e in ("dart", "fmu")}
+        apart = np.linalg.norm(np.subtract(tracks["fmu"]["displacement_mm"], tracks["dart"]["displacement_mm"]), axis=1)
+        assert apart.max() < 0.2 and tracks["fmu"]["label"] == f"FMU (passive-opening), {configuration}"
 
 
 def test_thesis_gapes_stand_beside_the_runs(sections):

@@ -3,8 +3,8 @@
 The ``stiffness/`` recording (JawDemo, +-4 N vertical incisor load, 20 s; conditions from its
 ``.art`` file, :mod:`jawport.validation.artisynth_recordings`) run through the replica of each
 configuration (``jawdemo``: ArtiSynth stepping and step-converged; ``jawmodel``:
-step-converged) and through the OpenSim and DART ports of both configurations (fit method and
-thesis workflow). Figures: incisor RMSE and maximum distance against the recording and against
+step-converged) and through the OpenSim and DART ports and the FMU of both configurations (fit
+method and thesis workflow). Figures: incisor RMSE and maximum distance against the recording and against
 the step-converged ``jawdemo`` replica, and the incisor path at a few times (mm, ArtiSynth's
 frame: x left, y posterior, z up). Quick reports run the first second and the thesis workflow only.
 """
@@ -50,9 +50,27 @@ def _ports(context: ReportContext, jawdemo, recording, duration: float, methods)
             ported = make(method)
             key = f"{configuration}_{method}"
             folder = context.scratch(f"recording-{key}")
-            tracks[f"opensim_{key}"] = guarded(opensim_track, ported, recording, folder, duration)
-            tracks[f"dart_{key}"] = guarded(dart_track, ported, recording, duration)
+            runs = {"opensim": guarded(opensim_track, ported, recording, folder, duration),
+                    "dart": guarded(dart_track, ported, recording, duration),
+                    "fmu": guarded(_fmu_track, ported, recording, folder, duration)}
+            tracks.update({f"{engine}_{key}": _labelled(track, configuration) for engine, track in runs.items()})
     return tracks
+
+
+def _labelled(track, configuration: str):
+    """The track with its configuration in the label (a missing entry as it is)."""
+    import dataclasses
+
+    return track if is_missing(track) else dataclasses.replace(track, label=f"{track.label}, {configuration}")
+
+
+def _fmu_track(ported, recording, folder, duration: float):
+    """The FMU of ``ported`` (FMI 2) built into ``folder`` and driven with the recording's load."""
+    from jawport.fmu.build import build_fmu
+    from jawport.validation.artisynth_recordings import fmu_track
+
+    build = build_fmu(ported, folder / "jaw.fmu", 2)
+    return fmu_track(build.path, ported, recording, duration)
 
 
 def compute(context: ReportContext) -> dict:

@@ -164,6 +164,9 @@ def _track_figure(tracks: dict, key: str, field: str) -> str:
     return _cell(value, reason, "{:.3f} mm")
 
 
+RECORDING_ENGINES = (("opensim", "OpenSim"), ("dart", "DART"), ("fmu", "FMU"))
+
+
 def recording_rows(sections: dict) -> list[tuple[str, str, str]]:
     tracks, reason = _get(sections, "artisynth_recordings", "tracks")
     if reason is not None:
@@ -173,9 +176,9 @@ def recording_rows(sections: dict) -> list[tuple[str, str, str]]:
     ports = "; ".join(f"{engine} fit {_track_figure(tracks, f'{key}_jawdemo_fit', 'rmse_vs_converged_replica_mm')}, "
                       f"thesis workflow "
                       f"{_track_figure(tracks, f'{key}_jawdemo_passive-opening', 'rmse_vs_converged_replica_mm')}"
-                      for key, engine in (("opensim", "OpenSim"), ("dart", "DART")))
+                      for key, engine in RECORDING_ENGINES)
     recorded = "; ".join(f"{engine} fit {_track_figure(tracks, f'{key}_jawdemo_fit', 'rmse_vs_recording_mm')}"
-                         for key, engine in (("opensim", "OpenSim"), ("dart", "DART")))
+                         for key, engine in RECORDING_ENGINES)
     return [(f"{where}: replica (jawdemo, ArtiSynth's stepping) incisor RMSE",
              _track_figure(tracks, "replica_jawdemo_artisynth", "rmse_vs_recording_mm"), "<= 0.5 mm"),
             (f"{where}: step-converged replica vs ArtiSynth's stepping, RMS",

@@ -130,7 +130,8 @@ def replica_track(model: JawModel, recording: MarkerLoadRecording, stepping: str
     else:
         run = simulate_replica(model, {}, duration, recording.load, stepping, time_step_s,
                                recording.output_interval_s)
-    label = f"replica ({model.artisynth.name}, {stepping} stepping at {step_of(model, time_step_s):g} s)"
+    load = "" if load_at == "step_end" else f", load at the {load_at.replace('_', ' ')}"
+    label = f"replica ({model.artisynth.name}, {stepping} stepping at {step_of(model, time_step_s):g} s{load})"
     return _on_times(label, run.times_s, run.trajectories_mm[INCISOR], recording_times(recording, duration),
                      time.perf_counter() - began)
 
