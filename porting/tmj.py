@@ -53,9 +53,13 @@ def saloon_tmj_of(model: JawModel, variant: str = "saloon", blend_width_rad: flo
 
     ``pin_axis`` is the left pin's axis (ArtiSynth axes, mirrored for the right pin); ``path``
     replaces the fact sheet's articular cubic. Raises
-    :class:`~jawport.errors.ConversionError` listing every bad parameter.
+    :class:`~jawport.errors.ConversionError` listing every bad parameter, or for a configuration
+    with the bite contact (``jawdemo``), which the saloon door does not carry.
     """
     two_dof = two_dof_tmj_of(model)
+    if two_dof.bite_contact is not None:
+        raise ConversionError(f"the saloon-door TMJ has no bite contact, which the {model.artisynth.name} "
+                              "configuration carries (its bite planes): port it with the two-dof TMJ")
     if path is not None:
         two_dof = dataclasses.replace(two_dof, path=path)
     return saloon_tmj(two_dof, model.marker("ltmj").position_mm, model.marker("rtmj").position_mm, variant,

@@ -134,11 +134,24 @@ def test_the_tmj_reaction_leaves_the_bite_contact_out(jawdemo_fmus, jawdemo_fit_
     assert np.max(np.abs(along["x"] + slope * along["y"] - law)) < 1e-9 * np.max(np.abs(contact))
 
 
-def test_a_saloon_door_fmu_of_a_joint_with_the_bite_contact_is_refused(jawdemo_model, jawdemo_fit_port, tmp_path):
-    from jawport.fmu.build import build_fmu
+def test_a_saloon_door_port_of_jawdemo_is_refused_at_conversion(jawdemo_model, tmp_path, capsys):
+    from jawport.cli import main
     from jawport.porting.tmj import saloon_tmj_of
 
-    saloon = saloon_tmj_of(jawdemo_model, "saloon")
+    with pytest.raises(ConversionError, match="the saloon-door TMJ has no bite contact, which the jawdemo"):
+        saloon_tmj_of(jawdemo_model, "saloon")
+    out = tmp_path / "out"
+    assert main(["convert", "--artisynth", "jawdemo", "--tmj", "saloon-path", "-o", str(out)]) == 2
+    assert "port it with the two-dof TMJ" in capsys.readouterr().err and not out.exists()
+
+
+def test_a_saloon_door_fmu_of_a_joint_with_the_bite_contact_is_refused(jawdemo_model, jawdemo_fit_port, tmp_path):
+    from jawport.fmu.build import build_fmu
+    from jawport.joints.saloon import saloon_tmj
+    from jawport.porting.tmj import two_dof_tmj_of
+
+    markers = [jawdemo_model.marker(name).position_mm for name in ("ltmj", "rtmj")]
+    saloon = saloon_tmj(two_dof_tmj_of(jawdemo_model), *markers, "saloon")
     assert saloon.two_dof.bite_contact is not None
     with pytest.raises(ConversionError, match="the saloon FMU has no bite contact") as refused:
         build_fmu(dataclasses.replace(jawdemo_fit_port, tmj=saloon), tmp_path / "saloon.fmu", 2)
