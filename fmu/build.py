@@ -8,17 +8,15 @@ importer can rebuild it.
 
 from __future__ import annotations
 
-import os
 import re
-import shlex
 import shutil
-import subprocess
 import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from jawport.errors import MissingExtraError, ModelError, SolverError
+from jawport.compiler import compile_library as build_shared_library
+from jawport.errors import MissingExtraError, ModelError
 from jawport.fmu.c_source import GeneratedSources, generate_sources
 from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
@@ -30,7 +28,6 @@ from jawport.staging import write_bytes_atomically
 PLATFORM_FOLDER = {2: "linux64", 3: "x86_64-linux"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
-DEFAULT_COMPILER = "cc"
 COMPILE_FLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra")
 # What the model description says of each TMJ (PortSpec.tmj.kind), and of the rest of the FMU.
 TMJ_DESCRIPTIONS = {
@@ -92,23 +89,9 @@ def _write_sources(folder: Path, generated: GeneratedSources, fmi_version: int) 
         shutil.copyfile(fmi_header_folder() / name, folder / name)
 
 
-def c_compiler() -> list[str]:
-    """The C compiler command: ``$CC`` (which may carry arguments, e.g. ``ccache gcc``), else ``cc``."""
-    return shlex.split(os.environ.get("CC", "").strip() or DEFAULT_COMPILER)
-
-
 def compile_library(sources: Path, files, output: Path, compiler: list[str] | None = None) -> None:
-    """Compile ``files`` of the folder ``sources`` into the shared library ``output``."""
-    compiler = compiler or c_compiler()
-    if shutil.which(compiler[0]) is None:
-        raise SolverError(f"no C compiler {compiler[0]!r} on PATH (set CC to choose one)")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    command = [*compiler, *COMPILE_FLAGS, "-I", str(sources), "-o", str(output),
-               *(str(sources / f) for f in files), "-lm"]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        errors = [line for line in result.stderr.splitlines() if "error" in line] or result.stderr.splitlines()
-        raise SolverError(f"C compilation failed ({' '.join(compiler)}): {errors[0] if errors else 'no message'}")
+    """Compile ``files`` of the folder ``sources`` into the shared library ``output`` (the FMU's flags)."""
+    build_shared_library(sources, files, output, COMPILE_FLAGS, compiler)
 
 
 def _zip_folder(folder: Path) -> bytes:

@@ -62,6 +62,14 @@ once they have settled) and -1/tau on the activations; the activation-to-motion 
 left out (allowed for W-methods; activations do not depend on the motion, so stability is
 kept). :func:`step_halving_difference_mm` reruns at half the step and returns the largest
 incisor-path difference, the accuracy check the tests assert.
+
+Kernels: ROS2 runs in C (:mod:`~jawport.porting.engines.dart_kernel`, ``kernel="c"``; compiled with
+the system C compiler at first use) or in numpy (``kernel="numpy"``, the methods of this module);
+the default ``"auto"`` takes C where a compiler is found. The C kernel computes exactly this
+module's arithmetic (muscle lines, tabulated Millard forces, damping, laws, reduction, activation
+dynamics, the stepper) and calls DART back at every evaluation for M and C + g (M only when the
+positions changed: it depends on them alone), so both kernels agree to round-off. The numpy path
+also serves the RK4 reference and duck-typed ports (objects with their own ``accelerations``).
 """
 
 from __future__ import annotations
@@ -100,6 +108,8 @@ JACOBIAN_REFRESH_STEPS = 8
 # JACOBIAN_REFRESH_STEPS steps only, else at every step.
 SETTLED_ACTIVATION_RATE = 0.5
 METHODS = ("ros2", "rk4")
+KERNELS = ("auto", "c", "numpy")
+DEFAULT_KERNEL = "auto"
 
 
 # ---------------------------------------------------------------- building the skeleton
@@ -528,12 +538,48 @@ class _Ros2Stepper:
         return state + step * (1.5 * k1 + 0.5 * k2)
 
 
-def _stepper(method: str, port, step: float, excitation, constants):
+def _stepper(method: str, port, step: float, excitation, constants, kernel_model=None):
+    """The stepper of ``method``; with a :class:`~jawport.porting.engines.dart_kernel.KernelModel`,
+    ROS2 runs in the C kernel."""
+    if method == "ros2" and kernel_model is not None:
+        return kernel_model.ros2_stepper(step, float(ROS2_GAMMA), SETTLED_ACTIVATION_RATE, JACOBIAN_DELTAS,
+                                         JACOBIAN_REFRESH_STEPS)
     if method == "rk4":
         return lambda state, time_s=0.0: rk4_step(_derivative, port, state, step, excitation, constants, time_s)
     if method == "ros2":
         return _Ros2Stepper(port, step, excitation, constants, JACOBIAN_REFRESH_STEPS)
     raise ModelError(f"unknown integration method {method!r} (known: {', '.join(METHODS)})")
+
+
+def resolve_kernel(kernel: str, method: str) -> str:
+    """The kernel that runs: ``"auto"`` is ``"c"`` for ROS2 where a C compiler is found, else ``"numpy"``."""
+    if kernel not in KERNELS:
+        raise ModelError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})")
+    if kernel == "c" and method != "ros2":
+        raise ModelError(f"the C kernel runs ROS2 only, not {method!r}")
+    if kernel == "auto":
+        from jawport.porting.engines.dart_kernel import kernel_available
+
+        return "c" if method == "ros2" and kernel_available() else "numpy"
+    return kernel
+
+
+def _kernel_model(port: DartPort, kernel: str, method: str, excitation, constants):
+    """The C kernel's model of the port at these excitations, or None for the numpy path."""
+    if resolve_kernel(kernel, method) != "c":
+        return None
+    from jawport.porting.engines.dart_kernel import KernelModel
+
+    return KernelModel.of(port, excitation, constants, M_TO_MM)
+
+
+def _advance(stepper, state: np.ndarray, count: int, start_s: float, step_s: float) -> np.ndarray:
+    """``count`` steps from ``start_s``: in one call of a kernel stepper, else step by step."""
+    if hasattr(stepper, "advance"):
+        return stepper.advance(state, count, start_s)
+    for index in range(count):
+        state = stepper(state, start_s + index * step_s)
+    return state
 
 
 def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
@@ -551,9 +597,22 @@ def activation_constants(spec: PortSpec):
             np.array([p.minimum_activation for p in millard]))
 
 
-def _sample(port: DartPort, state: np.ndarray, markers) -> tuple[dict, np.ndarray]:
+def _sample(port: DartPort, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """DART's world transform of the jaw (4x4) at the state, and the state."""
     port.set_state(state[:2], state[2:4])
-    return port.marker_positions_m(markers), state
+    return port.jaw.getWorldTransform().matrix(), state
+
+
+def marker_tracks_m(port: DartPort, transforms: np.ndarray, names) -> dict[str, np.ndarray]:
+    """World tracks (n, 3) of jaw (or fixed) markers over the jaw's world transforms (n, 4, 4), as
+    :meth:`DartPort.marker_positions_m` gives them pose by pose."""
+    tracks = {}
+    for name in names:
+        marker = port.spec.marker(name)
+        point = np.asarray(marker.position_m, dtype=float)
+        tracks[name] = transforms[:, :3, :3] @ point + transforms[:, :3, 3] if marker.body == JAW_BODY \
+            else np.tile(point, (len(transforms), 1))
+    return tracks
 
 
 def _report_times(duration_s: float, step_s: float, report_step_s: float) -> np.ndarray:
@@ -574,10 +633,14 @@ def _steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
 
 def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duration_s: float,
                        step_s: float = DEFAULT_STEP_S, report_step_s: float = DEFAULT_REPORT_STEP_S,
-                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD, external_loads=None) -> DartRun:
+                       markers=DEFAULT_MARKERS, method: str = DEFAULT_METHOD, external_loads=None,
+                       kernel: str = DEFAULT_KERNEL) -> DartRun:
     """Constant excitations from ICP at rest, activations at their minimum.
 
     ``method`` integrates at fixed steps of at most ``step_s`` that divide each report interval.
+    ``kernel`` (:data:`KERNELS`) chooses where ROS2 runs: ``"c"`` in the C kernel
+    (:mod:`~jawport.porting.engines.dart_kernel`), ``"numpy"`` in Python, ``"auto"`` the C kernel
+    where a C compiler is found; both give the same results to round-off.
     ``external_loads`` (an :class:`~jawport.porting.formats.external_loads.ExternalLoads`) adds
     its point forces and torques on the jaw (:mod:`~jawport.porting.engines.dart_external_loads`).
     """
@@ -589,32 +652,33 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
     excitation = excitation_vector(port, excitations)
     constants = activation_constants(port.spec)
     state = np.concatenate([np.zeros(4), constants[2]])
-    samples, steppers = [_sample(port, state, markers)], {}
+    kernel_model = _kernel_model(port, kernel, method, excitation, constants)
+    samples, steppers = [_sample(port, state)], {}
     for start, interval in zip(times[:-1], np.diff(times)):
         count, step = _steps_within(float(interval), step_s)
         key = round(step, 15)
         if key not in steppers:
-            steppers[key] = _stepper(method, port, step, excitation, constants)
-        for index in range(count):
-            state = steppers[key](state, float(start) + index * step)
+            steppers[key] = _stepper(method, port, step, excitation, constants, kernel_model)
+        state = _advance(steppers[key], state, count, float(start), step)
         if not np.all(np.isfinite(state)):
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
-        samples.append(_sample(port, state, markers))
+        samples.append(_sample(port, state))
         report_progress(float(times[len(samples) - 1]), duration_s)
-    return _run(samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
+    return _run(port, samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
 
 
-def _run(samples, markers, times: np.ndarray, step_s: float, method: str) -> DartRun:
+def _run(port: DartPort, samples, markers, times: np.ndarray, step_s: float, method: str) -> DartRun:
     states = np.array([s[1] for s in samples])
-    tracks = {name: np.array([s[0][name] for s in samples]) for name in markers}
+    tracks = marker_tracks_m(port, np.array([s[0] for s in samples]), markers)
     coordinates = {COORDINATES[0]: states[:, 0], COORDINATES[1]: states[:, 1]}
     return DartRun(times, tracks, coordinates, states[:, 4:], step_s, method)
 
 
 def step_halving_difference_mm(port: DartPort, excitations: Mapping[str, float], duration_s: float,
-                               step_s: float = DEFAULT_STEP_S, method: str = DEFAULT_METHOD) -> float:
+                               step_s: float = DEFAULT_STEP_S, method: str = DEFAULT_METHOD,
+                               kernel: str = DEFAULT_KERNEL) -> float:
     """Largest incisor-position difference (mm) between runs at ``step_s`` and ``step_s / 2``."""
-    coarse = simulate_dart_port(port, excitations, duration_s, step_s, method=method)
-    fine = simulate_dart_port(port, excitations, duration_s, step_s / 2, method=method)
+    coarse = simulate_dart_port(port, excitations, duration_s, step_s, method=method, kernel=kernel)
+    fine = simulate_dart_port(port, excitations, duration_s, step_s / 2, method=method, kernel=kernel)
     difference = coarse.markers_m[INCISOR] - fine.markers_m[INCISOR]
     return float(np.max(np.linalg.norm(difference, axis=1)) * M_TO_MM)

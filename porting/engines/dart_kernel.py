@@ -1,0 +1,282 @@
+"""The DART port's ROS2 step in C (``dart_kernel.c``), with DART called back for M, C and g.
+
+Usage (what :func:`~jawport.porting.engines.dart_port.simulate_dart_port` does with ``kernel="c"``)::
+
+    model = KernelModel.of(port, excitation, constants, m_to_mm)
+    stepper = model.ros2_stepper(step_s, gamma, settled_rate, deltas, refresh_steps)
+    state = stepper.advance(state, count, start_s)      # count steps from start_s
+
+The kernel holds the arithmetic of :meth:`DartPort.accelerations` (muscle lines, the tabulated
+Millard forces from :class:`~jawport.muscles.tabulated.TabulatedMillard`'s cubic pieces, the jaw
+damping, the coordinate laws, the 2x2 reduction), the activation dynamics and the ROS2 stepper,
+all muscles at once. At every evaluation it writes the planar state x(q), J qdot (and the stage
+time) into buffers shared with Python and calls back :func:`_dart_callback`, which sets DART's
+skeleton and copies DART's mass matrix and Coriolis-and-gravity forces (plus the external loads'
+and the bite contact's generalised forces when the port has them) back: the physics of the skeleton
+stays DART's. The results equal the numpy path's to round-off.
+
+The library is compiled at first use with the system C compiler (:func:`jawport.compiler.c_compiler`,
+``$CC`` else ``cc``) into the cache folder :func:`kernel_cache_folder`, named by a hash of the source,
+compiler and flags, so a changed source or compiler builds anew; without a compiler the port uses
+the numpy path (:func:`kernel_available`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jawport.compiler import c_compiler, compile_library, compiler_available
+from jawport.errors import SolverError
+
+SOURCE = Path(__file__).with_name("dart_kernel.c")
+FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
+MAX_MUSCLES = 64  # the kernel's MAX_MUSCLES
+MECHANICAL = 4
+_DOUBLES = ctypes.POINTER(ctypes.c_double)
+_CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int)
+_KERNEL_FIELDS = (
+    ("muscles", ctypes.c_int),
+    *((name, ctypes.c_double) for name in ("path_a", "path_b", "path_c", "path_length_mm", "m_to_mm")),
+    *((name, _DOUBLES) for name in ("jaw_x", "jaw_y", "fixed_x", "fixed_y", "span_z_squared")),
+    *((name, ctypes.c_double) for name in ("damping_x", "damping_y", "damping_translational", "damping_rotational",
+                                           "opening_lower", "opening_upper", "opening_stiffness", "opening_damping",
+                                           "protrusion_lower", "protrusion_upper", "protrusion_stiffness",
+                                           "protrusion_damping")),
+    *((name, _DOUBLES) for name in ("tendon_slack_mm", "min_along_tendon_mm", "width_squared_mm2",
+                                    "pennation_min_fiber_mm", "min_fiber_mm", "fiber_width_mm", "max_sin_pennation",
+                                    "short_tendon_mm", "speed_scale_mm_s", "optimal_fiber_mm", "minimum_activation",
+                                    "max_isometric_force_n", "fiber_damping", "curve_x_start", "curve_spacing",
+                                    "curve_cubic")),
+    ("knots", ctypes.c_int),
+    *((name, _DOUBLES) for name in ("activation_time_constant_s", "deactivation_time_constant_s",
+                                    "activation_minimum", "excitation", "positions", "velocities", "time_s",
+                                    "coordinates", "speeds", "changed", "mass", "bias", "external", "contact")),
+    ("dart", _CALLBACK),
+)
+
+
+class _Kernel(ctypes.Structure):
+    _fields_ = _KERNEL_FIELDS
+
+
+class _Stepper(ctypes.Structure):
+    _fields_ = (("step_s", ctypes.c_double), ("gamma", ctypes.c_double), ("settled_rate", ctypes.c_double),
+                ("deltas", ctypes.c_double * MECHANICAL), ("refresh_steps", ctypes.c_int), ("steps", ctypes.c_long),
+                ("mechanical", ctypes.c_double * (MECHANICAL * MECHANICAL)))
+
+
+# ---------------------------------------------------------------- building and loading the library
+
+
+def kernel_cache_folder() -> Path:
+    """``$JAWPORT_CACHE_DIR``, else ``$XDG_CACHE_HOME/jawport``, else ``~/.cache/jawport``."""
+    chosen = os.environ.get("JAWPORT_CACHE_DIR", "").strip()
+    if chosen:
+        return Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME", "").strip() or Path.home() / ".cache"
+    return Path(base) / "jawport"
+
+
+def kernel_available() -> bool:
+    """Whether the kernel can be built here: a C compiler is on PATH (or the library is cached)."""
+    return compiler_available() or _library_path().is_file()
+
+
+def _library_path() -> Path:
+    key = hashlib.sha256("\0".join([SOURCE.read_text(), *c_compiler(), *FLAGS]).encode()).hexdigest()[:16]
+    return kernel_cache_folder() / f"dart_kernel-{key}.so"
+
+
+def load_kernel() -> ctypes.PyDLL:
+    """The kernel library, compiled into the cache folder first if it is not there."""
+    path = _library_path()
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".so", dir=path.parent)
+        os.close(handle)
+        try:
+            compile_library(SOURCE.parent, [SOURCE.name], Path(temporary), FLAGS)
+            os.replace(temporary, path)
+        finally:
+            Path(temporary).unlink(missing_ok=True)
+    library = ctypes.PyDLL(str(path))
+    library.jaw_ros2_steps.argtypes = (ctypes.POINTER(_Kernel), ctypes.POINTER(_Stepper), _DOUBLES, ctypes.c_int,
+                                       ctypes.c_double)
+    library.jaw_accelerations.argtypes = (ctypes.POINTER(_Kernel), _DOUBLES, _DOUBLES, _DOUBLES, ctypes.c_double,
+                                          _DOUBLES)
+    return library
+
+
+# ---------------------------------------------------------------- the model the kernel evaluates
+
+
+def _pointer(array: np.ndarray):
+    return array.ctypes.data_as(_DOUBLES)
+
+
+def _vector(values, count: int) -> np.ndarray:
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype=float), (count,)))
+
+
+@dataclass(frozen=True)
+class _Buffers:
+    """Arrays shared by the kernel and the callback (the kernel writes the state, DART the rest)."""
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    time_s: np.ndarray
+    coordinates: np.ndarray
+    speeds: np.ndarray
+    changed: np.ndarray
+    mass: np.ndarray
+    bias: np.ndarray
+    external: np.ndarray
+    contact: np.ndarray
+
+    @classmethod
+    def new(cls) -> "_Buffers":
+        sizes = {"positions": 3, "velocities": 3, "time_s": 1, "coordinates": 2, "speeds": 2, "changed": 2, "mass": (3, 3),
+                 "bias": 3, "external": 3, "contact": 2}
+        return cls(**{name: np.zeros(size) for name, size in sizes.items()})
+
+
+def _muscle_arrays(tabulated, count: int) -> dict[str, np.ndarray]:
+    """The Millard constants and curve tables of :class:`TabulatedMillard`, as the kernel reads them."""
+    if tabulated is None:
+        return {"curve_cubic": np.zeros(4)}
+    muscle, curves = tabulated.muscle, tabulated.curves
+    per_muscle = {
+        "tendon_slack_mm": muscle.tendon_slack_length_mm, "min_along_tendon_mm": tabulated.min_along_tendon_mm,
+        "width_squared_mm2": tabulated.width_squared_mm2, "pennation_min_fiber_mm": tabulated.pennation_min_fiber_mm,
+        "min_fiber_mm": tabulated.min_fiber_mm, "fiber_width_mm": tabulated.fiber_width_mm,
+        "max_sin_pennation": tabulated.max_sin_pennation, "short_tendon_mm": tabulated.short_tendon_mm,
+        "speed_scale_mm_s": tabulated.speed_scale_mm_s, "optimal_fiber_mm": muscle.optimal_fiber_length_mm,
+        "minimum_activation": muscle.minimum_activation, "max_isometric_force_n": muscle.max_isometric_force_n,
+        "fiber_damping": tabulated.damping,
+    }
+    arrays = {name: _vector(values, count) for name, values in per_muscle.items()}
+    arrays["curve_x_start"] = _vector(curves.x_start, 3 * count)
+    arrays["curve_spacing"] = _vector(curves.spacing, 3 * count)
+    arrays["curve_cubic"] = np.ascontiguousarray(curves.cubic, dtype=float)
+    return arrays
+
+
+def _dart_callback(port, buffers: _Buffers, errors: list, m_to_mm: float):
+    """The kernel's call back into DART: set the skeleton at the buffers' state, copy M (when the
+    positions changed) and C + g (and the external loads' and bite contact's forces) into the
+    buffers; 0, or 1 on an exception. M(x) depends on the positions only, so reusing it is exact."""
+    skeleton, loads = port.skeleton, port.external_loads
+    tmj = port.spec.tmj.two_dof
+    contact = tmj.bite_contact is not None
+    positions, velocities, changed = buffers.positions, buffers.velocities, buffers.changed
+    mass, bias = buffers.mass, buffers.bias
+
+    def dart() -> int:
+        try:
+            if changed[0]:
+                skeleton.setPositions(positions)
+                mass[:] = skeleton.getMassMatrix()
+            if changed[1]:
+                skeleton.setVelocities(velocities)
+            bias[:] = skeleton.getCoriolisAndGravityForces()
+            if loads is not None:
+                buffers.external[:] = loads.generalized_forces(port.jaw, float(buffers.time_s[0]))
+            if contact:
+                buffers.contact[:] = tmj.contact_generalized_force_si(float(buffers.coordinates[0]),
+                                                                      float(buffers.coordinates[1]) * m_to_mm)
+            return 0
+        except BaseException as error:  # re-raised by the caller once the kernel returns
+            errors.append(error)
+            return 1
+
+    return _CALLBACK(dart)
+
+
+class KernelModel:
+    """The kernel's view of one :class:`~jawport.porting.engines.dart_port.DartPort` at constant excitations.
+
+    Holds the arrays the kernel points into (they must outlive it), the callback and the library.
+    """
+
+    def __init__(self, port, excitation: np.ndarray, constants, m_to_mm: float):
+        count = len(port.muscle_names)
+        if count > MAX_MUSCLES:
+            raise SolverError(f"the C kernel takes at most {MAX_MUSCLES} muscles, the port has {count}")
+        self.library, self.port, self.errors, self.buffers = load_kernel(), port, [], _Buffers.new()
+        geometry, tmj = port.geometry, port.spec.tmj.two_dof
+        self.arrays = {"jaw_x": geometry.jaw_x, "jaw_y": geometry.jaw_y, "fixed_x": geometry.fixed_x,
+                       "fixed_y": geometry.fixed_y, "span_z_squared": geometry.span_z_squared}
+        self.arrays = {name: _vector(values, count) for name, values in self.arrays.items()}
+        self.arrays |= _muscle_arrays(port.muscles, count)
+        rising, falling, minimum = constants
+        self.arrays |= {"activation_time_constant_s": _vector(rising, count),
+                        "deactivation_time_constant_s": _vector(falling, count),
+                        "activation_minimum": _vector(minimum, count), "excitation": _vector(excitation, count)}
+        self.callback = _dart_callback(port, self.buffers, self.errors, m_to_mm)
+        self.kernel = _Kernel(muscles=count, **self._scalars(port, tmj, m_to_mm),
+                              knots=port.muscles.curves.knots if port.muscles is not None else 0,
+                              dart=self.callback, **{name: _pointer(a) for name, a in self.arrays.items()},
+                              **{name: _pointer(getattr(self.buffers, name)) for name in _Buffers.__annotations__})
+
+    @classmethod
+    def of(cls, port, excitation, constants, m_to_mm: float) -> "KernelModel":
+        return cls(port, excitation, constants, m_to_mm)
+
+    @staticmethod
+    def _scalars(port, tmj, m_to_mm: float) -> dict[str, float]:
+        planar, geometry, damping = port.planar, port.geometry, tmj.jaw_damping
+        opening, protrusion = tmj.opening_law, tmj.protrusion_law
+        return {"path_a": planar.a, "path_b": planar.b, "path_c": planar.c, "path_length_mm": planar.length_mm,
+                "m_to_mm": m_to_mm, "damping_x": geometry.damping_x, "damping_y": geometry.damping_y,
+                "damping_translational": damping.translational_n_s_per_m,
+                "damping_rotational": damping.rotational_n_m_s_per_rad,
+                "opening_lower": opening.lower, "opening_upper": opening.upper,
+                "opening_stiffness": opening.stiffness, "opening_damping": opening.damping,
+                "protrusion_lower": protrusion.lower, "protrusion_upper": protrusion.upper,
+                "protrusion_stiffness": protrusion.stiffness, "protrusion_damping": protrusion.damping}
+
+    def check(self, status: int) -> None:
+        """Raise what the callback raised, or a SolverError for another failure of the kernel."""
+        if self.errors:
+            raise self.errors.pop()
+        if status != 0:
+            raise SolverError(f"the DART port's C kernel failed (status {status})")
+
+    def accelerations(self, q, qdot, activations, time_s: float = 0.0) -> np.ndarray:
+        """qddot of the reduced dynamics, as :meth:`DartPort.accelerations` computes it."""
+        arrays = [np.ascontiguousarray(v, dtype=float) for v in (q, qdot, activations)]
+        qddot = np.zeros(2)
+        self.check(self.library.jaw_accelerations(ctypes.byref(self.kernel), *map(_pointer, arrays),
+                                                  float(time_s), _pointer(qddot)))
+        return qddot
+
+    def ros2_stepper(self, step_s: float, gamma: float, settled_rate: float, deltas, refresh_steps: int):
+        return KernelStepper(self, step_s, gamma, settled_rate, deltas, refresh_steps)
+
+
+class KernelStepper:
+    """ROS2 at a fixed step in the kernel; its step count and W^-1 persist across calls."""
+
+    def __init__(self, model: KernelModel, step_s: float, gamma: float, settled_rate: float, deltas,
+                 refresh_steps: int):
+        self.model = model
+        self.stepper = _Stepper(step_s=step_s, gamma=gamma, settled_rate=settled_rate,
+                                deltas=(ctypes.c_double * MECHANICAL)(*deltas), refresh_steps=refresh_steps, steps=0)
+
+    def advance(self, state: np.ndarray, count: int, start_s: float) -> np.ndarray:
+        """The state after ``count`` steps, step i at time ``start_s + i * step_s``."""
+        state = np.array(state, dtype=float)
+        model = self.model
+        model.check(model.library.jaw_ros2_steps(ctypes.byref(model.kernel), ctypes.byref(self.stepper),
+                                                 _pointer(state), int(count), float(start_s)))
+        return state
+
+    def __call__(self, state: np.ndarray, time_s: float = 0.0) -> np.ndarray:
+        return self.advance(state, 1, time_s)
