@@ -1,12 +1,14 @@
 """DART port speed benchmark: real-time factor at 1 ms steps and at the default step, 24 muscles.
 
-    .venv/bin/python benchmarks/dart_port.py [--repeats N] [--duration S]
+    .venv/bin/python benchmarks/dart_port.py [--repeats N] [--duration S] [--kernel c|numpy|both]
 
 The shipped model is ported (thesis workflow, rest lengths standing in for the passive
 opening: the speed does not depend on them) and its DART port runs the passive opening and
 the maximal opening (opener set at full excitation) for ``--duration`` seconds with ROS2 at
-fixed 1 ms steps and at the default step. Each run is repeated (the fastest counts); wall and
-CPU times are printed with the real-time factor (simulated / wall time; goal >= 20x at 1 ms).
+fixed 1 ms steps and at the default step, in the C kernel and (``--kernel both``, the default) in
+numpy, the path before the kernel. Each run is repeated (the fastest counts); wall and CPU times
+are printed with the real-time factors (simulated / wall and CPU time; goal >= 20x CPU at 1 ms),
+the CPU-time ratio numpy / C, and the largest incisor difference of the two kernels.
 
 In the same run, one evaluation of the reduced dynamics (:meth:`DartPort.accelerations`: DART's
 mass matrix and bias forces, the muscle and damping forces written out for the planar joint)
@@ -66,27 +68,46 @@ def evaluation_figures(port) -> tuple[float, float, float]:
             _per_call_us(lambda: jacobian_accelerations(port, q, qdot, a)), worst)
 
 
+def _line(kernel: str, step: float, label: str, duration: float, run, wall: float, cpu: float) -> str:
+    factor = duration / cpu
+    goal = f"  goal >= {GOAL_AT_1_MS:g}x CPU: {'met' if factor >= GOAL_AT_1_MS else 'NOT met'}" \
+        if step == 1e-3 else ""
+    return (f"{kernel:5s} step {step * 1e3:g} ms, {label:16s} wall {wall:.3f} s (real-time factor "
+            f"{duration / wall:5.1f}x), CPU {cpu:.3f} s ({factor:5.1f}x), gape {run.gape_mm()[-1]:.4f} mm{goal}")
+
+
+def compare_kernels(port, kernels, duration: float, repeats: int) -> None:
+    """Each case in each kernel, then the CPU-time ratio and the largest incisor difference (mm)."""
+    from jawport.models.types import INCISOR
+    from jawport.porting.engines.dart_port import DEFAULT_STEP_S, simulate_dart_port
+
+    for step in (1e-3, DEFAULT_STEP_S):
+        for label, excitations in (("passive opening", {}), ("maximal opening", OPENERS)):
+            runs = {}
+            for kernel in kernels:
+                runs[kernel] = _timed(lambda: simulate_dart_port(port, excitations, duration, step_s=step,
+                                                                 kernel=kernel), repeats)
+                print(_line(kernel, step, label, duration, *runs[kernel]))
+            if len(runs) == 2:
+                difference = np.max(np.abs(runs["c"][0].markers_m[INCISOR] - runs["numpy"][0].markers_m[INCISOR]))
+                print(f"      CPU time numpy / C {runs['numpy'][2] / runs['c'][2]:.1f}, largest incisor "
+                      f"difference {difference * 1e3:.1e} mm")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=1.0)
+    parser.add_argument("--kernel", choices=("c", "numpy", "both"), default="both")
     args = parser.parse_args(argv)
     from jawport.models.shipped import hannam2008_folder
     from jawport.porting.artisynth.model import read_artisynth_model
-    from jawport.porting.engines.dart_port import DEFAULT_STEP_S, DartPort, simulate_dart_port
+    from jawport.porting.engines.dart_port import DartPort
     from jawport.porting.methods.thesis import port_thesis_workflow
 
     port = DartPort.from_ported(port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None))
     print(f"DART port, 24 muscles, ROS2, {args.duration:g} s simulated, fastest of {args.repeats}")
-    for step in (1e-3, DEFAULT_STEP_S):
-        for label, excitations in (("passive opening", {}), ("maximal opening", OPENERS)):
-            run, wall, cpu = _timed(lambda: simulate_dart_port(port, excitations, args.duration, step_s=step),
-                                    args.repeats)
-            factor = args.duration / wall
-            goal = f"  goal >= {GOAL_AT_1_MS:g}x: {'met' if factor >= GOAL_AT_1_MS else 'NOT met'}" \
-                if step == 1e-3 else ""
-            print(f"step {step * 1e3:g} ms, {label:16s} wall {wall:.3f} s (real-time factor {factor:5.1f}x), "
-                  f"CPU {cpu:.3f} s ({args.duration / cpu:5.1f}x), gape {run.gape_mm()[-1]:.4f} mm{goal}")
+    compare_kernels(port, ("c", "numpy") if args.kernel == "both" else (args.kernel,), args.duration, args.repeats)
     fast_us, jacobian_us, worst = evaluation_figures(port)
     print(f"one evaluation of the reduced dynamics: {fast_us:.1f} us written out for the planar joint, "
           f"{jacobian_us:.1f} us through DART's world Jacobians (ratio {jacobian_us / fast_us:.2f}); largest "

@@ -66,12 +66,24 @@ static void height_slope_curvature(const jaw_kernel *k, double s, double *h, dou
     }
 }
 
+/* numpy's maximum and minimum (inline; libm's fmax and fmin are calls) */
+static inline double larger(double a, double b)
+{
+    return a > b || a != a ? a : b;
+}
+
+static inline double smaller(double a, double b)
+{
+    return a < b || a != a ? a : b;
+}
+
 static double curve(const jaw_kernel *k, int row, double x)
 {
     double position = (x - k->curve_x_start[row]) / k->curve_spacing[row] + 1.0;
-    double index = fmin(fmax(floor(position), 0.0), (double)k->knots);
-    double t = position - index;
-    const double *c = k->curve_cubic + 4 * ((long)index + (long)row * (k->knots + 1));
+    /* min(max(floor(position), 0), knots): truncation is the floor on [0, knots) */
+    long index = position >= 0.0 ? (position < k->knots ? (long)position : k->knots) : 0;
+    double t = position - (double)index;
+    const double *c = k->curve_cubic + 4 * (index + (long)row * (k->knots + 1));
     return c[0] + t * (c[1] + t * (c[2] + t * c[3]));
 }
 
@@ -81,8 +93,8 @@ static double tendon_force_n(const jaw_kernel *k, int i, double length_mm, doubl
     double along = length_mm - k->tendon_slack_mm[i];
     double fiber = along >= k->min_along_tendon_mm[i] ? sqrt(k->width_squared_mm2[i] + along * along)
                                                       : k->pennation_min_fiber_mm[i];
-    fiber = fmax(fiber, k->min_fiber_mm[i]);
-    double sin_phi = fiber > k->pennation_min_fiber_mm[i] ? fmin(k->fiber_width_mm[i] / fiber, k->max_sin_pennation[i])
+    fiber = larger(fiber, k->min_fiber_mm[i]);
+    double sin_phi = fiber > k->pennation_min_fiber_mm[i] ? smaller(k->fiber_width_mm[i] / fiber, k->max_sin_pennation[i])
                                                          : k->max_sin_pennation[i];
     double cos_phi = sqrt(1.0 - sin_phi * sin_phi);
     double tendon_slack = length_mm - fiber * cos_phi >= k->short_tendon_mm[i] ? 1.0 : 0.0;
@@ -93,10 +105,10 @@ static double tendon_force_n(const jaw_kernel *k, int i, double length_mm, doubl
     int n = k->muscles;
     double active = curve(k, i, norm_length), passive = curve(k, n + i, norm_length);
     double velocity_factor = curve(k, 2 * n + i, norm_velocity);
-    double a = fmin(fmax(activation, k->minimum_activation[i]), 1.0);
+    double a = smaller(larger(activation, k->minimum_activation[i]), 1.0);
     double parts = a * active * velocity_factor + passive + k->fiber_damping[i] * norm_velocity;
     double fiber_force = k->max_isometric_force_n[i] * parts * (clamped ? 0.0 : 1.0);
-    return fmax(fiber_force, 0.0) * cos_phi;
+    return larger(fiber_force, 0.0) * cos_phi;
 }
 
 /* DartPort.planar_forces: the muscles' and the jaw damping's generalised forces on x */
@@ -126,7 +138,7 @@ static void planar_forces(const jaw_kernel *k, const double *x, const double *xd
 
 static double law_force(double lower, double upper, double stiffness, double damping, double q, double qdot)
 {
-    double below = fmax(lower - q, 0.0), above = fmax(q - upper, 0.0);
+    double below = larger(lower - q, 0.0), above = larger(q - upper, 0.0);
     return stiffness * (below * below - above * above) - damping * qdot;
 }
 
@@ -185,7 +197,7 @@ static int accelerations(const jaw_kernel *k, const double *q, const double *qdo
 static void activation_rate(const jaw_kernel *k, const double *activations, double *rate)
 {
     for (int i = 0; i < k->muscles; ++i) {
-        double a = fmin(fmax(activations[i], k->activation_minimum[i]), 1.0), u = k->excitation[i];
+        double a = smaller(larger(activations[i], k->activation_minimum[i]), 1.0), u = k->excitation[i];
         double scale = 0.5 + 1.5 * a;
         double tau = u > a ? k->activation_time_constant_s[i] * scale : k->deactivation_time_constant_s[i] / scale;
         rate[i] = (u - a) / tau;
@@ -283,13 +295,13 @@ static int ros2_step(const jaw_kernel *k, ros2_stepper *stepper, double *state, 
         return failed;
     double fastest = 0.0;
     for (int i = 0; i < k->muscles; ++i)
-        fastest = fmax(fastest, fabs(rate[MECHANICAL + i]));
+        fastest = larger(fastest, fabs(rate[MECHANICAL + i]));
     long every = fastest < stepper->settled_rate ? stepper->refresh_steps : 1;
     if (stepper->steps % every == 0 && (failed = refresh_mechanical(k, stepper, state, rate, time_s)))
         return failed;
     stepper->steps += 1;
     for (int i = 0; i < k->muscles; ++i) {
-        double a = fmin(fmax(state[MECHANICAL + i], k->activation_minimum[i]), 1.0);
+        double a = smaller(larger(state[MECHANICAL + i], k->activation_minimum[i]), 1.0);
         double scale = 0.5 + 1.5 * a;
         double tau = k->excitation[i] > a ? k->activation_time_constant_s[i] * scale
                                           : k->deactivation_time_constant_s[i] / scale;

@@ -24,6 +24,7 @@ the numpy path (:func:`kernel_available`).
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import tempfile
@@ -244,6 +245,8 @@ class KernelModel:
 
     def check(self, status: int) -> None:
         """Raise what the callback raised, or a SolverError for another failure of the kernel."""
+        if status == 0:
+            return
         if self.errors:
             raise self.errors.pop()
         if status != 0:
@@ -269,14 +272,15 @@ class KernelStepper:
         self.model = model
         self.stepper = _Stepper(step_s=step_s, gamma=gamma, settled_rate=settled_rate,
                                 deltas=(ctypes.c_double * MECHANICAL)(*deltas), refresh_steps=refresh_steps, steps=0)
+        self.state = np.zeros(MECHANICAL + len(model.port.muscle_names))
+        self._call = functools.partial(model.library.jaw_ros2_steps, ctypes.byref(model.kernel),
+                                       ctypes.byref(self.stepper), _pointer(self.state))
 
     def advance(self, state: np.ndarray, count: int, start_s: float) -> np.ndarray:
-        """The state after ``count`` steps, step i at time ``start_s + i * step_s``."""
-        state = np.array(state, dtype=float)
-        model = self.model
-        model.check(model.library.jaw_ros2_steps(ctypes.byref(model.kernel), ctypes.byref(self.stepper),
-                                                 _pointer(state), int(count), float(start_s)))
-        return state
+        """The state after ``count`` steps (a new array), step i at time ``start_s + i * step_s``."""
+        self.state[:] = state
+        self.model.check(self._call(count, start_s))
+        return self.state.copy()
 
     def __call__(self, state: np.ndarray, time_s: float = 0.0) -> np.ndarray:
         return self.advance(state, 1, time_s)

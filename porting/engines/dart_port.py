@@ -598,8 +598,8 @@ def activation_constants(spec: PortSpec):
 
 
 def _sample(port: DartPort, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """DART's world transform of the jaw (4x4) at the state, and the state."""
-    port.set_state(state[:2], state[2:4])
+    """DART's world transform of the jaw (4x4) at the state's positions x(q), and the state."""
+    port.skeleton.setPositions(port.planar.positions(state[0], state[1]))
     return port.jaw.getWorldTransform().matrix(), state
 
 
@@ -664,6 +664,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
         samples.append(_sample(port, state))
         report_progress(float(times[len(samples) - 1]), duration_s)
+    port.set_state(state[:2], state[2:4])
     return _run(port, samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
 
 
