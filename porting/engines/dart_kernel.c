@@ -94,8 +94,9 @@ static double tendon_force_n(const jaw_kernel *k, int i, double length_mm, doubl
     double fiber = along >= k->min_along_tendon_mm[i] ? sqrt(k->width_squared_mm2[i] + along * along)
                                                       : k->pennation_min_fiber_mm[i];
     fiber = larger(fiber, k->min_fiber_mm[i]);
-    double sin_phi = fiber > k->pennation_min_fiber_mm[i] ? smaller(k->fiber_width_mm[i] / fiber, k->max_sin_pennation[i])
-                                                         : k->max_sin_pennation[i];
+    double sin_phi = fiber > k->pennation_min_fiber_mm[i]
+                         ? smaller(k->fiber_width_mm[i] / fiber, k->max_sin_pennation[i])
+                         : k->max_sin_pennation[i];
     double cos_phi = sqrt(1.0 - sin_phi * sin_phi);
     double tendon_slack = length_mm - fiber * cos_phi >= k->short_tendon_mm[i] ? 1.0 : 0.0;
     double velocity = speed_mm_s * cos_phi * tendon_slack;

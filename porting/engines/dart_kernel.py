@@ -143,8 +143,8 @@ class _Buffers:
 
     @classmethod
     def new(cls) -> "_Buffers":
-        sizes = {"positions": 3, "velocities": 3, "time_s": 1, "coordinates": 2, "speeds": 2, "changed": 2, "mass": (3, 3),
-                 "bias": 3, "external": 3, "contact": 2}
+        sizes = {"positions": 3, "velocities": 3, "time_s": 1, "coordinates": 2, "speeds": 2, "changed": 2,
+                 "mass": (3, 3), "bias": 3, "external": 3, "contact": 2}
         return cls(**{name: np.zeros(size) for name, size in sizes.items()})
 
 
