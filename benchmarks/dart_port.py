@@ -14,7 +14,8 @@ In the same run, one evaluation of the reduced dynamics (:meth:`DartPort.acceler
 mass matrix and bias forces, the muscle and damping forces written out for the planar joint)
 is timed beside the same dynamics assembled through DART's world Jacobians
 (:meth:`DartPort.muscle_generalized_forces`, :meth:`DartPort.damping_generalized_forces`, the
-formulation the port used before), with the largest difference of the two.
+formulation the port used before) and beside the C kernel's evaluation, with the largest
+difference of each from the numpy path.
 """
 
 from __future__ import annotations
@@ -56,16 +57,29 @@ def _per_call_us(function, count: int = 2000) -> float:
     return (time.process_time() - start) / count * 1e6
 
 
-def evaluation_figures(port) -> tuple[float, float, float]:
-    """(fast us, Jacobian-formulation us, largest relative difference) over random states."""
+def _largest_relative_difference(function, reference, states) -> float:
+    return max(float(np.max(np.abs(function(*s) - reference(*s)) / np.maximum(np.abs(reference(*s)), 1e-9)))
+               for s in states)
+
+
+def evaluation_figures(port) -> dict[str, tuple[float, float]]:
+    """Per formulation of one evaluation: (us a call, largest relative difference from the numpy
+    path) over random states; the C kernel's call includes ctypes and DART's callback."""
+    from jawport.porting.engines.dart_kernel import KernelModel, kernel_available
+    from jawport.porting.engines.dart_port import M_TO_MM, activation_constants
+
     rng = np.random.default_rng(3)
     states = [(np.array([rng.uniform(-0.05, 0.6), rng.uniform(0.0, 0.016)]),
                np.array([rng.uniform(-3, 3), rng.uniform(-0.08, 0.08)]), rng.uniform(0, 1, 24)) for _ in range(20)]
-    worst = max(float(np.max(np.abs(port.accelerations(*s) - jacobian_accelerations(port, *s))
-                             / np.maximum(np.abs(jacobian_accelerations(port, *s)), 1e-9))) for s in states)
     q, qdot, a = states[0]
-    return (_per_call_us(lambda: port.accelerations(q, qdot, a)),
-            _per_call_us(lambda: jacobian_accelerations(port, q, qdot, a)), worst)
+    formulations = {"numpy (written out for the planar joint)": port.accelerations,
+                    "through DART's world Jacobians": lambda *s: jacobian_accelerations(port, *s)}
+    if kernel_available():
+        model = KernelModel.of(port, np.ones(24), activation_constants(port.spec), M_TO_MM)
+        formulations["C kernel"] = model.accelerations
+    return {label: (_per_call_us(lambda: function(q, qdot, a)),
+                    _largest_relative_difference(function, port.accelerations, states))
+            for label, function in formulations.items()}
 
 
 def _line(kernel: str, step: float, label: str, duration: float, run, wall: float, cpu: float) -> str:
@@ -108,10 +122,11 @@ def main(argv=None) -> int:
     port = DartPort.from_ported(port_thesis_workflow(read_artisynth_model(hannam2008_folder()), None))
     print(f"DART port, 24 muscles, ROS2, {args.duration:g} s simulated, fastest of {args.repeats}")
     compare_kernels(port, ("c", "numpy") if args.kernel == "both" else (args.kernel,), args.duration, args.repeats)
-    fast_us, jacobian_us, worst = evaluation_figures(port)
-    print(f"one evaluation of the reduced dynamics: {fast_us:.1f} us written out for the planar joint, "
-          f"{jacobian_us:.1f} us through DART's world Jacobians (ratio {jacobian_us / fast_us:.2f}); largest "
-          f"relative difference {worst:.1e}")
+    figures = evaluation_figures(port)
+    numpy_us = figures["numpy (written out for the planar joint)"][0]
+    for label, (us, worst) in figures.items():
+        print(f"one evaluation of the reduced dynamics, {label}: {us:.1f} us (numpy / this {numpy_us / us:.2f}), "
+              f"largest relative difference from numpy {worst:.1e}")
     return 0
 
 
