@@ -39,7 +39,8 @@ typedef struct {
     const double *activation_time_constant_s, *deactivation_time_constant_s, *activation_minimum, *excitation;
     /* the host's buffers: written by the kernel (positions, velocities, time, q, qdot) or by the host */
     double *positions, *velocities, *time_s, *coordinates, *speeds;
-    double *changed, *mass, *bias, *external, *contact;
+    int *changed;                            /* positions changed, velocities changed */
+    double *mass, *bias, *external, *contact;  /* mass column-major, as DART's */
     dart_callback dart;
 } jaw_kernel;
 
@@ -173,22 +174,24 @@ static int accelerations(const jaw_kernel *k, const double *q, const double *qdo
     int failed = k->dart();
     if (failed)
         return failed;
-    const double *mass = k->mass, *bias = k->bias;  /* mass row-major */
+    const double *mass = k->mass, *bias = k->bias;
+#define MASS(row, column) mass[(row) + 3 * (column)]
     double lift = curvature_per_mm * k->m_to_mm * travel_dot * travel_dot;
     double applied[3], f[3];
     planar_forces(k, x, xdot, activations, applied);
     for (int j = 0; j < 3; ++j)
-        f[j] = (applied[j] + k->external[j]) - bias[j] - mass[3 * j + 1] * lift;
+        f[j] = (applied[j] + k->external[j]) - bias[j] - MASS(j, 1) * lift;
     double opening = law_force(k->opening_lower, k->opening_upper, k->opening_stiffness, k->opening_damping,
                                theta, theta_dot) + k->contact[0];
     double protrusion = law_force(k->protrusion_lower, k->protrusion_upper, k->protrusion_stiffness,
                                   k->protrusion_damping, travel * k->m_to_mm, travel_dot * k->m_to_mm)
                         + k->contact[1];
     double r0 = -f[2] + opening, r1 = f[0] + slope * f[1] + protrusion;
-    double m00 = mass[8];
-    double m01 = -(mass[6] + slope * mass[7]);
-    double m10 = -(mass[2] + slope * mass[5]);
-    double m11 = mass[0] + slope * (mass[1] + mass[3]) + slope * slope * mass[4];
+    double m00 = MASS(2, 2);
+    double m01 = -(MASS(2, 0) + slope * MASS(2, 1));
+    double m10 = -(MASS(0, 2) + slope * MASS(1, 2));
+    double m11 = MASS(0, 0) + slope * (MASS(0, 1) + MASS(1, 0)) + slope * slope * MASS(1, 1);
+#undef MASS
     double determinant = m00 * m11 - m01 * m10;
     qddot[0] = (m11 * r0 - m01 * r1) / determinant;
     qddot[1] = (m00 * r1 - m10 * r0) / determinant;
@@ -337,7 +340,7 @@ int jaw_ros2_steps(const jaw_kernel *k, ros2_stepper *stepper, double *state, in
 
 /* the reduced dynamics qddot at (q, qdot, activations), for the tests' comparison with DartPort.accelerations */
 int jaw_accelerations(const jaw_kernel *k, const double *q, const double *qdot, const double *activations,
-                      double time_s, double *qddot)
+                      double *qddot, double time_s)
 {
     if (k->muscles > MAX_MUSCLES)
         return -1;

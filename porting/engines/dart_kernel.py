@@ -58,7 +58,9 @@ _KERNEL_FIELDS = (
     ("knots", ctypes.c_int),
     *((name, _DOUBLES) for name in ("activation_time_constant_s", "deactivation_time_constant_s",
                                     "activation_minimum", "excitation", "positions", "velocities", "time_s",
-                                    "coordinates", "speeds", "changed", "mass", "bias", "external", "contact")),
+                                    "coordinates", "speeds")),
+    ("changed", ctypes.POINTER(ctypes.c_int)),
+    *((name, _DOUBLES) for name in ("mass", "bias", "external", "contact")),
     ("dart", _CALLBACK),
 )
 
@@ -110,8 +112,8 @@ def load_kernel() -> ctypes.PyDLL:
     library = ctypes.PyDLL(str(path))
     library.jaw_ros2_steps.argtypes = (ctypes.POINTER(_Kernel), ctypes.POINTER(_Stepper), _DOUBLES, ctypes.c_int,
                                        ctypes.c_double)
-    library.jaw_accelerations.argtypes = (ctypes.POINTER(_Kernel), _DOUBLES, _DOUBLES, _DOUBLES, ctypes.c_double,
-                                          _DOUBLES)
+    library.jaw_accelerations.argtypes = (ctypes.POINTER(_Kernel), _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES,
+                                          ctypes.c_double)
     return library
 
 
@@ -128,14 +130,14 @@ def _vector(values, count: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Buffers:
-    """Arrays shared by the kernel and the callback (the kernel writes the state, DART the rest)."""
+    """Arrays shared by the kernel and the callback (the kernel writes the state, DART the rest);
+    the mass matrix column-major, as DART returns it (a plain copy)."""
 
     positions: np.ndarray
     velocities: np.ndarray
     time_s: np.ndarray
     coordinates: np.ndarray
     speeds: np.ndarray
-    changed: np.ndarray
     mass: np.ndarray
     bias: np.ndarray
     external: np.ndarray
@@ -143,9 +145,9 @@ class _Buffers:
 
     @classmethod
     def new(cls) -> "_Buffers":
-        sizes = {"positions": 3, "velocities": 3, "time_s": 1, "coordinates": 2, "speeds": 2, "changed": 2,
-                 "mass": (3, 3), "bias": 3, "external": 3, "contact": 2}
-        return cls(**{name: np.zeros(size) for name, size in sizes.items()})
+        sizes = {"positions": 3, "velocities": 3, "time_s": 1, "coordinates": 2, "speeds": 2, "mass": (3, 3),
+                 "bias": 3, "external": 3, "contact": 2}
+        return cls(**{name: np.zeros(size, order="F") for name, size in sizes.items()})
 
 
 def _muscle_arrays(tabulated, count: int) -> dict[str, np.ndarray]:
@@ -169,29 +171,41 @@ def _muscle_arrays(tabulated, count: int) -> dict[str, np.ndarray]:
     return arrays
 
 
-def _dart_callback(port, buffers: _Buffers, errors: list, m_to_mm: float):
+def _extra_forces(port, buffers: _Buffers, m_to_mm: float):
+    """The function that writes the external loads' and the bite contact's generalised forces into
+    the buffers (DART's skeleton already set), or None when the port has neither."""
+    loads, tmj = port.external_loads, port.spec.tmj.two_dof
+    if loads is None and tmj.bite_contact is None:
+        return None
+
+    def extra() -> None:
+        if loads is not None:
+            buffers.external[:] = loads.generalized_forces(port.jaw, float(buffers.time_s[0]))
+        if tmj.bite_contact is not None:
+            buffers.contact[:] = tmj.contact_generalized_force_si(float(buffers.coordinates[0]),
+                                                                  float(buffers.coordinates[1]) * m_to_mm)
+
+    return extra
+
+
+def _dart_callback(port, buffers: _Buffers, changed, errors: list, m_to_mm: float):
     """The kernel's call back into DART: set the skeleton at the buffers' state, copy M (when the
     positions changed) and C + g (and the external loads' and bite contact's forces) into the
-    buffers; 0, or 1 on an exception. M(x) depends on the positions only, so reusing it is exact."""
-    skeleton, loads = port.skeleton, port.external_loads
-    tmj = port.spec.tmj.two_dof
-    contact = tmj.bite_contact is not None
-    positions, velocities, changed = buffers.positions, buffers.velocities, buffers.changed
-    mass, bias = buffers.mass, buffers.bias
+    buffers; 0, or 1 on an exception. M(x) depends on the positions only, so reusing it is exact.
+    ``changed`` (two ints the kernel writes) says whether the positions and the velocities changed."""
+    skeleton, extra = port.skeleton, _extra_forces(port, buffers, m_to_mm)
+    positions, velocities, mass, bias = buffers.positions, buffers.velocities, buffers.mass, buffers.bias
 
     def dart() -> int:
         try:
             if changed[0]:
                 skeleton.setPositions(positions)
-                mass[:] = skeleton.getMassMatrix()
+                mass[...] = skeleton.getMassMatrix()
             if changed[1]:
                 skeleton.setVelocities(velocities)
-            bias[:] = skeleton.getCoriolisAndGravityForces()
-            if loads is not None:
-                buffers.external[:] = loads.generalized_forces(port.jaw, float(buffers.time_s[0]))
-            if contact:
-                buffers.contact[:] = tmj.contact_generalized_force_si(float(buffers.coordinates[0]),
-                                                                      float(buffers.coordinates[1]) * m_to_mm)
+            bias[...] = skeleton.getCoriolisAndGravityForces()
+            if extra is not None:
+                extra()
             return 0
         except BaseException as error:  # re-raised by the caller once the kernel returns
             errors.append(error)
@@ -220,11 +234,17 @@ class KernelModel:
         self.arrays |= {"activation_time_constant_s": _vector(rising, count),
                         "deactivation_time_constant_s": _vector(falling, count),
                         "activation_minimum": _vector(minimum, count), "excitation": _vector(excitation, count)}
-        self.callback = _dart_callback(port, self.buffers, self.errors, m_to_mm)
+        self.changed = (ctypes.c_int * 2)()
+        self.evaluated = np.zeros(MECHANICAL + count + 2)  # q, qdot, activations, qddot
+        self.callback = _dart_callback(port, self.buffers, self.changed, self.errors, m_to_mm)
         self.kernel = _Kernel(muscles=count, **self._scalars(port, tmj, m_to_mm),
                               knots=port.muscles.curves.knots if port.muscles is not None else 0,
-                              dart=self.callback, **{name: _pointer(a) for name, a in self.arrays.items()},
+                              dart=self.callback, changed=ctypes.cast(self.changed, ctypes.POINTER(ctypes.c_int)),
+                              **{name: _pointer(a) for name, a in self.arrays.items()},
                               **{name: _pointer(getattr(self.buffers, name)) for name in _Buffers.__annotations__})
+        views = (self.evaluated, self.evaluated[2:], self.evaluated[MECHANICAL:], self.evaluated[-2:])
+        self._evaluate = functools.partial(self.library.jaw_accelerations, ctypes.byref(self.kernel),
+                                           *map(_pointer, views))
 
     @classmethod
     def of(cls, port, excitation, constants, m_to_mm: float) -> "KernelModel":
@@ -254,11 +274,10 @@ class KernelModel:
 
     def accelerations(self, q, qdot, activations, time_s: float = 0.0) -> np.ndarray:
         """qddot of the reduced dynamics, as :meth:`DartPort.accelerations` computes it."""
-        arrays = [np.ascontiguousarray(v, dtype=float) for v in (q, qdot, activations)]
-        qddot = np.zeros(2)
-        self.check(self.library.jaw_accelerations(ctypes.byref(self.kernel), *map(_pointer, arrays),
-                                                  float(time_s), _pointer(qddot)))
-        return qddot
+        state = self.evaluated
+        state[:2], state[2:MECHANICAL], state[MECHANICAL:-2] = q, qdot, activations
+        self.check(self._evaluate(float(time_s)))
+        return state[-2:].copy()
 
     def ros2_stepper(self, step_s: float, gamma: float, settled_rate: float, deltas, refresh_steps: int):
         return KernelStepper(self, step_s, gamma, settled_rate, deltas, refresh_steps)

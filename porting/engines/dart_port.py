@@ -660,7 +660,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
         if key not in steppers:
             steppers[key] = _stepper(method, port, step, excitation, constants, kernel_model)
         state = _advance(steppers[key], state, count, float(start), step)
-        if not np.all(np.isfinite(state)):
+        if not np.isfinite(state).all():
             raise SolverError(f"DART port integration diverged (step {step:g} s)")
         samples.append(_sample(port, state))
         report_progress(float(times[len(samples) - 1]), duration_s)
