@@ -17,8 +17,11 @@ stays DART's. The results equal the numpy path's to round-off.
 
 The library is compiled at first use with the system C compiler (:func:`jawport.compiler.c_compiler`,
 ``$CC`` else ``cc``) into the cache folder :func:`kernel_cache_folder`, named by a hash of the source,
-compiler and flags, so a changed source or compiler builds anew; without a compiler the port uses
-the numpy path (:func:`kernel_available`).
+compiler and flags, so a changed source or compiler builds anew (the folder may be deleted at any
+time; it must be writable: ``$JAWPORT_CACHE_DIR`` chooses another); without a compiler the port
+uses the numpy path (:func:`kernel_available`). The library takes the arrays and the callback in a
+``jaw_kernel`` structure (:class:`_Kernel` mirrors it field by field) and is loaded with
+``ctypes.PyDLL``: it keeps the interpreter lock, so the callbacks need not take it again.
 """
 
 from __future__ import annotations
@@ -269,8 +272,7 @@ class KernelModel:
             return
         if self.errors:
             raise self.errors.pop()
-        if status != 0:
-            raise SolverError(f"the DART port's C kernel failed (status {status})")
+        raise SolverError(f"the DART port's C kernel failed (status {status})")
 
     def accelerations(self, q, qdot, activations, time_s: float = 0.0) -> np.ndarray:
         """qddot of the reduced dynamics, as :meth:`DartPort.accelerations` computes it."""
