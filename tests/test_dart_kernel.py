@@ -137,3 +137,12 @@ def test_a_missing_compiler_is_named(tmp_path, monkeypatch):
     assert not kernel.kernel_available()
     with pytest.raises(SolverError, match="no-such-compiler-jawport"):
         kernel.load_kernel()
+
+
+def test_without_a_compiler_the_port_runs_its_numpy_path(port, tmp_path, monkeypatch):
+    from jawport.porting.engines.dart_port import resolve_kernel, simulate_dart_port
+
+    monkeypatch.setenv("JAWPORT_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", "no-such-compiler-jawport")
+    assert resolve_kernel("auto", "ros2") == "numpy"
+    assert simulate_dart_port(port, {}, 0.01).gape_mm().shape == (3,)
