@@ -11,6 +11,11 @@ solver (fixed sparsity pattern: the union over the map; parts that no parameter 
 set once) and re-solves from the previous solution. The data are exactly those cvxpy's OSQP
 interface would pass (P upper triangle, the equality and inequality rows stacked,
 l = (b, -inf), u = (b, G)).
+
+Per step the parameter vector p can be written in place (:meth:`CompiledOsqp.parameter_view`:
+each parameter's entries as a writable view of one preallocated p) and only the rows of M that
+feed an OSQP argument some parameter changes are multiplied (dense below
+``DENSE_MAP_ENTRIES``, where numpy's product costs less than a sparse one's bookkeeping).
 """
 
 from __future__ import annotations
@@ -21,8 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.errors import SolverError
+from jawport.inverse.osqp_calls import OsqpCalls
 
 AFFINE_TOLERANCE = 1e-9
+DENSE_MAP_ENTRIES = 250_000
 # the parts of cvxpy's OSQP data, in the order they are stacked into one vector
 MATRIX_PARTS = ("P", "A", "F")
 VECTOR_PARTS = ("q", "b", "G")
@@ -138,12 +145,16 @@ class CompiledOsqp:
         matrix_a = sparse.csc_matrix((data[self._a_index], (a_rows, a_columns)), shape=stacked)
         q, lower, upper = self._vectors(data)
         self._varying = self._varying_parts()
+        self.vector = parameter_vector(problem)
+        self._slots = _parameter_slots(problem)
+        self._rows = _VaryingRows(self, lower)
         from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
 
         self._status_map = OSQP.STATUS_MAP
         self.solver = osqp.OSQP()
         self.solver.setup(matrix_p, q, matrix_a, lower, upper, verbose=False, warm_starting=True,
                           **solver_options)
+        self._calls = OsqpCalls(self.solver)
 
     def _nonzeros(self, pattern: np.ndarray, part: str) -> tuple[np.ndarray, np.ndarray]:
         """(rows, columns) of a part's pattern in compressed-column order."""
@@ -176,16 +187,76 @@ class CompiledOsqp:
         b, g = data[slices["b"]], data[slices["G"]]
         return data[slices["q"]], np.concatenate([b, np.full(g.size, -np.inf)]), np.concatenate([b, g])
 
+    def parameter_view(self, parameter) -> np.ndarray:
+        """A writable view of ``parameter``'s entries in the parameter vector, in its shape."""
+        where, shape = self._slots[parameter.id]
+        view = np.reshape(self.vector[where], shape, order="F")
+        if not np.shares_memory(view, self.vector):
+            raise SolverError(f"QP parameter {parameter.name()}: no in-place view of its entries")
+        return view
+
     def solve(self) -> CompiledSolution:
         """Re-solve with the problem's current parameter values, warm started."""
-        data = self.map.base + self.map.matrix @ parameter_vector(self.problem)
-        q, lower, upper = self._vectors(data)
-        arguments = {"Px": data[self._p_index], "Ax": data[self._a_index], "q": q, "l": lower, "u": upper}
+        self.vector[:] = parameter_vector(self.problem)
+        return self.solve_vector()
+
+    def solve_vector(self) -> CompiledSolution:
+        """Re-solve with the parameter vector as written (:meth:`parameter_view`), warm started."""
+        arguments = self._rows.arguments(self.vector)
         start = time.perf_counter()
-        self.solver.update(**{name: value for name, value in arguments.items() if name in self._varying})
-        result = self.solver.solve(raise_error=False)
+        self._calls.update(**arguments)
+        status_value, x = self._calls.solve()
         elapsed = time.perf_counter() - start
-        status = str(self._status_map.get(result.info.status_val, "solver_error"))
-        values = {} if result.x is None or not np.all(np.isfinite(result.x)) else {
-            key: np.array(result.x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
+        status = str(self._status_map.get(status_value, "solver_error"))
+        values = {} if x is None or not np.isfinite(x).all() else {
+            key: np.array(x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
         return CompiledSolution(values, status, elapsed)
+
+
+def _parameter_slots(problem) -> dict:
+    """Parameter id -> (its slice of the parameter vector, its shape), in problem order."""
+    slots, start = {}, 0
+    for parameter in problem.parameters():
+        slots[parameter.id] = (slice(start, start + parameter.size), parameter.shape)
+        start += parameter.size
+    return slots
+
+
+class _VaryingRows:
+    """The rows of the parameter map that feed the OSQP arguments some parameter changes.
+
+    One product of those rows with p gives every changing argument at once: Px, Ax and q as
+    slices of it, u = (b, G) as one slice, l = (b, -inf) copied into a preallocated vector."""
+
+    def __init__(self, compiled: CompiledOsqp, lower: np.ndarray):
+        import scipy.sparse as sparse
+
+        slices, varying = compiled.map.layout.slices, compiled._varying
+        parts = {"Px": compiled._p_index, "Ax": compiled._a_index,
+                 "q": np.arange(slices["q"].start, slices["q"].stop),
+                 "u": np.arange(slices["b"].start, slices["G"].stop)}  # b then G: adjacent in the layout
+        names = [name for name in ("Px", "Ax", "q", "u") if name in varying]
+        index = np.concatenate([parts[name] for name in names]) if names else np.zeros(0, dtype=int)
+        starts = np.concatenate([[0], np.cumsum([parts[name].size for name in names])]).astype(int)
+        self.where = {name: slice(int(starts[k]), int(starts[k + 1])) for k, name in enumerate(names)}
+        self.base = compiled.map.base[index]
+        rows = compiled.map.matrix[index]
+        dense = rows.shape[0] * rows.shape[1] <= DENSE_MAP_ENTRIES
+        self.matrix = rows.toarray() if dense else sparse.csr_array(rows)
+        self.data = np.empty(index.size)
+        self.bound_rows = slices["b"].stop - slices["b"].start
+        self.lower = np.array(lower, dtype=float) if "l" in varying else None
+
+    def arguments(self, vector: np.ndarray) -> dict:
+        """The changing OSQP arguments for parameter vector ``vector``."""
+        data = self.data
+        if isinstance(self.matrix, np.ndarray):
+            np.matmul(self.matrix, vector, out=data)
+            data += self.base
+        else:
+            data[:] = self.base + self.matrix @ vector
+        found = {name: data[where] for name, where in self.where.items()}
+        if self.lower is not None:
+            self.lower[:self.bound_rows] = found["u"][:self.bound_rows]
+            found["l"] = self.lower
+        return found

@@ -8,10 +8,11 @@ The movement and force rows are stacked into one parameter and one sum of square
 The term weights are folded into the parameter values (sqrt(weight) times the rows), so
 changing a weight never recompiles. Force bounds carry slack with a large exact penalty: an
 unreachable bound gives the best activation with a nonzero slack instead of an infeasible
-problem. Each step only assigns ``Parameter.value`` and re-solves with a warm start: with OSQP
-(the default) through the compiled parameter map of :mod:`jawport.inverse.compiled_qp`, one
-persistent solver whose data are updated in place; with Clarabel (an interior-point method, no
-warm start) through cvxpy's ``Problem.solve``.
+problem. Each step only writes the parameters' values and re-solves with a warm start: with OSQP
+(the default) straight into the parameter vector of the compiled parameter map of
+:mod:`jawport.inverse.compiled_qp` (each ``Parameter.value`` is a view of it), one persistent
+solver whose data are updated in place; with Clarabel (an interior-point method, no warm start)
+into each parameter's own array, through cvxpy's ``Problem.solve``.
 """
 
 from __future__ import annotations
@@ -81,6 +82,8 @@ class ActivationQp:
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
         self.previous = self.lower.copy()
         self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
+        self._views = {name: self.compiled.parameter_view(parameter) if self.compiled is not None
+                       else np.zeros(parameter.shape) for name, parameter in self.parameters.items()}
 
     @staticmethod
     def _make_parameters(cp, sizes: QpSizes) -> dict:
@@ -123,14 +126,28 @@ class ActivationQp:
         return self.problem.is_dpp()
 
     def solve(self, values: QpValues) -> QpSolution:
-        named = _parameter_values(values)
-        for name, parameter in self.parameters.items():
-            _assign(parameter, named[name])
+        self._write(values)
         if self.solver == "OSQP":
             return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
         slack = self.slack.value if self.slack.size else np.zeros(0)
         return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
+
+    def _write(self, values: QpValues) -> None:
+        """Each parameter's value written into its array, which becomes its ``Parameter.value``
+        (without cvxpy's per-assignment validation, most of a re-solve's time for small problems:
+        the shapes and finiteness are checked here, the signs by the callers, square roots of
+        non-negative weights)."""
+        parts = _parameter_parts(values)
+        for name, view in self._views.items():
+            _write_rows(view, parts[name], name)
+        storage = self.compiled.vector if self.compiled is not None else None
+        if storage is None or not np.isfinite(storage).all():
+            for name, view in self._views.items():
+                if not np.isfinite(view).all():
+                    raise SolverError(f"QP parameter {name} is not finite (a NaN or infinite target or model value)")
+        for name, parameter in self.parameters.items():
+            _bind(parameter, self._views[name])
 
     def _compile_for_osqp(self):
         """Compile once (parameters at zero) and read the parameter map OSQP is fed through."""
@@ -142,7 +159,7 @@ class ActivationQp:
         return CompiledOsqp(self.problem, variables, self._options())
 
     def _solve_compiled(self) -> QpSolution:
-        found = self.compiled.solve()
+        found = self.compiled.solve_vector()
         slack = found.values.get(self.slack.id, np.zeros(0))
         return self._solution(found.values.get(self.activations.id), slack, found.status, found.solve_time_s)
 
@@ -150,7 +167,8 @@ class ActivationQp:
         """The solution, or the previous activations when the solver returned none."""
         if activations is None:
             return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
-        self.previous = np.clip(np.asarray(activations, dtype=float), self.lower, self.upper)
+        # np.clip's value, without its dispatch overhead on a short vector
+        self.previous = np.minimum(np.maximum(np.asarray(activations, dtype=float), self.lower), self.upper)
         return QpSolution(self.previous.copy(), status, float(np.sum(slack)), solve_time_s)
 
     def _options(self) -> dict:
@@ -163,25 +181,32 @@ class ActivationQp:
         return float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
 
 
-def _assign(parameter, value) -> None:
-    """``parameter.value = value`` without cvxpy's per-assignment validation (most of a re-solve's
-    time for small problems): the shape and finiteness are checked here, the signs by the
-    callers (square roots of non-negative weights)."""
-    value = np.asarray(value, dtype=float)
-    if value.shape != parameter.shape:
-        raise ValueError(f"QP parameter {parameter.name()}: shape {value.shape}, expected {parameter.shape}")
-    if not np.all(np.isfinite(value)):
-        raise SolverError(f"QP parameter {parameter.name()} is not finite (a NaN or infinite target or model value)")
+def _bind(parameter, value: np.ndarray) -> None:
+    """``parameter.value = value`` without cvxpy's validation (checked by the caller)."""
     if hasattr(parameter, "save_value"):
         parameter.save_value(value)
     else:
         parameter.value = value
 
 
-def _parameter_values(values: QpValues) -> dict[str, np.ndarray]:
-    """Parameter values by name; movement and force rows form one stacked least-squares term."""
-    named = {name: getattr(values, name) for name in (
+def _write_rows(view: np.ndarray, parts: tuple, name: str) -> None:
+    """``view`` (rows first) filled with ``parts`` stacked along their first axis."""
+    row = 0
+    for part in parts:
+        part = np.asarray(part, dtype=float)
+        if part.ndim != view.ndim or part.shape[1:] != view.shape[1:] or row + part.shape[0] > view.shape[0]:
+            raise ValueError(f"QP parameter {name}: shape {part.shape} does not fit {view.shape}")
+        view[row:row + part.shape[0]] = part
+        row += part.shape[0]
+    if row != view.shape[0]:
+        raise ValueError(f"QP parameter {name}: {row} rows, expected {view.shape[0]}")
+
+
+def _parameter_parts(values: QpValues) -> dict[str, tuple]:
+    """Each parameter's value by name, as parts to stack: movement and force rows form one
+    least-squares term."""
+    named = {name: (getattr(values, name),) for name in (
         "l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix", "upper_offset")}
-    named["tracking_matrix"] = np.vstack([values.movement_matrix, values.force_matrix])
-    named["tracking_offset"] = np.concatenate([values.movement_offset, values.force_offset])
+    named["tracking_matrix"] = (values.movement_matrix, values.force_matrix)
+    named["tracking_offset"] = (values.movement_offset, values.force_offset)
     return named
