@@ -246,17 +246,19 @@ class _VaryingRows:
         self.data = np.empty(index.size)
         self.bound_rows = slices["b"].stop - slices["b"].start
         self.lower = np.array(lower, dtype=float) if "l" in varying else None
+        self.found = {name: self.data[where] for name, where in self.where.items()}  # views of data
+        if self.lower is not None:
+            self.found["l"] = self.lower
 
     def arguments(self, vector: np.ndarray) -> dict:
-        """The changing OSQP arguments for parameter vector ``vector``."""
+        """The changing OSQP arguments for parameter vector ``vector`` (views of buffers
+        overwritten by the next call)."""
         data = self.data
         if isinstance(self.matrix, np.ndarray):
             np.matmul(self.matrix, vector, out=data)
             data += self.base
         else:
             data[:] = self.base + self.matrix @ vector
-        found = {name: data[where] for name, where in self.where.items()}
         if self.lower is not None:
-            self.lower[:self.bound_rows] = found["u"][:self.bound_rows]
-            found["l"] = self.lower
-        return found
+            self.lower[:self.bound_rows] = self.found["u"][:self.bound_rows]
+        return self.found

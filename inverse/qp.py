@@ -138,9 +138,8 @@ class ActivationQp:
         (without cvxpy's per-assignment validation, most of a re-solve's time for small problems:
         the shapes and finiteness are checked here, the signs by the callers, square roots of
         non-negative weights)."""
-        parts = _parameter_parts(values)
         for name, view in self._views.items():
-            _write_rows(view, parts[name], name)
+            _write_rows(view, _parameter_parts(values, name), name)
         storage = self.compiled.vector if self.compiled is not None else None
         if storage is None or not np.isfinite(storage).all():
             for name, view in self._views.items():
@@ -169,7 +168,7 @@ class ActivationQp:
             return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
         # np.clip's value, without its dispatch overhead on a short vector
         self.previous = np.minimum(np.maximum(np.asarray(activations, dtype=float), self.lower), self.upper)
-        return QpSolution(self.previous.copy(), status, float(np.sum(slack)), solve_time_s)
+        return QpSolution(self.previous.copy(), status, float(np.asarray(slack).sum()), solve_time_s)
 
     def _options(self) -> dict:
         if self.solver == "OSQP":
@@ -196,17 +195,17 @@ def _write_rows(view: np.ndarray, parts: tuple, name: str) -> None:
         part = np.asarray(part, dtype=float)
         if part.ndim != view.ndim or part.shape[1:] != view.shape[1:] or row + part.shape[0] > view.shape[0]:
             raise ValueError(f"QP parameter {name}: shape {part.shape} does not fit {view.shape}")
-        view[row:row + part.shape[0]] = part
-        row += part.shape[0]
+        if part.shape[0]:
+            view[row:row + part.shape[0]] = part
+            row += part.shape[0]
     if row != view.shape[0]:
         raise ValueError(f"QP parameter {name}: {row} rows, expected {view.shape[0]}")
 
 
-def _parameter_parts(values: QpValues) -> dict[str, tuple]:
-    """Each parameter's value by name, as parts to stack: movement and force rows form one
-    least-squares term."""
-    named = {name: (getattr(values, name),) for name in (
-        "l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix", "upper_offset")}
-    named["tracking_matrix"] = (values.movement_matrix, values.force_matrix)
-    named["tracking_offset"] = (values.movement_offset, values.force_offset)
-    return named
+def _parameter_parts(values: QpValues, name: str) -> tuple:
+    """A parameter's value, as parts to stack: movement and force rows form one least-squares term."""
+    if name == "tracking_matrix":
+        return values.movement_matrix, values.force_matrix
+    if name == "tracking_offset":
+        return values.movement_offset, values.force_offset
+    return (getattr(values, name),)

@@ -68,15 +68,21 @@ def affine_step(system: np.ndarray, rhs: np.ndarray, active_columns: np.ndarray,
                 rows: np.ndarray, row_rhs: np.ndarray, step_s: float,
                 extra_impulse: np.ndarray | None = None) -> AffineStep:
     """One LU factorisation (LAPACK gesv) solves for zero activation, each unit activation
-    and an optional extra generalized impulse (friction the QP does not see)."""
+    and an optional extra generalized impulse (friction the QP does not see); without
+    constraint rows the KKT matrix is the system matrix itself."""
+    from scipy.linalg.lapack import dgesv
+
     n, muscles = system.shape[0], active_columns.shape[1]
     right = np.zeros((n + rows.shape[0], 2 + muscles))
     right[:n, 0] = rhs
     right[n:, 0] = row_rhs
-    right[:n, 1:1 + muscles] = step_s * active_columns
+    np.multiply(active_columns, step_s, out=right[:n, 1:1 + muscles])
     if extra_impulse is not None:
         right[:n, -1] = extra_impulse
-    solution = np.linalg.solve(kkt_matrix(system, rows), right)
+    # the routine numpy.linalg.solve calls, without its wrapping (several times gesv's own time here)
+    _, _, solution, info = dgesv(kkt_matrix(system, rows) if rows.shape[0] else system, right)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular step matrix (LAPACK gesv info {info})")
     return AffineStep(solution[:n, 0], solution[:n, 1:1 + muscles], solution[n:, 0],
                       solution[n:, 1:1 + muscles], solution[:n, -1], solution[n:, -1])
 

@@ -74,6 +74,7 @@ class OpenSimPlant:
         self._unit_speeds = [self.opensim.Vector(row) for row in np.eye(self.state.getNU())]
         self._q_buffer = self.opensim.Vector(self.state.getNQ(), 0.0)
         self._u_buffer = self.opensim.Vector(self.state.getNU(), 0.0)
+        self._zero_speeds = self.opensim.Vector(self.state.getNU(), 0.0)  # read-only input of the bias
         self._bodies: dict[str, object] = {}
         for muscle in self.muscles:
             muscle.overrideActuation(self.state, True)
@@ -95,10 +96,20 @@ class OpenSimPlant:
 
     def set_state(self, positions: np.ndarray, velocities: np.ndarray, time_s: float) -> None:
         """Set q and u (mobility order) and t, and realise velocities."""
+        self.set_state_vectors(self._filled(self._q_buffer, positions), self._filled(self._u_buffer, velocities),
+                               time_s)
+
+    def state_vectors(self, positions: np.ndarray, velocities: np.ndarray) -> tuple:
+        """q and u as OpenSim Vectors of their own, for :meth:`set_state_vectors`."""
+        return (self._filled(self.opensim.Vector(self.state.getNQ(), 0.0), positions),
+                self._filled(self.opensim.Vector(self.state.getNU(), 0.0), velocities))
+
+    def set_state_vectors(self, positions, velocities, time_s: float) -> None:
+        """Set q and u from OpenSim Vectors (mobility order) and t, and realise velocities."""
         state = self.state
         state.setTime(float(time_s))
-        state.setQ(self._filled(self._q_buffer, positions))
-        state.setU(self._filled(self._u_buffer, velocities))
+        state.setQ(positions)
+        state.setU(velocities)
         self.model.realizeVelocity(state)
 
     @staticmethod
@@ -122,12 +133,12 @@ class OpenSimPlant:
 
     def bias_forces(self) -> np.ndarray:
         """c(q, u) - f(q, u, t) without the muscles (N or N m per mobility)."""
-        opensim, state, n = self.opensim, self.state, self.state.getNU()
         if self._general_bias:
             return self._general_bias_forces()
-        residual = opensim.Vector()
+        state, zero = self.state, self._zero_speeds
+        residual = self.opensim.Vector()
         self.matter.calcResidualForceIgnoringConstraints(
-            state, opensim.Vector(n, 0.0), self.model.getGravityBodyForces(state), opensim.Vector(n, 0.0), residual)
+            state, zero, self.model.getGravityBodyForces(state), zero, residual)
         return residual.to_numpy().copy()
 
     def _general_bias_forces(self) -> np.ndarray:

@@ -19,6 +19,7 @@ of OpenSim's Static Optimization) and read the multipliers at it.
 
 from __future__ import annotations
 
+import math
 import time
 import warnings
 from dataclasses import dataclass
@@ -104,6 +105,7 @@ class OpenSimRun:
         self.step_s, self.steps = self._time_grid()
         self.force_rows = [self._force_row(f.constraint) for f in scenario.forces]
         self.speed_rows = self._speed_rows()
+        self._frames = self._prescribed_frames()
         self._start()
         self.station_start_m = self.plant.station_position(scenario.station.station) if scenario.station else None
         coordinate_rows = len(self.plant.coordinate_names) if self.trajectory is not None else 0
@@ -113,6 +115,7 @@ class OpenSimRun:
         self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds,
                                tolerance=OSQP_TOLERANCE)
         self._constant_values = self._regularisation_values(sizes.muscles)
+        self._speed_goals = self._prescribed_speed_goals()
         self.frame = 0
 
     def _regularisation_values(self, n: int) -> QpValues:
@@ -120,6 +123,12 @@ class OpenSimRun:
         regularisation, empty = self.scenario.regularisation, np.zeros((0, n))
         return QpValues(empty, np.zeros(0), empty, np.zeros(0), np.full(n, np.sqrt(regularisation.l2)),
                         np.full(n, regularisation.l1), empty, np.zeros(0), empty, np.zeros(0))
+
+    def _prescribed_speed_goals(self) -> np.ndarray | None:
+        """Each frame's end-of-step speed goal u_k + h udot_k of a prescribed run (else None)."""
+        if not self.scenario.prescribed:
+            return None
+        return self.trajectory.speeds + self.step_s * self.trajectory.accelerations
 
     def _speed_rows(self):
         """The coordinates' mobilities: a slice when they are all of them in order, else an index array."""
@@ -172,11 +181,29 @@ class OpenSimRun:
 
     def _set_frame(self, k: int) -> None:
         """The plant at motion frame k (positions and speeds in mobility order)."""
+        if self._frames is not None:
+            self.plant.set_state_vectors(*self._frames[k])
+            return
+        self.plant.set_state(*self._frame_state(k))
+
+    def _frame_state(self, k: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """(q, u, t) at motion frame k: the coordinates' rows from the motion, the others as they are."""
         trajectory, plant = self.trajectory, self.plant
         q, u = plant.positions(), np.zeros(plant.state.getNU())
         q[self.speed_rows] = trajectory.positions[k]
         u[self.speed_rows] = trajectory.speeds[k]
-        plant.set_state(q, u, trajectory.times_s[k])
+        return q, u, float(trajectory.times_s[k])
+
+    def _prescribed_frames(self) -> list | None:
+        """Every frame's state as OpenSim Vectors, made once, when the run is prescribed (only
+        the frames set q then, so the rows of the coordinates outside the motion never change)."""
+        if not self.scenario.prescribed:
+            return None
+        frames = []
+        for k in range(len(self.trajectory.times_s)):
+            q, u, time_s = self._frame_state(k)
+            frames.append((*self.plant.state_vectors(q, u), time_s))
+        return frames
 
     # -- one step ----------------------------------------------------------------------------
     def assemble(self) -> OpenSimStep:
@@ -209,14 +236,16 @@ class OpenSimRun:
         n = len(self.plant.muscles)
         if not parts:
             return (np.zeros((0, n)), np.zeros(0)), station_target
+        if len(parts) == 1:
+            return parts[0], station_target
         return (np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])), station_target
 
     def _coordinate_rows(self, affine: AffineStep):
         goal, trajectory, h, k = self.scenario.coordinates, self.trajectory, self.step_s, self.frame
         rows = self.speed_rows
-        scale = np.sqrt(goal.weight)
+        scale = math.sqrt(goal.weight)
         if self.scenario.prescribed:
-            target = trajectory.speeds[k] + h * trajectory.accelerations[k]
+            target = self._speed_goals[k]
             return scale * affine.velocity_matrix[rows], scale * (affine.velocities0[rows] - target)
         # end-of-step error e_u + K e_q, with q+ = q + h (u + u+) / 2 (the step at constant acceleration)
         gain = goal.position_gain_per_s
