@@ -244,11 +244,13 @@ class _VaryingRows:
         dense = rows.shape[0] * rows.shape[1] <= DENSE_MAP_ENTRIES
         self.matrix = rows.toarray() if dense else sparse.csr_array(rows)
         self.data = np.empty(index.size)
-        self.bound_rows = slices["b"].stop - slices["b"].start
-        self.lower = np.array(lower, dtype=float) if "l" in varying else None
         self.found = {name: self.data[where] for name, where in self.where.items()}  # views of data
-        if self.lower is not None:
+        self.lower = None
+        if "l" in varying:
+            bound_rows = slices["b"].stop - slices["b"].start
+            self.lower = np.array(lower, dtype=float)
             self.found["l"] = self.lower
+            self._lower_b, self._upper_b = self.lower[:bound_rows], self.found["u"][:bound_rows]
 
     def arguments(self, vector: np.ndarray) -> dict:
         """The changing OSQP arguments for parameter vector ``vector`` (views of buffers
@@ -260,5 +262,5 @@ class _VaryingRows:
         else:
             data[:] = self.base + self.matrix @ vector
         if self.lower is not None:
-            self.lower[:self.bound_rows] = self.found["u"][:self.bound_rows]
+            self._lower_b[:] = self._upper_b
         return self.found

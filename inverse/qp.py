@@ -18,13 +18,23 @@ into each parameter's own array, through cvxpy's ``Problem.solve``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
 from jawport.errors import SolverError
 
 BOUND_SLACK_PENALTY = 1e4
+NO_SLACK = np.zeros(0)
+NO_SLACK.flags.writeable = False
 OSQP_TOLERANCE = 1e-9
+# each parameter's value: the QpValues fields stacked along their first axis (movement and force
+# rows form one least-squares term)
+PARAMETER_FIELDS = MappingProxyType({
+    "tracking_matrix": ("movement_matrix", "force_matrix"), "tracking_offset": ("movement_offset", "force_offset"),
+    **{name: (name,) for name in ("l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix",
+                                  "upper_offset")},
+})
 
 
 @dataclass(frozen=True)
@@ -84,6 +94,8 @@ class ActivationQp:
         self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
         self._views = {name: self.compiled.parameter_view(parameter) if self.compiled is not None
                        else np.zeros(parameter.shape) for name, parameter in self.parameters.items()}
+        self._writes = tuple((name, PARAMETER_FIELDS[name], self._views[name], _binder(parameter))
+                             for name, parameter in self.parameters.items())
 
     @staticmethod
     def _make_parameters(cp, sizes: QpSizes) -> dict:
@@ -138,15 +150,15 @@ class ActivationQp:
         (without cvxpy's per-assignment validation, most of a re-solve's time for small problems:
         the shapes and finiteness are checked here, the signs by the callers, square roots of
         non-negative weights)."""
-        for name, view in self._views.items():
-            _write_rows(view, _parameter_parts(values, name), name)
+        for name, fields, view, _ in self._writes:
+            _write_rows(view, [getattr(values, field) for field in fields], name)
         storage = self.compiled.vector if self.compiled is not None else None
         if storage is None or not np.isfinite(storage).all():
             for name, view in self._views.items():
                 if not np.isfinite(view).all():
                     raise SolverError(f"QP parameter {name} is not finite (a NaN or infinite target or model value)")
-        for name, parameter in self.parameters.items():
-            _bind(parameter, self._views[name])
+        for _, _, view, bind in self._writes:
+            bind(view)
 
     def _compile_for_osqp(self):
         """Compile once (parameters at zero) and read the parameter map OSQP is fed through."""
@@ -159,7 +171,7 @@ class ActivationQp:
 
     def _solve_compiled(self) -> QpSolution:
         found = self.compiled.solve_vector()
-        slack = found.values.get(self.slack.id, np.zeros(0))
+        slack = found.values.get(self.slack.id, NO_SLACK)
         return self._solution(found.values.get(self.activations.id), slack, found.status, found.solve_time_s)
 
     def _solution(self, activations, slack, status: str, solve_time_s: float) -> QpSolution:
@@ -167,8 +179,10 @@ class ActivationQp:
         if activations is None:
             return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
         # np.clip's value, without its dispatch overhead on a short vector
-        self.previous = np.minimum(np.maximum(np.asarray(activations, dtype=float), self.lower), self.upper)
-        return QpSolution(self.previous.copy(), status, float(np.asarray(slack).sum()), solve_time_s)
+        clipped = np.maximum(activations, self.lower)
+        self.previous = np.minimum(clipped, self.upper, out=clipped)
+        slack = np.asarray(slack)
+        return QpSolution(self.previous.copy(), status, float(slack.sum()) if slack.size else 0.0, solve_time_s)
 
     def _options(self) -> dict:
         if self.solver == "OSQP":
@@ -180,12 +194,14 @@ class ActivationQp:
         return float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
 
 
-def _bind(parameter, value: np.ndarray) -> None:
-    """``parameter.value = value`` without cvxpy's validation (checked by the caller)."""
+def _binder(parameter):
+    """A function doing ``parameter.value = value`` without cvxpy's validation (the caller checks)."""
     if hasattr(parameter, "save_value"):
-        parameter.save_value(value)
-    else:
+        return parameter.save_value
+
+    def assign(value):
         parameter.value = value
+    return assign
 
 
 def _write_rows(view: np.ndarray, parts: tuple, name: str) -> None:
@@ -202,10 +218,3 @@ def _write_rows(view: np.ndarray, parts: tuple, name: str) -> None:
         raise ValueError(f"QP parameter {name}: {row} rows, expected {view.shape[0]}")
 
 
-def _parameter_parts(values: QpValues, name: str) -> tuple:
-    """A parameter's value, as parts to stack: movement and force rows form one least-squares term."""
-    if name == "tracking_matrix":
-        return values.movement_matrix, values.force_matrix
-    if name == "tracking_offset":
-        return values.movement_offset, values.force_offset
-    return (getattr(values, name),)

@@ -75,7 +75,8 @@ def affine_step(system: np.ndarray, rhs: np.ndarray, active_columns: np.ndarray,
     n, muscles = system.shape[0], active_columns.shape[1]
     right = np.zeros((n + rows.shape[0], 2 + muscles))
     right[:n, 0] = rhs
-    right[n:, 0] = row_rhs
+    if rows.shape[0]:
+        right[n:, 0] = row_rhs
     np.multiply(active_columns, step_s, out=right[:n, 1:1 + muscles])
     if extra_impulse is not None:
         right[:n, -1] = extra_impulse

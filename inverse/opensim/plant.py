@@ -75,6 +75,9 @@ class OpenSimPlant:
         self._q_buffer = self.opensim.Vector(self.state.getNQ(), 0.0)
         self._u_buffer = self.opensim.Vector(self.state.getNU(), 0.0)
         self._zero_speeds = self.opensim.Vector(self.state.getNU(), 0.0)  # read-only input of the bias
+        self._mass_buffer = self.opensim.Matrix()  # calcM's output, copied out by to_numpy
+        self._residual_buffer = self.opensim.Vector()
+        self._no_rows = _read_only(np.zeros((0, self.state.getNU())))
         self._bodies: dict[str, object] = {}
         for muscle in self.muscles:
             muscle.overrideActuation(self.state, True)
@@ -89,10 +92,10 @@ class OpenSimPlant:
         return float(self.state.getTime())
 
     def positions(self) -> np.ndarray:
-        return self.state.getQ().to_numpy().copy()
+        return self.state.getQ().to_numpy()  # to_numpy copies
 
     def velocities(self) -> np.ndarray:
-        return self.state.getU().to_numpy().copy()
+        return self.state.getU().to_numpy()
 
     def set_state(self, positions: np.ndarray, velocities: np.ndarray, time_s: float) -> None:
         """Set q and u (mobility order) and t, and realise velocities."""
@@ -127,19 +130,17 @@ class OpenSimPlant:
 
     # -- dynamics ----------------------------------------------------------------------------
     def mass_matrix(self) -> np.ndarray:
-        matrix = self.opensim.Matrix()
-        self.matter.calcM(self.state, matrix)
-        return matrix.to_numpy()
+        self.matter.calcM(self.state, self._mass_buffer)
+        return self._mass_buffer.to_numpy()
 
     def bias_forces(self) -> np.ndarray:
         """c(q, u) - f(q, u, t) without the muscles (N or N m per mobility)."""
         if self._general_bias:
             return self._general_bias_forces()
-        state, zero = self.state, self._zero_speeds
-        residual = self.opensim.Vector()
+        state, zero, residual = self.state, self._zero_speeds, self._residual_buffer
         self.matter.calcResidualForceIgnoringConstraints(
             state, zero, self.model.getGravityBodyForces(state), zero, residual)
-        return residual.to_numpy().copy()
+        return residual.to_numpy()
 
     def _general_bias_forces(self) -> np.ndarray:
         opensim, state, n = self.opensim, self.state, self.state.getNU()
@@ -166,22 +167,24 @@ class OpenSimPlant:
 
         The speeds are restored after; without ``realise_after`` the state is left realised to
         positions only (velocity-level queries then raise until the next realisation)."""
-        state, model = self.state, self.model
+        state, model, muscles = self.state, self.model, self.muscles
         saved = self.opensim.Vector(state.getU())
-        arms = np.empty((len(self._unit_speeds), len(self.muscles)))
-        for i, unit in enumerate(self._unit_speeds):
+        arms = []
+        for unit in self._unit_speeds:
             state.setU(unit)
             model.realizeVelocity(state)
-            arms[i] = [-m.getLengtheningSpeed(state) for m in self.muscles]
+            arms.append([-m.getLengtheningSpeed(state) for m in muscles])
         state.setU(saved)
         if realise_after:
             model.realizeVelocity(state)
-        return arms
+        return np.array(arms, dtype=float).reshape(len(self._unit_speeds), len(muscles))
 
     def muscle_columns(self, realise_after: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(B = R diag(F), F): generalized force of each muscle at full activation, and F."""
         forces = self.muscle_forces_at_full_activation()
-        return self.moment_arms(realise_after) * forces[None, :], forces
+        columns = self.moment_arms(realise_after)
+        columns *= forces  # each column j times F_j
+        return columns, forces
 
     def activation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Each muscle's min and max control (the bounds OpenSim's SO gives its activations)."""
@@ -192,14 +195,14 @@ class OpenSimPlant:
     def constraint_matrix(self) -> np.ndarray:
         """G (rows x mobilities) of the enforced holonomic constraints."""
         if self.state.getNMultipliers() == 0:
-            return np.zeros((0, self.state.getNU()))
+            return self._no_rows
         matrix = self.opensim.Matrix()
         self.matter.calcG(self.state, matrix)
         return matrix.to_numpy()
 
     def constraint_errors(self) -> np.ndarray:
         rows = self.state.getNMultipliers()
-        return self.state.getQErr().to_numpy()[:rows].copy() if rows else np.zeros(0)
+        return self.state.getQErr().to_numpy()[:rows].copy() if rows else NOTHING
 
     def multipliers(self) -> np.ndarray:
         """Simbody's multipliers at the current state and tensions (realises accelerations)."""
@@ -245,6 +248,15 @@ class OpenSimPlant:
         except RuntimeError as error:
             raise SolverError(f"OpenSim's integrator stopped at t={self.time_s:.4f} s: {first_line(error)}") from None
         self.model.realizeVelocity(self.state)
+
+
+NOTHING = np.zeros(0)
+NOTHING.flags.writeable = False
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
 
 
 def _muscles(model) -> list:

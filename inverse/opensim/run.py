@@ -35,7 +35,7 @@ from jawport.inverse.opensim.motion import (
     coordinate_trajectory,
     read_motion,
 )
-from jawport.inverse.opensim.plant import OpenSimPlant
+from jawport.inverse.opensim.plant import NOTHING, OpenSimPlant
 from jawport.inverse.opensim.scenario import OpenSimScenario
 from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.step import AffineStep, affine_step
@@ -44,6 +44,8 @@ from jawport.inverse.step import AffineStep, affine_step
 # (the jaw's) to rounding, with a third of the iterations.
 OSQP_TOLERANCE = 1e-7
 FORCE_MISS_N = 1.0
+NO_STATION = np.full(3, np.nan)  # (read-only, shared by the steps without a station goal)
+NO_STATION.flags.writeable = False
 FORCE_MISS_FRACTION = 0.05
 
 
@@ -229,7 +231,7 @@ class OpenSimRun:
         parts = []
         if self.trajectory is not None:
             parts.append(self._coordinate_rows(affine))
-        station_target = np.full(3, np.nan)
+        station_target = NO_STATION
         if self.scenario.station is not None:
             matrix, offset, station_target = self._station_rows(affine)
             parts.append((matrix, offset))
@@ -292,7 +294,8 @@ class OpenSimRun:
         """sqrt(w) (lambda(a) - goal) with lambda = -(l0 + Hl a) / h (OpenSim's multiplier)."""
         h, n = self.step_s, len(self.plant.muscles)
         if not self.force_rows:
-            return np.zeros((0, n)), np.zeros(0)
+            constant = self._constant_values  # (its empty lower-bound rows: no force rows either)
+            return constant.lower_matrix, constant.lower_offset
         goals = self.force_goals(self.goal_time_s())
         scale = np.sqrt([f.weight for f in self.scenario.forces])
         matrix = -affine.impulse_matrix[self.force_rows] / h
@@ -317,7 +320,7 @@ class OpenSimRun:
         """Apply the activations over the step (forward) or at the frame (prescribed); multipliers."""
         tensions = activations * step.forces_at_full_activation_n
         if self.scenario.prescribed:
-            forces = np.zeros(0)
+            forces = NOTHING
             if self.plant.constraints:
                 self.plant.set_tensions(tensions)
                 forces = self.plant.multipliers()
@@ -371,7 +374,7 @@ def _one_step(run: OpenSimRun) -> dict:
             "coordinates": _coordinates(run, prescribed, run.frame - 1),
             "targets": _coordinate_targets(run, record_time, run.frame - 1),
             "station": (run.plant.station_position(run.scenario.station.station)
-                        if run.scenario.station and not prescribed else np.full(3, np.nan)),
+                        if run.scenario.station and not prescribed else NO_STATION),
             "station_target": step.station_target_m, "goals": run.force_goals(goal_time_s),
             "loads": [load.magnitude_n(record_time) for load in run.scenario.model.loads],
             "status": solution.status, "assembly": assembled - began, "solve": solved - assembled,
