@@ -151,7 +151,7 @@ class ActivationQp:
         the shapes and finiteness are checked here, the signs by the callers, square roots of
         non-negative weights)."""
         for name, fields, view, _ in self._writes:
-            _write_rows(view, [getattr(values, field) for field in fields], name)
+            _write_rows(view, values, fields, name)
         storage = self.compiled.vector if self.compiled is not None else None
         if storage is None or not np.isfinite(storage).all():
             for name, view in self._views.items():
@@ -204,11 +204,11 @@ def _binder(parameter):
     return assign
 
 
-def _write_rows(view: np.ndarray, parts: tuple, name: str) -> None:
-    """``view`` (rows first) filled with ``parts`` stacked along their first axis."""
+def _write_rows(view: np.ndarray, values: QpValues, fields: tuple, name: str) -> None:
+    """``view`` (rows first) filled with the ``fields`` of ``values`` stacked along their first axis."""
     row = 0
-    for part in parts:
-        part = np.asarray(part, dtype=float)
+    for field in fields:
+        part = np.asarray(getattr(values, field), dtype=float)
         if part.ndim != view.ndim or part.shape[1:] != view.shape[1:] or row + part.shape[0] > view.shape[0]:
             raise ValueError(f"QP parameter {name}: shape {part.shape} does not fit {view.shape}")
         if part.shape[0]:

@@ -80,7 +80,8 @@ def affine_step(system: np.ndarray, rhs: np.ndarray, active_columns: np.ndarray,
     np.multiply(active_columns, step_s, out=right[:n, 1:1 + muscles])
     if extra_impulse is not None:
         right[:n, -1] = extra_impulse
-    # the routine numpy.linalg.solve calls, without its wrapping (several times gesv's own time here)
+    # LAPACK's gesv as numpy.linalg.solve calls it, without that function's wrapping (several
+    # times gesv's own time on these small systems); the two builds agree to rounding
     _, _, solution, info = dgesv(kkt_matrix(system, rows) if rows.shape[0] else system, right)
     if info != 0:
         raise np.linalg.LinAlgError(f"singular step matrix (LAPACK gesv info {info})")

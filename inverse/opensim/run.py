@@ -211,14 +211,15 @@ class OpenSimRun:
     def assemble(self) -> OpenSimStep:
         plant, h, s = self.plant, self.step_s, self.scenario
         plant.model.realizeVelocity(plant.state)  # (a no-op unless an earlier assembly left it at positions)
-        mass = plant.mass_matrix()
-        speeds = plant.velocities()
-        rhs = mass @ speeds - h * plant.bias_forces()
+        mass, speeds, bias = plant.mass_matrix(), plant.velocities(), plant.bias_forces()
         # last of the velocity-level reads: the state is left realised to positions (the next
         # frame, or the plant's step, realises it again)
         columns, full = plant.muscle_columns(realise_after=False)
         rows = plant.constraint_matrix()
-        affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
+        # the arithmetic after every read from OpenSim (one run of small numpy operations)
+        rhs = mass @ speeds - h * bias
+        row_rhs = -s.constraint_stabilisation * plant.constraint_errors() / h if rows.shape[0] else NOTHING
+        affine = affine_step(mass, rhs, columns, rows, row_rhs, h)
         movement, station_target = self._movement_rows(affine)
         force_matrix, force_offset = self._force_rows(affine)
         constant = self._constant_values
@@ -307,6 +308,8 @@ class OpenSimRun:
         return self.plant.time_s + (0.0 if self.scenario.prescribed else self.step_s)
 
     def force_goals(self, time_s: float) -> np.ndarray:
+        if not self.scenario.forces:
+            return NOTHING
         goals = []
         for target in self.scenario.forces:
             value = np.asarray(target.force_n(time_s), dtype=float)
