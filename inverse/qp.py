@@ -206,6 +206,12 @@ def _binder(parameter):
 
 def _write_rows(view: np.ndarray, values: QpValues, fields: tuple, name: str) -> None:
     """``view`` (rows first) filled with the ``fields`` of ``values`` stacked along their first axis."""
+    if len(fields) == 1:
+        part = np.asarray(getattr(values, fields[0]), dtype=float)
+        if part.shape != view.shape:
+            raise ValueError(f"QP parameter {name}: shape {part.shape}, expected {view.shape}")
+        view[...] = part
+        return
     row = 0
     for field in fields:
         part = np.asarray(getattr(values, field), dtype=float)

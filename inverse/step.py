@@ -73,7 +73,7 @@ def affine_step(system: np.ndarray, rhs: np.ndarray, active_columns: np.ndarray,
     from scipy.linalg.lapack import dgesv
 
     n, muscles = system.shape[0], active_columns.shape[1]
-    right = np.zeros((n + rows.shape[0], 2 + muscles))
+    right = np.zeros((n + rows.shape[0], 2 + muscles), order="F")  # LAPACK's layout: gesv overwrites it
     right[:n, 0] = rhs
     if rows.shape[0]:
         right[n:, 0] = row_rhs
@@ -82,7 +82,7 @@ def affine_step(system: np.ndarray, rhs: np.ndarray, active_columns: np.ndarray,
         right[:n, -1] = extra_impulse
     # LAPACK's gesv as numpy.linalg.solve calls it, without that function's wrapping (several
     # times gesv's own time on these small systems); the two builds agree to rounding
-    _, _, solution, info = dgesv(kkt_matrix(system, rows) if rows.shape[0] else system, right)
+    _, _, solution, info = dgesv(kkt_matrix(system, rows) if rows.shape[0] else system, right, overwrite_b=True)
     if info != 0:
         raise np.linalg.LinAlgError(f"singular step matrix (LAPACK gesv info {info})")
     return AffineStep(solution[:n, 0], solution[:n, 1:1 + muscles], solution[n:, 0],

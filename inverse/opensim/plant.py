@@ -78,6 +78,9 @@ class OpenSimPlant:
         self._mass_buffer = self.opensim.Matrix()  # calcM's output, copied out by to_numpy
         self._residual_buffer = self.opensim.Vector()
         self._no_rows = _read_only(np.zeros((0, self.state.getNU())))
+        # each muscle's per-frame reads, bound once
+        self._active_forces = tuple(m.calcInextensibleTendonActiveFiberForce for m in self.muscles)
+        self._lengthening_speeds = tuple(m.getLengtheningSpeed for m in self.muscles)
         self._bodies: dict[str, object] = {}
         for muscle in self.muscles:
             muscle.overrideActuation(self.state, True)
@@ -160,24 +163,25 @@ class OpenSimPlant:
 
     def muscle_forces_at_full_activation(self) -> np.ndarray:
         """F_i (N): rigid-tendon active fibre force along the tendon at activation 1."""
-        return np.array([m.calcInextensibleTendonActiveFiberForce(self.state, 1.0) for m in self.muscles])
+        state = self.state
+        return np.array([force(state, 1.0) for force in self._active_forces])
 
     def moment_arms(self, realise_after: bool = True) -> np.ndarray:
         """R (mobilities x muscles, m): minus each muscle's lengthening speed per unit speed.
 
         The speeds are restored after; without ``realise_after`` the state is left realised to
         positions only (velocity-level queries then raise until the next realisation)."""
-        state, model, muscles = self.state, self.model, self.muscles
+        state, realize, speeds = self.state, self.model.realizeVelocity, self._lengthening_speeds
         saved = self.opensim.Vector(state.getU())
         arms = []
         for unit in self._unit_speeds:
             state.setU(unit)
-            model.realizeVelocity(state)
-            arms.append([-m.getLengtheningSpeed(state) for m in muscles])
+            realize(state)
+            arms.append([-speed(state) for speed in speeds])
         state.setU(saved)
         if realise_after:
-            model.realizeVelocity(state)
-        return np.array(arms, dtype=float).reshape(len(self._unit_speeds), len(muscles))
+            realize(state)
+        return np.array(arms, dtype=float).reshape(len(self._unit_speeds), len(speeds))
 
     def muscle_columns(self, realise_after: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(B = R diag(F), F): generalized force of each muscle at full activation, and F."""

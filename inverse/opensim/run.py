@@ -321,17 +321,16 @@ class OpenSimRun:
 
     def advance(self, step: OpenSimStep, activations: np.ndarray) -> np.ndarray:
         """Apply the activations over the step (forward) or at the frame (prescribed); multipliers."""
-        tensions = activations * step.forces_at_full_activation_n
         if self.scenario.prescribed:
             forces = NOTHING
             if self.plant.constraints:
-                self.plant.set_tensions(tensions)
+                self.plant.set_tensions(activations * step.forces_at_full_activation_n)
                 forces = self.plant.multipliers()
             self.frame += 1
             if self.frame < self.steps:
                 self._set_frame(self.frame)
             return forces
-        self.plant.advance(tensions, self.plant.time_s + self.step_s)
+        self.plant.advance(activations * step.forces_at_full_activation_n, self.plant.time_s + self.step_s)
         self.frame += 1
         return self.plant.multipliers()
 
