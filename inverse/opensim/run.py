@@ -44,9 +44,9 @@ from jawport.inverse.step import AffineStep, affine_step
 # (the jaw's) to rounding, with a third of the iterations.
 OSQP_TOLERANCE = 1e-7
 FORCE_MISS_N = 1.0
+FORCE_MISS_FRACTION = 0.05
 NO_STATION = np.full(3, np.nan)  # (read-only, shared by the steps without a station goal)
 NO_STATION.flags.writeable = False
-FORCE_MISS_FRACTION = 0.05
 
 
 @dataclass(frozen=True)
@@ -117,6 +117,8 @@ class OpenSimRun:
         self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds,
                                tolerance=OSQP_TOLERANCE)
         self._constant_values = self._regularisation_values(sizes.muscles)
+        self._no_force_rows = (np.zeros((0, sizes.muscles)), NOTHING)
+        self._no_force_rows[0].flags.writeable = False
         self._speed_goals = self._prescribed_speed_goals()
         self.frame = 0
 
@@ -295,8 +297,7 @@ class OpenSimRun:
         """sqrt(w) (lambda(a) - goal) with lambda = -(l0 + Hl a) / h (OpenSim's multiplier)."""
         h, n = self.step_s, len(self.plant.muscles)
         if not self.force_rows:
-            constant = self._constant_values  # (its empty lower-bound rows: no force rows either)
-            return constant.lower_matrix, constant.lower_offset
+            return self._no_force_rows
         goals = self.force_goals(self.goal_time_s())
         scale = np.sqrt([f.weight for f in self.scenario.forces])
         matrix = -affine.impulse_matrix[self.force_rows] / h
