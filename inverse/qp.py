@@ -8,22 +8,33 @@ The movement and force rows are stacked into one parameter and one sum of square
 The term weights are folded into the parameter values (sqrt(weight) times the rows), so
 changing a weight never recompiles. Force bounds carry slack with a large exact penalty: an
 unreachable bound gives the best activation with a nonzero slack instead of an infeasible
-problem. Each step only assigns ``Parameter.value`` and re-solves with a warm start: with OSQP
-(the default) through the compiled parameter map of :mod:`jawport.inverse.compiled_qp`, one
-persistent solver whose data are updated in place; with Clarabel (an interior-point method, no
-warm start) through cvxpy's ``Problem.solve``.
+problem. Each step only writes the parameters' values and re-solves with a warm start: with OSQP
+(the default) straight into the parameter vector of the compiled parameter map of
+:mod:`jawport.inverse.compiled_qp` (each ``Parameter.value`` is a view of it), one persistent
+solver whose data are updated in place; with Clarabel (an interior-point method, no warm start)
+into each parameter's own array, through cvxpy's ``Problem.solve``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
 from jawport.errors import SolverError
 
 BOUND_SLACK_PENALTY = 1e4
+NO_SLACK = np.zeros(0)
+NO_SLACK.flags.writeable = False
 OSQP_TOLERANCE = 1e-9
+# each parameter's value: the QpValues fields stacked along their first axis (movement and force
+# rows form one least-squares term)
+PARAMETER_FIELDS = MappingProxyType({
+    "tracking_matrix": ("movement_matrix", "force_matrix"), "tracking_offset": ("movement_offset", "force_offset"),
+    **{name: (name,) for name in ("l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix",
+                                  "upper_offset")},
+})
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,10 @@ class ActivationQp:
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
         self.previous = self.lower.copy()
         self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
+        self._views = {name: self.compiled.parameter_view(parameter) if self.compiled is not None
+                       else np.zeros(parameter.shape) for name, parameter in self.parameters.items()}
+        self._writes = tuple((name, PARAMETER_FIELDS[name], self._views[name], _binder(parameter))
+                             for name, parameter in self.parameters.items())
 
     @staticmethod
     def _make_parameters(cp, sizes: QpSizes) -> dict:
@@ -123,14 +138,27 @@ class ActivationQp:
         return self.problem.is_dpp()
 
     def solve(self, values: QpValues) -> QpSolution:
-        named = _parameter_values(values)
-        for name, parameter in self.parameters.items():
-            _assign(parameter, named[name])
+        self._write(values)
         if self.solver == "OSQP":
             return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
         slack = self.slack.value if self.slack.size else np.zeros(0)
         return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
+
+    def _write(self, values: QpValues) -> None:
+        """Each parameter's value written into its array, which becomes its ``Parameter.value``
+        (without cvxpy's per-assignment validation, most of a re-solve's time for small problems:
+        the shapes and finiteness are checked here, the signs by the callers, square roots of
+        non-negative weights)."""
+        for name, fields, view, _ in self._writes:
+            _write_rows(view, values, fields, name)
+        storage = self.compiled.vector if self.compiled is not None else None
+        if storage is None or not np.isfinite(storage).all():
+            for name, view in self._views.items():
+                if not np.isfinite(view).all():
+                    raise SolverError(f"QP parameter {name} is not finite (a NaN or infinite target or model value)")
+        for _, _, view, bind in self._writes:
+            bind(view)
 
     def _compile_for_osqp(self):
         """Compile once (parameters at zero) and read the parameter map OSQP is fed through."""
@@ -142,16 +170,19 @@ class ActivationQp:
         return CompiledOsqp(self.problem, variables, self._options())
 
     def _solve_compiled(self) -> QpSolution:
-        found = self.compiled.solve()
-        slack = found.values.get(self.slack.id, np.zeros(0))
+        found = self.compiled.solve_vector()
+        slack = found.values.get(self.slack.id, NO_SLACK)
         return self._solution(found.values.get(self.activations.id), slack, found.status, found.solve_time_s)
 
     def _solution(self, activations, slack, status: str, solve_time_s: float) -> QpSolution:
         """The solution, or the previous activations when the solver returned none."""
         if activations is None:
             return QpSolution(self.previous.copy(), status, float("nan"), solve_time_s)
-        self.previous = np.clip(np.asarray(activations, dtype=float), self.lower, self.upper)
-        return QpSolution(self.previous.copy(), status, float(np.sum(slack)), solve_time_s)
+        # np.clip's value, without its dispatch overhead on a short vector
+        clipped = np.maximum(activations, self.lower)
+        self.previous = np.minimum(clipped, self.upper, out=clipped)
+        slack = np.asarray(slack)
+        return QpSolution(self.previous.copy(), status, float(slack.sum()) if slack.size else 0.0, solve_time_s)
 
     def _options(self) -> dict:
         if self.solver == "OSQP":
@@ -163,25 +194,33 @@ class ActivationQp:
         return float(stats.solve_time) if stats is not None and stats.solve_time is not None else float("nan")
 
 
-def _assign(parameter, value) -> None:
-    """``parameter.value = value`` without cvxpy's per-assignment validation (most of a re-solve's
-    time for small problems): the shape and finiteness are checked here, the signs by the
-    callers (square roots of non-negative weights)."""
-    value = np.asarray(value, dtype=float)
-    if value.shape != parameter.shape:
-        raise ValueError(f"QP parameter {parameter.name()}: shape {value.shape}, expected {parameter.shape}")
-    if not np.all(np.isfinite(value)):
-        raise SolverError(f"QP parameter {parameter.name()} is not finite (a NaN or infinite target or model value)")
+def _binder(parameter):
+    """A function doing ``parameter.value = value`` without cvxpy's validation (the caller checks)."""
     if hasattr(parameter, "save_value"):
-        parameter.save_value(value)
-    else:
+        return parameter.save_value
+
+    def assign(value):
         parameter.value = value
+    return assign
 
 
-def _parameter_values(values: QpValues) -> dict[str, np.ndarray]:
-    """Parameter values by name; movement and force rows form one stacked least-squares term."""
-    named = {name: getattr(values, name) for name in (
-        "l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix", "upper_offset")}
-    named["tracking_matrix"] = np.vstack([values.movement_matrix, values.force_matrix])
-    named["tracking_offset"] = np.concatenate([values.movement_offset, values.force_offset])
-    return named
+def _write_rows(view: np.ndarray, values: QpValues, fields: tuple, name: str) -> None:
+    """``view`` (rows first) filled with the ``fields`` of ``values`` stacked along their first axis."""
+    if len(fields) == 1:
+        part = np.asarray(getattr(values, fields[0]), dtype=float)
+        if part.shape != view.shape:
+            raise ValueError(f"QP parameter {name}: shape {part.shape}, expected {view.shape}")
+        view[...] = part
+        return
+    row = 0
+    for field in fields:
+        part = np.asarray(getattr(values, field), dtype=float)
+        if part.ndim != view.ndim or part.shape[1:] != view.shape[1:] or row + part.shape[0] > view.shape[0]:
+            raise ValueError(f"QP parameter {name}: shape {part.shape} does not fit {view.shape}")
+        if part.shape[0]:
+            view[row:row + part.shape[0]] = part
+            row += part.shape[0]
+    if row != view.shape[0]:
+        raise ValueError(f"QP parameter {name}: {row} rows, expected {view.shape[0]}")
+
+

@@ -74,6 +74,13 @@ class OpenSimPlant:
         self._unit_speeds = [self.opensim.Vector(row) for row in np.eye(self.state.getNU())]
         self._q_buffer = self.opensim.Vector(self.state.getNQ(), 0.0)
         self._u_buffer = self.opensim.Vector(self.state.getNU(), 0.0)
+        self._zero_speeds = self.opensim.Vector(self.state.getNU(), 0.0)  # read-only input of the bias
+        self._mass_buffer = self.opensim.Matrix()  # calcM's output, copied out by to_numpy
+        self._residual_buffer = self.opensim.Vector()
+        self._no_rows = _read_only(np.zeros((0, self.state.getNU())))
+        # each muscle's per-frame reads, bound once
+        self._active_forces = tuple(m.calcInextensibleTendonActiveFiberForce for m in self.muscles)
+        self._lengthening_speeds = tuple(m.getLengtheningSpeed for m in self.muscles)
         self._bodies: dict[str, object] = {}
         for muscle in self.muscles:
             muscle.overrideActuation(self.state, True)
@@ -88,17 +95,27 @@ class OpenSimPlant:
         return float(self.state.getTime())
 
     def positions(self) -> np.ndarray:
-        return self.state.getQ().to_numpy().copy()
+        return self.state.getQ().to_numpy()  # to_numpy copies
 
     def velocities(self) -> np.ndarray:
-        return self.state.getU().to_numpy().copy()
+        return self.state.getU().to_numpy()
 
     def set_state(self, positions: np.ndarray, velocities: np.ndarray, time_s: float) -> None:
         """Set q and u (mobility order) and t, and realise velocities."""
+        self.set_state_vectors(self._filled(self._q_buffer, positions), self._filled(self._u_buffer, velocities),
+                               time_s)
+
+    def state_vectors(self, positions: np.ndarray, velocities: np.ndarray) -> tuple:
+        """q and u as OpenSim Vectors of their own, for :meth:`set_state_vectors`."""
+        return (self._filled(self.opensim.Vector(self.state.getNQ(), 0.0), positions),
+                self._filled(self.opensim.Vector(self.state.getNU(), 0.0), velocities))
+
+    def set_state_vectors(self, positions, velocities, time_s: float) -> None:
+        """Set q and u from OpenSim Vectors (mobility order) and t, and realise velocities."""
         state = self.state
         state.setTime(float(time_s))
-        state.setQ(self._filled(self._q_buffer, positions))
-        state.setU(self._filled(self._u_buffer, velocities))
+        state.setQ(positions)
+        state.setU(velocities)
         self.model.realizeVelocity(state)
 
     @staticmethod
@@ -116,19 +133,17 @@ class OpenSimPlant:
 
     # -- dynamics ----------------------------------------------------------------------------
     def mass_matrix(self) -> np.ndarray:
-        matrix = self.opensim.Matrix()
-        self.matter.calcM(self.state, matrix)
-        return matrix.to_numpy()
+        self.matter.calcM(self.state, self._mass_buffer)
+        return self._mass_buffer.to_numpy()
 
     def bias_forces(self) -> np.ndarray:
         """c(q, u) - f(q, u, t) without the muscles (N or N m per mobility)."""
-        opensim, state, n = self.opensim, self.state, self.state.getNU()
         if self._general_bias:
             return self._general_bias_forces()
-        residual = opensim.Vector()
+        state, zero, residual = self.state, self._zero_speeds, self._residual_buffer
         self.matter.calcResidualForceIgnoringConstraints(
-            state, opensim.Vector(n, 0.0), self.model.getGravityBodyForces(state), opensim.Vector(n, 0.0), residual)
-        return residual.to_numpy().copy()
+            state, zero, self.model.getGravityBodyForces(state), zero, residual)
+        return residual.to_numpy()
 
     def _general_bias_forces(self) -> np.ndarray:
         opensim, state, n = self.opensim, self.state, self.state.getNU()
@@ -148,29 +163,32 @@ class OpenSimPlant:
 
     def muscle_forces_at_full_activation(self) -> np.ndarray:
         """F_i (N): rigid-tendon active fibre force along the tendon at activation 1."""
-        return np.array([m.calcInextensibleTendonActiveFiberForce(self.state, 1.0) for m in self.muscles])
+        state = self.state
+        return np.array([force(state, 1.0) for force in self._active_forces])
 
     def moment_arms(self, realise_after: bool = True) -> np.ndarray:
         """R (mobilities x muscles, m): minus each muscle's lengthening speed per unit speed.
 
         The speeds are restored after; without ``realise_after`` the state is left realised to
         positions only (velocity-level queries then raise until the next realisation)."""
-        state, model = self.state, self.model
+        state, realize, speeds = self.state, self.model.realizeVelocity, self._lengthening_speeds
         saved = self.opensim.Vector(state.getU())
-        arms = np.empty((len(self._unit_speeds), len(self.muscles)))
-        for i, unit in enumerate(self._unit_speeds):
+        arms = []
+        for unit in self._unit_speeds:
             state.setU(unit)
-            model.realizeVelocity(state)
-            arms[i] = [-m.getLengtheningSpeed(state) for m in self.muscles]
+            realize(state)
+            arms.append([-speed(state) for speed in speeds])
         state.setU(saved)
         if realise_after:
-            model.realizeVelocity(state)
-        return arms
+            realize(state)
+        return np.array(arms, dtype=float).reshape(len(self._unit_speeds), len(speeds))
 
     def muscle_columns(self, realise_after: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(B = R diag(F), F): generalized force of each muscle at full activation, and F."""
         forces = self.muscle_forces_at_full_activation()
-        return self.moment_arms(realise_after) * forces[None, :], forces
+        columns = self.moment_arms(realise_after)
+        columns *= forces  # each column j times F_j
+        return columns, forces
 
     def activation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Each muscle's min and max control (the bounds OpenSim's SO gives its activations)."""
@@ -181,14 +199,14 @@ class OpenSimPlant:
     def constraint_matrix(self) -> np.ndarray:
         """G (rows x mobilities) of the enforced holonomic constraints."""
         if self.state.getNMultipliers() == 0:
-            return np.zeros((0, self.state.getNU()))
+            return self._no_rows
         matrix = self.opensim.Matrix()
         self.matter.calcG(self.state, matrix)
         return matrix.to_numpy()
 
     def constraint_errors(self) -> np.ndarray:
         rows = self.state.getNMultipliers()
-        return self.state.getQErr().to_numpy()[:rows].copy() if rows else np.zeros(0)
+        return self.state.getQErr().to_numpy()[:rows].copy() if rows else NOTHING
 
     def multipliers(self) -> np.ndarray:
         """Simbody's multipliers at the current state and tensions (realises accelerations)."""
@@ -234,6 +252,15 @@ class OpenSimPlant:
         except RuntimeError as error:
             raise SolverError(f"OpenSim's integrator stopped at t={self.time_s:.4f} s: {first_line(error)}") from None
         self.model.realizeVelocity(self.state)
+
+
+NOTHING = np.zeros(0)
+NOTHING.flags.writeable = False
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
 
 
 def _muscles(model) -> list:

@@ -19,6 +19,7 @@ of OpenSim's Static Optimization) and read the multipliers at it.
 
 from __future__ import annotations
 
+import math
 import time
 import warnings
 from dataclasses import dataclass
@@ -34,7 +35,7 @@ from jawport.inverse.opensim.motion import (
     coordinate_trajectory,
     read_motion,
 )
-from jawport.inverse.opensim.plant import OpenSimPlant
+from jawport.inverse.opensim.plant import NOTHING, OpenSimPlant
 from jawport.inverse.opensim.scenario import OpenSimScenario
 from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.step import AffineStep, affine_step
@@ -44,6 +45,8 @@ from jawport.inverse.step import AffineStep, affine_step
 OSQP_TOLERANCE = 1e-7
 FORCE_MISS_N = 1.0
 FORCE_MISS_FRACTION = 0.05
+NO_STATION = np.full(3, np.nan)  # (read-only, shared by the steps without a station goal)
+NO_STATION.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,7 @@ class OpenSimRun:
         self.step_s, self.steps = self._time_grid()
         self.force_rows = [self._force_row(f.constraint) for f in scenario.forces]
         self.speed_rows = self._speed_rows()
+        self._frames = self._prescribed_frames()
         self._start()
         self.station_start_m = self.plant.station_position(scenario.station.station) if scenario.station else None
         coordinate_rows = len(self.plant.coordinate_names) if self.trajectory is not None else 0
@@ -113,6 +117,9 @@ class OpenSimRun:
         self.qp = ActivationQp(sizes, np.zeros((0, sizes.muscles)), solver, bounds=self.bounds,
                                tolerance=OSQP_TOLERANCE)
         self._constant_values = self._regularisation_values(sizes.muscles)
+        self._no_force_rows = (np.zeros((0, sizes.muscles)), NOTHING)
+        self._no_force_rows[0].flags.writeable = False
+        self._speed_goals = self._prescribed_speed_goals()
         self.frame = 0
 
     def _regularisation_values(self, n: int) -> QpValues:
@@ -120,6 +127,12 @@ class OpenSimRun:
         regularisation, empty = self.scenario.regularisation, np.zeros((0, n))
         return QpValues(empty, np.zeros(0), empty, np.zeros(0), np.full(n, np.sqrt(regularisation.l2)),
                         np.full(n, regularisation.l1), empty, np.zeros(0), empty, np.zeros(0))
+
+    def _prescribed_speed_goals(self) -> np.ndarray | None:
+        """Each frame's end-of-step speed goal u_k + h udot_k of a prescribed run (else None)."""
+        if not self.scenario.prescribed:
+            return None
+        return self.trajectory.speeds + self.step_s * self.trajectory.accelerations
 
     def _speed_rows(self):
         """The coordinates' mobilities: a slice when they are all of them in order, else an index array."""
@@ -172,24 +185,43 @@ class OpenSimRun:
 
     def _set_frame(self, k: int) -> None:
         """The plant at motion frame k (positions and speeds in mobility order)."""
+        if self._frames is not None:
+            self.plant.set_state_vectors(*self._frames[k])
+            return
+        self.plant.set_state(*self._frame_state(k))
+
+    def _frame_state(self, k: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """(q, u, t) at motion frame k: the coordinates' rows from the motion, the others as they are."""
         trajectory, plant = self.trajectory, self.plant
         q, u = plant.positions(), np.zeros(plant.state.getNU())
         q[self.speed_rows] = trajectory.positions[k]
         u[self.speed_rows] = trajectory.speeds[k]
-        plant.set_state(q, u, trajectory.times_s[k])
+        return q, u, float(trajectory.times_s[k])
+
+    def _prescribed_frames(self) -> list | None:
+        """Every frame's state as OpenSim Vectors, made once, when the run is prescribed (only
+        the frames set q then, so the rows of the coordinates outside the motion never change)."""
+        if not self.scenario.prescribed:
+            return None
+        frames = []
+        for k in range(len(self.trajectory.times_s)):
+            q, u, time_s = self._frame_state(k)
+            frames.append((*self.plant.state_vectors(q, u), time_s))
+        return frames
 
     # -- one step ----------------------------------------------------------------------------
     def assemble(self) -> OpenSimStep:
         plant, h, s = self.plant, self.step_s, self.scenario
         plant.model.realizeVelocity(plant.state)  # (a no-op unless an earlier assembly left it at positions)
-        mass = plant.mass_matrix()
-        speeds = plant.velocities()
-        rhs = mass @ speeds - h * plant.bias_forces()
+        mass, speeds, bias = plant.mass_matrix(), plant.velocities(), plant.bias_forces()
         # last of the velocity-level reads: the state is left realised to positions (the next
         # frame, or the plant's step, realises it again)
         columns, full = plant.muscle_columns(realise_after=False)
         rows = plant.constraint_matrix()
-        affine = affine_step(mass, rhs, columns, rows, -s.constraint_stabilisation * plant.constraint_errors() / h, h)
+        # the arithmetic after every read from OpenSim (one run of small numpy operations)
+        rhs = mass @ speeds - h * bias
+        row_rhs = -s.constraint_stabilisation * plant.constraint_errors() / h if rows.shape[0] else NOTHING
+        affine = affine_step(mass, rhs, columns, rows, row_rhs, h)
         movement, station_target = self._movement_rows(affine)
         force_matrix, force_offset = self._force_rows(affine)
         constant = self._constant_values
@@ -202,21 +234,23 @@ class OpenSimRun:
         parts = []
         if self.trajectory is not None:
             parts.append(self._coordinate_rows(affine))
-        station_target = np.full(3, np.nan)
+        station_target = NO_STATION
         if self.scenario.station is not None:
             matrix, offset, station_target = self._station_rows(affine)
             parts.append((matrix, offset))
         n = len(self.plant.muscles)
         if not parts:
             return (np.zeros((0, n)), np.zeros(0)), station_target
+        if len(parts) == 1:
+            return parts[0], station_target
         return (np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])), station_target
 
     def _coordinate_rows(self, affine: AffineStep):
         goal, trajectory, h, k = self.scenario.coordinates, self.trajectory, self.step_s, self.frame
         rows = self.speed_rows
-        scale = np.sqrt(goal.weight)
+        scale = math.sqrt(goal.weight)
         if self.scenario.prescribed:
-            target = trajectory.speeds[k] + h * trajectory.accelerations[k]
+            target = self._speed_goals[k]
             return scale * affine.velocity_matrix[rows], scale * (affine.velocities0[rows] - target)
         # end-of-step error e_u + K e_q, with q+ = q + h (u + u+) / 2 (the step at constant acceleration)
         gain = goal.position_gain_per_s
@@ -263,7 +297,7 @@ class OpenSimRun:
         """sqrt(w) (lambda(a) - goal) with lambda = -(l0 + Hl a) / h (OpenSim's multiplier)."""
         h, n = self.step_s, len(self.plant.muscles)
         if not self.force_rows:
-            return np.zeros((0, n)), np.zeros(0)
+            return self._no_force_rows
         goals = self.force_goals(self.goal_time_s())
         scale = np.sqrt([f.weight for f in self.scenario.forces])
         matrix = -affine.impulse_matrix[self.force_rows] / h
@@ -275,6 +309,8 @@ class OpenSimRun:
         return self.plant.time_s + (0.0 if self.scenario.prescribed else self.step_s)
 
     def force_goals(self, time_s: float) -> np.ndarray:
+        if not self.scenario.forces:
+            return NOTHING
         goals = []
         for target in self.scenario.forces:
             value = np.asarray(target.force_n(time_s), dtype=float)
@@ -286,17 +322,16 @@ class OpenSimRun:
 
     def advance(self, step: OpenSimStep, activations: np.ndarray) -> np.ndarray:
         """Apply the activations over the step (forward) or at the frame (prescribed); multipliers."""
-        tensions = activations * step.forces_at_full_activation_n
         if self.scenario.prescribed:
-            forces = np.zeros(0)
+            forces = NOTHING
             if self.plant.constraints:
-                self.plant.set_tensions(tensions)
+                self.plant.set_tensions(activations * step.forces_at_full_activation_n)
                 forces = self.plant.multipliers()
             self.frame += 1
             if self.frame < self.steps:
                 self._set_frame(self.frame)
             return forces
-        self.plant.advance(tensions, self.plant.time_s + self.step_s)
+        self.plant.advance(activations * step.forces_at_full_activation_n, self.plant.time_s + self.step_s)
         self.frame += 1
         return self.plant.multipliers()
 
@@ -342,7 +377,7 @@ def _one_step(run: OpenSimRun) -> dict:
             "coordinates": _coordinates(run, prescribed, run.frame - 1),
             "targets": _coordinate_targets(run, record_time, run.frame - 1),
             "station": (run.plant.station_position(run.scenario.station.station)
-                        if run.scenario.station and not prescribed else np.full(3, np.nan)),
+                        if run.scenario.station and not prescribed else NO_STATION),
             "station_target": step.station_target_m, "goals": run.force_goals(goal_time_s),
             "loads": [load.magnitude_n(record_time) for load in run.scenario.model.loads],
             "status": solution.status, "assembly": assembled - began, "solve": solved - assembled,
