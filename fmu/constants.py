@@ -238,7 +238,8 @@ def _pieces(power_x: np.ndarray, power_y: np.ndarray, x_start: float, x_end: flo
     knots = np.linspace(x_start, x_end, count + 1)
     h = (x_end - x_start) / count
     y, slope, curvature = _segment_derivatives(power_x, power_y, knots)
-    ends = np.column_stack([y[:-1], h * slope[:-1], h * h * curvature[:-1], y[1:], h * slope[1:], h * h * curvature[1:]])
+    ends = np.column_stack([y[:-1], h * slope[:-1], h * h * curvature[:-1],
+                            y[1:], h * slope[1:], h * h * curvature[1:]])
     return ends @ _QUINTIC_HERMITE
 
 

@@ -83,7 +83,8 @@ def model_description_fmi2(model_name: str, model_identifier: str, guid: str, de
     for variable in variables:
         scalar = _element(scalars, "ScalarVariable", name=variable.name, valueReference=str(variable.value_reference),
                           description=variable.description, causality=variable.causality,
-                          variability=variable.variability, initial=variable.initial if variable.causality == "parameter" else None)
+                          variability=variable.variability,
+                          initial=variable.initial if variable.causality == "parameter" else None)
         _element(scalar, "Real", unit=variable.unit, **_bounds(variable),
                  start=None if variable.start is None else _number(variable.start))
     structure = _element(root, "ModelStructure")
@@ -111,7 +112,8 @@ def model_description_fmi3(model_name: str, model_identifier: str, token: str, d
     for variable in variables:
         _element(model_variables, "Float64", name=variable.name, valueReference=str(variable.value_reference),
                  description=variable.description, causality=variable.causality,
-                 variability=variable.variability, initial=variable.initial if variable.causality == "parameter" else None,
+                 variability=variable.variability,
+                 initial=variable.initial if variable.causality == "parameter" else None,
                  start=None if variable.start is None else _number(variable.start), unit=variable.unit,
                  **_bounds(variable))
     structure = _element(root, "ModelStructure")

@@ -165,7 +165,8 @@ def test_reduced_dynamics_accelerations_equal_opensim(written, port):
     for q, qdot, activations in _random_states(5, seed=3):
         _set_opensim_state(model, state, q, qdot, activations)
         model.realizeAcceleration(state)
-        reference = np.array([coordinates.get(n).getAccelerationValue(state) for n in ("tmj_opening", "tmj_protrusion")])
+        reference = np.array([coordinates.get(n).getAccelerationValue(state)
+                              for n in ("tmj_opening", "tmj_protrusion")])
         ours = port.accelerations(q, qdot, activations)
         assert np.allclose(ours, reference, rtol=ACCELERATION_TOLERANCE, atol=1e-9 * np.abs(reference).max())
 

@@ -230,7 +230,8 @@ def _reaction_run(fmus, ported, excitations):
     point_velocity = (jaw_points_si(np.array(damping.point_mm), q + delta * qdot)
                       - jaw_points_si(np.array(damping.point_mm), q - delta * qdot)) / (2 * delta)
     return {"tmj": tmj, "q": q, "qdot": qdot, "pulls": pulls,
-            "total": sum(np.column_stack([result[f"tmj_{side}_force_{a}"] for a in "xyz"]) for side in ("left", "right")),
+            "total": sum(np.column_stack([result[f"tmj_{side}_force_{a}"] for a in "xyz"])
+                         for side in ("left", "right")),
             "com": jaw_points_si(np.array(ported.source.dynamic_body.com_mm)),
             "damping_force": -damping.translational_n_s_per_m * point_velocity}
 

@@ -66,8 +66,8 @@ def test_the_parameters_hold_the_ported_bite_contact_in_si(jawdemo_fmus, jawdemo
         for which, point in zip(("first", "second"), contact.points_mm):
             at = [starts[f"bite_contact_{which}_point_{axis}"] for axis in "xyz"]
             np.testing.assert_allclose(at, frames.point_to_si(point), rtol=0, atol=1e-15)
-        off = {v.name: float(v.start) for v in read_model_description(str(rest_length_fmus[version].path)).modelVariables
-               if v.name.startswith("bite_contact")}
+        variables = read_model_description(str(rest_length_fmus[version].path)).modelVariables
+        off = {v.name: float(v.start) for v in variables if v.name.startswith("bite_contact")}
         assert off[STIFFNESS] == 0.0 and set(off) == set(starts)
 
 
@@ -91,7 +91,8 @@ def test_the_fmu_follows_the_dart_port_on_the_bite_planes(fmu_runs, dart_run):
 
 
 def test_closing_presses_the_bite_points_into_their_planes_only_without_the_contact(fmu_runs, jawdemo_fit_port):
-    """Under the closing load the incisor rises past ICP by a tenth of a millimetre with the contact, by millimetres without."""
+    """Under the closing load the incisor rises past ICP by a tenth of a millimetre with the contact,
+    by millimetres without."""
     held, free = fmu_runs[2]
     rise = {name: float(np.max(track.displacement_mm[:, 2])) for name, track in (("held", held), ("free", free))}
     print(f"\nincisor rise above ICP under the closing load: {rise['held']:.3f} mm with the contact, "
@@ -127,7 +128,8 @@ def test_the_tmj_reaction_leaves_the_bite_contact_out(jawdemo_fmus, jawdemo_fit_
     slope = tmj.path.slope(protrusion_mm)
     along = {axis: result[f"tmj_left_force_{axis}"] + result[f"tmj_right_force_{axis}"] for axis in "xy"}
     law = tmj.protrusion_law.generalized_force(protrusion_mm, 0.0)
-    contact = np.array([tmj.contact_generalized_force_si(a, s)[1] for a, s in zip(result["tmj_opening"], protrusion_mm)])
+    contact = np.array([tmj.contact_generalized_force_si(a, s)[1]
+                        for a, s in zip(result["tmj_opening"], protrusion_mm)])
     print(f"\nalong the path: bite contact up to {np.max(np.abs(contact)):.2f} N, protrusion law up to "
           f"{np.max(np.abs(law)):.2f} N")
     assert np.max(np.abs(contact)) > 1.0, "the contact must push along the path for the exclusion to be tested"

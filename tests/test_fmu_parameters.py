@@ -118,8 +118,8 @@ def test_muscle_forces_with_changed_parameters_match_millard_py(ported, kind_fmu
         q, qdot = _coordinates(tmj, row), _coordinates(tmj, row, "_speed")
         for name in MUSCLE_CHANGES:
             item = model.muscle(name)
-            m = item.muscle
-            jaw_mm, fixed_mm = (m.insertion_mm, m.origin_mm) if m.insertion_body == "jaw" else (m.origin_mm, m.insertion_mm)
+            ends = item.muscle.ends()
+            jaw_mm, fixed_mm = ends.jaw_mm, ends.fixed_mm
 
             def length(qq):
                 return np.linalg.norm(tmj.move_points(jaw_mm, *qq) - np.asarray(fixed_mm))

@@ -289,10 +289,9 @@ def test_lateral_limits_in_the_wrong_order_fail_at_the_end_of_initialization(sal
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_a_bite_contact_without_a_normal_fails_at_the_end_of_initialization(instance, version):
-    item = instance(version)
-    if "bite_contact_stiffness" not in item.references:
-        pytest.skip("the saloon-door TMJ has no bite contact")
+def test_a_bite_contact_without_a_normal_fails_at_the_end_of_initialization(rest_length_fmus, open_instances, version):
+    item = Instance(rest_length_fmus[version], version)  # the saloon-door TMJ has no bite contact
+    open_instances.append(item)
     item.set({"bite_contact_stiffness": 2e9, **{f"bite_contact_normal_{axis}": 0.0 for axis in "xyz"}})
     item.enter()
     assert_refused(item, ERROR, item.fmu.exitInitializationMode,
@@ -307,7 +306,8 @@ def test_a_bite_contact_without_a_normal_fails_at_the_end_of_initialization(inst
 def test_a_communication_point_off_the_fmu_time_is_an_error(instance, version):
     item = instance(version).initialize()
     item.step(0.0)
-    assert_refused(item, ERROR, item.step, 2 * STEP_S, phrases=("currentCommunicationPoint", "differs from the FMU's time"))
+    assert_refused(item, ERROR, item.step, 2 * STEP_S,
+                   phrases=("currentCommunicationPoint", "differs from the FMU's time"))
 
 
 @pytest.mark.parametrize("version", VERSIONS)

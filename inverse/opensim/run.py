@@ -246,7 +246,7 @@ class OpenSimRun:
         return (np.vstack([p[0] for p in parts]), np.concatenate([p[1] for p in parts])), station_target
 
     def _coordinate_rows(self, affine: AffineStep):
-        goal, trajectory, h, k = self.scenario.coordinates, self.trajectory, self.step_s, self.frame
+        goal, h, k = self.scenario.coordinates, self.step_s, self.frame
         rows = self.speed_rows
         scale = math.sqrt(goal.weight)
         if self.scenario.prescribed:
@@ -295,7 +295,7 @@ class OpenSimRun:
 
     def _force_rows(self, affine: AffineStep):
         """sqrt(w) (lambda(a) - goal) with lambda = -(l0 + Hl a) / h (OpenSim's multiplier)."""
-        h, n = self.step_s, len(self.plant.muscles)
+        h = self.step_s
         if not self.force_rows:
             return self._no_force_rows
         goals = self.force_goals(self.goal_time_s())
