@@ -1,6 +1,6 @@
 """LocalCluster of 2 workers against a serial run of the same sweep: identical tables, speed-up.
 
-    .venv/bin/python benchmarks/sweep_speedup.py [--samples 200] [--duration 0.5] [--engine dart-port]
+    .venv/bin/python benchmarks/sweep_speedup.py [--samples 200] [--duration 0.5] [--engine dart-port] [--batch N]
 
 A Monte-Carlo sweep (``--samples`` samples of the maximal opening, ``--duration`` s, maximum
 forces per group and jaw damping drawn) runs serially (``--workers 0``) and on a LocalCluster
@@ -91,6 +91,7 @@ def main(argv=None) -> int:
     parser.add_argument("--samples", type=int, default=200)
     parser.add_argument("--duration", type=float, default=0.5)
     parser.add_argument("--engine", default="dart-port")
+    parser.add_argument("--batch", type=int, default=1, help="samples per dask task (jawport sweep --batch)")
     args = parser.parse_args(argv)
     import pandas as pd
 
@@ -108,13 +109,15 @@ def main(argv=None) -> int:
         spec.write_text(SPEC.format(engine=args.engine, duration=args.duration, samples=args.samples))
         for name, workers in (("serial", 0), ("LocalCluster(2)", 2)):
             with ForeignLoad() as load:
-                report = run_sweep(spec, Path(folder) / name, ClusterOptions(workers=workers), progress=False,
+                report = run_sweep(spec, Path(folder) / name, ClusterOptions(workers=workers, batch=args.batch),
+                                   progress=False,
                                    plots=False, model=model, passive_lengths_mm=lengths)
             runs[name] = (report, load, pd.read_parquet(Path(folder) / name / "results.parquet"))
     (serial, serial_load, serial_table), (local, local_load, local_table) = runs.values()
     compute = serial.compute_s / local.compute_s
     end_to_end = (serial.startup_s + serial.compute_s) / (local.startup_s + local.compute_s)
-    print(f"{args.samples} samples of {args.engine}, maximal opening {args.duration:g} s; cores: {os.cpu_count()}")
+    print(f"{args.samples} samples of {args.engine}, maximal opening {args.duration:g} s, {args.batch} per dask task; "
+          f"cores: {os.cpu_count()}")
     print(f"tables identical (every column but the timings, floats bit for bit): "
           f"{_identical(serial_table, local_table)}")
     for name, (report, load, _) in runs.items():
