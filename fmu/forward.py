@@ -72,7 +72,7 @@ def simulate_fmu_forward(path: Path, excitations: Mapping[str, float], duration_
     import fmpy
 
     step = communication_step(duration_s, report_step_s)
-    muscles = _muscle_inputs(path)
+    muscles = muscle_inputs(path)
     start_values = _excitation_values(muscles, excitations)
     signal = None
     if external_loads is not None:
@@ -104,7 +104,8 @@ def communication_step(duration_s: float, report_step_s: float) -> float:
     return report_step_s / int(np.ceil(report_step_s / COMMUNICATION_STEP_S - 1e-9))
 
 
-def _muscle_inputs(path: Path) -> list[str]:
+def muscle_inputs(path: Path) -> list[str]:
+    """The FMU's excitation inputs (every input but the external force)."""
     from fmpy import read_model_description
 
     inputs = [v.name for v in read_model_description(str(path)).modelVariables if v.causality == "input"]
@@ -146,15 +147,20 @@ def force_signal(loads: ExternalLoads, duration_s: float, step_s: float,
                  held: Mapping[str, float] | None = None) -> np.ndarray:
     """FMPy input rows: at each communication point t_k the force at the step's midpoint t_k + h/2,
     and the inputs ``held`` (the excitations) at their constant values."""
-    held = dict(held or {})
     load = next(load for load in loads.loads if load.enabled)
     times = np.arange(int(np.ceil(duration_s / step_s - 1e-9)) + 1) * step_s
-    forces = np.array([load.force_at(t + 0.5 * step_s) for t in times])
+    return force_rows(times, np.array([load.force_at(t + 0.5 * step_s) for t in times]), held)
+
+
+def force_rows(times_s: np.ndarray, forces_n: np.ndarray, held: Mapping[str, float] | None = None) -> np.ndarray:
+    """FMPy input rows: the force inputs (n x 3, N, ground frame) at ``times_s`` and every input of
+    ``held`` at its constant value (FMPy warns of each input a signal leaves out)."""
+    held = dict(held or {})
     names = (*held, *FORCE_INPUTS)
-    rows = np.zeros(len(times), dtype=[("time", np.float64), *((name, np.float64) for name in names)])
-    rows["time"] = times
+    rows = np.zeros(len(times_s), dtype=[("time", np.float64), *((name, np.float64) for name in names)])
+    rows["time"] = times_s
     for name, value in held.items():
         rows[name] = value
     for k, name in enumerate(FORCE_INPUTS):
-        rows[name] = forces[:, k]
+        rows[name] = forces_n[:, k]
     return rows

@@ -118,11 +118,13 @@ def test_the_tmj_reaction_leaves_the_bite_contact_out(jawdemo_fmus, jawdemo_fit_
     does no work there), while the bite contact, which acts from ground, pushes along it too."""
     import fmpy
 
+    from jawport.fmu.forward import muscle_inputs
     from jawport.validation.artisynth_recordings import fmu_load_signal
 
+    path = jawdemo_fmus[2].path
     names = ["tmj_opening", "tmj_protrusion", *(f"tmj_{side}_force_{a}" for side in ("left", "right") for a in "xy")]
-    result = fmpy.simulate_fmu(str(jawdemo_fmus[2].path), stop_time=1.0, output_interval=1e-3,
-                               input=fmu_load_signal(recording, 1.0, 1e-3), output=names)
+    result = fmpy.simulate_fmu(str(path), stop_time=1.0, output_interval=1e-3,
+                               input=fmu_load_signal(recording, 1.0, 1e-3, tuple(muscle_inputs(path))), output=names)
     tmj = jawdemo_fit_port.tmj
     protrusion_mm = result["tmj_protrusion"] / frames.MM_TO_M
     slope = tmj.path.slope(protrusion_mm)
@@ -158,3 +160,12 @@ def test_a_saloon_door_fmu_of_a_joint_with_the_bite_contact_is_refused(jawdemo_m
     with pytest.raises(ConversionError, match="the saloon FMU has no bite contact") as refused:
         build_fmu(dataclasses.replace(jawdemo_fit_port, tmj=saloon), tmp_path / "saloon.fmu", 2)
     assert "\n" not in str(refused.value) and not (tmp_path / "saloon.fmu").exists()
+
+
+def test_driving_the_fmu_with_the_recording_gives_fmpy_every_input(jawdemo_fmus, jawdemo_fit_port, recording, capfd):
+    """FMPy prints a warning for each input a signal leaves out: the excitations are held at 0."""
+    from jawport.validation.artisynth_recordings import fmu_track
+
+    fmu_track(jawdemo_fmus[2].path, jawdemo_fit_port, recording, 0.01)
+    captured = capfd.readouterr()
+    assert "missing input" not in captured.out + captured.err

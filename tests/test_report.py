@@ -282,7 +282,11 @@ def test_fit_port_runs_are_the_fitted_models_own(sections, model, fit_port, tmp_
     versus = forward["versus_dart_replica"]["opensim_fit_port"]["incisor_rmse_mm"]
     assert versus == pytest.approx(expected, rel=1e-6)
     assert versus < forward["versus_dart_replica"]["opensim_port"]["incisor_rmse_mm"]
-    assert sections["forward"]["lateral_excursion"]["runs"]["opensim_fit_port"]["missing"].startswith("not run")
+    lateral = sections["forward"]["lateral_excursion"]["runs"]
+    assert lateral["opensim_fit_port"]["missing"].startswith("not run")
+    # the saloon-door FMU beside the saloon-door DART port it is built from
+    assert lateral["fmu"]["final_lateral_mm"] == pytest.approx(lateral["dart_port"]["final_lateral_mm"], abs=0.2)
+    assert lateral["fmu"]["final_lateral_mm"] >= 5.0
 
 
 def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_path):

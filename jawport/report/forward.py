@@ -124,10 +124,21 @@ def fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
     from jawport.fmu.simulation import simulate_fmu_incisor
 
     if scenario.name == "lateral_excursion":
-        raise Unavailable("not applicable: the FMU has the two-DOF TMJ (no lateral freedom)")
+        return saloon_fmu_trajectory(context, scenario)
     times, incisor = simulate_fmu_incisor(context.fmu_path, scenario.excitations, scenario.duration_s,
                                           context.settings.report_step_s)
     return Trajectory(times, incisor, context.shown(context.fmu_path))
+
+
+def saloon_fmu_trajectory(context: ReportContext, scenario: Scenario) -> Trajectory:
+    """The saloon-door FMU (FMI 2) of the saloon-door port, built into a scratch folder."""
+    from jawport.fmu.build import build_fmu
+    from jawport.fmu.simulation import simulate_fmu_incisor
+
+    build = build_fmu(context.saloon_ported, context.scratch("saloon-fmu") / "saloon.fmu", 2)
+    times, incisor = simulate_fmu_incisor(build.path, scenario.excitations, scenario.duration_s,
+                                          context.settings.report_step_s)
+    return Trajectory(times, incisor, "FMU saloon-door port")
 
 
 ENGINES: tuple[tuple[str, Callable[[ReportContext, Scenario], Trajectory]], ...] = (

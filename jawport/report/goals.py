@@ -88,7 +88,7 @@ def _forward(sections):
     yield ("forward", "maximal opening: FMU vs DART port, incisor RMSE", _mm(rmse),
            f"below {number_text(FMU_AGREEMENT_MM)} mm", rmse < FMU_AGREEMENT_MM)
     runs = _get(sections, "forward", "lateral_excursion", "runs")
-    lateral = {e: runs[e]["final_lateral_mm"] for e in ("opensim_port", "dart_port")
+    lateral = {e: runs[e]["final_lateral_mm"] for e in ("opensim_port", "dart_port", "fmu")
                if "missing" not in runs.get(e, {})}
     if not lateral:
         raise Missing("no saloon-door port ran the lateral excursion")

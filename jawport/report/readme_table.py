@@ -123,7 +123,8 @@ def forward_rows(sections: dict) -> list[tuple[str, str, str]]:
     value, reason = _get(forward, "maximal_opening", "versus_dart_port", "fmu", "incisor_rmse_mm")
     found.append(("maximal opening: FMU vs DART port incisor RMSE", _cell(value, reason, "{:.2e} mm"), "< 0.2 mm"))
     lateral = forward["lateral_excursion"]
-    labels = {**ENGINE_LABELS, "opensim_port": "OpenSim saloon-door port", "dart_port": "DART saloon-door port"}
+    labels = {**ENGINE_LABELS, "opensim_port": "OpenSim saloon-door port", "dart_port": "DART saloon-door port",
+              "fmu": "FMU saloon-door port"}
     labels.pop("opensim_fit_port")
     parts = [f"{labels[e]} {_cell(*_get(lateral, 'runs', e, 'final_lateral_mm'), '{:.1f} mm')}" for e in labels]
     found.append((f"lateral excursion (rip, rsp) to the left at {lateral['duration_s']:g} s", "; ".join(parts),
@@ -203,9 +204,10 @@ def opensim_inverse_rows(sections: dict) -> list[tuple[str, str, str]]:
     if reason is None:
         found += [(f"Arm26 tutorial: QP vs OpenSim SO, largest activation difference ({so['frames']} frames)",
                    f"{so['largest_difference']:.4f}", "< 0.01"),
-                  ("Arm26 tutorial: OpenSim SO / QP wall time per frame",
+                  ("Arm26 tutorial: OpenSim SO / QP whole runs over their frames (set-up and model loads included)",
                    f"{so['so_wall_per_frame_ms'] / so['qp_wall_per_frame_ms']:.1f}x "
-                   f"({so['so_wall_per_frame_ms']:.2f} / {so['qp_wall_per_frame_ms']:.2f} ms)", "at least 10x")]
+                   f"({so['so_wall_per_frame_ms']:.2f} / {so['qp_wall_per_frame_ms']:.2f} ms)",
+                   "per frame at least 10x (benchmarks/opensim_inverse.py)")]
     tracking, reason = _get(sections, "opensim_inverse", "tracking")
     if reason is None:
         qp, cmc = tracking["qp"], tracking["cmc"]

@@ -220,22 +220,23 @@ def dart_track(ported: PortedModel, recording: MarkerLoadRecording, duration_s: 
                      recording_times(recording, duration), time.perf_counter() - began)
 
 
-def fmu_load_signal(recording: MarkerLoadRecording, duration_s: float, step_s: float) -> np.ndarray:
-    """FMPy input rows: at each communication point t_k the load (SI, ground frame) at t_k + h/2."""
+def fmu_load_signal(recording: MarkerLoadRecording, duration_s: float, step_s: float,
+                    muscles: tuple[str, ...] = ()) -> np.ndarray:
+    """FMPy input rows: at each communication point t_k the load (SI, ground frame) at t_k + h/2;
+    the excitations of ``muscles`` held at 0."""
+    from jawport.fmu.forward import force_rows
+
     times = np.arange(int(round(duration_s / step_s)) + 1) * step_s
     forces = frames.vector_to_si(recording.load.at_times(times + 0.5 * step_s))
-    names = tuple(f"external_force_{axis}" for axis in "xyz")
-    rows = np.zeros(len(times), dtype=[("time", np.float64), *((name, np.float64) for name in names)])
-    rows["time"] = times
-    for k, name in enumerate(names):
-        rows[name] = forces[:, k]
-    return rows
+    return force_rows(times, forces, dict.fromkeys(muscles, 0.0))
 
 
 def fmu_track(fmu_path: Path, ported: PortedModel, recording: MarkerLoadRecording, duration_s: float | None = None,
               start_values: dict | None = None, step_s: float = DART_STEP_S) -> IncisorTrack:
     """The jaw FMU built from ``ported`` on the recording (``start_values``: parameters by name)."""
     import fmpy
+
+    from jawport.fmu.forward import muscle_inputs
 
     duration = recording.duration_s if duration_s is None else duration_s
     point = frames.point_to_si(ported.source.marker(recording.marker).position_mm)
@@ -244,7 +245,8 @@ def fmu_track(fmu_path: Path, ported: PortedModel, recording: MarkerLoadRecordin
     outputs = [f"{INCISOR}_{axis}" for axis in "xyz"]
     began = time.perf_counter()
     result = fmpy.simulate_fmu(str(fmu_path), stop_time=duration, output_interval=step_s,
-                               input=fmu_load_signal(recording, duration, step_s), start_values=start,
+                               input=fmu_load_signal(recording, duration, step_s, tuple(muscle_inputs(fmu_path))),
+                               start_values=start,
                                output=outputs)
     incisor = frames.point_from_si(np.column_stack([result[name] for name in outputs]))
     return _on_times(f"FMU ({ported.porting_method})", np.asarray(result["time"], dtype=float), incisor,
