@@ -10,12 +10,13 @@ from jawport.porting.engines import dart_kernel as kernel
 from jawport.porting.formats.external_loads import ExternalLoad, ExternalLoads
 from jawport.validation.engines import OPENER_SET
 
-pytest.importorskip("dartpy")
-if not kernel.kernel_available():
-    pytest.skip("no C compiler for the DART port's kernel", allow_module_level=True)
-
 ACCELERATION_ROUND_OFF = 1e-11  # relative, beside 1e-9 of the largest acceleration
 PATH_ROUND_OFF_M = 1e-12
+
+
+def test_the_kernel_is_available_where_the_tests_run():
+    """A C compiler is a prerequisite of the tests (the FMU needs it too): no compiler is a failure."""
+    assert kernel.kernel_available()
 
 
 def _port(ported):
