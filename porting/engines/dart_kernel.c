@@ -13,7 +13,7 @@
 #include <math.h>
 #include <string.h>
 
-#define MAX_MUSCLES 64
+#define MAX_MUSCLES 512
 #define MECHANICAL 4
 
 typedef int (*dart_callback)(void);
@@ -325,6 +325,12 @@ static int ros2_step(const jaw_kernel *k, ros2_stepper *stepper, double *state, 
 }
 
 /* ``count`` ROS2 steps from ``start_s`` (step i at start_s + i h); 0, -1 (too many muscles) or the host's error */
+/* The most muscles a kernel model may have (its step's work arrays are on the stack). */
+int jaw_max_muscles(void)
+{
+    return MAX_MUSCLES;
+}
+
 int jaw_ros2_steps(const jaw_kernel *k, ros2_stepper *stepper, double *state, int count, double start_s)
 {
     if (k->muscles > MAX_MUSCLES)

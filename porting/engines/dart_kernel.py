@@ -41,7 +41,6 @@ from jawport.errors import SolverError
 
 SOURCE = Path(__file__).with_name("dart_kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
-MAX_MUSCLES = 64  # the kernel's MAX_MUSCLES
 MECHANICAL = 4
 _DOUBLES = ctypes.POINTER(ctypes.c_double)
 _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int)
@@ -115,6 +114,8 @@ def load_kernel() -> ctypes.PyDLL:
     library = ctypes.PyDLL(str(path))
     library.jaw_ros2_steps.argtypes = (ctypes.POINTER(_Kernel), ctypes.POINTER(_Stepper), _DOUBLES, ctypes.c_int,
                                        ctypes.c_double)
+    library.jaw_max_muscles.argtypes = ()
+    library.jaw_max_muscles.restype = ctypes.c_int
     library.jaw_accelerations.argtypes = (ctypes.POINTER(_Kernel), _DOUBLES, _DOUBLES, _DOUBLES, _DOUBLES,
                                           ctypes.c_double)
     return library
@@ -224,10 +225,10 @@ class KernelModel:
     """
 
     def __init__(self, port, excitation: np.ndarray, constants, m_to_mm: float):
-        count = len(port.muscle_names)
-        if count > MAX_MUSCLES:
-            raise SolverError(f"the C kernel takes at most {MAX_MUSCLES} muscles, the port has {count}")
         self.library, self.port, self.errors, self.buffers = load_kernel(), port, [], _Buffers.new()
+        count, most = len(port.muscle_names), self.library.jaw_max_muscles()
+        if count > most:
+            raise SolverError(f"the C kernel takes at most {most} muscles, the port has {count}")
         geometry, tmj = port.geometry, port.spec.tmj.two_dof
         self.arrays = {"jaw_x": geometry.jaw_x, "jaw_y": geometry.jaw_y, "fixed_x": geometry.fixed_x,
                        "fixed_y": geometry.fixed_y, "span_z_squared": geometry.span_z_squared}
