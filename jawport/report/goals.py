@@ -3,7 +3,7 @@
 :func:`validation_goals` reads the section figures of ``report.json`` (nothing is computed
 again) and returns one row per figure: what is measured, jawport's value, the goal and
 whether it is met (``None`` when the figure is missing or has no numeric goal). The goals are
-those of the issue tracker and of the seed thesis that the README's results table cites.
+the project's targets and the seed thesis's figures that the README's results table cites.
 """
 
 from __future__ import annotations
