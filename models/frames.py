@@ -12,6 +12,7 @@ import numpy as np
 
 MM_TO_M = 1e-3
 MN_TO_N = 1e-3
+N_TO_MN = 1e3
 KG_MM2_TO_KG_M2 = 1e-6
 # Rows are the SI axes written in ArtiSynth axes: x_si = -y_a, y_si = z_a, z_si = -x_a.
 ARTISYNTH_TO_SI_ROTATION = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])

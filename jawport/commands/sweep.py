@@ -20,27 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from jawport.arguments import non_negative_integer, positive_integer, positive_number
 from jawport.errors import EXIT_SOLVER, ConversionError
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError("must be >= 0")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError("must be positive")
-    return value
 
 
 def add_parser(subparsers) -> None:
@@ -53,14 +34,14 @@ def add_parser(subparsers) -> None:
                         help="output folder (resumed if it holds the same sweep)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="run on an existing dask cluster, e.g. tcp://HOST:8786 (default: a LocalCluster)")
-    parser.add_argument("--workers", type=_count, metavar="N",
+    parser.add_argument("--workers", type=non_negative_integer, metavar="N",
                         help="LocalCluster worker processes (default: one per core; 0: serially in this process)")
-    parser.add_argument("--batch", type=_count, default=1, metavar="N",
+    parser.add_argument("--batch", type=positive_integer, default=1, metavar="N",
                         help="samples per dask task (default 1; more for samples of a few milliseconds, e.g. the "
                              "FMU's: each task costs a scheduler round trip)")
-    parser.add_argument("--retries", type=_count, default=0, metavar="N",
+    parser.add_argument("--retries", type=non_negative_integer, default=0, metavar="N",
                         help="re-run a sample that raised up to N times (default 0)")
-    parser.add_argument("--worker-timeout", type=_seconds, default=120.0, metavar="S",
+    parser.add_argument("--worker-timeout", type=positive_number, default=120.0, metavar="S",
                         help="give up when no dask worker is there for this long (default 120)")
     parser.add_argument("--no-progress", action="store_true", help="no progress line")
     parser.add_argument("--no-plots", action="store_true", help="write no PNG plots")
@@ -92,8 +73,6 @@ def run(args: argparse.Namespace) -> int:
     path = spec_path(args)
     if args.scheduler and args.workers is not None:
         raise ConversionError("--workers applies to the LocalCluster; omit it with --scheduler")
-    if args.batch < 1:
-        raise ConversionError("--batch must be at least 1")
     options = ClusterOptions(scheduler=args.scheduler, workers=args.workers, retries=args.retries,
                              worker_timeout=args.worker_timeout, batch=args.batch)
     try:

@@ -47,12 +47,13 @@ import numpy as np
 
 from jawport.errors import ModelError
 from jawport.joints.artisynth_tmj import ArtisynthTmj, PlanarSurface
+from jawport.models.frames import N_TO_MN
 from jawport.models.types import INCISOR, TRACKED_MARKERS, JawModel
+from jawport.porting.engines.replica import excitations_by_name
 
 Stepping = Literal["artisynth", "converged"]
 LoadTiming = Literal["step_end", "step_start"]
 STEPPINGS = ("artisynth", "converged")
-N_TO_MN = 1e3
 N_M_S_TO_KG_MM2_S = 1e6
 # ArtiSynth's default penetration tolerance: 1e-4 times the model radius (docs/artisynth.md).
 PENETRATION_TOL_MM = 1e-4
@@ -467,15 +468,7 @@ def excitation_vector(muscles: MuscleArrays, excitations: Mapping[str, float]) -
     """Excitation per muscle; names are muscle names (``lip``) or abbreviations (``ip``: both sides)."""
     if not excitations:
         return None
-    values = np.zeros(len(muscles.names))
-    for key, value in excitations.items():
-        hits = [i for i, n in enumerate(muscles.names) if n == key or n[1:] == key]
-        if not hits:
-            raise ModelError(f"no muscle named {key!r} to excite")
-        if not 0.0 <= value <= 1.0:
-            raise ModelError(f"excitation of {key} must be in [0, 1], got {value}")
-        values[hits] = value
-    return values
+    return excitations_by_name(muscles.names, excitations)
 
 
 class _Recorder:

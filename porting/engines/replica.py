@@ -368,7 +368,12 @@ def apply_generalized_force(replica: Replica, state: BodyState, force: np.ndarra
 def activation_vector(replica: Replica, excitations: Mapping[str, float]) -> np.ndarray:
     """Excitation per muscle in model order; names are muscle names (``lip``) or abbreviations
     (``ip``: both sides)."""
-    names = replica.geometry.muscle_names
+    return excitations_by_name(replica.geometry.muscle_names, excitations)
+
+
+def excitations_by_name(names, excitations: Mapping[str, float]) -> np.ndarray:
+    """Excitation per muscle of ``names``; keys are muscle names (``lip``) or abbreviations (``ip``:
+    both sides), values in [0, 1]."""
     values = np.zeros(len(names))
     for key, value in excitations.items():
         hits = [i for i, n in enumerate(names) if n == key or n[1:] == key]
