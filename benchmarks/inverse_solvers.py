@@ -32,7 +32,14 @@ SAME_WITHIN = 1e-6
 
 def recorded_steps(steps: int):
     """(the controller, each step's QP values, each step's assembly time) of a closed loop on the FMU."""
-    from jawport.inverse.closed_loop import closed_loop_run, net_excitations, plant_excitations, sync_body
+    from jawport.inverse.closed_loop import (
+        closed_loop_run,
+        net_excitations,
+        plant_excitations,
+        reachable_values,
+        solve_within_reach,
+        sync_body,
+    )
     from jawport.inverse.plants.catalogue import opened_plant
     from jawport.inverse.studies.artisynth_inverse import artisynth_inverse_scenario
     from jawport.models.shipped import hannam2008_folder
@@ -45,9 +52,9 @@ def recorded_steps(steps: int):
         for _ in range(min(steps, int(round(scenario.duration_s / scenario.step_s)))):
             began = time.perf_counter()
             frame = run.assemble()
-            values.append(run.qp_values(frame))
+            values.append(reachable_values(run.qp_values(frame), plant, order, scenario.step_s))
             assembled = time.perf_counter()
-            solution = run.qp.solve(values[-1])
+            solution = solve_within_reach(run.qp, values[-1])
             solve.append(time.perf_counter() - assembled)
             assembly.append(assembled - began)
             plant.advance(plant_excitations(plant, net_excitations(run, solution.activations)[order],
@@ -58,13 +65,14 @@ def recorded_steps(steps: int):
 
 
 def solve_all(run, values, solver: str):
+    from jawport.inverse.closed_loop import solve_within_reach
     from jawport.inverse.qp import ActivationQp
 
-    qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), solver)
+    qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), solver, muscle_map=run.qp.muscle_map)
     times, activations = [], []
     for step in values:
         began = time.perf_counter()
-        solution = qp.solve(step)
+        solution = solve_within_reach(qp, step)
         times.append(time.perf_counter() - began)
         activations.append(solution.activations)
     return np.array(times), np.array(activations)

@@ -2,11 +2,14 @@
 
 Each step the controller's rigid body is put where the plant's jaw is (pose and velocity, the
 plant's own state), the backward-Euler step affine in the exciters is assembled on it and the
-QP solved (:class:`~.controller.InverseRun`, unchanged). The muscles' net excitations (the sum of
-their exciters', clipped to [0, 1]) are the activations the QP's model (Peck muscles) needs over
-the step; the plant turns them into the excitations whose mean activation over the step they
-are, through its own activation dynamics (Millard's first-order law in the ports, none in the
-replica), and integrates the step with its own dynamics:
+QP solved (:class:`~.controller.InverseRun`). The muscles' net excitations (the sum of
+their exciters', clipped to [0, 1]) are the activations the QP's model needs over the step; the
+plant turns them into the excitations whose mean activation over the step they are, through its
+own activation dynamics (Millard's first-order law in the ports, none in the replica). A plant
+with activation dynamics bounds each muscle's activation in the QP to the mean it can reach over
+the step from its present activation (excitation 0 to 1), as CMC bounds its controls: a muscle
+that cannot relax within the step is not asked to, and the QP meets the target with the others.
+The plant then integrates the step with its own dynamics:
 its muscles (Millard activation dynamics and tendons in the ports, Peck in the replica), TMJ,
 limits, damping and contacts. The tracked point is read from the plant after the step. The
 reaction forces reported are the controller's prediction for the step (the plant's own TMJ
@@ -26,9 +29,10 @@ import numpy as np
 
 from jawport.ground.errors import ModelError
 from jawport.inverse.controller import InverseResult, InverseRun, collect_result, warn_if_missed
+from jawport.inverse.qp import ActivationQp, QpSolution, QpValues
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.targets import force_goals, movement_position
-from jawport.muscles.millard import excitation_for_mean_activation
+from jawport.muscles.millard import excitation_for_mean_activation, mean_activation_range
 
 AFFINE = "affine"
 AFFINE_LABEL = "the QP's own affine prediction (no forward simulation)"
@@ -63,14 +67,36 @@ def plant_excitations(plant, activations: np.ndarray, step_s: float) -> np.ndarr
     return excitation_for_mean_activation(activations, plant.activations(), *plant.activation_law, step_s)  # type: ignore[call-arg]  # a 3-tuple; mypy spreads *Any over every remaining parameter
 
 
+def reachable_values(values: QpValues, plant, order: np.ndarray, step_s: float) -> QpValues:
+    """``values`` with each muscle's activation bounded to the mean its plant can reach over the
+    step (excitation 0 to 1 under its activation law), in the controller's muscle order; as they
+    are for a plant whose excitation is its activation."""
+    if plant.activation_law is None:
+        return values
+    lowest, highest = mean_activation_range(plant.activations(), *plant.activation_law, step_s)  # type: ignore[call-arg]  # a 3-tuple; mypy spreads *Any over every remaining parameter
+    lower, upper = np.empty(len(order)), np.empty(len(order))
+    lower[order], upper[order] = lowest, highest
+    return dataclasses.replace(values, reachable_lower=lower, reachable_upper=upper)
+
+
+def solve_within_reach(qp: ActivationQp, values: QpValues) -> QpSolution:
+    """The QP's solution within each muscle's reachable range; where no exciters meet every
+    muscle's lowest reachable activation at once (an exciter shared by muscles that deactivate
+    from far apart), within the highest only: the plant then holds more activation than asked."""
+    solution = qp.solve(values)
+    if values.reachable_lower.size and "infeasible" in solution.status:
+        return qp.solve(dataclasses.replace(values, reachable_lower=np.zeros_like(values.reachable_lower)))
+    return solution
+
+
 def closed_loop_step(run: InverseRun, plant, order: np.ndarray) -> dict:
     """One step: solve on the plant's state, advance the plant, read it back."""
     h = run.scenario.step_s
     began = time.perf_counter()
     step = run.assemble()
-    values = run.qp_values(step)
+    values = reachable_values(run.qp_values(step), plant, order, h)
     assembled = time.perf_counter()
-    solution = run.qp.solve(values)
+    solution = solve_within_reach(run.qp, values)
     solved = time.perf_counter()
     excitations = plant_excitations(plant, net_excitations(run, solution.activations)[order], h)
     plant.advance(excitations, h)
@@ -105,7 +131,7 @@ def closed_loop_run(scenario: InverseScenario, plant, solver: str = "OSQP") -> t
     if scenario.movement is None:
         raise ModelError(f"{scenario.name}: a closed loop needs a movement target")
     scenario = with_plant_muscles(scenario, plant)
-    run = InverseRun(scenario, solver, plant.displacement)
+    run = InverseRun(scenario, solver, plant.displacement, reachable=plant.activation_law is not None)
     order = plant_order(scenario, plant.muscle_names)
     sync_body(run, plant)
     return run, order

@@ -83,8 +83,11 @@ class StepFrame:
 class InverseRun:
     """A scenario bound to a DART plant and a compiled QP."""
 
-    def __init__(self, scenario: InverseScenario, solver: str = "OSQP", displacement: str = BACKWARD_EULER):
-        """``displacement``: how the step's end velocity moves the tracked point (:data:`DISPLACEMENTS`)."""
+    def __init__(self, scenario: InverseScenario, solver: str = "OSQP", displacement: str = BACKWARD_EULER,
+                 reachable: bool = False):
+        """``displacement``: how the step's end velocity moves the tracked point (:data:`DISPLACEMENTS`);
+        ``reachable``: each step's values bound every muscle's activation to the range its plant can
+        reach over the step (``QpValues.reachable_lower`` and ``reachable_upper``)."""
         if displacement not in DISPLACEMENTS:
             raise ValueError(f"unknown displacement rule {displacement!r}; expected one of {', '.join(DISPLACEMENTS)}")
         check_scenario(scenario)
@@ -100,9 +103,11 @@ class InverseRun:
                       for b in scenario.bounds if b.upper_n is not None]
         self.track_offset = self.plant.offset(scenario.movement.point_m) if scenario.movement else None
         self.excitation_map = scenario.excitation_map()
+        muscles = len(scenario.muscles) if reachable else 0
         sizes = QpSizes(len(scenario.control_names), 3 if scenario.movement else 0, len(self.force_rows),
-                        len(self.lower), len(self.upper))
-        self.qp = ActivationQp(sizes, precondition_matrix(scenario), solver)
+                        len(self.lower), len(self.upper), muscles)
+        self.qp = ActivationQp(sizes, precondition_matrix(scenario), solver,
+                               muscle_map=self.excitation_map if reachable else None)
         self.normal_forces_n = np.zeros(len(scenario.constraints))
         self.time_s = 0.0
 

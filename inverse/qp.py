@@ -2,7 +2,8 @@
 
     minimise  ||P_m a + c_m||^2 + ||P_f a + c_f||^2 + ||w2 o a||^2 + w1^T a + k * sum(s)
     s.t.      lo <= a <= hi (0 and 1 unless given),  C a = 0 (preconditions),
-              P_lo a + c_lo >= -s,  P_hi a + c_hi <= s,  s >= 0 (force bounds)
+              P_lo a + c_lo >= -s,  P_hi a + c_hi <= s,  s >= 0 (force bounds),
+              r_lo <= E a <= r_hi (each muscle's reachable activation, when a muscle map E is given)
 
 The movement and force rows are stacked into one parameter and one sum of squares.
 The term weights are folded into the parameter values (sqrt(weight) times the rows), so
@@ -17,7 +18,7 @@ into each parameter's own array, through cvxpy's ``Problem.solve``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
@@ -25,15 +26,15 @@ import numpy as np
 from jawport.ground.errors import SolverError
 
 BOUND_SLACK_PENALTY = 1e4
-NO_SLACK = np.zeros(0)
-NO_SLACK.flags.writeable = False
+EMPTY = np.zeros(0)
+EMPTY.flags.writeable = False
 OSQP_TOLERANCE = 1e-9
 # each parameter's value: the QpValues fields stacked along their first axis (movement and force
 # rows form one least-squares term)
 PARAMETER_FIELDS = MappingProxyType({
     "tracking_matrix": ("movement_matrix", "force_matrix"), "tracking_offset": ("movement_offset", "force_offset"),
     **{name: (name,) for name in ("l2_sqrt_weights", "l1_weights", "lower_matrix", "lower_offset", "upper_matrix",
-                                  "upper_offset")},
+                                  "upper_offset", "reachable_lower", "reachable_upper")},
 })
 
 
@@ -44,11 +45,13 @@ class QpSizes:
     force_rows: int
     lower_rows: int
     upper_rows: int
+    reachable_rows: int = 0  # muscles whose activation the step can reach only within a range
 
 
 @dataclass(frozen=True)
 class QpValues:
-    """Numbers for one step (weights already folded in)."""
+    """Numbers for one step (weights already folded in); ``reachable_lower`` and ``reachable_upper``
+    are each muscle's activation range over the step (empty unless the QP has a muscle map)."""
 
     movement_matrix: np.ndarray
     movement_offset: np.ndarray
@@ -60,6 +63,8 @@ class QpValues:
     lower_offset: np.ndarray
     upper_matrix: np.ndarray
     upper_offset: np.ndarray
+    reachable_lower: np.ndarray = field(default_factory=lambda: EMPTY)
+    reachable_upper: np.ndarray = field(default_factory=lambda: EMPTY)
 
 
 @dataclass(frozen=True)
@@ -74,10 +79,12 @@ class ActivationQp:
     """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
 
     def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP",
-                 bounds: tuple[np.ndarray, np.ndarray] | None = None, tolerance: float = OSQP_TOLERANCE):
+                 bounds: tuple[np.ndarray, np.ndarray] | None = None, tolerance: float = OSQP_TOLERANCE,
+                 muscle_map: np.ndarray | None = None):
         """``bounds``: each activation's (lower, upper) limits, 0 and 1 when None; ``tolerance``:
         OSQP's absolute and relative tolerance (its polished solutions are exact once the active
-        bounds are found)."""
+        bounds are found); ``muscle_map``: each muscle's activation from the variables (muscles x
+        variables), whose reachable range each step's values give (``sizes.reachable_rows`` rows)."""
         import cvxpy as cp
 
         self.sizes = sizes
@@ -88,6 +95,9 @@ class ActivationQp:
         self.upper: np.ndarray
         self.lower, self.upper = (np.zeros(n), np.ones(n)) if bounds is None else (
             np.asarray(bounds[0], dtype=float), np.asarray(bounds[1], dtype=float))
+        self.muscle_map = None if muscle_map is None else np.asarray(muscle_map, dtype=float)
+        if (0 if self.muscle_map is None else len(self.muscle_map)) != sizes.reachable_rows:
+            raise ValueError(f"a muscle map of {sizes.reachable_rows} rows was expected")
         self.activations = cp.Variable(n, name="activations")
         self.slack = cp.Variable(sizes.lower_rows + sizes.upper_rows, name="slack")
         self.parameters = self._make_parameters(cp, sizes)
@@ -107,6 +117,7 @@ class ActivationQp:
             "tracking_matrix": (rows, n), "tracking_offset": (rows,),
             "lower_matrix": (sizes.lower_rows, n), "lower_offset": (sizes.lower_rows,),
             "upper_matrix": (sizes.upper_rows, n), "upper_offset": (sizes.upper_rows,),
+            "reachable_lower": (sizes.reachable_rows,), "reachable_upper": (sizes.reachable_rows,),
         }
         parameters = {k: cp.Parameter(s, name=k) for k, s in shapes.items() if 0 not in s}
         parameters["l2_sqrt_weights"] = cp.Parameter(n, nonneg=True, name="l2_sqrt_weights")
@@ -134,6 +145,9 @@ class ActivationQp:
             constraints.append(p["lower_matrix"] @ a + p["lower_offset"] >= -self.slack[:lower])
         if upper:
             constraints.append(p["upper_matrix"] @ a + p["upper_offset"] <= self.slack[lower:])
+        if self.muscle_map is not None:
+            muscles = self.muscle_map @ a
+            constraints.extend([muscles >= p["reachable_lower"], muscles <= p["reachable_upper"]])
         return constraints
 
     def is_dpp(self) -> bool:
@@ -174,7 +188,7 @@ class ActivationQp:
     def _solve_compiled(self) -> QpSolution:
         assert self.compiled is not None
         found = self.compiled.solve_vector()
-        slack = found.values.get(self.slack.id, NO_SLACK)
+        slack = found.values.get(self.slack.id, EMPTY)
         return self._solution(found.values.get(self.activations.id), slack, found.status, found.solve_time_s)
 
     def _solution(self, activations, slack, status: str, solve_time_s: float) -> QpSolution:
@@ -216,8 +230,8 @@ def _write_rows(view: np.ndarray, values: QpValues, fields: tuple, name: str) ->
         view[...] = part
         return
     row = 0
-    for field in fields:
-        part = np.asarray(getattr(values, field), dtype=float)
+    for stacked in fields:
+        part = np.asarray(getattr(values, stacked), dtype=float)
         if part.ndim != view.ndim or part.shape[1:] != view.shape[1:] or row + part.shape[0] > view.shape[0]:
             raise ValueError(f"QP parameter {name}: shape {part.shape} does not fit {view.shape}")
         if part.shape[0]:

@@ -522,6 +522,17 @@ def _mean_fraction(activation, rising: bool, activation_time_constant_s, deactiv
     return tau / step_s * -np.expm1(-step_s / tau)
 
 
+def mean_activation_range(activation, activation_time_constant_s, deactivation_time_constant_s,
+                          minimum_activation, step_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest and highest mean activation over a step of ``step_s`` from ``activation``: those of
+    excitations 0 and 1 held over the step, by the rule :func:`excitation_for_mean_activation`
+    inverts."""
+    a = np.clip(np.asarray(activation, dtype=float), minimum_activation, 1.0)
+    falling = _mean_fraction(a, False, activation_time_constant_s, deactivation_time_constant_s, step_s)
+    rising = _mean_fraction(a, True, activation_time_constant_s, deactivation_time_constant_s, step_s)
+    return a * falling, 1.0 - (1.0 - a) * rising
+
+
 def excitation_for_mean_activation(target, activation, activation_time_constant_s, deactivation_time_constant_s,
                                    minimum_activation, step_s: float) -> np.ndarray:
     """The constant excitation over a step of ``step_s`` whose mean activation over the step is

@@ -22,9 +22,9 @@ from jawport.validation.artisynth_inverse import OPENING_EXCITERS, compare_with_
 # measured: incisor RMS / max off the target (mm), net muscle excitation and the six exciters'
 # excitations beside ArtiSynth's (RMS difference)
 MEASURED = {
-    "opensim": (0.1246, 0.416, 0.0046, 0.0045),
-    "fmu": (0.1357, 0.459, 0.0046, 0.0045),
-    "dart": (0.0953, 0.355, 0.0046, 0.0045),
+    "opensim": (0.0189, 0.081, 0.0073, 0.0052),
+    "fmu": (0.0194, 0.088, 0.0053, 0.0046),
+    "dart": (0.0135, 0.051, 0.0050, 0.0045),
     "replica": (0.1600, 0.294, 0.0016, 0.0017),
 }
 
@@ -92,9 +92,10 @@ def marker_icp(plant) -> np.ndarray:
 
 @pytest.mark.parametrize("name", PLANTS)
 def test_closed_loop_tracking_error_and_excitations_beside_artisynth(comparisons, name):
-    """Goal 0.05 mm RMS on the OpenSim port and the FMU; today's figures (README shortfalls): the
-    ports' Millard activation dynamics lag the opening's start, the replica's ArtiSynth stepping
-    (mass-only velocity correction) resists the TMJ's sliding."""
+    """Goal 0.05 mm RMS on the OpenSim port and the FMU, met with each muscle bounded to the
+    activation its plant can reach over the step (without the bound: 0.125 and 0.136 mm, the
+    deactivation lagging the opening's start); the replica's figure is a shortfall (README): its
+    ArtiSynth stepping (mass-only velocity correction) resists the TMJ's sliding."""
     found = comparisons[name]
     error_rms, error_max, net_rms, six_rms = MEASURED[name]
     assert found.plant == name
@@ -108,11 +109,11 @@ def test_closed_loop_tracking_error_and_excitations_beside_artisynth(comparisons
     assert set(sorted(peaks, key=peaks.get, reverse=True)[:6]) == set(OPENING_EXCITERS)
 
 
-def test_ports_track_within_0_05_mm_once_the_opening_is_under_way(comparisons):
+def test_ports_track_within_0_05_mm_over_the_whole_run_and_once_the_opening_is_under_way(comparisons):
     for name in ("opensim", "fmu", "dart"):
         found = comparisons[name]
         settled = (found.times_s > 0.15) & (found.times_s < 0.75)
-        assert rms(found.qp_error_mm()[settled]) < 0.05, name
+        assert rms(found.qp_error_mm()) < 0.05 and rms(found.qp_error_mm()[settled]) < 0.05, name
 
 
 def test_closed_loop_command_writes_the_plants_controls(jawdemo_conversion, tmp_path, capsys):
@@ -185,8 +186,8 @@ def _tracking(times, columns):
 
 
 # measured: the replay's incisor off the target and off the closed loop's own path, RMS and max (mm)
-REPLAYED = {"opensim": (0.264, 0.029, 0.071), "dart": (0.333, 0.070, 0.100), "fmu": (0.289, 0.0, 0.0),
-            "mujoco": (0.291, 0.207, 0.374), "replica": (3.958, 4.101, 7.123)}
+REPLAYED = {"opensim": (0.048, 0.029, 0.059), "dart": (0.120, 0.057, 0.090), "fmu": (0.0695, 0.0, 0.0),
+            "mujoco": (0.179, 0.208, 0.375), "replica": (4.278, 4.325, 7.148)}
 
 
 def test_the_closed_loops_controls_replayed_on_its_own_plant_retrace_its_path(replays):

@@ -181,3 +181,38 @@ def test_bilateral_plane_holds_the_body_by_pulling():
     forces, distance = pull_off_the_plane(unilateral=False)
     assert forces.max() < -50.0
     assert abs(distance) < 1e-6
+
+
+def reachable_qp():
+    """Two exciters, three muscles: the first exciter drives two of them, the second the third; the
+    goal asks their sum to be 1."""
+    from jawport.inverse.qp import ActivationQp, QpSizes, QpValues
+
+    muscle_map = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    qp = ActivationQp(QpSizes(2, 1, 0, 0, 0, reachable_rows=3), np.zeros((0, 2)), muscle_map=muscle_map)
+    empty = np.zeros((0, 2))
+    values = QpValues(np.ones((1, 2)), np.array([-1.0]), empty, np.zeros(0), np.full(2, 1e-3), np.zeros(2),
+                      empty, np.zeros(0), empty, np.zeros(0))
+    return qp, values
+
+
+def test_each_muscles_reachable_range_bounds_the_qp():
+    qp, values = reachable_qp()
+    free = qp.solve(dataclasses.replace(values, reachable_lower=np.zeros(3), reachable_upper=np.ones(3)))
+    np.testing.assert_allclose(free.activations, [0.5, 0.5], atol=1e-4)
+    bounded = qp.solve(dataclasses.replace(values, reachable_lower=np.array([0.1, 0.0, 0.0]),
+                                           reachable_upper=np.array([0.2, 0.3, 1.0])))
+    assert bounded.status == "optimal"
+    np.testing.assert_allclose(bounded.activations, [0.2, 0.8], atol=1e-4)
+
+
+def test_where_no_exciters_meet_every_lowest_reachable_activation_only_the_highest_bound():
+    from jawport.inverse.closed_loop import solve_within_reach
+
+    qp, values = reachable_qp()
+    clashing = dataclasses.replace(values, reachable_lower=np.array([0.5, 0.0, 0.0]),
+                                   reachable_upper=np.array([0.6, 0.3, 1.0]))
+    assert "infeasible" in qp.solve(clashing).status
+    solution = solve_within_reach(qp, clashing)
+    assert solution.status == "optimal"
+    np.testing.assert_allclose(solution.activations, [0.3, 0.7], atol=1e-4)

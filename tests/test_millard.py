@@ -226,3 +226,21 @@ def test_activation_derivative_equals_opensim_first_order_model():
     reference = [model.calcDerivative(float(a), float(u)) for u, a in zip(excitations, activations)]
     ours = millard.activation_derivative(excitations, activations)
     np.testing.assert_allclose(ours, reference, rtol=1e-12)
+
+
+def test_the_reachable_mean_activation_is_that_of_excitations_zero_and_one_held_over_the_step():
+    """The range bounds the closed loop's QP: its ends are the means of excitations 0 and 1, and the
+    inverse rule maps them back to 0 and 1; a fine integration of the law with the time constant
+    frozen at the step's start gives the same means."""
+    activations, h = np.array([0.0, 0.05, 0.3, 0.9, 1.0]), 0.005
+    lowest, highest = millard.mean_activation_range(activations, 0.01, 0.04, 0.0, h)
+    for excitation, mean in ((0.0, lowest), (1.0, highest)):
+        scale = 0.5 + 1.5 * activations
+        tau = 0.01 * scale if excitation == 1.0 else 0.04 / scale
+        s = np.linspace(0.0, h, 20001)[:, None]
+        path = excitation + (activations - excitation) * np.exp(-s / tau)
+        np.testing.assert_allclose(mean, np.trapezoid(path, s, axis=0) / h, atol=1e-12)
+        np.testing.assert_allclose(millard.excitation_for_mean_activation(mean, activations, 0.01, 0.04, 0.0, h),
+                                   excitation, atol=1e-12)
+    assert np.all(lowest <= activations) and np.all(highest >= activations)
+    assert lowest[2] == pytest.approx(0.2829, abs=1e-4) and highest[2] == pytest.approx(0.4557, abs=1e-4)

@@ -145,7 +145,7 @@ def test_jaw_moco_inverse_beside_the_closed_loop_qp(jaw_beside_moco):
     found = jaw_beside_moco
     figures = found.figures()
     assert found.solutions["moco_inverse"].is_file() and found.solutions["kinematics"].is_file()
-    assert figures["qp_error_rms_mm"] == pytest.approx(0.1246, abs=0.015)
+    assert figures["qp_error_rms_mm"] == pytest.approx(0.0189, abs=0.005)
     assert figures["qp_vs_moco_inverse_rms"] == pytest.approx(0.0154, abs=0.003)
     qp, moco = figures["peaks_qp_moco"]["lip"]
     assert qp == pytest.approx(0.112, abs=0.01) and moco == pytest.approx(0.106, abs=0.01)  # ArtiSynth 0.104
