@@ -16,6 +16,7 @@ from jawport.models.shipped import artisynth_recordings_folder
 
 FIXTURES = Path(__file__).parent / "fixtures"
 RECORDING = artisynth_recordings_folder() / "sydney"
+QP_RMS_IN_MOCO_WINDOW_MM = 0.0819  # measured: the unfiltered QP's incisor RMS over MocoTrack's window
 
 
 @pytest.fixture(scope="module")
@@ -92,18 +93,45 @@ def test_bad_input_is_one_line_exit_2_and_no_output(jawdemo_conversion, tmp_path
     assert not out.exists()
 
 
-@pytest.mark.slow
-def test_qp_tracks_the_recording_on_the_opensim_port(model, jawdemo_conversion, tmp_path):
-    """Goal: incisor RMS <= 0.5 mm wherever the model can follow (all of the sagittal path)."""
+@pytest.fixture(scope="module")
+def qp_tracking(jawdemo_conversion, tmp_path_factory):
+    """The QP tracking the unfiltered recording on the OpenSim port (1007 steps)."""
     from jawport.validation.jaws3d import track_recording
 
+    return track_recording(jawdemo_conversion, tmp_path_factory.mktemp("sydney"))
+
+
+@pytest.mark.slow
+def test_qp_tracks_the_recording_on_the_opensim_port(model, qp_tracking):
+    """Goal: incisor RMS <= 0.5 mm wherever the model can follow (all of the sagittal path)."""
     groups = {g.name: g.muscles for g in model.groups if g.name in ("open", "close")}
-    figures = track_recording(jawdemo_conversion, tmp_path).figures(groups)
+    figures = qp_tracking.figures(groups)
     assert figures["incisor_rms_mm"] == pytest.approx(0.081, abs=0.01)
     assert figures["incisor_max_mm"] == pytest.approx(0.293, abs=0.05)
     assert figures["saturated_intervals"] == [] and figures["steps"] == 1007
     assert figures["group_peak_mean_activation"]["close"] == pytest.approx(0.0058, abs=0.002)
     assert figures["group_peak_mean_activation"]["open"] == pytest.approx(0.0040, abs=0.002)
+
+
+@pytest.mark.slow
+def test_moco_track_beside_the_qp_over_the_recordings_largest_movement(jawdemo_fit_port, jawdemo_conversion,
+                                                                      qp_tracking, tmp_path):
+    """MocoTrack (DeGroote port, 40 ms mesh, about 11 minutes on 2 cores) over 4.4-6.0 s, beside the QP
+    (Millard port, every 15 ms frame) over the same window, both off the recorded sagittal path."""
+    from jawport.porting.formats.opensim import write_opensim_model
+    from jawport.porting.methods.catalogue import with_muscle_model
+    from jawport.validation.jaws3d import MOCO_WINDOW_S, moco_track_recording
+
+    degroote = write_opensim_model(with_muscle_model(jawdemo_fit_port, "degroote"), tmp_path / "degroote").osim
+    track = moco_track_recording(jawdemo_conversion, degroote, tmp_path)
+    figures = track.figures()
+    assert figures["status"] == "Solve_Succeeded" and track.solution_path.is_file()
+    assert figures["window_s"] == pytest.approx(MOCO_WINDOW_S, abs=1e-9)
+    assert figures["incisor_rms_mm"] == pytest.approx(0.187, abs=0.03)
+    assert figures["incisor_max_mm"] == pytest.approx(0.493, abs=0.1)
+    inside = (qp_tracking.times_s >= MOCO_WINDOW_S[0]) & (qp_tracking.times_s <= MOCO_WINDOW_S[1])
+    qp_rms = float(np.sqrt(np.mean(qp_tracking.incisor_error_mm[inside] ** 2)))
+    assert qp_rms == pytest.approx(QP_RMS_IN_MOCO_WINDOW_MM, abs=0.01)
 
 
 def test_the_default_filter_tracks_the_recording_from_its_first_time(model, jawdemo_conversion, tmp_path):

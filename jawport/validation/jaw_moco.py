@@ -4,8 +4,8 @@ The target (the lower incisor's path of ``models/artisynth_recordings/inverse``)
 two-DOF port's coordinates by the joint's own kinematics
 (:meth:`~jawport.joints.two_dof.TwoDofTmj.coordinates_reaching`), every 10 ms, written as a
 kinematics ``.sto`` (state paths). On the DeGroote port (``convert --muscle degroote``, no
-reserve actuators): MocoInverse prescribes those coordinates; MocoTrack tracks them as states
-(weight 10, their speeds too). Beside them the QP in closed loop on the Millard OpenSim port
+reserve actuators) MocoInverse prescribes those coordinates. Beside it the QP in closed loop on
+the Millard OpenSim port
 (:mod:`jawport.inverse.closed_loop`). Compared per muscle: Moco's activations and the QP's net
 excitations; the incisor's distance from the target; wall times. Moco's solutions are written
 into the folder given.

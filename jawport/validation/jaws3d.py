@@ -9,6 +9,11 @@ two-DOF joint moves it, against the path the coordinates reach; the lateral part
 path (which no two-DOF joint follows) and the intervals where a coordinate would leave its range
 are reported apart. Openers and closers are the model's muscle groups ``openers`` and
 ``closers``.
+
+Beside it, :func:`moco_track_recording`: OpenSim Moco's MocoTrack on the DeGroote version of the
+same port (``convert --muscle degroote``), over the recording's largest movement
+(:data:`MOCO_WINDOW_S`), its coordinates and their speeds tracked as states, each weighted by
+how far it moves the incisor, measured the same way.
 """
 
 from __future__ import annotations
@@ -17,12 +22,23 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from jawport.models.frames import point_from_si
 
+if TYPE_CHECKING:
+    from jawport.joints.two_dof import TwoDofTmj
+    from jawport.porting.jaws3d import JawsMotion
+
 NO_FILTER_HZ = -1.0
+# MocoTrack's window: the recording's largest movement (opening 1.8 -> 3.2 degrees, protrusion
+# 3.7 -> 7.6 mm and back), its mesh, and its tracking weight per squared metre of incisor motion
+MOCO_WINDOW_S = (4.4, 6.0)
+MOCO_MESH_INTERVAL_S = 0.04
+MOCO_TRACKING_WEIGHT_PER_M2 = 1e5
+COORDINATE_STATES = ("/jointset/tmj/tmj_opening/value", "/jointset/tmj/tmj_protrusion/value")
 
 
 @dataclass(frozen=True)
@@ -48,24 +64,94 @@ class Jaws3dTracking:
                 "wall_s": self.wall_s, "steps": len(self.times_s)}
 
 
-def track_recording(conversion: Path, folder: Path, lowpass_hz: float = NO_FILTER_HZ) -> Jaws3dTracking:
-    """Convert the shipped recording for the conversion's two-DOF port and track it there (unfiltered,
-    or through OpenSim's low-pass filter at ``lowpass_hz``); the error is from the recorded path."""
-    from jawport.inverse.controller import InverseWarning
-    from jawport.inverse.opensim.run import run_opensim_inverse
-    from jawport.inverse.opensim.scenario import CoordinateGoal, OpenSimModelSpec, OpenSimScenario
+@dataclass(frozen=True)
+class Jaws3dMocoTrack:
+    times_s: np.ndarray
+    incisor_error_mm: np.ndarray  # sagittal, Moco's vs the reachable path, at Moco's mesh times
+    status: str
+    wall_s: float
+    solution_path: Path | None
+
+    def figures(self) -> dict:
+        return {"incisor_rms_mm": float(np.sqrt(np.mean(np.square(self.incisor_error_mm)))),
+                "incisor_max_mm": float(self.incisor_error_mm.max()), "status": self.status, "wall_s": self.wall_s,
+                "window_s": (float(self.times_s[0]), float(self.times_s[-1]))}
+
+
+@dataclass(frozen=True)
+class RecordedMotion:
+    """The recording as the port's coordinates, and what measures a run against it."""
+
+    tmj: TwoDofTmj
+    incisor_mm: np.ndarray  # the lower incisor at ICP
+    motion: JawsMotion
+
+    def sagittal_error_mm(self, times_s, opening_rad, protrusion_m) -> np.ndarray:
+        """The incisor's sagittal distance from the reachable path at ``times_s``."""
+        tracked = np.array([self.tmj.move_points(self.incisor_mm, q, 1e3 * p)
+                            for q, p in zip(opening_rad, protrusion_m)])
+        path = self.motion.reached_mm
+        reachable = np.column_stack([np.interp(times_s, self.motion.times_s, path[:, k])
+                                     for k in range(3)])
+        return np.linalg.norm((tracked - reachable)[:, 1:], axis=1)
+
+    def incisor_lever_m(self) -> float:
+        """How far the incisor moves per radian of opening at ICP (m/rad): what weighs the opening's
+        tracking against the protrusion's (m) by the incisor motion each gives."""
+        step = 1e-6
+        moved = self.tmj.move_points(self.incisor_mm, step, 0.0) - self.incisor_mm
+        return float(np.linalg.norm(moved)) * 1e-3 / step
+
+
+def recorded_motion(conversion: Path) -> RecordedMotion:
+    """The shipped recording as the two-DOF coordinates of the conversion's port."""
     from jawport.models.shipped import artisynth_recordings_folder
-    from jawport.porting.conversion import port_spec_from, read_conversion
-    from jawport.porting.formats.storage import write_storage
+    from jawport.porting.conversion import port_spec_from
     from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
 
     recording = artisynth_recordings_folder() / "sydney"
     spec = port_spec_from(conversion)
     tmj, incisor = spec.tmj.two_dof, point_from_si(np.asarray(spec.marker("lowerincisor").position_m))
     times, path = incisor_path_mm(recording / "jawPosition.txt", recording / "jawAxisangle.txt", incisor)
-    motion = two_dof_motion_of(tmj, incisor, times, path)
+    return RecordedMotion(tmj, incisor, two_dof_motion_of(tmj, incisor, times, path))
+
+
+def moco_track_recording(conversion: Path, degroote_osim: Path, folder: Path,
+                         window_s: tuple[float, float] = MOCO_WINDOW_S) -> Jaws3dMocoTrack:
+    """MocoTrack of the recording on ``degroote_osim`` (the DeGroote version of the conversion's
+    port) over ``window_s``; the coordinates' table and Moco's solution go to ``folder``."""
+    from jawport.inverse.opensim.moco import moco_track
+    from jawport.porting.formats.storage import write_storage
+
+    recorded = recorded_motion(conversion)
+    motion = recorded.motion
+    states = write_storage(Path(folder) / "sydney_states.sto", "sydney", motion.times_s,
+                           {COORDINATE_STATES[0]: motion.opening_rad,
+                            COORDINATE_STATES[1]: 1e-3 * motion.protrusion_mm})
+    weights = {COORDINATE_STATES[0]: MOCO_TRACKING_WEIGHT_PER_M2 * recorded.incisor_lever_m() ** 2,
+               COORDINATE_STATES[1]: MOCO_TRACKING_WEIGHT_PER_M2}
+    solution = moco_track(degroote_osim, states, *window_s, weights, MOCO_MESH_INTERVAL_S,
+                          solution_path=Path(folder) / "moco_track_solution.sto")
+    opening, protrusion = (solution.coordinates[path.rsplit("/", 1)[0]] for path in COORDINATE_STATES)
+    error = recorded.sagittal_error_mm(solution.times_s, opening, protrusion)
+    return Jaws3dMocoTrack(solution.times_s, error, solution.status, solution.wall_s, solution.solution_path)
+
+
+def track_recording(conversion: Path, folder: Path, lowpass_hz: float = NO_FILTER_HZ) -> Jaws3dTracking:
+    """Convert the shipped recording for the conversion's two-DOF port and track it there (unfiltered,
+    or through OpenSim's low-pass filter at ``lowpass_hz``); the error is from the recorded path."""
+    from jawport.inverse.controller import InverseWarning
+    from jawport.inverse.opensim.run import run_opensim_inverse
+    from jawport.inverse.opensim.scenario import CoordinateGoal, OpenSimModelSpec, OpenSimScenario
+    from jawport.porting.conversion import read_conversion
+    from jawport.porting.formats.storage import write_storage
+
+    recorded = recorded_motion(conversion)
+    motion = recorded.motion
+    times = motion.times_s
     mot = write_storage(Path(folder) / "sydney.mot", "sydney", times,
-                        {"tmj_opening": motion.opening_rad, "tmj_protrusion": 1e-3 * motion.protrusion_mm})
+                        {"tmj_opening": motion.opening_rad,
+                         "tmj_protrusion": 1e-3 * motion.protrusion_mm})
     scenario = OpenSimScenario("sydney", OpenSimModelSpec(read_conversion(conversion).osim),
                                coordinates=CoordinateGoal(mot, lowpass_hz=lowpass_hz))
     began = time.perf_counter()
@@ -73,7 +159,7 @@ def track_recording(conversion: Path, folder: Path, lowpass_hz: float = NO_FILTE
         warnings.simplefilter("ignore", InverseWarning)
         result = run_opensim_inverse(scenario)
     wall = time.perf_counter() - began
-    tracked = np.array([tmj.move_points(incisor, q[0], 1e3 * q[1]) for q in result.coordinates])
-    reachable = np.column_stack([np.interp(result.times_s, times, motion.reached_mm[:, k]) for k in range(3)])
-    return Jaws3dTracking(result.times_s, np.linalg.norm((tracked - reachable)[:, 1:], axis=1), motion.miss_mm(),
+    coordinates = np.asarray(result.coordinates)
+    error = recorded.sagittal_error_mm(result.times_s, coordinates[:, 0], coordinates[:, 1])
+    return Jaws3dTracking(result.times_s, error, motion.miss_mm(),
                           motion.saturated_intervals(), result.muscle_names, result.activations, wall, mot)
