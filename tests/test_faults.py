@@ -731,12 +731,14 @@ def test_a_command_killed_at_random_points_leaves_its_old_output_or_its_new_one_
 # ---------------------------------------------------------------- writers and a reader at once (slow)
 
 READS = 100_000
+READ_FOR_BOTH_S = 1200.0  # the reader reads READS times, and on until it has seen both versions (this long at most)
 READER = r'''
-import hashlib, json, os, sys
+import hashlib, json, os, sys, time
 out, references, reads = sys.argv[1], json.loads(open(sys.argv[2]).read()), int(sys.argv[3])
+deadline = time.monotonic() + float(sys.argv[4])
 names = sorted(references["a"])
 counts = {"a": 0, "b": 0, "mixed": 0, "vanished": 0}
-while sum(counts.values()) < reads:
+while sum(counts.values()) < reads or (not (counts["a"] and counts["b"]) and time.monotonic() < deadline):
     try:
         folder = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
     except FileNotFoundError:
@@ -774,7 +776,8 @@ def test_concurrent_converts_and_a_reader_see_one_conversion_whole(converted_fol
     references.write_text(json.dumps({"a": _digests(converted_folder), "b": _digests(fit)}))
     out = tmp_path / "place" / "out"
     shutil.copytree(converted_folder, out)
-    reader = subprocess.Popen([sys.executable, "-c", READER, str(out), str(references), str(READS)],
+    reader = subprocess.Popen([sys.executable, "-c", READER, str(out), str(references), str(READS),
+                               str(READ_FOR_BOTH_S)],
                               stdout=subprocess.PIPE, text=True, cwd=tmp_path)
     codes, lines = [], []
 
