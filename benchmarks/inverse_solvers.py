@@ -31,37 +31,21 @@ SAME_WITHIN = 1e-6
 
 
 def recorded_steps(steps: int):
-    """(the controller, each step's QP values, each step's assembly time) of a closed loop on the FMU."""
-    from jawport.inverse.closed_loop import (
-        closed_loop_run,
-        net_excitations,
-        plant_excitations,
-        reachable_values,
-        solve_within_reach,
-        sync_body,
-    )
+    """(the controller, each step's QP values, each step's assembly time, each step's solve time) of a
+    closed loop on the FMU."""
+    from jawport.inverse.closed_loop import closed_loop_run, closed_loop_step
     from jawport.inverse.plants.catalogue import opened_plant
     from jawport.inverse.studies.artisynth_inverse import artisynth_inverse_scenario
     from jawport.models.shipped import hannam2008_folder
     from jawport.porting.artisynth.model import read_artisynth_model
 
     scenario = artisynth_inverse_scenario(read_artisynth_model(hannam2008_folder()))
-    values, assembly, solve = [], [], []
     with opened_plant("fmu") as plant:
         run, order = closed_loop_run(scenario, plant)
-        for _ in range(min(steps, int(round(scenario.duration_s / scenario.step_s)))):
-            began = time.perf_counter()
-            frame = run.assemble()
-            values.append(reachable_values(run.qp_values(frame), plant, order, scenario.step_s))
-            assembled = time.perf_counter()
-            solution = solve_within_reach(run.qp, values[-1])
-            solve.append(time.perf_counter() - assembled)
-            assembly.append(assembled - began)
-            plant.advance(plant_excitations(plant, net_excitations(run, solution.activations)[order],
-                                            scenario.step_s), scenario.step_s)
-            run.time_s += scenario.step_s
-            sync_body(run, plant)
-    return run, values, np.array(assembly), np.array(solve)
+        rows = [closed_loop_step(run, plant, order)
+                for _ in range(min(steps, int(round(scenario.duration_s / scenario.step_s))))]
+    return (run, [row["values"] for row in rows], np.array([row["assembly"] for row in rows]),
+            np.array([row["solve"] for row in rows]))
 
 
 def solve_all(run, values, solver: str):

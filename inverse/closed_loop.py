@@ -90,7 +90,8 @@ def solve_within_reach(qp: ActivationQp, values: QpValues) -> QpSolution:
 
 
 def closed_loop_step(run: InverseRun, plant, order: np.ndarray) -> dict:
-    """One step: solve on the plant's state, advance the plant, read it back."""
+    """One step: solve on the plant's state, advance the plant, read it back (the row keeps the
+    step's QP values, which the solver benchmark solves again)."""
     h = run.scenario.step_s
     began = time.perf_counter()
     step = run.assemble()
@@ -112,7 +113,7 @@ def closed_loop_step(run: InverseRun, plant, order: np.ndarray) -> dict:
             "excitations": received,
             "tracked": run.plant.point_position(run.track_offset), "target": movement_position(s, run.time_s),
             "goals": force_goals(s, run.time_s), "status": solution.status, "slack": solution.bound_slack,
-            "assembly": assembled - began, "solve": solved - assembled}
+            "assembly": assembled - began, "solve": solved - assembled, "values": values}
 
 
 def with_plant_muscles(scenario: InverseScenario, plant) -> InverseScenario:

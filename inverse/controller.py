@@ -103,9 +103,8 @@ class InverseRun:
                       for b in scenario.bounds if b.upper_n is not None]
         self.track_offset = self.plant.offset(scenario.movement.point_m) if scenario.movement else None
         self.excitation_map = scenario.excitation_map()
-        muscles = len(scenario.muscles) if reachable else 0
         sizes = QpSizes(len(scenario.control_names), 3 if scenario.movement else 0, len(self.force_rows),
-                        len(self.lower), len(self.upper), muscles)
+                        len(self.lower), len(self.upper))
         self.qp = ActivationQp(sizes, precondition_matrix(scenario), solver,
                                muscle_map=self.excitation_map if reachable else None)
         self.normal_forces_n = np.zeros(len(scenario.constraints))

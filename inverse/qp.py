@@ -45,7 +45,6 @@ class QpSizes:
     force_rows: int
     lower_rows: int
     upper_rows: int
-    reachable_rows: int = 0  # muscles whose activation the step can reach only within a range
 
 
 @dataclass(frozen=True)
@@ -84,7 +83,7 @@ class ActivationQp:
         """``bounds``: each activation's (lower, upper) limits, 0 and 1 when None; ``tolerance``:
         OSQP's absolute and relative tolerance (its polished solutions are exact once the active
         bounds are found); ``muscle_map``: each muscle's activation from the variables (muscles x
-        variables), whose reachable range each step's values give (``sizes.reachable_rows`` rows)."""
+        variables), whose reachable range each step's values give."""
         import cvxpy as cp
 
         self.sizes = sizes
@@ -96,11 +95,9 @@ class ActivationQp:
         self.lower, self.upper = (np.zeros(n), np.ones(n)) if bounds is None else (
             np.asarray(bounds[0], dtype=float), np.asarray(bounds[1], dtype=float))
         self.muscle_map = None if muscle_map is None else np.asarray(muscle_map, dtype=float)
-        if (0 if self.muscle_map is None else len(self.muscle_map)) != sizes.reachable_rows:
-            raise ValueError(f"a muscle map of {sizes.reachable_rows} rows was expected")
         self.activations = cp.Variable(n, name="activations")
         self.slack = cp.Variable(sizes.lower_rows + sizes.upper_rows, name="slack")
-        self.parameters = self._make_parameters(cp, sizes)
+        self.parameters = self._make_parameters(cp, sizes, 0 if self.muscle_map is None else len(self.muscle_map))
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
         self.previous = self.lower.copy()
         self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
@@ -110,14 +107,14 @@ class ActivationQp:
                              for name, parameter in self.parameters.items())
 
     @staticmethod
-    def _make_parameters(cp, sizes: QpSizes) -> dict:
+    def _make_parameters(cp, sizes: QpSizes, reachable_rows: int) -> dict:
         n = sizes.muscles
         rows = sizes.movement_rows + sizes.force_rows
         shapes = {
             "tracking_matrix": (rows, n), "tracking_offset": (rows,),
             "lower_matrix": (sizes.lower_rows, n), "lower_offset": (sizes.lower_rows,),
             "upper_matrix": (sizes.upper_rows, n), "upper_offset": (sizes.upper_rows,),
-            "reachable_lower": (sizes.reachable_rows,), "reachable_upper": (sizes.reachable_rows,),
+            "reachable_lower": (reachable_rows,), "reachable_upper": (reachable_rows,),
         }
         parameters = {k: cp.Parameter(s, name=k) for k, s in shapes.items() if 0 not in s}
         parameters["l2_sqrt_weights"] = cp.Parameter(n, nonneg=True, name="l2_sqrt_weights")

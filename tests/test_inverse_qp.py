@@ -189,7 +189,7 @@ def reachable_qp():
     from jawport.inverse.qp import ActivationQp, QpSizes, QpValues
 
     muscle_map = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    qp = ActivationQp(QpSizes(2, 1, 0, 0, 0, reachable_rows=3), np.zeros((0, 2)), muscle_map=muscle_map)
+    qp = ActivationQp(QpSizes(2, 1, 0, 0, 0), np.zeros((0, 2)), muscle_map=muscle_map)
     empty = np.zeros((0, 2))
     values = QpValues(np.ones((1, 2)), np.array([-1.0]), empty, np.zeros(0), np.full(2, 1e-3), np.zeros(2),
                       empty, np.zeros(0), empty, np.zeros(0))

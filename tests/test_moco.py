@@ -89,6 +89,26 @@ def test_degroote_port_follows_the_replica(model, osim_files, scenario):
     assert found["millard"] == pytest.approx(millard, abs=0.02)
 
 
+def test_moco_tracks_reference_file_goes_beside_its_solution_not_into_the_working_folder(osim_files, tmp_path,
+                                                                                        monkeypatch):
+    """MocoTrack writes ``<its name>_tracked_states.sto`` when it builds its study; a run from the
+    repository once left one there."""
+    from jawport.inverse.opensim.moco import _track
+    from jawport.porting.formats.storage import write_storage
+
+    working, beside = tmp_path / "working", tmp_path / "solution"
+    working.mkdir(), beside.mkdir()
+    monkeypatch.chdir(working)
+    times = np.linspace(0.0, 0.1, 11)
+    states = write_storage(tmp_path / "states.sto", "states", times,
+                           {"/jointset/tmj/tmj_opening/value": 0.1 * times,
+                            "/jointset/tmj/tmj_protrusion/value": 0.01 * times})
+    _track(opensim, osim_files["degroote"], states, 0.0, 0.1, {"/jointset/tmj/tmj_opening/value": 1.0}, 0.05,
+           1e-3, beside / "moco_track").initialize()
+    assert list(working.iterdir()) == []
+    assert [p.name for p in beside.iterdir()] == ["moco_track_tracked_states.sto"]
+
+
 @pytest.mark.slow
 def test_moco_inverse_solves_the_degroote_ports_own_motion(osim_files, tmp_path):
     from jawport.inverse.opensim.moco import moco_inverse

@@ -10,6 +10,7 @@ dynamics, its coordinates and their speeds tracked as states, no reserves.
 
 from __future__ import annotations
 
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,9 +86,23 @@ def moco_track(osim_path: Path, kinematics: Path, start_s: float, end_s: float, 
                solution_path: Path | None = None) -> MocoResult:
     """MocoTrack of the coordinates table ``kinematics`` on ``osim_path``: each coordinate's value
     tracked with its weight in ``weights`` (by state path, ``.../value``), its speed with
-    :data:`TRACK_SPEED_WEIGHT` of it, the squared controls at ``control_effort_weight``."""
+    :data:`TRACK_SPEED_WEIGHT` of it, the squared controls at ``control_effort_weight``. MocoTrack
+    writes the reference it tracks as ``<its name>_tracked_states.sto``: beside the solution
+    (``moco_track_tracked_states.sto``), or in a temporary folder when there is none, never in the
+    working folder."""
     opensim = opensim_module()
+    with tempfile.TemporaryDirectory(prefix="jawport-moco-track-") as scratch:
+        folder = Path(scratch) if solution_path is None else Path(solution_path).parent
+        return _solved(opensim, _track(opensim, osim_path, kinematics, start_s, end_s, weights, mesh_interval_s,
+                                       control_effort_weight, folder / "moco_track"),
+                       solution_path, "MocoTrack", TRACK_CONVERGENCE_TOLERANCE, TRACK_CONSTRAINT_TOLERANCE)
+
+
+def _track(opensim, osim_path: Path, kinematics: Path, start_s: float, end_s: float, weights: dict[str, float],
+           mesh_interval_s: float, control_effort_weight: float, name: Path):
+    """The MocoTrack tool, named by the path its tracked-states file is written under."""
     track = opensim.MocoTrack()
+    track.setName(str(name))
     track.setModel(opensim.ModelProcessor(str(osim_path)))
     track.setStatesReference(opensim.TableProcessor(str(kinematics)))
     track.set_allow_unused_references(True)
@@ -98,8 +113,7 @@ def moco_track(osim_path: Path, kinematics: Path, start_s: float, end_s: float, 
     track.set_initial_time(float(start_s))
     track.set_final_time(float(end_s))
     track.set_mesh_interval(float(mesh_interval_s))
-    return _solved(opensim, track, solution_path, "MocoTrack", TRACK_CONVERGENCE_TOLERANCE,
-                   TRACK_CONSTRAINT_TOLERANCE)
+    return track
 
 
 def _state_weights(opensim, weights: dict[str, float]):

@@ -148,8 +148,7 @@ def track_recording(conversion: Path, folder: Path, lowpass_hz: float = NO_FILTE
 
     recorded = recorded_motion(conversion)
     motion = recorded.motion
-    times = motion.times_s
-    mot = write_storage(Path(folder) / "sydney.mot", "sydney", times,
+    mot = write_storage(Path(folder) / "sydney.mot", "sydney", motion.times_s,
                         {"tmj_opening": motion.opening_rad,
                          "tmj_protrusion": 1e-3 * motion.protrusion_mm})
     scenario = OpenSimScenario("sydney", OpenSimModelSpec(read_conversion(conversion).osim),
