@@ -24,6 +24,8 @@ import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from jawport.inverse.qp import DEFAULT_SOLVER, SOLVERS  # noqa: E402
+
 
 def pin_to_one_core() -> None:
     if hasattr(os, "sched_setaffinity"):
@@ -87,7 +89,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario", nargs="?", default="bruxism-molar-out")
     parser.add_argument("--repeats", type=int, default=50)
-    parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
+    parser.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER)
     args = parser.parse_args()
     pin_to_one_core()
     run, assembly, solve, solver, frames = time_run(args.scenario, args.solver)

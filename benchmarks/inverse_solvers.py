@@ -4,12 +4,14 @@
 
 The QP of every step of ArtiSynth's inverse target in closed loop on the jawdemo fit FMU (25
 exciters, 24 muscles; :mod:`jawport.inverse.closed_loop`) is recorded once, then solved again,
-in order and warm-started where the solver can, by each candidate: OSQP through the compiled
-parameter map (jawport's default), and DAQP, PIQP and Clarabel through cvxpy's
-``Problem.solve``. Printed per candidate: the median and 95th percentile of the solve time
-(parameter values written, solver run, solution read), and the largest activation difference
-from OSQP's over all steps (goal: within 1e-6); then the controller's whole step (assembly and
-solve) with OSQP, against the 0.5 ms goal. CVXPYgen is not a candidate: it is not installed.
+in order and warm-started where the solver can, by each candidate: DAQP (jawport's default) and
+OSQP through the compiled parameter map, PIQP and Clarabel through cvxpy's ``Problem.solve``.
+Printed per candidate: the median and 95th percentile of the solve time (parameter values
+written, solver run, solution read; goal: the fastest at or under 0.5 ms), the largest activation
+difference from the default solver's over all steps (goal: within 1e-6) and the range of the QP's
+cost minus the default solver's at the same step (how flat the QP is where they differ); then the
+controller's whole step (assembly and solve) with the default solver. CVXPYgen is not a
+candidate: it is not installed.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-CANDIDATES = ("OSQP", "DAQP", "PIQP", "CLARABEL")
+from jawport.inverse.qp import DEFAULT_SOLVER  # noqa: E402
+
+CANDIDATES = ("DAQP", "OSQP", "PIQP", "CLARABEL")
 GOAL_MS = 0.5
 SAME_WITHIN = 1e-6
 
@@ -53,13 +57,22 @@ def solve_all(run, values, solver: str):
     from jawport.inverse.qp import ActivationQp
 
     qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), solver, muscle_map=run.qp.muscle_map)
-    times, activations = [], []
+    times, activations, costs = [], [], []
     for step in values:
         began = time.perf_counter()
         solution = solve_within_reach(qp, step)
         times.append(time.perf_counter() - began)
         activations.append(solution.activations)
-    return np.array(times), np.array(activations)
+        costs.append(cost(qp, solution.activations))
+    return np.array(times), np.array(activations), np.array(costs)
+
+
+def cost(qp, activations: np.ndarray) -> float:
+    """The QP's objective at ``activations`` with the step's parameter values (cvxpy evaluates it)."""
+    qp.activations.value = activations
+    if qp.slack.size:
+        qp.slack.value = np.zeros(qp.slack.size)
+    return float(qp.problem.objective.value)
 
 
 def main() -> None:
@@ -72,16 +85,20 @@ def main() -> None:
         warnings.simplefilter("ignore")
         run, values, assembly, solve = recorded_steps(args.steps)
         found = {solver: solve_all(run, values, solver) for solver in CANDIDATES}
-    reference = found["OSQP"][1]
+    _, reference, reference_cost = found[DEFAULT_SOLVER]
     print(f"{len(values)} steps of the closed loop on the FMU, QP of {run.qp.sizes.muscles} exciters")
-    for solver, (times, activations) in found.items():
+    for solver, (times, activations, costs) in found.items():
         difference = float(np.abs(activations - reference).max())
         print(f"{solver:9s} solve median {1e3 * np.median(times):.3f} ms, 95th percentile "
-              f"{1e3 * np.percentile(times, 95):.3f} ms; largest activation difference from OSQP {difference:.2e}"
-              f" ({'within' if difference <= SAME_WITHIN else 'beyond'} {SAME_WITHIN:g})")
+              f"{1e3 * np.percentile(times, 95):.3f} ms; largest activation difference from {DEFAULT_SOLVER} "
+              f"{difference:.2e} ({'within' if difference <= SAME_WITHIN else 'beyond'} {SAME_WITHIN:g}), "
+              f"cost minus {DEFAULT_SOLVER}'s {float(np.min(costs - reference_cost)):.1e} to "
+              f"{float(np.max(costs - reference_cost)):.1e}")
+    fastest = min(found, key=lambda solver: np.median(found[solver][0]))
+    print(f"fastest: {fastest}, {1e3 * np.median(found[fastest][0]):.3f} ms (goal <= {GOAL_MS} ms)")
     step = assembly + solve
-    print(f"controller step with OSQP (assembly {1e3 * np.median(assembly):.3f} ms + solve "
-          f"{1e3 * np.median(solve):.3f} ms, medians): {1e3 * np.median(step):.3f} ms (goal <= {GOAL_MS} ms)")
+    print(f"controller step with {DEFAULT_SOLVER} (assembly {1e3 * np.median(assembly):.3f} ms + solve "
+          f"{1e3 * np.median(solve):.3f} ms, medians): {1e3 * np.median(step):.3f} ms")
 
 
 if __name__ == "__main__":

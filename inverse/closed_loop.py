@@ -29,7 +29,7 @@ import numpy as np
 
 from jawport.ground.errors import ModelError
 from jawport.inverse.controller import InverseResult, InverseRun, collect_result, warn_if_missed
-from jawport.inverse.qp import ActivationQp, QpSolution, QpValues
+from jawport.inverse.qp import DEFAULT_SOLVER, ActivationQp, QpSolution, QpValues
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.targets import force_goals, movement_position
 from jawport.muscles.millard import excitation_for_mean_activation, mean_activation_range
@@ -126,7 +126,7 @@ def with_plant_muscles(scenario: InverseScenario, plant) -> InverseScenario:
     return dataclasses.replace(scenario, muscles=tuple(by_name[name] for name in scenario.muscle_names))
 
 
-def closed_loop_run(scenario: InverseScenario, plant, solver: str = "OSQP") -> tuple[InverseRun, np.ndarray]:
+def closed_loop_run(scenario: InverseScenario, plant, solver: str = DEFAULT_SOLVER) -> tuple[InverseRun, np.ndarray]:
     """The controller of ``scenario`` bound to ``plant`` (its muscles, its displacement rule, its
     state), and the plant's muscle order."""
     if scenario.movement is None:
@@ -138,7 +138,7 @@ def closed_loop_run(scenario: InverseScenario, plant, solver: str = "OSQP") -> t
     return run, order
 
 
-def run_closed_loop(scenario: InverseScenario, plant, solver: str = "OSQP") -> InverseResult:
+def run_closed_loop(scenario: InverseScenario, plant, solver: str = DEFAULT_SOLVER) -> InverseResult:
     """The whole scenario with ``plant`` integrating; warns (InverseWarning) when targets are missed."""
     run, order = closed_loop_run(scenario, plant, solver)
     steps = int(round(scenario.duration_s / scenario.step_s))

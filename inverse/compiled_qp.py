@@ -1,4 +1,4 @@
-"""Warm-started OSQP re-solves of a DPP cvxpy problem through its compiled parameter map.
+"""Re-solves of a DPP cvxpy problem through its compiled parameter map; OSQP's, warm started.
 
 The solver data of a DPP problem are affine in its parameters: data(p) = data(0) + M p, with p
 every parameter's entries stacked. cvxpy's ``Problem.solve`` re-applies that map at each call
@@ -12,7 +12,10 @@ set once) and re-solves from the previous solution. The data are exactly those c
 interface would pass (P upper triangle, the equality and inequality rows stacked,
 l = (b, -inf), u = (b, G)).
 
-Per step the parameter vector p can be written in place (:meth:`CompiledOsqp.parameter_view`:
+:class:`CompiledProgram` holds what every solver fed this way shares (the map, p, where each
+variable sits in x); :mod:`jawport.inverse.compiled_daqp` feeds DAQP the same data, dense.
+
+Per step the parameter vector p can be written in place (:meth:`CompiledProgram.parameter_view`:
 each parameter's entries as a writable view of one preallocated p) and only the rows of M that
 feed an OSQP argument some parameter changes are multiplied (dense below
 ``DENSE_MAP_ENTRIES``, where numpy's product costs less than a sparse one's bookkeeping).
@@ -109,9 +112,13 @@ class ParameterMap:
         if np.max(np.abs(direct - mapped)) > AFFINE_TOLERANCE * max(1.0, np.max(np.abs(direct))):
             raise SolverError("the QP's solver data are not affine in its parameters (is it DPP?)")
 
+    def varies(self) -> np.ndarray:
+        """Entries that some parameter changes."""
+        return np.asarray(abs(self.matrix).sum(axis=1)).ravel() > 0
+
     def pattern(self) -> np.ndarray:
         """Entries that are nonzero for some parameter value."""
-        return (self.base != 0.0) | (abs(self.matrix).sum(axis=1) > 0)
+        return (self.base != 0.0) | self.varies()
 
 
 def _variable_columns(data: dict) -> dict:
@@ -125,28 +132,59 @@ def _variable_columns(data: dict) -> dict:
     return columns
 
 
-class CompiledOsqp:
-    """One persistent OSQP solver fed by a :class:`ParameterMap` of ``problem``."""
+class CompiledProgram:
+    """The :class:`ParameterMap` of ``problem``, one parameter vector that each parameter's entries
+    are views of, and where each requested variable sits in the solver's x; a solver's subclass
+    gives :meth:`solve_vector`."""
+
+    def __init__(self, problem, variables, map_options: dict):
+        self.problem = problem
+        self.map = ParameterMap(problem, map_options)
+        self._offsets = {v.id: (self.map.columns_of[v.id], v.size) for v in variables}
+        self.vector = parameter_vector(problem)
+        self._slots = _parameter_slots(problem)
+
+    def parameter_view(self, parameter) -> np.ndarray:
+        """A writable view of ``parameter``'s entries in the parameter vector, in its shape."""
+        where, shape = self._slots[parameter.id]
+        view = np.reshape(self.vector[where], shape, order="F")
+        if not np.shares_memory(view, self.vector):
+            raise SolverError(f"QP parameter {parameter.name()}: no in-place view of its entries")
+        return view
+
+    def solve(self) -> CompiledSolution:
+        """Re-solve with the problem's current parameter values."""
+        self.vector[:] = parameter_vector(self.problem)
+        return self.solve_vector()
+
+    def solve_vector(self) -> CompiledSolution:
+        raise NotImplementedError
+
+    def solution(self, x: np.ndarray | None, status: str, solve_time_s: float) -> CompiledSolution:
+        """The requested variables' values out of the solver's x (none when x is missing or not finite)."""
+        values = {} if x is None or not np.isfinite(x).all() else {
+            key: np.array(x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
+        return CompiledSolution(values, status, solve_time_s)
+
+
+class CompiledOsqp(CompiledProgram):
+    """One persistent OSQP solver fed by a :class:`ParameterMap` of ``problem``, warm started."""
 
     def __init__(self, problem, variables, solver_options: dict):
         import osqp
         import scipy.sparse as sparse
 
-        self.problem = problem
-        self.map = ParameterMap(problem, solver_options)
+        super().__init__(problem, variables, solver_options)
         layout, pattern = self.map.layout, self.map.pattern()
         p_rows, p_columns = self._nonzeros(pattern, "P")
         a_rows, a_columns, self._a_index = self._constraint_nonzeros(pattern)
         self._p_index = layout.indices("P", p_rows, p_columns)
-        self._offsets = {v.id: (self.map.columns_of[v.id], v.size) for v in variables}
-        data = self.map.base + self.map.matrix @ parameter_vector(problem)
+        data = self.map.base + self.map.matrix @ self.vector
         matrix_p = sparse.csc_matrix((data[self._p_index], (p_rows, p_columns)), shape=layout.shapes["P"])
         stacked = (layout.shapes["A"][0] + layout.shapes["F"][0], layout.shapes["P"][0])
         matrix_a = sparse.csc_matrix((data[self._a_index], (a_rows, a_columns)), shape=stacked)
         q, lower, upper = self._vectors(data)
         self._varying = self._varying_parts()
-        self.vector = parameter_vector(problem)
-        self._slots = _parameter_slots(problem)
         self._rows = _VaryingRows(self, lower)
         from cvxpy.reductions.solvers.qp_solvers.osqp_qpif import OSQP
 
@@ -175,7 +213,7 @@ class CompiledOsqp:
 
     def _varying_parts(self) -> frozenset[str]:
         """Which OSQP arguments depend on the parameters (the others are never updated)."""
-        depends = np.asarray(abs(self.map.matrix).sum(axis=1)).ravel() > 0
+        depends = self.map.varies()
         slices = self.map.layout.slices
         bounds = depends[slices["b"]].any() or depends[slices["G"]].any()
         found = {"Px": depends[self._p_index].any(), "Ax": depends[self._a_index].any(),
@@ -187,19 +225,6 @@ class CompiledOsqp:
         b, g = data[slices["b"]], data[slices["G"]]
         return data[slices["q"]], np.concatenate([b, np.full(g.size, -np.inf)]), np.concatenate([b, g])
 
-    def parameter_view(self, parameter) -> np.ndarray:
-        """A writable view of ``parameter``'s entries in the parameter vector, in its shape."""
-        where, shape = self._slots[parameter.id]
-        view = np.reshape(self.vector[where], shape, order="F")
-        if not np.shares_memory(view, self.vector):
-            raise SolverError(f"QP parameter {parameter.name()}: no in-place view of its entries")
-        return view
-
-    def solve(self) -> CompiledSolution:
-        """Re-solve with the problem's current parameter values, warm started."""
-        self.vector[:] = parameter_vector(self.problem)
-        return self.solve_vector()
-
     def solve_vector(self) -> CompiledSolution:
         """Re-solve with the parameter vector as written (:meth:`parameter_view`), warm started."""
         arguments = self._rows.arguments(self.vector)
@@ -207,10 +232,7 @@ class CompiledOsqp:
         self._calls.update(**arguments)
         status_value, x = self._calls.solve()
         elapsed = time.perf_counter() - start
-        status = str(self._status_map.get(status_value, "solver_error"))
-        values = {} if x is None or not np.isfinite(x).all() else {
-            key: np.array(x[offset:offset + size]) for key, (offset, size) in self._offsets.items()}
-        return CompiledSolution(values, status, elapsed)
+        return self.solution(x, str(self._status_map.get(status_value, "solver_error")), elapsed)
 
 
 def _parameter_slots(problem) -> dict:

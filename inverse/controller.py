@@ -21,7 +21,7 @@ import numpy as np
 from jawport.ground.budget import WallTimeBudget
 from jawport.inverse.muscles import MuscleSet
 from jawport.inverse.plant import RigidBodyPlant
-from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
+from jawport.inverse.qp import DEFAULT_SOLVER, ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.step import AffineStep, PlaneConstraints, affine_step, unilateral_step
 from jawport.inverse.targets import check_scenario, force_goals, movement_position
@@ -83,7 +83,7 @@ class StepFrame:
 class InverseRun:
     """A scenario bound to a DART plant and a compiled QP."""
 
-    def __init__(self, scenario: InverseScenario, solver: str = "OSQP", displacement: str = BACKWARD_EULER,
+    def __init__(self, scenario: InverseScenario, solver: str = DEFAULT_SOLVER, displacement: str = BACKWARD_EULER,
                  reachable: bool = False):
         """``displacement``: how the step's end velocity moves the tracked point (:data:`DISPLACEMENTS`);
         ``reachable``: each step's values bound every muscle's activation to the range its plant can
@@ -234,7 +234,7 @@ def precondition_matrix(scenario: InverseScenario) -> np.ndarray:
     return matrix
 
 
-def run_inverse(scenario: InverseScenario, solver: str = "OSQP") -> InverseResult:
+def run_inverse(scenario: InverseScenario, solver: str = DEFAULT_SOLVER) -> InverseResult:
     """Run a whole scenario; warns (InverseWarning) when targets are missed."""
     run = InverseRun(scenario, solver)
     steps = int(round(scenario.duration_s / scenario.step_s))

@@ -9,11 +9,12 @@ The movement and force rows are stacked into one parameter and one sum of square
 The term weights are folded into the parameter values (sqrt(weight) times the rows), so
 changing a weight never recompiles. Force bounds carry slack with a large exact penalty: an
 unreachable bound gives the best activation with a nonzero slack instead of an infeasible
-problem. Each step only writes the parameters' values and re-solves with a warm start: with OSQP
-(the default) straight into the parameter vector of the compiled parameter map of
-:mod:`jawport.inverse.compiled_qp` (each ``Parameter.value`` is a view of it), one persistent
-solver whose data are updated in place; with Clarabel (an interior-point method, no warm start)
-into each parameter's own array, through cvxpy's ``Problem.solve``.
+problem. Each step only writes the parameters' values and re-solves: with DAQP (the default, a
+dual active-set method: exact once its active set is found; :mod:`jawport.inverse.compiled_daqp`)
+or OSQP (warm started, one persistent solver whose data are updated in place) straight into the
+parameter vector of the compiled parameter map of :mod:`jawport.inverse.compiled_qp` (each
+``Parameter.value`` is a view of it); with Clarabel (an interior-point method, no warm start) into
+each parameter's own array, through cvxpy's ``Problem.solve``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ BOUND_SLACK_PENALTY = 1e4
 EMPTY = np.zeros(0)
 EMPTY.flags.writeable = False
 OSQP_TOLERANCE = 1e-9
+# the solvers fed through the compiled parameter map; the others re-solve through cvxpy's Problem.solve
+COMPILED_SOLVERS = ("OSQP", "DAQP")
+SOLVERS = (*COMPILED_SOLVERS, "CLARABEL")
+DEFAULT_SOLVER = "DAQP"
 # each parameter's value: the QpValues fields stacked along their first axis (movement and force
 # rows form one least-squares term)
 PARAMETER_FIELDS = MappingProxyType({
@@ -77,7 +82,7 @@ class QpSolution:
 class ActivationQp:
     """The DPP problem and its parameters; ``solve`` re-uses the compiled problem."""
 
-    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = "OSQP",
+    def __init__(self, sizes: QpSizes, precondition_matrix: np.ndarray, solver: str = DEFAULT_SOLVER,
                  bounds: tuple[np.ndarray, np.ndarray] | None = None, tolerance: float = OSQP_TOLERANCE,
                  muscle_map: np.ndarray | None = None):
         """``bounds``: each activation's (lower, upper) limits, 0 and 1 when None; ``tolerance``:
@@ -100,7 +105,7 @@ class ActivationQp:
         self.parameters = self._make_parameters(cp, sizes, 0 if self.muscle_map is None else len(self.muscle_map))
         self.problem = cp.Problem(cp.Minimize(self._objective(cp)), self._constraints(cp, precondition_matrix))
         self.previous = self.lower.copy()
-        self.compiled = self._compile_for_osqp() if solver == "OSQP" else None
+        self.compiled = self._compile() if solver in COMPILED_SOLVERS else None
         self._views = {name: self.compiled.parameter_view(parameter) if self.compiled is not None
                        else np.zeros(parameter.shape) for name, parameter in self.parameters.items()}
         self._writes = tuple((name, PARAMETER_FIELDS[name], self._views[name], _binder(parameter))
@@ -152,7 +157,7 @@ class ActivationQp:
 
     def solve(self, values: QpValues) -> QpSolution:
         self._write(values)
-        if self.solver == "OSQP":
+        if self.compiled is not None:
             return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
         slack = self.slack.value if self.slack.size else np.zeros(0)
@@ -173,14 +178,16 @@ class ActivationQp:
         for _, _, view, bind in self._writes:
             bind(view)
 
-    def _compile_for_osqp(self):
-        """Compile once (parameters at zero) and read the parameter map OSQP is fed through."""
+    def _compile(self):
+        """Compile once (parameters at zero) and read the parameter map the solver is fed through."""
+        from jawport.inverse.compiled_daqp import CompiledDaqp
         from jawport.inverse.compiled_qp import CompiledOsqp
 
         for parameter in self.problem.parameters():
             parameter.value = np.zeros(parameter.shape)
         variables = [self.activations] + ([self.slack] if self.slack.size else [])
-        return CompiledOsqp(self.problem, variables, self._options())
+        compiled = {"OSQP": CompiledOsqp, "DAQP": CompiledDaqp}[self.solver]
+        return compiled(self.problem, variables, self._options())
 
     def _solve_compiled(self) -> QpSolution:
         assert self.compiled is not None
@@ -201,7 +208,7 @@ class ActivationQp:
     def _options(self) -> dict:
         if self.solver == "OSQP":
             return {"eps_abs": self.tolerance, "eps_rel": self.tolerance, "max_iter": 200000, "polishing": True}
-        return {}
+        return {}  # DAQP's own tolerances: a tighter primal tolerance makes it cycle on unreachable force bounds
 
     def _solve_time(self) -> float:
         stats = self.problem.solver_stats

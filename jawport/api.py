@@ -40,6 +40,7 @@ from jawport.inverse.opensim.run import OpenSimResult
 from jawport.inverse.opensim.run import run_opensim_inverse as _run_opensim_inverse
 from jawport.inverse.opensim.scenario import OpenSimScenario
 from jawport.inverse.plants.catalogue import opened_plant
+from jawport.inverse.qp import DEFAULT_SOLVER
 from jawport.inverse.scenario import InverseScenario
 from jawport.inverse.studies.artisynth_inverse import NAME as CLOSED_LOOP_STUDY
 from jawport.inverse.studies.catalogue import build_scenario
@@ -190,7 +191,7 @@ def write_fmu_ssp(output: str | Path, artisynth: tuple[str, ...] = ("jawmodel", 
 
 
 def run_inverse(scenario: str | InverseScenario, reg: str = "l2", weight: float | None = None,
-                step_s: float = 0.01, solver: str = "OSQP", plant: str = AFFINE,
+                step_s: float = 0.01, solver: str = DEFAULT_SOLVER, plant: str = AFFINE,
                 plant_model: str | Path | None = None) -> InverseResult:
     """Run one jaw inverse study by catalogue name (``toy``, ``bruxism-molar-out``, ...) or a scenario:
     on the QP's own affine prediction (``plant="affine"``), or, for ``artisynth-inverse``, in closed
@@ -214,7 +215,7 @@ def run_inverse(scenario: str | InverseScenario, reg: str = "l2", weight: float 
 
 
 def run_opensim_inverse(scenario: str | OpenSimScenario, reg: str = "l2", weight: float | None = None,
-                        step_s: float = 0.01, solver: str = "OSQP") -> OpenSimResult:
+                        step_s: float = 0.01, solver: str = DEFAULT_SOLVER) -> OpenSimResult:
     """Run an inverse study on an OpenSim model: a catalogue study on Arm26 (``handle-force-target``,
     ``handle-external-force``) or an :class:`~jawport.inverse.opensim.scenario.OpenSimScenario` (what
     ``jawport inverse --model MODEL.osim --track MOTION.mot`` builds)."""

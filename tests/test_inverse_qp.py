@@ -6,6 +6,7 @@ import dataclasses
 import warnings
 
 import cvxpy  # noqa: F401 - a test dependency: its absence fails the run
+import daqp  # noqa: F401 - a test dependency: its absence fails the run
 import dartpy  # noqa: F401 - a test dependency: its absence fails the run
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from cvxpy.reductions.solvers.solving_chain import SolvingChain  # noqa: E402
 
 from jawport.ground.errors import ModelError  # noqa: E402
 from jawport.inverse.controller import InverseRun, InverseWarning, run_inverse  # noqa: E402
+from jawport.inverse.qp import COMPILED_SOLVERS  # noqa: E402
 from jawport.inverse.scenario import (  # noqa: E402
     ForceBound,
     ForceTarget,
@@ -50,9 +52,9 @@ def test_clarabel_gives_the_same_activations_as_osqp():
     np.testing.assert_allclose(osqp.activations, clarabel.activations, atol=2e-3)
 
 
-def bounded_toy_run() -> InverseRun:
+def bounded_toy_run(solver: str = "OSQP") -> InverseRun:
     """A toy run whose QP has every kind of term: movement, force goal, force bounds (slack)."""
-    return InverseRun(short_toy(bounds=(ForceBound("plane", 0.0, 30.0),)))
+    return InverseRun(short_toy(bounds=(ForceBound("plane", 0.0, 30.0),)), solver=solver)
 
 
 def test_parameter_map_gives_cvxpy_s_own_problem_data():
@@ -71,13 +73,14 @@ def test_parameter_map_gives_cvxpy_s_own_problem_data():
                                    rtol=0, atol=1e-12)
 
 
-def test_compiled_osqp_solves_as_cvxpy_solves_the_same_problem():
-    run = bounded_toy_run()
+@pytest.mark.parametrize("solver", ["OSQP", "DAQP"])
+def test_a_compiled_solver_solves_as_cvxpy_solves_the_same_problem(solver):
+    run = bounded_toy_run(solver)
     for _ in range(20):
         step = run.assemble()
         values = run.qp_values(step)
         found = run.qp.solve(values)
-        run.qp.problem.solve(solver="OSQP", **run.qp._options())
+        run.qp.problem.solve(solver=solver, **run.qp._options())
         assert found.status == "optimal"
         np.testing.assert_allclose(found.activations, np.clip(run.qp.activations.value, 0, 1), atol=1e-6)
         assert found.bound_slack == pytest.approx(float(np.sum(run.qp.slack.value)), abs=1e-6)
@@ -183,21 +186,22 @@ def test_bilateral_plane_holds_the_body_by_pulling():
     assert abs(distance) < 1e-6
 
 
-def reachable_qp():
+def reachable_qp(solver: str):
     """Two exciters, three muscles: the first exciter drives two of them, the second the third; the
     goal asks their sum to be 1."""
     from jawport.inverse.qp import ActivationQp, QpSizes, QpValues
 
     muscle_map = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    qp = ActivationQp(QpSizes(2, 1, 0, 0, 0), np.zeros((0, 2)), muscle_map=muscle_map)
+    qp = ActivationQp(QpSizes(2, 1, 0, 0, 0), np.zeros((0, 2)), solver, muscle_map=muscle_map)
     empty = np.zeros((0, 2))
     values = QpValues(np.ones((1, 2)), np.array([-1.0]), empty, np.zeros(0), np.full(2, 1e-3), np.zeros(2),
                       empty, np.zeros(0), empty, np.zeros(0))
     return qp, values
 
 
-def test_each_muscles_reachable_range_bounds_the_qp():
-    qp, values = reachable_qp()
+@pytest.mark.parametrize("solver", COMPILED_SOLVERS)
+def test_each_muscles_reachable_range_bounds_the_qp(solver):
+    qp, values = reachable_qp(solver)
     free = qp.solve(dataclasses.replace(values, reachable_lower=np.zeros(3), reachable_upper=np.ones(3)))
     np.testing.assert_allclose(free.activations, [0.5, 0.5], atol=1e-4)
     bounded = qp.solve(dataclasses.replace(values, reachable_lower=np.array([0.1, 0.0, 0.0]),
@@ -206,10 +210,11 @@ def test_each_muscles_reachable_range_bounds_the_qp():
     np.testing.assert_allclose(bounded.activations, [0.2, 0.8], atol=1e-4)
 
 
-def test_where_no_exciters_meet_every_lowest_reachable_activation_only_the_highest_bound():
+@pytest.mark.parametrize("solver", COMPILED_SOLVERS)
+def test_where_no_exciters_meet_every_lowest_reachable_activation_only_the_highest_bound(solver):
     from jawport.inverse.closed_loop import solve_within_reach
 
-    qp, values = reachable_qp()
+    qp, values = reachable_qp(solver)
     clashing = dataclasses.replace(values, reachable_lower=np.array([0.5, 0.0, 0.0]),
                                    reachable_upper=np.array([0.6, 0.3, 1.0]))
     assert "infeasible" in qp.solve(clashing).status

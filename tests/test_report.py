@@ -294,11 +294,17 @@ def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_pat
     from jawport.porting.formats.opensim import write_opensim_model
     from jawport.validation.engines import compare_opensim_and_dart
 
-    reported = _present(sections, "forward", "passive_opening", "opensim_port_vs_dart_port")
+    scenario = _present(sections, "forward", "passive_opening")
+    reported = scenario["opensim_port_vs_dart_port"]
+    opensim_mm, dart_mm = (np.asarray(scenario["runs"][name]["incisor_mm"]) for name in ("opensim_port", "dart_port"))
+    from_the_reported_paths = float(np.sqrt(np.mean(np.sum((opensim_mm - dart_mm) ** 2, axis=1))))
+    assert reported["incisor_rmse_mm"] == pytest.approx(from_the_reported_paths, rel=1e-9)
     osim = write_opensim_model(ported, tmp_path).osim
     expected = compare_opensim_and_dart(osim, DartPort.from_ported(ported), {}, QUICK.passive_duration_s, "passive")
-    assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, rel=1e-6, abs=1e-9)
-    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, rel=1e-6, abs=1e-9)
+    # a second process's run of the same ports: CI measured 2.2e-9 mm between the two (the engines' last bits
+    # depend on the process), on paths 0.04 um apart
+    assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, abs=1e-8)
+    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, abs=1e-8)
 
 
 def test_replica_run_is_dart_replica_simulate(sections, model):

@@ -37,7 +37,7 @@ from jawport.inverse.opensim.motion import (
 )
 from jawport.inverse.opensim.plant import NOTHING, OpenSimPlant
 from jawport.inverse.opensim.scenario import OpenSimScenario
-from jawport.inverse.qp import ActivationQp, QpSizes, QpSolution, QpValues
+from jawport.inverse.qp import DEFAULT_SOLVER, ActivationQp, QpSizes, QpSolution, QpValues
 from jawport.inverse.step import AffineStep, affine_step
 
 # OSQP's tolerance: on the CMC tutorial's frames its polished solutions equal those at 1e-9
@@ -100,7 +100,7 @@ class OpenSimStep:
 class OpenSimRun:
     """A scenario bound to its OpenSim plant, prepared motion and compiled QP."""
 
-    def __init__(self, scenario: OpenSimScenario, solver: str = "OSQP"):
+    def __init__(self, scenario: OpenSimScenario, solver: str = DEFAULT_SOLVER):
         self.scenario = scenario
         self.plant = OpenSimPlant(build_model(scenario.model))
         self.trajectory = self._trajectory()
@@ -360,7 +360,7 @@ class OpenSimRun:
         return self.plant.multipliers()
 
 
-def run_opensim_inverse(scenario: OpenSimScenario, solver: str = "OSQP") -> OpenSimResult:
+def run_opensim_inverse(scenario: OpenSimScenario, solver: str = DEFAULT_SOLVER) -> OpenSimResult:
     """Run a whole scenario; warns (InverseWarning) when targets are missed or the run stops early."""
     run = OpenSimRun(scenario, solver)
     records, stopped = run_steps(run)

@@ -14,6 +14,7 @@ from jawport.ground.errors import ModelError
 from jawport.ground.limits import check_count
 from jawport.inverse.closed_loop import AFFINE, AFFINE_LABEL
 from jawport.inverse.plants.catalogue import PLANTS
+from jawport.inverse.qp import DEFAULT_SOLVER, SOLVERS
 from jawport.inverse.studies.artisynth_inverse import NAME as CLOSED_LOOP_STUDY
 from jawport.inverse.studies.catalogue import SCENARIOS
 
@@ -34,7 +35,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--weight", type=float, default=None, help="weight of the chosen regularisation term")
     parser.add_argument("--step", type=positive_number, default=None,
                         help="time step in s (default 0.01; with --model the motion's frame interval)")
-    parser.add_argument("--solver", choices=("OSQP", "CLARABEL"), default="OSQP")
+    parser.add_argument("--solver", choices=SOLVERS, default=DEFAULT_SOLVER,
+                        help=f"the QP solver (default {DEFAULT_SOLVER})")
     parser.add_argument("--plant", choices=PLANT_CHOICES, default=AFFINE,
                         help=f"what moves the jaw of {CLOSED_LOOP_STUDY}: {AFFINE} (default) = {AFFINE_LABEL}; "
                              "opensim, dart, fmu, replica = that engine integrates each step (closed loop)")

@@ -68,6 +68,7 @@ EXTRAS = MappingProxyType({
     "cvxpy": ("inverse", "cvxpy"),
     "clarabel": ("inverse", "Clarabel"),
     "osqp": ("inverse", "OSQP"),
+    "daqp": ("inverse", "DAQP"),
     "matplotlib": ("report", "matplotlib"),
     "dask": ("sweep", "Dask"),
     "distributed": ("sweep", "dask.distributed"),
