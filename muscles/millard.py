@@ -14,6 +14,9 @@ code can repeat exactly:
    bracket's midpoint (a step is skipped where x'(u) = 0).
 
 Polynomials are evaluated in power form (Horner) from coefficients computed once per curve.
+Every midpoint the halvings can visit is a grid point j / 2^BISECTION_STEPS, so each curve also
+keeps x at those points (Horner, as the halvings evaluate it): where that table does not fall,
+the bracket is read off it with one comparison, to the same bits as the halvings find it.
 
 Muscle (rigid tendon), with L the musculotendon length and V its lengthening speed:
 fibre width h = l_opt sin(phi_opt); fibre length l = sqrt(h^2 + (L - l_slack)^2), not below
@@ -58,6 +61,12 @@ _BERNSTEIN_TO_POWER = np.array([
     [0, 0, 0, 0, 0, 1],
 ], dtype=float)
 _BERNSTEIN_TO_POWER.setflags(write=False)
+# the exponents of a quintic's power terms after the constant, for its derivative
+_POWERS = np.arange(1.0, 6.0)
+_POWERS.setflags(write=False)
+# the midpoints the bisection can visit
+_BISECTION_GRID = np.arange(1, 2 ** BISECTION_STEPS) / 2 ** BISECTION_STEPS
+_BISECTION_GRID.setflags(write=False)
 
 
 # ---------------------------------------------------------------- curve parameters
@@ -134,6 +143,9 @@ class SegmentedCurve:
     slope_end: np.ndarray
     power_x: np.ndarray = field(init=False)
     power_y: np.ndarray = field(init=False)
+    # x(u) at the halvings' grid points u = j / 2^BISECTION_STEPS, 0 < j < 2^BISECTION_STEPS: B + (segments, 2^n - 1)
+    bracket_x: np.ndarray = field(init=False)
+    bracket_rises: bool = field(init=False)
 
     def __post_init__(self):
         for name in ("control_x", "control_y", "x_start", "x_end", "y_start", "y_end",
@@ -145,6 +157,10 @@ class SegmentedCurve:
             coefficients = points @ _BERNSTEIN_TO_POWER
             coefficients.setflags(write=False)
             object.__setattr__(self, name, coefficients)
+        table = _horner(self.power_x[..., None, :], _BISECTION_GRID)
+        table.setflags(write=False)
+        object.__setattr__(self, "bracket_x", table)
+        object.__setattr__(self, "bracket_rises", bool(np.all(np.diff(table, axis=-1) >= 0.0)))
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
@@ -255,29 +271,37 @@ def _horner(coefficients: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def _derivative_coefficients(coefficients: np.ndarray) -> np.ndarray:
-    return coefficients[..., 1:] * np.arange(1, coefficients.shape[-1], dtype=float)
+    """The power coefficients of a quintic's derivative."""
+    return coefficients[..., 1:] * _POWERS
 
 
-def _segment_coefficients(curve: SegmentedCurve, x: np.ndarray):
-    """Power coefficients (x and y, shape x.shape + (6,)) of the segment that holds each x."""
+def _segment_rows(curve: SegmentedCurve, x: np.ndarray):
+    """Power coefficients (x and y, shape x.shape + (6,)) of the segment that holds each x, and
+    that segment's bracket table (shape x.shape + (2^n - 1,))."""
     starts = curve.control_x[..., 1:, 0]
-    index = np.sum(x[..., None] >= starts, axis=-1)
-    shape = x.shape + curve.power_x.shape[-2:]
-    pick = index[..., None, None]
-    px = np.take_along_axis(np.broadcast_to(curve.power_x, shape), pick, axis=-2)[..., 0, :]
-    py = np.take_along_axis(np.broadcast_to(curve.power_y, shape), pick, axis=-2)[..., 0, :]
-    return px, py
+    pick = np.sum(x[..., None] >= starts, axis=-1)[..., None, None]
+
+    def row(table: np.ndarray) -> np.ndarray:
+        shape = x.shape + table.shape[-2:]
+        return np.take_along_axis(np.broadcast_to(table, shape), pick, axis=-2)[..., 0, :]
+
+    return row(curve.power_x), row(curve.power_y), row(curve.bracket_x)
 
 
-def bezier_parameter(x, power_x):
-    """u in [0, 1] with x(u) = x: bisection then Newton, as the module docstring fixes."""
+def bezier_parameter(x, power_x, bracket_x=None):
+    """u in [0, 1] with x(u) = x: bisection then Newton, as the module docstring fixes;
+    ``bracket_x``, x at the bisection's grid points where it does not fall, gives the bisection's
+    bracket in one comparison."""
     x = np.asarray(x, dtype=float)
-    lo, hi = np.zeros_like(x), np.ones_like(x)
-    for _ in range(BISECTION_STEPS):
-        mid = 0.5 * (lo + hi)
-        below = _horner(power_x, mid) < x
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    u = 0.5 * (lo + hi)
+    if bracket_x is None:
+        lo, hi = np.zeros_like(x), np.ones_like(x)
+        for _ in range(BISECTION_STEPS):
+            mid = 0.5 * (lo + hi)
+            below = _horner(power_x, mid) < x
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        u = 0.5 * (lo + hi)
+    else:
+        u = (np.sum(bracket_x < x[..., None], axis=-1) + 0.5) / 2 ** BISECTION_STEPS
     slope_coefficients = _derivative_coefficients(power_x)
     for _ in range(NEWTON_STEPS):
         dxdu = _horner(slope_coefficients, u)
@@ -291,8 +315,8 @@ def curve_value_and_slope(curve: SegmentedCurve, x) -> tuple[np.ndarray, np.ndar
     x = np.asarray(x, dtype=float)
     x = np.broadcast_to(x, np.broadcast_shapes(x.shape, curve.batch_shape))
     inside_x = np.clip(x, curve.x_start, curve.x_end)
-    px, py = _segment_coefficients(curve, inside_x)
-    u = bezier_parameter(inside_x, px)
+    px, py, bracket = _segment_rows(curve, inside_x)
+    u = bezier_parameter(inside_x, px, bracket if curve.bracket_rises else None)
     y = _horner(py, u)
     slope = _horner(_derivative_coefficients(py), u) / _horner(_derivative_coefficients(px), u)
     below, above = x < curve.x_start, x > curve.x_end

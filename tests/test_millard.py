@@ -244,3 +244,17 @@ def test_the_reachable_mean_activation_is_that_of_excitations_zero_and_one_held_
                                    excitation, atol=1e-12)
     assert np.all(lowest <= activations) and np.all(highest >= activations)
     assert lowest[2] == pytest.approx(0.2829, abs=1e-4) and highest[2] == pytest.approx(0.4557, abs=1e-4)
+
+
+@pytest.mark.parametrize("make", [millard.active_force_length_curve, millard.fiber_force_length_curve,
+                                  millard.force_velocity_curve])
+def test_the_tabulated_bracket_gives_the_bisections_parameter_bit_for_bit(make):
+    curve = make()
+    assert curve.bracket_rises
+    x = np.random.default_rng(1).uniform(curve.x_start, curve.x_end, 20000)
+    # the knots and the tabulated grid values themselves, where a comparison could tip
+    x = np.clip(np.concatenate([x, curve.control_x[..., 0].ravel(), curve.bracket_x.ravel()]),
+                curve.x_start, curve.x_end)
+    power_x, _, bracket_x = millard._segment_rows(curve, x)
+    np.testing.assert_array_equal(millard.bezier_parameter(x, power_x, bracket_x),
+                                  millard.bezier_parameter(x, power_x))
