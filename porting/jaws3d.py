@@ -41,6 +41,11 @@ class JawsMotion:
     def miss_mm(self) -> np.ndarray:
         return np.linalg.norm(self.reached_mm - self.target_mm, axis=1)
 
+    def coordinate_columns(self) -> dict[str, np.ndarray]:
+        """The motion's columns by coordinate name, in OpenSim's units (``tmj_opening`` rad,
+        ``tmj_protrusion`` m)."""
+        return {"tmj_opening": self.opening_rad, "tmj_protrusion": 1e-3 * self.protrusion_mm}
+
     def saturated_intervals(self) -> list[tuple[float, float]]:
         """(first, last) time of each run of saturated samples."""
         found, start = [], None

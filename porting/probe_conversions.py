@@ -155,19 +155,25 @@ def jaws3d_motion(position: Path, orientation: Path, output: Path, model: Path |
     """The JAWS3D jaw position (mm) and axis-angle orientation probes as the two-DOF TMJ coordinates
     (``tmj_opening`` rad, ``tmj_protrusion`` m) of ``model`` (a conversion folder or ``.skel``; default
     the embedded model's) that put the lower incisor on the recorded path."""
-    from jawport.models.frames import point_from_si
-    from jawport.porting.conversion import port_spec_from
     from jawport.porting.formats.storage import write_storage
-    from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
 
     check_storage_name(output)
+    _, _, motion = jaws3d_coordinates(position, orientation, model)
+    written = write_storage(output, Path(position).stem, motion.times_s, motion.coordinate_columns())
+    return Jaws3dMotion(motion.times_s, motion, written)
+
+
+def jaws3d_coordinates(position: Path, orientation: Path, model: Path | None = None) -> tuple[Any, np.ndarray, Any]:
+    """(the two-DOF TMJ of ``model``, its lower incisor at ICP in mm, the JAWS3D probes' motion as
+    that joint's coordinates)."""
+    from jawport.models.frames import point_from_si
+    from jawport.porting.conversion import port_spec_from
+    from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
+
     spec = port_spec_from(model)
     if spec.tmj.kind != "two-dof":
         raise ModelError(f"--jaw-orientation needs a two-DOF TMJ; {model} has {spec.tmj.kind}")
     incisor = point_from_si(np.asarray(spec.marker("lowerincisor").position_m))
     times, path = incisor_path_mm(position, orientation, incisor)
     check_count(len(times), "rows of the jaw's position probe")
-    motion = two_dof_motion_of(spec.tmj.two_dof, incisor, times, path)
-    written = write_storage(output, Path(position).stem, times,
-                            {"tmj_opening": motion.opening_rad, "tmj_protrusion": 1e-3 * motion.protrusion_mm})
-    return Jaws3dMotion(times, motion, written)
+    return spec.tmj.two_dof, incisor, two_dof_motion_of(spec.tmj.two_dof, incisor, times, path)

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from jawport.models.frames import point_from_si
+from jawport.validation.jaw_moco import COORDINATE_PATHS
 
 if TYPE_CHECKING:
     from jawport.joints.two_dof import TwoDofTmj
@@ -38,7 +38,6 @@ NO_FILTER_HZ = -1.0
 MOCO_WINDOW_S = (4.4, 6.0)
 MOCO_MESH_INTERVAL_S = 0.04
 MOCO_TRACKING_WEIGHT_PER_M2 = 1e5
-COORDINATE_STATES = ("/jointset/tmj/tmj_opening/value", "/jointset/tmj/tmj_protrusion/value")
 
 
 @dataclass(frozen=True)
@@ -106,14 +105,11 @@ class RecordedMotion:
 def recorded_motion(conversion: Path) -> RecordedMotion:
     """The shipped recording as the two-DOF coordinates of the conversion's port."""
     from jawport.models.shipped import artisynth_recordings_folder
-    from jawport.porting.conversion import port_spec_from
-    from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
+    from jawport.porting.probe_conversions import jaws3d_coordinates
 
     recording = artisynth_recordings_folder() / "sydney"
-    spec = port_spec_from(conversion)
-    tmj, incisor = spec.tmj.two_dof, point_from_si(np.asarray(spec.marker("lowerincisor").position_m))
-    times, path = incisor_path_mm(recording / "jawPosition.txt", recording / "jawAxisangle.txt", incisor)
-    return RecordedMotion(tmj, incisor, two_dof_motion_of(tmj, incisor, times, path))
+    return RecordedMotion(*jaws3d_coordinates(recording / "jawPosition.txt", recording / "jawAxisangle.txt",
+                                              conversion))
 
 
 def moco_track_recording(conversion: Path, degroote_osim: Path, folder: Path,
@@ -126,13 +122,13 @@ def moco_track_recording(conversion: Path, degroote_osim: Path, folder: Path,
     recorded = recorded_motion(conversion)
     motion = recorded.motion
     states = write_storage(Path(folder) / "sydney_states.sto", "sydney", motion.times_s,
-                           {COORDINATE_STATES[0]: motion.opening_rad,
-                            COORDINATE_STATES[1]: 1e-3 * motion.protrusion_mm})
-    weights = {COORDINATE_STATES[0]: MOCO_TRACKING_WEIGHT_PER_M2 * recorded.incisor_lever_m() ** 2,
-               COORDINATE_STATES[1]: MOCO_TRACKING_WEIGHT_PER_M2}
+                           {COORDINATE_PATHS[0]: motion.opening_rad,
+                            COORDINATE_PATHS[1]: 1e-3 * motion.protrusion_mm})
+    weights = {COORDINATE_PATHS[0]: MOCO_TRACKING_WEIGHT_PER_M2 * recorded.incisor_lever_m() ** 2,
+               COORDINATE_PATHS[1]: MOCO_TRACKING_WEIGHT_PER_M2}
     solution = moco_track(degroote_osim, states, *window_s, weights, MOCO_MESH_INTERVAL_S,
                           solution_path=Path(folder) / "moco_track_solution.sto")
-    opening, protrusion = (solution.coordinates[path.rsplit("/", 1)[0]] for path in COORDINATE_STATES)
+    opening, protrusion = (solution.coordinates[path.rsplit("/", 1)[0]] for path in COORDINATE_PATHS)
     error = recorded.sagittal_error_mm(solution.times_s, opening, protrusion)
     return Jaws3dMocoTrack(solution.times_s, error, solution.status, solution.wall_s, solution.solution_path)
 
@@ -148,9 +144,7 @@ def track_recording(conversion: Path, folder: Path, lowpass_hz: float = NO_FILTE
 
     recorded = recorded_motion(conversion)
     motion = recorded.motion
-    mot = write_storage(Path(folder) / "sydney.mot", "sydney", motion.times_s,
-                        {"tmj_opening": motion.opening_rad,
-                         "tmj_protrusion": 1e-3 * motion.protrusion_mm})
+    mot = write_storage(Path(folder) / "sydney.mot", "sydney", motion.times_s, motion.coordinate_columns())
     scenario = OpenSimScenario("sydney", OpenSimModelSpec(read_conversion(conversion).osim),
                                coordinates=CoordinateGoal(mot, lowpass_hz=lowpass_hz))
     began = time.perf_counter()
