@@ -10,8 +10,11 @@ Printed per candidate: the median and 95th percentile of the solve time (paramet
 written, solver run, solution read; goal: the fastest at or under 0.5 ms), the largest activation
 difference from the default solver's over all steps (goal: within 1e-6) and the range of the QP's
 cost minus the default solver's at the same step (how flat the QP is where they differ); then the
-controller's whole step (assembly and solve) with the default solver. CVXPYgen is not a
-candidate: it is not installed.
+controller's whole step (assembly and solve) with the default solver. CVXPYgen (``pip install
+cvxpygen``, in the ``benchmark`` extra) generates C code for the same problem with OSQP inside,
+compiled into a Python module in a temporary folder when the benchmark starts (about 20 s); it is
+timed at OSQP's default tolerances and at the compiled OSQP's, without polishing, which its code
+does not offer.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ for variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "
     os.environ.setdefault(variable, "1")
 
 import argparse  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
 
@@ -30,6 +34,7 @@ import numpy as np  # noqa: E402
 from jawport.inverse.qp import DEFAULT_SOLVER  # noqa: E402
 
 CANDIDATES = ("DAQP", "OSQP", "PIQP", "CLARABEL")
+GENERATED_MODULE = "jaw_qp_cvxpygen"
 GOAL_MS = 0.5
 SAME_WITHIN = 1e-6
 
@@ -67,6 +72,39 @@ def solve_all(run, values, solver: str):
     return np.array(times), np.array(activations), np.array(costs)
 
 
+def generated_solves(run, values, folder: str) -> dict:
+    """CVXPYgen's generated OSQP code for the step's problem, per tolerance: (times, activations, costs)."""
+    import sys
+
+    import cvxpygen.cpg as cpg
+
+    from jawport.inverse.qp import OSQP_TOLERANCE, ActivationQp
+
+    qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), "CLARABEL", muscle_map=run.qp.muscle_map)
+    here = os.getcwd()
+    os.chdir(folder)  # CVXPYgen imports its module by the folder's name
+    sys.path.insert(0, folder)
+    try:
+        cpg.generate_code(qp.problem, code_dir=GENERATED_MODULE, solver="OSQP", wrapper=True)
+        module = __import__(f"{GENERATED_MODULE}.cpg_solver", fromlist=["cpg_solve"])
+    finally:
+        os.chdir(here)
+    qp.problem.register_solve("CPG", module.cpg_solve)
+    found = {}
+    for label, settings in (("OSQP defaults", {}),
+                            (f"tolerance {OSQP_TOLERANCE:g}", {"eps_abs": OSQP_TOLERANCE, "eps_rel": OSQP_TOLERANCE,
+                                                                "max_iter": 200000})):
+        times, activations, costs = [], [], []
+        for step in values:
+            began = time.perf_counter()
+            solution = qp.solve_with("CPG", step, **settings)
+            times.append(time.perf_counter() - began)
+            activations.append(solution.activations)
+            costs.append(cost(qp, solution.activations))
+        found[f"CVXPYgen ({label})"] = (np.array(times), np.array(activations), np.array(costs))
+    return found
+
+
 def cost(qp, activations: np.ndarray) -> float:
     """The QP's objective at ``activations`` with the step's parameter values (cvxpy evaluates it)."""
     qp.activations.value = activations
@@ -85,11 +123,13 @@ def main() -> None:
         warnings.simplefilter("ignore")
         run, values, assembly, solve = recorded_steps(args.steps)
         found = {solver: solve_all(run, values, solver) for solver in CANDIDATES}
+        with tempfile.TemporaryDirectory() as folder:
+            found.update(generated_solves(run, values, folder))
     _, reference, reference_cost = found[DEFAULT_SOLVER]
     print(f"{len(values)} steps of the closed loop on the FMU, QP of {run.qp.sizes.muscles} exciters")
     for solver, (times, activations, costs) in found.items():
         difference = float(np.abs(activations - reference).max())
-        print(f"{solver:9s} solve median {1e3 * np.median(times):.3f} ms, 95th percentile "
+        print(f"{solver} solve median {1e3 * np.median(times):.3f} ms, 95th percentile "
               f"{1e3 * np.percentile(times, 95):.3f} ms; largest activation difference from {DEFAULT_SOLVER} "
               f"{difference:.2e} ({'within' if difference <= SAME_WITHIN else 'beyond'} {SAME_WITHIN:g}), "
               f"cost minus {DEFAULT_SOLVER}'s {float(np.min(costs - reference_cost)):.1e} to "

@@ -184,14 +184,13 @@ class InverseRun:
         h = self.scenario.step_s
         assert self.track_offset is not None
         jacobian = self.plant.point_jacobian(self.track_offset)
-        now = movement_position(self.scenario, self.time_s)
-        goal_velocity = (movement_position(self.scenario, self.time_s + h) - now) / h
+        now, ahead = movement_position(self.scenario, self.time_s), movement_position(self.scenario, self.time_s + h)
+        goal_velocity = (ahead - now) / h
         position, gain = self.plant.point_position(self.track_offset), target.position_gain_per_s
         scale = target.velocity_scale * np.sqrt(target.weight)
         if self.displacement == TRAPEZOID:
             # the end-of-step error (v+ - v_d) + K (p+ - p_d(t + h)) with p+ = p + h (v + v+) / 2
             factor = 1.0 + 0.5 * gain * h
-            ahead = movement_position(self.scenario, self.time_s + h)
             offset = gain * (position + 0.5 * h * jacobian @ self.plant.velocities() - ahead) - goal_velocity
             return (scale * factor * jacobian @ a.velocity_matrix,
                     scale * (factor * jacobian @ a.velocities0 + offset))

@@ -98,9 +98,8 @@ class MillardLawArrays:
         from jawport.muscles.millard import tendon_force_n
 
         length_mm, speed_mm_s = lengths_m * M_TO_MM, speeds_m_s * M_TO_MM
-        passive = tendon_force_n(self.muscles, length_mm, speed_mm_s, 0.0)
-        active = tendon_force_n(self.muscles, length_mm, speed_mm_s, 1.0) - passive
-        return active, passive, np.zeros(len(lengths_m))
+        passive, full = tendon_force_n(self.muscles, length_mm, speed_mm_s, np.array([[0.0], [1.0]]))
+        return full - passive, passive, np.zeros(len(lengths_m))
 
 
 def _law_arrays(laws: tuple):

@@ -163,6 +163,14 @@ class ActivationQp:
         slack = self.slack.value if self.slack.size else np.zeros(0)
         return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
 
+    def solve_with(self, method: str, values: QpValues, **settings) -> QpSolution:
+        """:meth:`solve` through a solve method registered on the problem by cvxpy's
+        ``Problem.register_solve`` (CVXPYgen's generated code registers one), with its settings."""
+        self._write(values)
+        self.problem.solve(method=method, **settings)
+        slack = self.slack.value if self.slack.size else np.zeros(0)
+        return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
+
     def _write(self, values: QpValues) -> None:
         """Each parameter's value written into its array, which becomes its ``Parameter.value``
         (without cvxpy's per-assignment validation, most of a re-solve's time for small problems:

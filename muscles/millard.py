@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, cast
 
 import numpy as np
@@ -250,13 +250,24 @@ def force_velocity_curve(p: ForceVelocityParameters = ForceVelocityParameters())
 
 
 def stack_curves(curves: Sequence[SegmentedCurve]) -> SegmentedCurve:
-    """One curve with batch shape (len(curves),); every curve must have as many segments."""
-    def stacked(name):
-        return np.stack([getattr(c, name) for c in curves])
+    """One curve whose batch shape gains a last axis over ``curves`` (batch shapes must agree).
 
-    return SegmentedCurve(*(stacked(n) for n in (
-        "control_x", "control_y", "x_start", "x_end", "y_start", "y_end",
-        "slope_start", "slope_end")))
+    A curve with fewer segments than the others repeats its last segment: x there picks the
+    copy, whose coefficients are the same, so every value keeps its bits.
+    """
+    segments = max(c.control_x.shape[-2] for c in curves)
+
+    def padded(points: np.ndarray) -> np.ndarray:
+        repeats = np.repeat(points[..., -1:, :], segments - points.shape[-2], axis=-2)
+        return np.concatenate([points, repeats], axis=-2)
+
+    def stacked(name: str) -> np.ndarray:
+        return np.stack([getattr(c, name) for c in curves], axis=-1)
+
+    return SegmentedCurve(
+        np.stack([padded(c.control_x) for c in curves], axis=-3),
+        np.stack([padded(c.control_y) for c in curves], axis=-3),
+        *(stacked(n) for n in ("x_start", "x_end", "y_start", "y_end", "slope_start", "slope_end")))
 
 
 # ---------------------------------------------------------------- curve evaluation
@@ -277,13 +288,15 @@ def _derivative_coefficients(coefficients: np.ndarray) -> np.ndarray:
 
 def _segment_rows(curve: SegmentedCurve, x: np.ndarray):
     """Power coefficients (x and y, shape x.shape + (6,)) of the segment that holds each x, and
-    that segment's bracket table (shape x.shape + (2^n - 1,))."""
+    that segment's bracket table (shape x.shape + (2^n - 1,)); x broadcasts against the batch."""
     starts = curve.control_x[..., 1:, 0]
-    pick = np.sum(x[..., None] >= starts, axis=-1)[..., None, None]
+    pick = np.sum(x[..., None] >= starts, axis=-1)
+    segments = curve.control_x.shape[-2]
+    batch = np.arange(math.prod(curve.batch_shape)).reshape(curve.batch_shape)
+    flat = batch * segments + pick
 
     def row(table: np.ndarray) -> np.ndarray:
-        shape = x.shape + table.shape[-2:]
-        return np.take_along_axis(np.broadcast_to(table, shape), pick, axis=-2)[..., 0, :]
+        return table.reshape(-1, table.shape[-1])[flat]
 
     return row(curve.power_x), row(curve.power_y), row(curve.bracket_x)
 
@@ -310,24 +323,33 @@ def bezier_parameter(x, power_x, bracket_x=None):
     return u
 
 
-def curve_value_and_slope(curve: SegmentedCurve, x) -> tuple[np.ndarray, np.ndarray]:
-    """y and dy/dx; x broadcasts against the curve's batch shape."""
-    x = np.asarray(x, dtype=float)
+def _inside_parameter(curve: SegmentedCurve, x: np.ndarray):
+    """x broadcast against the curve's batch, and, at x clamped to the curve's domain, the Bezier
+    parameter u and the power coefficients (x and y) of the segment that holds it."""
     x = np.broadcast_to(x, np.broadcast_shapes(x.shape, curve.batch_shape))
     inside_x = np.clip(x, curve.x_start, curve.x_end)
     px, py, bracket = _segment_rows(curve, inside_x)
-    u = bezier_parameter(inside_x, px, bracket if curve.bracket_rises else None)
-    y = _horner(py, u)
+    return x, bezier_parameter(inside_x, px, bracket if curve.bracket_rises else None), px, py
+
+
+def _extended(curve: SegmentedCurve, x: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """``inside`` within the domain, the end lines of the curve outside it."""
+    below = np.where(x < curve.x_start, curve.y_start + curve.slope_start * (x - curve.x_start), inside)
+    return np.where(x > curve.x_end, curve.y_end + curve.slope_end * (x - curve.x_end), below)
+
+
+def curve_value_and_slope(curve: SegmentedCurve, x) -> tuple[np.ndarray, np.ndarray]:
+    """y and dy/dx; x broadcasts against the curve's batch shape."""
+    x, u, px, py = _inside_parameter(curve, np.asarray(x, dtype=float))
     slope = _horner(_derivative_coefficients(py), u) / _horner(_derivative_coefficients(px), u)
-    below, above = x < curve.x_start, x > curve.x_end
-    y = np.where(below, curve.y_start + curve.slope_start * (x - curve.x_start), y)
-    y = np.where(above, curve.y_end + curve.slope_end * (x - curve.x_end), y)
-    slope = np.where(below, curve.slope_start, np.where(above, curve.slope_end, slope))
-    return y, slope
+    slope = np.where(x < curve.x_start, curve.slope_start, np.where(x > curve.x_end, curve.slope_end, slope))
+    return _extended(curve, x, _horner(py, u)), slope
 
 
 def curve_value(curve: SegmentedCurve, x) -> np.ndarray:
-    return curve_value_and_slope(curve, x)[0]
+    """y; x broadcasts against the curve's batch shape (the y of :func:`curve_value_and_slope`)."""
+    x, u, _, py = _inside_parameter(curve, np.asarray(x, dtype=float))
+    return _extended(curve, x, _horner(py, u))
 
 
 # ---------------------------------------------------------------- the muscle
@@ -377,6 +399,12 @@ class MillardMuscle:
     passive_curve: SegmentedCurve
     velocity_curve: SegmentedCurve
     min_norm_active_fiber_length: np.ndarray
+    # the three curves as one, its batch's last axis (active, passive, velocity): one evaluation a call
+    force_curves: SegmentedCurve = field(init=False)
+
+    def __post_init__(self):
+        joined = stack_curves([self.active_curve, self.passive_curve, self.velocity_curve])
+        object.__setattr__(self, "force_curves", joined)
 
     @property
     def fiber_width_mm(self) -> np.ndarray:
@@ -428,8 +456,8 @@ def millard_muscles(parameters: Sequence[MillardParameters],
                     fiber_damping: float | None = None) -> MillardMuscle:
     """Several muscles stacked for one vectorised call per time step."""
     singles = [millard_muscle(p, fiber_damping) for p in parameters]
-    arrays: dict[str, Any] = {name: np.stack([getattr(m, name) for m in singles])
-              for name in MillardMuscle.__dataclass_fields__ if not name.endswith("_curve")}
+    arrays: dict[str, Any] = {f.name: np.stack([getattr(m, f.name) for m in singles])
+              for f in fields(MillardMuscle) if f.init and not f.name.endswith("_curve")}
     curves: dict[str, Any] = {name: stack_curves([getattr(m, name) for m in singles])
               for name in ("active_curve", "passive_curve", "velocity_curve")}
     return MillardMuscle(**arrays, **curves)
@@ -493,13 +521,13 @@ class MillardForces:
 
 
 def muscle_forces(muscle: MillardMuscle, length_mm, lengthening_speed_mm_s, activation) -> MillardForces:
-    """All force parts at (length, lengthening speed, activation); arrays broadcast."""
+    """All force parts at (length, lengthening speed, activation); arrays broadcast (the curves
+    are evaluated once however many activations broadcast against the state)."""
     state = fiber_state(muscle, length_mm, lengthening_speed_mm_s)
     a = np.clip(np.asarray(activation, dtype=float), muscle.minimum_activation, 1.0)
-    fal = curve_value(muscle.active_curve, state.norm_fiber_length)
-    fpe = curve_value(muscle.passive_curve, state.norm_fiber_length)
-    velocity = state.norm_fiber_velocity
-    fv = np.where(state.clamped, 1.0, curve_value(muscle.velocity_curve, velocity))
+    length, velocity = np.broadcast_arrays(state.norm_fiber_length, state.norm_fiber_velocity)
+    fal, fpe, fv = np.moveaxis(curve_value(muscle.force_curves, np.stack([length, length, velocity], axis=-1)), -1, 0)
+    fv = np.where(state.clamped, 1.0, fv)
     fmax = muscle.max_isometric_force_n
     active = np.where(state.clamped, 0.0, fmax * a * fal * fv)
     elastic = np.where(state.clamped, 0.0, fmax * fpe)

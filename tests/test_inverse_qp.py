@@ -221,3 +221,19 @@ def test_where_no_exciters_meet_every_lowest_reachable_activation_only_the_highe
     solution = solve_within_reach(qp, clashing)
     assert solution.status == "optimal"
     np.testing.assert_allclose(solution.activations, [0.3, 0.7], atol=1e-4)
+
+
+def test_a_registered_solve_method_is_fed_the_steps_values():
+    qp, values = reachable_qp("CLARABEL")
+    bounded = dataclasses.replace(values, reachable_lower=np.array([0.1, 0.0, 0.0]),
+                                  reachable_upper=np.array([0.2, 0.3, 1.0]))
+    calls = []
+
+    def clarabel_with_a_record(problem, **settings):
+        calls.append(settings)
+        return problem.solve(solver="CLARABEL")
+
+    qp.problem.register_solve("RECORDED", clarabel_with_a_record)
+    solution = qp.solve_with("RECORDED", bounded, tol_gap_abs=1e-10)
+    assert calls == [{"tol_gap_abs": 1e-10}] and solution.status == "optimal"
+    np.testing.assert_allclose(solution.activations, [0.2, 0.8], atol=1e-4)

@@ -103,6 +103,29 @@ def test_stacked_curves_evaluate_like_single_curves():
         np.testing.assert_array_equal(stacked[:, column], millard.curve_value(curve, xs[:, column]))
 
 
+def test_curves_of_different_segment_counts_stack_to_the_same_bits():
+    singles = [millard.active_force_length_curve(), millard.fiber_force_length_curve(),
+               millard.force_velocity_curve()]
+    assert len({c.control_x.shape[-2] for c in singles}) == 3
+    joined = millard.stack_curves(singles)
+    xs = np.random.default_rng(4).uniform(-1.5, 2.5, size=(400, 3))
+    values, slopes = millard.curve_value_and_slope(joined, xs)
+    for column, curve in enumerate(singles):
+        value, slope = millard.curve_value_and_slope(curve, xs[:, column])
+        np.testing.assert_array_equal(values[:, column], value)
+        np.testing.assert_array_equal(slopes[:, column], slope)
+
+
+def test_one_call_with_two_activations_gives_the_forces_of_two_calls():
+    muscle = millard.millard_muscles([MillardParameters(100.0 + 20 * k, 30.0, 25.0 + 2 * k, 10.0 * k)
+                                      for k in range(4)])
+    lengths = muscle.tendon_slack_length_mm + muscle.optimal_fiber_length_mm * np.array([0.4, 0.9, 1.2, 1.7])
+    speeds = np.array([-40.0, 0.0, 25.0, 300.0])
+    both = millard.tendon_force_n(muscle, lengths, speeds, np.array([[0.0], [1.0]]))
+    np.testing.assert_array_equal(both[0], millard.tendon_force_n(muscle, lengths, speeds, 0.0))
+    np.testing.assert_array_equal(both[1], millard.tendon_force_n(muscle, lengths, speeds, 1.0))
+
+
 def slider_model(parameters: MillardParameters):
     """A one-DOF OpenSim model: a Millard muscle from ground to a body on a slider along x."""
     model = opensim.Model()

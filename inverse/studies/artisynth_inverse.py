@@ -72,8 +72,8 @@ def incisor_target():
     """Time (s) -> the target of the lower incisor (m, SI frame), ArtiSynth's cubic probe."""
     from jawport.porting.artisynth.probes import read_probe
 
-    probe = read_probe(inverse_folder() / "target_positions.txt")
-    return lambda time_s: point_to_si(probe.values_at([time_s])[0])
+    values_at = read_probe(inverse_folder() / "target_positions.txt").interpolant()
+    return lambda time_s: point_to_si(values_at([time_s])[0])
 
 
 def tmj(model: JawModel) -> tuple[PlaneConstraintSpec, ...]:

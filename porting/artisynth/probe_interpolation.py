@@ -4,6 +4,8 @@ Usage::
 
     from jawport.porting.artisynth.probe_interpolation import cubic_tangents, interpolate_knots
     values = interpolate_knots(knot_times_s, knot_values, local_times_s, "cubic", rule="pre2014")
+    knots = KnotInterpolant.of(knot_times_s, knot_values, "cubic", rule="pre2014")  # the same, tangents once
+    values = knots(local_times_s)
     tangents = cubic_tangents(knot_times_s, knot_values, rule="pre2014")   # the cubic's, at each knot
 
 Times are the probe's local (knot) times. ``order`` is ``step``, ``linear`` or ``cubic``;
@@ -26,6 +28,7 @@ value before the first knot and the last value after the last one (ArtiSynth's
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Literal, cast, get_args
 
 import numpy as np
@@ -38,22 +41,41 @@ DEFAULT_RULE: CubicRule = "current"
 
 def interpolate_knots(knot_times_s, knot_values, local_times_s, order: str, rule: str = DEFAULT_RULE) -> np.ndarray:
     """Values (len(local_times_s), N) of the knots at the local times; see the module docstring."""
-    if order not in ORDERS:
-        raise ValueError(f"unknown interpolation order {order!r} (known: {', '.join(ORDERS)})")
-    _check_rule(rule)
-    times = np.asarray(knot_times_s, dtype=float)
-    values = np.asarray(knot_values, dtype=float).reshape(len(times), -1)
-    wanted = np.atleast_1d(np.asarray(local_times_s, dtype=float))
-    if len(times) == 1:
-        return np.repeat(values, len(wanted), axis=0)
-    interval = np.clip(np.searchsorted(times, wanted, side="right") - 1, 0, len(times) - 2)
-    fraction = np.clip((wanted - times[interval]) / (times[interval + 1] - times[interval]), 0.0, 1.0)
-    if order == "step":
-        return values[np.where(fraction >= 1.0, interval + 1, interval)]
-    if order == "linear" or len(times) == 2:
-        return _linear(values, interval, fraction)
-    tangents = cubic_tangents(times, values, cast(CubicRule, rule))  # a rule checked above
-    return _hermite(times, values, tangents, interval, fraction)
+    return KnotInterpolant.of(knot_times_s, knot_values, order, rule)(local_times_s)
+
+
+@dataclass(frozen=True, eq=False)
+class KnotInterpolant:
+    """Knots ready to be evaluated at any local times, the cubic's tangents computed once."""
+
+    times: np.ndarray
+    values: np.ndarray
+    order: str
+    tangents: np.ndarray | None  # the cubic's, at each knot; None for the other orders
+
+    @classmethod
+    def of(cls, knot_times_s, knot_values, order: str, rule: str = DEFAULT_RULE) -> "KnotInterpolant":
+        if order not in ORDERS:
+            raise ValueError(f"unknown interpolation order {order!r} (known: {', '.join(ORDERS)})")
+        _check_rule(rule)
+        times = np.asarray(knot_times_s, dtype=float)
+        values = np.asarray(knot_values, dtype=float).reshape(len(times), -1)
+        cubic = order == "cubic" and len(times) > 2
+        return cls(times, values, order, cubic_tangents(times, values, cast(CubicRule, rule)) if cubic else None)
+
+    def __call__(self, local_times_s) -> np.ndarray:
+        """Values (len(local_times_s), N) at the local times."""
+        times, values = self.times, self.values
+        wanted = np.atleast_1d(np.asarray(local_times_s, dtype=float))
+        if len(times) == 1:
+            return np.repeat(values, len(wanted), axis=0)
+        interval = np.clip(np.searchsorted(times, wanted, side="right") - 1, 0, len(times) - 2)
+        fraction = np.clip((wanted - times[interval]) / (times[interval + 1] - times[interval]), 0.0, 1.0)
+        if self.order == "step":
+            return values[np.where(fraction >= 1.0, interval + 1, interval)]
+        if self.tangents is None:
+            return _linear(values, interval, fraction)
+        return _hermite(times, values, self.tangents, interval, fraction)
 
 
 def _check_rule(rule: str) -> None:

@@ -37,14 +37,16 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from jawport.ground.errors import ConversionError
 from jawport.ground.text_lines import SourceLine, last_line, parse_float, read_lines
-from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, interpolate_knots
+from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, KnotInterpolant
 
 NANOSECONDS_TO_S = 1e-9
 SUPPORTED_ORDERS = ("step", "linear", "cubic")
@@ -117,10 +119,15 @@ class ProbeData:
         Outside the knots the end values hold (ArtiSynth's ``extendData``); ``rule`` chooses
         the cubic's end tangents (:mod:`~jawport.porting.artisynth.probe_interpolation`).
         """
+        return self.interpolant(rule)(times_s)
+
+    def interpolant(self, rule: str = DEFAULT_RULE) -> Callable[[Any], np.ndarray]:
+        """:meth:`values_at` as a function of the timeline times, its knots prepared once (for
+        a probe read at one time after another)."""
         if len(self.knot_times_s) == 0:
             raise ConversionError("the probe has no knots to interpolate", self.path)
-        return interpolate_knots(self.knot_times_s, self.values, self.local_times_s(times_s),
-                                 self.interpolation, rule)
+        knots = KnotInterpolant.of(self.knot_times_s, self.values, self.interpolation, rule)
+        return lambda times_s: knots(self.local_times_s(times_s))
 
     def with_timing(self, start_s: float, stop_s: float, time_scale: float) -> "ProbeData":
         """The same knots placed on the timeline by an ``.art`` file's startTime, stopTime, scale."""
