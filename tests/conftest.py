@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import os
+import pickle
 import shutil
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
+from filelock import FileLock
 
 from jawport.models.shipped import hannam2008_folder
 from jawport.porting.artisynth.model import read_artisynth_model
@@ -51,6 +56,25 @@ def pytest_configure(config):
     opensim_module().Logger.setLevelString(quiet_log_level())
 
 
+def once_per_run(tmp_path_factory, name: str, make: Callable[[Path], Any]) -> Any:
+    """``make(folder)`` once per test run, whichever pytest-xdist worker asks first (pytest-xdist's
+    recipe for a session fixture made once): the others wait for it and read its pickle; the
+    folder, where ``make`` writes its files, is shared by the run's workers."""
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        return make(tmp_path_factory.mktemp(name))
+    root = tmp_path_factory.getbasetemp().parent
+    stored = root / f"{name}.pickle"
+    with FileLock(str(root / f"{name}.lock")):
+        if stored.is_file():
+            return pickle.loads(stored.read_bytes())
+        folder = root / name
+        shutil.rmtree(folder, ignore_errors=True)  # a worker that failed half-way
+        folder.mkdir()
+        made = make(folder)
+        stored.write_bytes(pickle.dumps(made))
+        return made
+
+
 # The expensive objects (the passive opening of the replica, the two porting methods' ports)
 # are computed once per test run and shared; they are frozen records.
 @pytest.fixture(scope="session")
@@ -71,9 +95,10 @@ def converted_folder(tmp_path_factory) -> Path:
     """What ``jawport convert -o OUT`` writes (the embedded model, its defaults); read-only for tests."""
     from jawport.cli import main
 
-    out = tmp_path_factory.mktemp("convert") / "out"
-    assert main(["convert", "-o", str(out)]) == 0
-    return out
+    def convert(folder: Path) -> Path:
+        assert main(["convert", "-o", str(folder / "out")]) == 0
+        return folder / "out"
+    return once_per_run(tmp_path_factory, "convert", convert)
 
 
 @pytest.fixture(scope="session")
@@ -85,11 +110,11 @@ def thesis_port(model, passive_lengths):
 
 
 @pytest.fixture(scope="session")
-def fit_port(model, passive_lengths):
+def fit_port(model, passive_lengths, tmp_path_factory):
     """``jawport convert --porting fit``: the force-length fit, two-DOF TMJ."""
     from jawport.porting.methods.catalogue import port
 
-    return port(model, "fit", "two-dof", passive_lengths)
+    return once_per_run(tmp_path_factory, "fit_port", lambda _: port(model, "fit", "two-dof", passive_lengths))
 
 
 @pytest.fixture(scope="session")
@@ -130,9 +155,10 @@ def rest_length_fmus(rest_length_port, tmp_path_factory):
     """The FMUs of ``rest_length_port``: FMI version -> FmuBuild (read-only for tests)."""
     from jawport.fmu.build import build_fmu
 
-    folder = tmp_path_factory.mktemp("rest_length_fmus")
-    return {version: build_fmu(rest_length_port, folder / f"hannam2008_fmi{version}.fmu", version)
-            for version in FMI_VERSIONS}
+    def build(folder: Path) -> dict:
+        return {version: build_fmu(rest_length_port, folder / f"hannam2008_fmi{version}.fmu", version)
+                for version in FMI_VERSIONS}
+    return once_per_run(tmp_path_factory, "rest_length_fmus", build)
 
 
 @pytest.fixture(scope="session")
@@ -142,13 +168,14 @@ def jawdemo_model(model):
 
 
 @pytest.fixture(scope="session")
-def jawdemo_fit_port(jawdemo_model):
+def jawdemo_fit_port(jawdemo_model, tmp_path_factory):
     """``jawport convert --artisynth jawdemo --porting fit``: the force-length fit, two-DOF TMJ on
     the straight path, with the bite contact."""
     from jawport.porting.methods.catalogue import port
     from jawport.porting.methods.passive_opening import passive_opening_lengths
 
-    return port(jawdemo_model, "fit", "two-dof", passive_opening_lengths(jawdemo_model))
+    return once_per_run(tmp_path_factory, "jawdemo_fit_port", lambda _: port(
+        jawdemo_model, "fit", "two-dof", passive_opening_lengths(jawdemo_model)))
 
 
 @pytest.fixture(scope="session")
@@ -156,9 +183,10 @@ def jawdemo_fmus(jawdemo_fit_port, tmp_path_factory):
     """The FMUs of ``jawdemo_fit_port``: FMI version -> FmuBuild (read-only for tests)."""
     from jawport.fmu.build import build_fmu
 
-    folder = tmp_path_factory.mktemp("jawdemo_fmus")
-    return {version: build_fmu(jawdemo_fit_port, folder / f"jawdemo_fmi{version}.fmu", version)
-            for version in FMI_VERSIONS}
+    def build(folder: Path) -> dict:
+        return {version: build_fmu(jawdemo_fit_port, folder / f"jawdemo_fmi{version}.fmu", version)
+                for version in FMI_VERSIONS}
+    return once_per_run(tmp_path_factory, "jawdemo_fmus", build)
 
 
 @pytest.fixture(scope="module", params=FMU_KINDS)
@@ -182,9 +210,10 @@ def converted_fmu(converted_folder, tmp_path_factory) -> Path:
     """What ``jawport fmu build OUT`` writes for ``converted_folder`` (FMI 2); read-only for tests."""
     from jawport.cli import main
 
-    fmu = tmp_path_factory.mktemp("converted_fmu") / "hannam2008.fmu"
-    assert main(["fmu", "build", str(converted_folder), "-o", str(fmu)]) == 0
-    return fmu
+    def build(folder: Path) -> Path:
+        assert main(["fmu", "build", str(converted_folder), "-o", str(folder / "hannam2008.fmu")]) == 0
+        return folder / "hannam2008.fmu"
+    return once_per_run(tmp_path_factory, "converted_fmu", build)
 
 
 # The masseters' clench of issue 21 (0.5 s) on every engine of the default (jawmodel) conversion.
@@ -192,16 +221,18 @@ CLENCH = ((("ldm", 1.0), ("rdm", 1.0), ("lsm", 1.0), ("rsm", 1.0)), 0.5)
 
 
 @pytest.fixture(scope="session")
-def clench_runs(converted_folder, converted_fmu) -> dict:
+def clench_runs(converted_folder, converted_fmu, tmp_path_factory) -> dict:
     """engine -> run of :data:`CLENCH` on the default conversion (the teeth stop it)."""
     from jawport.validation.bite import conversion_runs
 
-    return conversion_runs(converted_folder, converted_fmu, *CLENCH)
+    return once_per_run(tmp_path_factory, "clench_runs", lambda _: conversion_runs(converted_folder, converted_fmu,
+                                                                                   *CLENCH))
 
 
 @pytest.fixture(scope="session")
-def maximal_bite_runs(converted_folder, converted_fmu) -> dict:
+def maximal_bite_runs(converted_folder, converted_fmu, tmp_path_factory) -> dict:
     """engine -> run of all closers at 1 on the default conversion (jawport.validation.bite)."""
     from jawport.validation.bite import maximal_bite_runs
 
-    return maximal_bite_runs(converted_folder, converted_fmu)
+    return once_per_run(tmp_path_factory, "maximal_bite_runs", lambda _: maximal_bite_runs(converted_folder,
+                                                                                           converted_fmu))
