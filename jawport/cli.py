@@ -143,7 +143,9 @@ def _main(argv: list[str] | None) -> int:
                 _configure_output(args.verbose)
                 check_declared_output(args)
                 with claimed_declared_output(args):
-                    return int(args.handler(args) or 0)
+                    code = int(args.handler(args) or 0)
+                    endings.raise_dropped()
+                    return code
     except JawportError as error:
         return _fail(f"error: {error}", error.exit_code)
     except (KeyboardInterrupt, Terminated) as ending:
@@ -179,6 +181,13 @@ class _Endings:
     ImportError with numpy's advice); an error after one of them stands for it."""
 
     last: BaseException | None = None
+
+    def raise_dropped(self) -> None:
+        """Raise the last Ctrl-C or termination again once the command has returned: one was raised
+        while it ran, and its return says that something caught it and went on (a step that records
+        its failures, whose error kept no trace of it), so the command ends as the signal meant."""
+        if self.last is not None:
+            raise self.last
 
 
 @contextlib.contextmanager

@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 
 from jawport.cli import main
-from jawport.ground.errors import EXIT_CLUSTER, EXIT_OUTPUT, EXIT_SOLVER, OutputError
+from jawport.ground.errors import EXIT_CLUSTER, EXIT_OUTPUT, EXIT_SOLVER, OutputError, Terminated
 from jawport.ground.staging import claimed_output, staged_directory, work_folder
 
 JAWPORT = [str(Path(sys.executable).with_name("jawport"))]  # the console script, as a user starts it
@@ -215,6 +215,30 @@ def test_a_signal_behind_a_sweep_samples_error_stops_the_sweep_instead_of_failin
     monkeypatch.setattr(sample, "evaluate_sample", lambda task: 1 / 0)
     assert sample.evaluate_batch((dataclasses.make_dataclass("Task", ["digest"])("a"),)) == [
         {"hash": "a", "error": "ZeroDivisionError: division by zero"}]
+
+
+@pytest.mark.parametrize("signum, code, fragment", ((signal.SIGINT, 130, "interrupted (Ctrl-C)"),
+                                                    (signal.SIGTERM, 143, "terminated (SIGTERM)")))
+def test_a_signal_a_library_drops_still_ends_the_command_as_the_signal_means(signum, code, fragment, tmp_path,
+                                                                             monkeypatch, capsys):
+    """A sample whose library catches the signal and fails with an error of its own (no trace of the
+    signal) is a failed sample to the sweep; the command still ends on the signal, not with exit 3."""
+    import jawport.sweep.runner as runner
+
+    def dropping(task, sessions):
+        try:
+            signal.raise_signal(signum)
+        except (KeyboardInterrupt, Terminated):
+            pass
+        raise ImportError("the library's own advice, and no trace of the signal")
+
+    monkeypatch.setattr(runner, "evaluate_sample", dropping)
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(SWEEP_SPEC)
+    assert main(["sweep", str(spec), "--workers", "0", "--no-plots", "--no-progress", "-o", str(tmp_path / "out")]) \
+        == code
+    err = capsys.readouterr().err
+    assert err.strip().splitlines()[-1].startswith(f"jawport: {fragment}") and "Traceback" not in err
 
 
 @pytest.mark.parametrize("signum, code, fragment", ((signal.SIGINT, 130, "interrupted (Ctrl-C)"),
