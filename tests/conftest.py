@@ -179,6 +179,19 @@ def jawdemo_fit_port(jawdemo_model, tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def jawdemo_conversion(jawdemo_fit_port, tmp_path_factory) -> Path:
+    """What ``jawport convert --artisynth jawdemo --porting fit -o OUT`` writes (the port the plants
+    load, the configuration of ArtiSynth's recordings); read-only for tests."""
+    from jawport.porting.conversion import convert
+
+    def write(folder: Path) -> Path:
+        convert(jawdemo_fit_port, hannam2008_folder(), folder / "jawdemo",
+                {"artisynth": "jawdemo", "porting": "fit", "tmj": "two-dof"})
+        return folder / "jawdemo"
+    return once_per_run(tmp_path_factory, "jawdemo_conversion", write)
+
+
+@pytest.fixture(scope="session")
 def jawdemo_fmus(jawdemo_fit_port, tmp_path_factory):
     """The FMUs of ``jawdemo_fit_port``: FMI version -> FmuBuild (read-only for tests)."""
     from jawport.fmu.build import build_fmu

@@ -29,12 +29,11 @@ SETTLED_S = 0.2
 
 
 @pytest.fixture(scope="module")
-def jawdemo_folder(tmp_path_factory):
-    """``jawport convert --artisynth jawdemo --porting fit`` and its FMU: the configuration with teeth."""
-    out = tmp_path_factory.mktemp("forces") / "jawdemo"
-    assert main(["convert", "--artisynth", "jawdemo", "--porting", "fit", "-o", str(out)]) == 0
-    assert main(["fmu", "build", str(out), "-o", str(out / "hannam2008.fmu")]) == 0
-    return out
+def jawdemo_fmu(jawdemo_conversion, tmp_path_factory):
+    """``jawport fmu build`` of the jawdemo fit conversion (conftest.py): the configuration with teeth."""
+    fmu = tmp_path_factory.mktemp("forces") / "hannam2008.fmu"
+    assert main(["fmu", "build", str(jawdemo_conversion), "-o", str(fmu)]) == 0
+    return fmu
 
 
 def _analyses(osim, states_table, duration_s: float, folder):
@@ -76,11 +75,11 @@ def _at(times, columns, wanted):
     return {name: np.asarray(values)[index] for name, values in columns.items()}
 
 
-def test_opensim_forces_are_opensims_force_reporter_and_joint_reaction(jawdemo_folder, tmp_path):
+def test_opensim_forces_are_opensims_force_reporter_and_joint_reaction(jawdemo_conversion, tmp_path):
     from jawport.porting.engines.opensim import simulate_constant_excitations
 
-    run = simulate_constant_excitations(jawdemo_folder / "hannam2008.osim", dict.fromkeys(CLOSERS, 1.0), 0.3)
-    (times, forces), (reaction_times, reactions) = _analyses(jawdemo_folder / "hannam2008.osim", run.states, 0.3,
+    run = simulate_constant_excitations(jawdemo_conversion / "hannam2008.osim", dict.fromkeys(CLOSERS, 1.0), 0.3)
+    (times, forces), (reaction_times, reactions) = _analyses(jawdemo_conversion / "hannam2008.osim", run.states, 0.3,
                                                              tmp_path)
     forces, reactions = _at(times, forces, run.times_s), _at(reaction_times, reactions, run.times_s)
     muscles = [name[: -len("_tension")] for name in run.forces if name.endswith("_tension")]
@@ -111,7 +110,7 @@ def _differences(run, reference) -> dict:
 
 
 @pytest.fixture(scope="module")
-def runs(converted_folder, converted_fmu, jawdemo_folder, maximal_bite_runs):
+def runs(converted_folder, converted_fmu, jawdemo_conversion, jawdemo_fmu, maximal_bite_runs):
     """(scenario, engine) -> run, every engine on the conversion of its scenario; "bite" is the maximal
     bite of the default conversion (conftest.py, shared with tests/test_teeth.py)."""
     from jawport.fmu.forward import simulate_fmu_forward
@@ -121,7 +120,7 @@ def runs(converted_folder, converted_fmu, jawdemo_folder, maximal_bite_runs):
     found = {("bite", engine): run for engine, run in maximal_bite_runs.items()}
     for scenario, folder, model_fmu, excitations in (
             ("maximal", converted_folder, converted_fmu, dict.fromkeys(THESIS_OPENERS, 1.0)),
-            ("clench", jawdemo_folder, jawdemo_folder / "hannam2008.fmu", dict.fromkeys(CLOSERS, 1.0))):
+            ("clench", jawdemo_conversion, jawdemo_fmu, dict.fromkeys(CLOSERS, 1.0))):
         for engine in ("opensim", "dart", "mujoco"):
             found[scenario, engine] = jawport.simulate(folder, engine=engine, excitations=excitations,
                                                        duration_s=DURATION_S)
@@ -168,11 +167,11 @@ def test_every_engine_follows_the_opensim_port(runs, scenario, engine):
     assert found["settled_tension"] <= expected[2] and found["settled_tmj_n"] <= expected[3]
 
 
-def test_simulate_writes_forces_sto_that_opensim_reads(jawdemo_folder, tmp_path, capsys):
+def test_simulate_writes_forces_sto_that_opensim_reads(jawdemo_conversion, tmp_path, capsys):
     from jawport.porting.engines.opensim import opensim_module
 
-    assert main(["simulate", str(jawdemo_folder), "--engine", "mujoco", "--excite", "closers=1", "--duration", "0.2",
-                 "-o", str(tmp_path / "run")]) == 0
+    assert main(["simulate", str(jawdemo_conversion), "--engine", "mujoco", "--excite", "closers=1", "--duration",
+                 "0.2", "-o", str(tmp_path / "run")]) == 0
     assert "forces.sto: 41 samples of 24 muscles' tension, activation and fibre length, the TMJ force per " \
            "condyle, the bite contact per point" in capsys.readouterr().out
     table = read_storage_table(tmp_path / "run" / "forces.sto")
@@ -196,12 +195,12 @@ def test_external_loads_are_reported_as_applied(converted_folder, tmp_path):
         assert np.abs(run.forces["external_force_x"]).max() < 1e-9
 
 
-def test_the_replica_reports_its_peck_tensions_beside_the_fit_port(jawdemo_folder, tmp_path):
+def test_the_replica_reports_its_peck_tensions_beside_the_fit_port(jawdemo_conversion, tmp_path):
     """The original model's muscles (Peck: the excitation is the activation, no fibre) in the clench,
     beside the jawdemo fit port's Millard muscles, which were fitted to them."""
-    assert main(["simulate", str(jawdemo_folder), "--engine", "replica", "--excite", "closers=1", "--duration", "0.3",
-                 "--stepping", "converged", "-o", str(tmp_path / "replica")]) == 0
-    assert main(["simulate", str(jawdemo_folder), "--engine", "opensim", "--excite", "closers=1", "--duration",
+    assert main(["simulate", str(jawdemo_conversion), "--engine", "replica", "--excite", "closers=1", "--duration",
+                 "0.3", "--stepping", "converged", "-o", str(tmp_path / "replica")]) == 0
+    assert main(["simulate", str(jawdemo_conversion), "--engine", "opensim", "--excite", "closers=1", "--duration",
                  "0.3", "-o", str(tmp_path / "opensim")]) == 0
     replica, port = (read_storage_table(tmp_path / name / "forces.sto") for name in ("replica", "opensim"))
     assert "lat_fiber_length" not in replica.labels and np.all(replica.column("lat_activation") == 1.0)

@@ -34,17 +34,6 @@ def rms(values) -> float:
 
 
 @pytest.fixture(scope="module")
-def jawdemo_conversion(jawdemo_fit_port, tmp_path_factory):
-    """``jawport convert --artisynth jawdemo --porting fit`` (the port the plants load)."""
-    from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.conversion import convert
-
-    out = tmp_path_factory.mktemp("closed_loop") / "jawdemo"
-    convert(jawdemo_fit_port, hannam2008_folder(), out, {"artisynth": "jawdemo", "porting": "fit", "tmj": "two-dof"})
-    return out
-
-
-@pytest.fixture(scope="module")
 def comparisons(model, jawdemo_conversion, jawdemo_fmus):
     """Each plant's closed loop on ArtiSynth's inverse target, beside ArtiSynth's run."""
     found = {}

@@ -19,16 +19,6 @@ RECORDING = artisynth_recordings_folder() / "sydney"
 QP_RMS_IN_MOCO_WINDOW_MM = 0.0819  # measured: the unfiltered QP's incisor RMS over MocoTrack's window
 
 
-@pytest.fixture(scope="module")
-def jawdemo_conversion(jawdemo_fit_port, tmp_path_factory):
-    from jawport.models.shipped import hannam2008_folder
-    from jawport.porting.conversion import convert
-
-    out = tmp_path_factory.mktemp("jaws3d") / "jawdemo"
-    convert(jawdemo_fit_port, hannam2008_folder(), out, {"artisynth": "jawdemo", "porting": "fit", "tmj": "two-dof"})
-    return out
-
-
 def test_the_recording_ships_with_its_licence():
     for name in ("jawPosition.txt", "jawAxisangle.txt", "posProbe.art", "poseProbe.art", "sydney.m"):
         assert (RECORDING / name).is_file()

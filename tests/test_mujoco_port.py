@@ -201,14 +201,6 @@ def test_passive_and_maximal_opening_follow_the_dart_port(opening_runs, scenario
 
 
 @pytest.fixture(scope="module")
-def jawdemo_conversion(tmp_path_factory):
-    """``jawport convert --artisynth jawdemo --porting fit``: the configuration of ArtiSynth's recordings."""
-    out = tmp_path_factory.mktemp("jawdemo") / "out"
-    assert main(["convert", "--artisynth", "jawdemo", "--porting", "fit", "-o", str(out)]) == 0
-    return out
-
-
-@pytest.fixture(scope="module")
 def jawdemo_stiffness_loads(jawdemo_conversion, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("probe") / "incforce.mot"
     assert main(["artisynth-probe", str(STIFFNESS / "incforce.txt"), "-o", str(out), "--interpolation", "pre2014",
