@@ -6,11 +6,13 @@ The QP of every step of ArtiSynth's inverse target in closed loop on the jawdemo
 exciters, 24 muscles; :mod:`jawport.inverse.closed_loop`) is recorded once, then solved again,
 in order and warm-started where the solver can, by each candidate: DAQP (jawport's default) and
 OSQP through the compiled parameter map, PIQP and Clarabel through cvxpy's ``Problem.solve``.
-Printed per candidate: the median and 95th percentile of the solve time (parameter values
-written, solver run, solution read; goal: the fastest at or under 0.5 ms), the largest activation
-difference from the default solver's over all steps (goal: within 1e-6) and the range of the QP's
-cost minus the default solver's at the same step (how flat the QP is where they differ); then the
-controller's whole step (assembly and solve) with the default solver. CVXPYgen (``pip install
+Printed: how far the default solver's activations are from the exact minimiser on their active set
+(one KKT solve a step); per candidate the median and 95th percentile of the solve time (parameter
+values written, solver run, solution read), the largest activation difference from the default
+solver's over all steps and the range of the QP's cost minus the default solver's at the same step
+(how flat the QP is where they differ); the fastest candidate, and the fastest within 1e-6 of the
+default's activations (goal: at or under 0.5 ms); then the controller's whole step (assembly and
+solve) with the default solver. CVXPYgen (``pip install
 cvxpygen``, in the ``benchmark`` extra) generates C code for the same problem with OSQP inside,
 compiled into a Python module in a temporary folder when the benchmark starts (about 20 s); it is
 timed at OSQP's default tolerances and at the compiled OSQP's, without polishing, which its code
@@ -35,6 +37,7 @@ from jawport.inverse.qp import DEFAULT_SOLVER  # noqa: E402
 
 CANDIDATES = ("DAQP", "OSQP", "PIQP", "CLARABEL")
 GENERATED_MODULE = "jaw_qp_cvxpygen"
+ACTIVE_WITHIN = 1e-9  # an inequality row within this (relative) of its bound is active
 GOAL_MS = 0.5
 SAME_WITHIN = 1e-6
 
@@ -57,18 +60,44 @@ def recorded_steps(steps: int):
             np.array([row["solve"] for row in rows]))
 
 
+def exact_on_active_set(qp) -> np.ndarray:
+    """The activations of the minimiser of the compiled DAQP problem as last solved (its data, ``P,
+    q, A x = b, F x <= G``) with DAQP's active rows held as equalities, by one KKT solve: how far
+    DAQP's own solution is from exact."""
+    compiled = qp.compiled
+    layout, data, x = compiled.map.layout, compiled.data, compiled.last_x
+    upper_p = data[layout.slices["P"]].reshape(layout.shapes["P"], order="F")
+    hessian = upper_p + upper_p.T
+    hessian[np.diag_indices_from(hessian)] *= 0.5
+    rows = [data[layout.slices["A"]].reshape(layout.shapes["A"], order="F")]
+    sides = [data[layout.slices["b"]]]
+    inequality = data[layout.slices["F"]].reshape(layout.shapes["F"], order="F")
+    bound = data[layout.slices["G"]]
+    active = np.abs(inequality @ x - bound) <= ACTIVE_WITHIN * (1.0 + np.abs(bound))
+    rows, sides = np.vstack([*rows, inequality[active]]), np.concatenate([*sides, bound[active]])
+    kkt = np.block([[hessian, rows.T], [rows, np.zeros((len(rows), len(rows)))]])
+    solution = np.linalg.lstsq(kkt, np.concatenate([-data[layout.slices["q"]], sides]), rcond=None)[0]
+    start = compiled.map.columns_of[qp.activations.id]
+    return np.clip(solution[start:start + qp.activations.size], qp.lower, qp.upper)
+
+
 def solve_all(run, values, solver: str):
     from jawport.inverse.closed_loop import solve_within_reach
     from jawport.inverse.qp import ActivationQp
 
     qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), solver, muscle_map=run.qp.muscle_map)
-    times, activations, costs = [], [], []
+    times, activations, costs, exact = [], [], [], []
     for step in values:
         began = time.perf_counter()
         solution = solve_within_reach(qp, step)
         times.append(time.perf_counter() - began)
+        if solver == "DAQP":
+            exact.append(exact_on_active_set(qp))
         activations.append(solution.activations)
         costs.append(cost(qp, solution.activations))
+    if exact:
+        print(f"DAQP's activations against the exact minimiser on their active set (one KKT solve a step): "
+              f"largest difference {float(np.abs(np.array(activations) - np.array(exact)).max()):.1e}")
     return np.array(times), np.array(activations), np.array(costs)
 
 
@@ -134,8 +163,14 @@ def main() -> None:
               f"{difference:.2e} ({'within' if difference <= SAME_WITHIN else 'beyond'} {SAME_WITHIN:g}), "
               f"cost minus {DEFAULT_SOLVER}'s {float(np.min(costs - reference_cost)):.1e} to "
               f"{float(np.max(costs - reference_cost)):.1e}")
-    fastest = min(found, key=lambda solver: np.median(found[solver][0]))
-    print(f"fastest: {fastest}, {1e3 * np.median(found[fastest][0]):.3f} ms (goal <= {GOAL_MS} ms)")
+    def median_ms(solver: str) -> float:
+        return 1e3 * float(np.median(found[solver][0]))
+
+    same = [solver for solver, (_, activations, _) in found.items()
+            if np.abs(activations - reference).max() <= SAME_WITHIN]
+    fastest, fastest_same = min(found, key=median_ms), min(same, key=median_ms)
+    print(f"fastest: {fastest}, {median_ms(fastest):.3f} ms; fastest with {DEFAULT_SOLVER}'s activations within "
+          f"{SAME_WITHIN:g}: {fastest_same}, {median_ms(fastest_same):.3f} ms (goal <= {GOAL_MS} ms)")
     step = assembly + solve
     print(f"controller step with {DEFAULT_SOLVER} (assembly {1e3 * np.median(assembly):.3f} ms + solve "
           f"{1e3 * np.median(solve):.3f} ms, medians): {1e3 * np.median(step):.3f} ms")

@@ -43,6 +43,7 @@ class CompiledDaqp(CompiledProgram):
         self._lower = np.full(rows, -np.inf)
         self._sense = np.zeros(rows, dtype=np.int32)
         self._sense[:self._equalities] = EQUALITY
+        self.last_x = np.zeros(layout.shapes["P"][0])
 
     def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
         """DAQP's H (full, from P's upper triangle) and f; the constraint arrays in place."""
@@ -66,5 +67,6 @@ class CompiledDaqp(CompiledProgram):
         x, _, flag, _ = daqp.solve(hessian, linear, self._constraints, self._upper, self._lower, self._sense,
                                    **self._settings)
         elapsed = time.perf_counter() - start
+        self.last_x = np.asarray(x)  # every variable of the compiled problem (a check of the solution reads it)
         status = STATUS.get(int(flag), "solver_error")
         return self.solution(np.asarray(x) if status == "optimal" else None, status, elapsed)
