@@ -61,24 +61,37 @@ def recorded_steps(steps: int):
 
 
 def exact_on_active_set(qp) -> np.ndarray:
-    """The activations of the minimiser of the compiled DAQP problem as last solved (its data, ``P,
-    q, A x = b, F x <= G``) with DAQP's active rows held as equalities, by one KKT solve: how far
-    DAQP's own solution is from exact."""
+    """The activations of the minimiser of the dense QP DAQP last solved with its active rows held
+    as equalities, by one KKT solve: how far DAQP's own solution is from exact."""
+    from jawport.inverse.compiled_daqp import EQUALITY
+
     compiled = qp.compiled
-    layout, data, x = compiled.map.layout, compiled.data, compiled.last_x
-    upper_p = data[layout.slices["P"]].reshape(layout.shapes["P"], order="F")
-    hessian = upper_p + upper_p.T
-    hessian[np.diag_indices_from(hessian)] *= 0.5
-    rows = [data[layout.slices["A"]].reshape(layout.shapes["A"], order="F")]
-    sides = [data[layout.slices["b"]]]
-    inequality = data[layout.slices["F"]].reshape(layout.shapes["F"], order="F")
-    bound = data[layout.slices["G"]]
-    active = np.abs(inequality @ x - bound) <= ACTIVE_WITHIN * (1.0 + np.abs(bound))
-    rows, sides = np.vstack([*rows, inequality[active]]), np.concatenate([*sides, bound[active]])
-    kkt = np.block([[hessian, rows.T], [rows, np.zeros((len(rows), len(rows)))]])
-    solution = np.linalg.lstsq(kkt, np.concatenate([-data[layout.slices["q"]], sides]), rcond=None)[0]
+    hessian, linear, rows, upper, lower, sense = compiled.dense_problem()
+    found = rows @ compiled.last_x
+    at_upper = np.abs(found - upper) <= ACTIVE_WITHIN * (1.0 + np.abs(upper))
+    at_lower = np.isfinite(lower) & (np.abs(found - lower) <= ACTIVE_WITHIN * (1.0 + np.abs(lower)))
+    active = (sense == EQUALITY) | at_upper | at_lower
+    sides = np.where(at_upper, upper, lower)[active]
+    count = int(active.sum())
+    kkt = np.block([[hessian, rows[active].T], [rows[active], np.zeros((count, count))]])
+    solution = np.linalg.lstsq(kkt, np.concatenate([-linear, sides]), rcond=None)[0]
     start = compiled.map.columns_of[qp.activations.id]
     return np.clip(solution[start:start + qp.activations.size], qp.lower, qp.upper)
+
+
+def timed_solves(qp, values, solve, after=None):
+    """(times, activations, costs) of ``solve(step)`` for every step's values; ``after(qp)`` runs
+    after each solve, outside its time."""
+    times, activations, costs = [], [], []
+    for step in values:
+        began = time.perf_counter()
+        solution = solve(step)
+        times.append(time.perf_counter() - began)
+        if after is not None:
+            after(qp)
+        activations.append(solution.activations)
+        costs.append(cost(qp, solution.activations))
+    return np.array(times), np.array(activations), np.array(costs)
 
 
 def solve_all(run, values, solver: str):
@@ -86,19 +99,13 @@ def solve_all(run, values, solver: str):
     from jawport.inverse.qp import ActivationQp
 
     qp = ActivationQp(run.qp.sizes, np.zeros((0, run.qp.sizes.muscles)), solver, muscle_map=run.qp.muscle_map)
-    times, activations, costs, exact = [], [], [], []
-    for step in values:
-        began = time.perf_counter()
-        solution = solve_within_reach(qp, step)
-        times.append(time.perf_counter() - began)
-        if solver == "DAQP":
-            exact.append(exact_on_active_set(qp))
-        activations.append(solution.activations)
-        costs.append(cost(qp, solution.activations))
+    exact: list[np.ndarray] = []
+    found = timed_solves(qp, values, lambda step: solve_within_reach(qp, step),
+                         (lambda solved: exact.append(exact_on_active_set(solved))) if solver == "DAQP" else None)
     if exact:
         print(f"DAQP's activations against the exact minimiser on their active set (one KKT solve a step): "
-              f"largest difference {float(np.abs(np.array(activations) - np.array(exact)).max()):.1e}")
-    return np.array(times), np.array(activations), np.array(costs)
+              f"largest difference {float(np.abs(found[1] - np.array(exact)).max()):.1e}")
+    return found
 
 
 def generated_solves(run, values, folder: str) -> dict:
@@ -119,19 +126,11 @@ def generated_solves(run, values, folder: str) -> dict:
     finally:
         os.chdir(here)
     qp.problem.register_solve("CPG", module.cpg_solve)
-    found = {}
-    for label, settings in (("OSQP defaults", {}),
-                            (f"tolerance {OSQP_TOLERANCE:g}", {"eps_abs": OSQP_TOLERANCE, "eps_rel": OSQP_TOLERANCE,
-                                                                "max_iter": 200000})):
-        times, activations, costs = [], [], []
-        for step in values:
-            began = time.perf_counter()
-            solution = qp.solve_with("CPG", step, **settings)
-            times.append(time.perf_counter() - began)
-            activations.append(solution.activations)
-            costs.append(cost(qp, solution.activations))
-        found[f"CVXPYgen ({label})"] = (np.array(times), np.array(activations), np.array(costs))
-    return found
+    tolerances = {"OSQP defaults": {},
+                  f"tolerance {OSQP_TOLERANCE:g}": {"eps_abs": OSQP_TOLERANCE, "eps_rel": OSQP_TOLERANCE,
+                                                    "max_iter": 200000}}
+    return {f"CVXPYgen ({label})": timed_solves(qp, values, lambda step, s=settings: qp.solve_with("CPG", step, **s))
+            for label, settings in tolerances.items()}
 
 
 def cost(qp, activations: np.ndarray) -> float:

@@ -45,10 +45,12 @@ class CompiledDaqp(CompiledProgram):
         self._sense[:self._equalities] = EQUALITY
         self.last_x = np.zeros(layout.shapes["P"][0])
 
-    def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
-        """DAQP's H (full, from P's upper triangle) and f; the constraint arrays in place."""
+    def dense_problem(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The dense QP of the current data, as DAQP takes it: (H, full, from P's upper triangle; f;
+        the constraint rows C; their upper and lower sides; their senses), minimising
+        x'Hx / 2 + f'x subject to lower <= C x <= upper, the rows of sense ``EQUALITY`` held equal.
+        The constraint arrays are written in place."""
         layout, data, e = self.map.layout, self.data, self._equalities
-        data[self._changed] = self._changed_base + self._changed_matrix @ self.vector
         upper_p = data[layout.slices["P"]].reshape(layout.shapes["P"], order="F")
         hessian = upper_p + upper_p.T
         hessian[np.diag_indices_from(hessian)] *= 0.5
@@ -56,16 +58,16 @@ class CompiledDaqp(CompiledProgram):
         self._constraints[e:] = data[layout.slices["F"]].reshape(layout.shapes["F"], order="F")
         self._upper[:e] = self._lower[:e] = data[layout.slices["b"]]
         self._upper[e:] = data[layout.slices["G"]]
-        return hessian, data[layout.slices["q"]]
+        return hessian, data[layout.slices["q"]], self._constraints, self._upper, self._lower, self._sense
 
     def solve_vector(self) -> CompiledSolution:
         """Solve with the parameter vector as written (:meth:`parameter_view`)."""
         import daqp
 
-        hessian, linear = self._assemble()
+        self.data[self._changed] = self._changed_base + self._changed_matrix @ self.vector
+        problem = self.dense_problem()
         start = time.perf_counter()
-        x, _, flag, _ = daqp.solve(hessian, linear, self._constraints, self._upper, self._lower, self._sense,
-                                   **self._settings)
+        x, _, flag, _ = daqp.solve(*problem, **self._settings)
         elapsed = time.perf_counter() - start
         self.last_x = np.asarray(x)  # every variable of the compiled problem (a check of the solution reads it)
         status = STATUS.get(int(flag), "solver_error")

@@ -160,14 +160,17 @@ class ActivationQp:
         if self.compiled is not None:
             return self._solve_compiled()
         self.problem.solve(solver=self.solver, warm_start=True, enforce_dpp=True, **self._options())
-        slack = self.slack.value if self.slack.size else np.zeros(0)
-        return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
+        return self._problem_solution()
 
     def solve_with(self, method: str, values: QpValues, **settings) -> QpSolution:
         """:meth:`solve` through a solve method registered on the problem by cvxpy's
         ``Problem.register_solve`` (CVXPYgen's generated code registers one), with its settings."""
         self._write(values)
         self.problem.solve(method=method, **settings)
+        return self._problem_solution()
+
+    def _problem_solution(self) -> QpSolution:
+        """The solution cvxpy's ``Problem.solve`` left in the variables."""
         slack = self.slack.value if self.slack.size else np.zeros(0)
         return self._solution(self.activations.value, slack, str(self.problem.status), self._solve_time())
 
