@@ -5,9 +5,9 @@
 CONVERSION is a ``jawport convert`` output folder (its ``Geometry/`` meshes and ``.skel``). The
 maximal gape is where the DART port's jaw is after 1 s of the opener set at full excitation
 (bilateral ip, sp, ad, gh); the jaw's mesh is moved there by the port's own two-DOF map. Each view
-draws every mesh triangle projected on the sagittal plane (x anterior, y up), far side first, shaded
-by its normal, and the muscles as lines from origin to insertion (the model's groups: closers red,
-openers blue, the others grey). The meshes are those the ``.osim`` attaches to each body.
+is drawn by :mod:`jawport.report.mesh_views` from the right (OpenSim's x anterior, y up), with the
+muscles as lines from origin to insertion (the model's groups: closers red, openers blue, the
+others grey). The meshes are those the ``.osim`` attaches to each body.
 """
 
 from __future__ import annotations
@@ -18,6 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from jawport.report.mesh_views import View
+
+# OpenSim's axes (x anterior, y up, z right), seen from the right: the face on the right
+FROM_THE_RIGHT = View("right side", right=0, up=1, depth=2, toward=-1.0)
 BODY_COLOURS = {"cranium": (0.85, 0.82, 0.74), "maxilla": (0.92, 0.88, 0.78), "hyoid": (0.8, 0.8, 0.7),
                 "jaw": (0.95, 0.9, 0.8)}
 
@@ -60,34 +64,28 @@ def jaw_transform(port, opening_rad: float, protrusion_m: float) -> np.ndarray:
     return port.jaw.getWorldTransform().matrix()
 
 
-def _draw(axis, meshes, transform: np.ndarray, muscles, groups: dict, title: str) -> None:
-    from matplotlib.collections import LineCollection, PolyCollection
+def _scene(meshes, transform: np.ndarray, muscles, groups: dict):
+    """The meshes (the jaw's moved by ``transform``) and the muscle lines, in mm of OpenSim's axes."""
+    from jawport.report.mesh_views import Scene, Surface
 
-    triangles, colours, depths = [], [], []
-    for body, (vertices, faces) in meshes.items():
-        points = vertices @ transform[:3, :3].T + transform[:3, 3] if body == "jaw" else vertices
-        corners = points[faces]
-        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-        lengths = np.linalg.norm(normals, axis=1)
-        shade = 0.45 + 0.55 * np.abs(normals[:, 2]) / np.where(lengths > 0, lengths, 1.0)
-        triangles.append(corners[:, :, :2])
-        colours.append(np.asarray(BODY_COLOURS.get(body, (0.8, 0.8, 0.8)))[None, :] * shade[:, None])
-        depths.append(corners[:, :, 2].mean(axis=1))
-    order = np.argsort(np.concatenate(depths))  # seen from the right (+z): the left side (-z) first
-    polygons = np.concatenate(triangles)[order] * 1e3
-    axis.add_collection(PolyCollection(polygons, facecolors=np.clip(np.concatenate(colours)[order], 0, 1),
-                                       edgecolors="none"))
-    lines, styles = [], []
+    def placed(body: str, vertices: np.ndarray) -> np.ndarray:
+        return vertices @ transform[:3, :3].T + transform[:3, 3] if body == "jaw" else vertices
+
+    surfaces = tuple(Surface(placed(body, vertices) * 1e3, faces, BODY_COLOURS.get(body, (0.8, 0.8, 0.8)))
+                     for body, (vertices, faces) in meshes.items())
+    lines, colours = [], []
     for muscle in muscles:
         jaw_point = transform[:3, :3] @ np.asarray(muscle.jaw_point_m) + transform[:3, 3]
-        lines.append([np.asarray(muscle.fixed_point_m)[:2] * 1e3, jaw_point[:2] * 1e3])
-        styles.append(next((colour for group, colour in groups.items() if muscle.name in group), "tab:gray"))
-    axis.add_collection(LineCollection(lines, colors=styles, linewidths=1.2))
-    axis.autoscale_view()
-    axis.set_aspect("equal")
+        lines.append([np.asarray(muscle.fixed_point_m) * 1e3, jaw_point * 1e3])
+        colours.append(next((colour for group, colour in groups.items() if muscle.name in group), "tab:gray"))
+    return Scene(surfaces, np.array(lines), tuple(colours))
+
+
+def _draw(axis, scene, title: str) -> None:
+    from jawport.report.mesh_views import draw_scene
+
+    draw_scene(axis, scene, FROM_THE_RIGHT)
     axis.set_title(title, fontsize=10)
-    axis.set_xlabel("anterior [mm]")
-    axis.set_ylabel("up [mm]")
 
 
 def model_pictures_png(folder: Path) -> bytes:
@@ -107,8 +105,8 @@ def model_pictures_png(folder: Path) -> bytes:
     groups = {frozenset(model_groups.get("close", ())): "tab:red", frozenset(model_groups.get("open", ())): "tab:blue"}
     figure = Figure(figsize=(11, 5), dpi=90, layout="constrained")
     rest, gape = figure.subplots(1, 2)
-    _draw(rest, meshes, jaw_transform(port, 0.0, 0.0), muscles, groups, "at rest (ICP)")
-    _draw(gape, meshes, jaw_transform(port, opening, protrusion), muscles, groups,
+    _draw(rest, _scene(meshes, jaw_transform(port, 0.0, 0.0), muscles, groups), "at rest (ICP)")
+    _draw(gape, _scene(meshes, jaw_transform(port, opening, protrusion), muscles, groups),
           f"maximal gape (1 s of the openers): {np.degrees(opening):.1f} deg, {protrusion * 1e3:.1f} mm forward")
     figure.suptitle("The ported Hannam et al. 2008 jaw from its right (muscles: closers red, openers blue)")
     buffer = io.BytesIO()

@@ -135,6 +135,24 @@ def test_the_first_30_ms_of_leftchew_with_the_sides_exchanged_and_as_labelled(wh
     assert labelled.run.displacements_mm["lowerincisor"][-1, 0] < -0.4
 
 
+
+def test_the_runs_body_poses_carry_the_tracked_markers_from_icp_to_where_the_run_has_them(whole):
+    """x = R x_ICP + t of each marker's body, at every sample, gives the displacements the run reports."""
+    run = chewing_comparison(whole, "leftchew", 0.01).run
+    assert set(run.rotations) == {body.name for body in whole.dynamic_bodies}
+    moved = 0.0
+    for name in ("lowerincisor", "hyoidRef", "ltmj"):
+        marker = whole.marker(name)
+        at_icp = np.asarray(marker.position_mm)
+        placed = run.rotations[marker.body] @ at_icp + run.translations_mm[marker.body]
+        np.testing.assert_allclose(placed - at_icp, run.displacements_mm[name], rtol=0, atol=1e-12)
+        moved = max(moved, float(np.abs(run.displacements_mm[name]).max()))
+    rotations = np.concatenate(list(run.rotations.values()))
+    np.testing.assert_allclose(rotations @ rotations.transpose(0, 2, 1), np.broadcast_to(np.eye(3), rotations.shape),
+                               atol=1e-12)
+    assert moved > 0.05  # the poses are not the rest pose
+
+
 # ---------------------------------------------------------------- whole recorded runs (slow: 25-40 s each)
 
 

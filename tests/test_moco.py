@@ -195,6 +195,6 @@ def test_report_section_inverse_beside_moco_plots_each_left_muscle():
             "series": {"times_s": times, "qp lip": times, "moco lip": times ** 2},
             "plotted_muscles": ["lip"]}
     plot = _moco_plot(moco)
-    assert plot.plot_id == "plot-inverse-beside-moco" and plot.png_base64
+    assert plot.plot_id == "plot-inverse-beside-moco" and plot.image_base64
     table = _moco_table(moco)
     assert "lip peak: QP / MocoInverse" in str(table) and "rip" not in str(table)

@@ -672,8 +672,10 @@ def test_readme_figures_script_draws_the_reports_headline_figures(built, tmp_pat
                           capture_output=True, text=True, check=True)
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["plot-artisynth-recording.png", "plot-forward-maximal-opening.png",
-                     "plot-opensim-inverse-artisynth.png", "plot-opensim-inverse-so.png"], done.stdout
-    assert all((tmp_path / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
+                     "plot-model-cycle-leftchew.gif", "plot-model-leftchew.png", "plot-opensim-inverse-artisynth.png",
+                     "plot-opensim-inverse-so.png"], done.stdout
+    assert all((tmp_path / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names if n.endswith(".png"))
+    assert (tmp_path / "plot-model-cycle-leftchew.gif").read_bytes()[:6] == b"GIF89a"
 
 
 def test_model_pictures_script_draws_the_model_at_rest_and_at_maximal_gape(converted_folder, tmp_path):
@@ -698,3 +700,24 @@ def test_the_summary_leads_with_the_headline_figures_and_folds_the_input_hashes(
     assert rest["met"] is None and "11.3 mm" in rest["goal"]  # the thesis's OpenSim port: a reference, no goal
     page = (built[1] / "index.html").read_text(encoding="utf-8")
     assert '<details><summary>Input files</summary><table id="summary-inputs">' in page
+
+
+def test_the_chewing_section_pictures_the_model_at_rest_at_maximal_gape_at_mid_chew_and_in_one_cycle(built):
+    import base64
+
+    from PIL import Image
+
+    from jawport.report.model_pictures import QUICK_CYCLE_FRAMES
+
+    document, out = built
+    assert [p["id"] for p in document["plots"]["chewing"]][-2:] == ["plot-model-leftchew", "plot-model-cycle-leftchew"]
+    pictures = _present(document["sections"], "chewing", "runs", "leftchew_as_recorded", "pictures")
+    assert [still["label"] for still in pictures["stills"]] == ["at rest (ICP)", "maximal gape", "mid-chew"]
+    rest, gape = pictures["stills"][0]["poses"], pictures["stills"][1]["poses"]
+    assert set(rest) == {"jaw", "hyoid", "thyroid", "cricoid"} and rest["jaw"]["rotation"] == np.eye(3).tolist()
+    assert np.linalg.norm(gape["jaw"]["translation_mm"]) > 0.01
+    assert len(pictures["cycle"]) == QUICK_CYCLE_FRAMES
+    page = (out / "index.html").read_text(encoding="utf-8")
+    found = re.search(r'id="plot-model-cycle-leftchew"[^>]*src="data:image/gif;base64,([^"]+)"', page)
+    animation = Image.open(io.BytesIO(base64.b64decode(found.group(1))))
+    assert animation.n_frames == QUICK_CYCLE_FRAMES and animation.info["loop"] == 0

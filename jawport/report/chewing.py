@@ -7,8 +7,10 @@ recordings show it differed (the lateral pterygoid strengths of ``leftchew/``'s 
 pharyngeal springs at rest at ICP, the boluses crushed at 0.9 of their maximal resistance). Figures: RMSE and maximum
 of the incisor, hyoid and condyles against the recording (mm), the bolus-force peak beside the
 recorded one, and the chewing-cycle plots (the incisor envelope in the frontal and sagittal planes,
-the hyoid path, the bolus force against time), each beside ArtiSynth's recording. Quick reports run
-the first 0.02 s.
+the hyoid path, the bolus force against time), each beside ArtiSynth's recording. Pictures of the
+model itself in the first run there is of :data:`PICTURED_RUNS` (:mod:`jawport.report.model_pictures`):
+its meshes and muscle lines at rest, at maximal gape and at mid-chew, and one chewing cycle animated.
+Quick reports run the first 0.02 s.
 """
 
 from __future__ import annotations
@@ -23,9 +25,12 @@ TARGET_RMSE_MM = 0.5
 TARGET_BOLUS_PEAK = 0.05
 QUICK_DURATION_S = 0.02
 MARKERS = ("lowerincisor", "hyoidRef", "ltmj", "rtmj")
+PICTURED_RUNS = ("leftchew_as_recorded", "leftchew_sources", "hingeopenchew_as_recorded", "hingeopenchew_sources")
 
 
-def _run_entry(comparison, label: str) -> dict:
+def _run_entry(comparison, label: str, quick: bool) -> dict:
+    from jawport.report.model_pictures import pictures_entry
+
     run = comparison.run
     return {"label": label, "recording": comparison.recording, "duration_s": comparison.duration_s,
             "sides_exchanged": comparison.exchange_sides,
@@ -34,7 +39,7 @@ def _run_entry(comparison, label: str) -> dict:
             "bolus_peak_n": {b: peaks[0] for b, peaks in comparison.bolus_peak_n.items()},
             "recorded_bolus_peak_n": {b: peaks[1] for b, peaks in comparison.bolus_peak_n.items()},
             "times_s": run.times_s, "displacement_mm": {m: run.displacements_mm[m] for m in MARKERS[:2]},
-            "bolus_force_n": dict(run.bolus_force_n)}
+            "bolus_force_n": dict(run.bolus_force_n), "pictures": pictures_entry(run, quick)}
 
 
 def _recorded(name: str, duration_s: float) -> dict:
@@ -72,11 +77,11 @@ def compute(context: ReportContext) -> dict:
         for key, variant, label in variants:
             context.note(f"jaw-and-hyoid replica on {name}/ ({label})")
             runs[f"{name}_{key}"] = guarded(
-                lambda n=name, v=variant, text=label: _run_entry(chewing_comparison(v, n, duration), text))
+                lambda n=name, v=variant, text=label: _run_entry(chewing_comparison(v, n, duration), text, quick))
         entry = next((r for k, r in runs.items() if k.startswith(name) and not is_missing(r)), None)
         recorded[name] = _recorded(name, entry["duration_s"] if entry else QUICK_DURATION_S)
-    return {"target_rmse_mm": TARGET_RMSE_MM, "target_bolus_peak": TARGET_BOLUS_PEAK,
-            "recorded_strengths": strengths, "runs": runs, "recorded": recorded,
+    return {"model_folder": str(context.model_folder), "target_rmse_mm": TARGET_RMSE_MM,
+            "target_bolus_peak": TARGET_BOLUS_PEAK, "recorded_strengths": strengths, "runs": runs, "recorded": recorded,
             "stepping": "SymplecticEuler at 0.1 ms (ArtiSynth's)"}
 
 
@@ -124,4 +129,19 @@ def plots(data: dict) -> list:
         panels.append(Panel("bolus force (rightbolus)", tuple(series), "time [s]", "force [N]"))
         figures.append(panel_plot(f"plot-chewing-{name}", f"The chewing cycle of {name}/: replica and recording",
                                   panels, columns=4))
-    return figures
+    return figures + _model_pictures(data)
+
+
+def _model_pictures(data: dict) -> list:
+    """The model's pictures in the first run of :data:`PICTURED_RUNS` that is there."""
+    from pathlib import Path
+
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.report.model_pictures import pictures_plots
+
+    key = next((k for k in PICTURED_RUNS if k in data["runs"] and not is_missing(data["runs"][k])), None)
+    if key is None:
+        return []
+    model = read_artisynth_model(Path(data["model_folder"]), artisynth="jawlarynxdemo")
+    entry = data["runs"][key]
+    return pictures_plots(model, entry["pictures"], entry["recording"])

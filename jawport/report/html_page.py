@@ -132,7 +132,7 @@ def _cell(value) -> str:
 
 def _figure(plot) -> str:
     return (f'<figure><img id="{escape(plot.plot_id)}" class="plot" alt="{escape(plot.title)}" '
-            f'src="data:image/png;base64,{plot.png_base64}"><figcaption>{escape(plot.title)}'
+            f'src="data:image/{plot.image_format};base64,{plot.image_base64}"><figcaption>{escape(plot.title)}'
             "</figcaption></figure>")
 
 

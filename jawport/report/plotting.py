@@ -35,11 +35,13 @@ class Panel:
 
 @dataclass(frozen=True)
 class Plot:
-    """One picture of the report: ``plot_id`` is unique in the report, ``png_base64`` its image."""
+    """One picture of the report: ``plot_id`` is unique in the report, ``image_base64`` its image in
+    ``image_format`` (``png``, or ``gif`` for an animation)."""
 
     plot_id: str
     title: str
-    png_base64: str
+    image_base64: str
+    image_format: str = "png"
 
 
 def panel_plot(plot_id: str, title: str, panels: Sequence[Panel], columns: int = 4,

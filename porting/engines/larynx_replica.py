@@ -536,13 +536,17 @@ def _block_solve(inverse, columns: np.ndarray) -> np.ndarray:
 class LarynxResult:
     """A run: sample times (s); displacements from ICP of the tracked markers (mm, ArtiSynth frame);
     the active boluses' force norms (N); the jaw surfaces' constraint forces (N, by name); the
-    muscle tensions (N, by name)."""
+    muscle tensions (N, by name); each dynamic body's pose, (n, 3, 3) rotations and (n, 3)
+    translations (mm) that take its points from where they are at ICP to where they are
+    (x = R x_ICP + t)."""
 
     times_s: np.ndarray
     displacements_mm: dict[str, np.ndarray]
     bolus_force_n: dict[str, np.ndarray]
     surface_force_n: dict[str, np.ndarray]
     muscle_tension_n: dict[str, np.ndarray]
+    rotations: dict[str, np.ndarray]
+    translations_mm: dict[str, np.ndarray]
     notes: tuple[str, ...] = field(default=())
 
 
@@ -562,7 +566,8 @@ def simulate_larynx(model: JawModel, excitations: ExcitationFunction, duration_s
     boluses: list | np.ndarray
     surfaces: list | np.ndarray
     tensions: list | np.ndarray
-    times, tracks, boluses, surfaces, tensions = [], [], [], [], []
+    times, tracks, boluses, surfaces, tensions, rotations, translations = [], [], [], [], [], [], []
+    bodies = system.body_count
     for k in range(1, steps + 1):
         excitation = schedule[k - 1] if schedule is not None else np.asarray(excitations((k - 1) * h), float)
         record = replica.step(excitation)
@@ -576,7 +581,10 @@ def simulate_larynx(model: JawModel, excitations: ExcitationFunction, duration_s
         boluses.append([state.force_n for state in replica.boluses])
         surfaces.append(record.surface_force_n)
         tensions.append(record.muscle_tension_n)
+        rotations.append(replica.states.rotations[:bodies].copy())
+        translations.append(replica.states.translations[:bodies].copy())
     tracks, boluses = np.array(tracks), np.array(boluses).reshape(len(times), -1)
+    poses = np.array(rotations).reshape(-1, bodies, 3, 3), np.array(translations).reshape(-1, bodies, 3)
     surfaces, tensions = np.array(surfaces), np.array(tensions)
     return LarynxResult(
         times_s=np.array(times),
@@ -584,4 +592,6 @@ def simulate_larynx(model: JawModel, excitations: ExcitationFunction, duration_s
         bolus_force_n={b.name: boluses[:, k] for k, b in enumerate(system.boluses)},
         surface_force_n={s.name: surfaces[:, k] for k, s in enumerate(system.surfaces)},
         muscle_tension_n={name: tensions[:, k] for k, name in enumerate(system.muscles.names)},
+        rotations={name: poses[0][:, k] for k, name in enumerate(system.body_names)},
+        translations_mm={name: poses[1][:, k] for k, name in enumerate(system.body_names)},
     )
