@@ -105,6 +105,47 @@ def test_a_coupler_with_a_piecewise_linear_function_is_refused(ported, model):
         refuse_coupler_functions(bad, "bad.osim")
 
 
+def _canonical(element) -> bytes:
+    from lxml import etree
+
+    return etree.tostring(element, method="c14n")
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_the_saloon_doors_document_is_the_two_dof_one_with_the_doors_elements_around_its_joint(ported, model,
+                                                                                                 variant):
+    """Written in one pass: every element of the two-DOF TMJ's document is in the saloon door's, the
+    same as canonical XML, but the two-DOF joint's parent frame, which hangs from the last phantom
+    body; the door adds its phantom bodies, its pins in front of the two-DOF joint, its couplers and
+    its lateral law."""
+    from lxml import etree
+
+    saloon = saloon_tmj_of(model, variant)
+    parser = etree.XMLParser(remove_blank_text=True)
+    plain = etree.fromstring(opensim_document(with_tmj(ported, saloon.two_dof)), parser).find("Model")
+    door = etree.fromstring(opensim_document(with_tmj(ported, saloon)), parser).find("Model")
+    added, sets = {}, ("BodySet", "JointSet", "ForceSet", "MarkerSet")
+    for container in sets:
+        mine = {e.get("name"): e for e in door.find(f"{container}/objects")}
+        theirs = {e.get("name"): e for e in plain.find(f"{container}/objects")}
+        added[container] = [name for name in mine if name not in theirs]
+        joint = theirs.pop("tmj", None)
+        if joint is not None:
+            parent = joint.find("frames/PhysicalOffsetFrame[@name='ground_offset']/socket_parent")
+            parent.text = "/bodyset/tmj_phantom_2"
+            assert _canonical(mine["tmj"]) == _canonical(joint)
+        assert all(_canonical(mine[name]) == _canonical(element) for name, element in theirs.items()), container
+    assert added == {"BodySet": ["tmj_phantom_1", "tmj_phantom_2", "tmj_lateral_phantom"],
+                     "JointSet": ["tmj_lateral", "tmj_pin_left", "tmj_pin_right"],
+                     "ForceSet": ["tmj_lateral_law"], "MarkerSet": []}
+    assert [e.get("name") for e in door.find("JointSet/objects")][-1] == "tmj"
+    assert [e.get("name") for e in door.find("ConstraintSet/objects")] == ["tmj_pin_left_coupler",
+                                                                           "tmj_pin_right_coupler"]
+    assert plain.find("ConstraintSet") is None
+    others = {e.tag for e in plain if e.tag not in sets}  # credits, units, gravity, ground, ...
+    assert [_canonical(e) for e in plain if e.tag in others] == [_canonical(e) for e in door if e.tag in others]
+
+
 @pytest.mark.parametrize("width, message", [(0.0, "blend width must be > 0"), (-0.01, "blend width must be > 0"),
                                             (0.5, "wider than the lateral coordinate range")])
 def test_bad_blend_width_gives_a_conversion_error(model, width, message):

@@ -33,8 +33,9 @@ Layout of the written model:
   no moments, no damping;
 - 24 ``Millard2012EquilibriumMuscle`` s with rigid tendon, straight origin-insertion paths,
   ForceSet groups from the muscle groups;
-- a saloon-door TMJ (:class:`~jawport.joints.saloon.SaloonTmj`) puts its pins and couplers in
-  front of the two-DOF joint (:mod:`jawport.porting.formats.opensim_saloon`).
+- a saloon-door TMJ (:class:`~jawport.joints.saloon.SaloonTmj`) writes its pins and couplers in
+  front of the two-DOF joint, which then hangs from its last phantom body
+  (:mod:`jawport.porting.formats.opensim_saloon`).
 
 Meshes are written as OBJ files in SI and the OpenSim frame into ``Geometry/`` next to the
 ``.osim``. Output is deterministic: the same ported model gives the same bytes.
@@ -51,13 +52,15 @@ from lxml import etree
 
 from jawport.ground.errors import ModelError
 from jawport.ground.staging import write_bytes_atomically
+from jawport.joints.saloon import SaloonTmj
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, BiteContact, JawDamping, TwoDofTmj
 from jawport.models import frames
 from jawport.models.ported import PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
 from jawport.muscles.millard import MillardCurveParameters
-from jawport.porting.formats.opensim_saloon import add_saloon_to_document, refuse_coupler_functions
+from jawport.porting.formats.opensim_saloon import refuse_coupler_functions, saloon_elements
 from jawport.porting.formats.opensim_xml import (
+    TmjElements,
     constant_function,
     coordinate_element,
     coordinate_force,
@@ -114,19 +117,11 @@ def write_osim_and_meshes(ported: PortedModel, folder: Path, name: str | None, d
 
 def opensim_document(ported: PortedModel) -> bytes:
     """The ``.osim`` document of a ported jaw model (with its TMJ), as UTF-8 bytes."""
-    document = two_dof_document(ported)
-    if ported.tmj.kind == "two-dof":
-        return document
-    document = add_saloon_to_document(document, ported.tmj)
-    refuse_coupler_functions(document)
-    return document
-
-
-def two_dof_document(ported: PortedModel) -> bytes:
-    """The document with the ported model's two-DOF joint between ground and the jaw."""
     check_that_model_is_osimable(ported)
     tmj = ported.tmj.two_dof
+    around = tmj_elements(ported.tmj)
     source = ported.source
+    jaw = source.dynamic_body.name
     root = etree.Element("OpenSimDocument", Version=OPENSIM_DOCUMENT_VERSION)
     model = sub_element(root, "Model", name=source.name)
     sub_element(model, "credits", f"Hannam et al. 2008 ArtiSynth jaw model, ported by jawport {__version__}")
@@ -136,12 +131,22 @@ def two_dof_document(ported: PortedModel) -> bytes:
     sub_element(model, "force_units", "N")
     sub_element(model, "gravity", format_vector(frames.vector_to_si(source.gravity_mm_s2) * frames.MM_TO_M))
     model.append(_ground(source))
-    bodyset = object_set(model, "BodySet", "bodyset")
-    bodyset[0].append(_jaw_body(source.dynamic_body))
-    object_set(model, "JointSet", "jointset")[0].append(_tmj_joint(tmj, source.dynamic_body.name))
-    model.append(_force_set(ported, tmj))
+    object_set(model, "BodySet", "bodyset")[0].extend([_jaw_body(source.dynamic_body), *around.bodies])
+    object_set(model, "JointSet", "jointset")[0].extend([*around.joints, _tmj_joint(tmj, jaw, around.joint_parent)])
+    forces = _force_set(ported, tmj)
+    forces[0].extend(around.forces)
+    model.append(forces)
     model.append(_marker_set(source))
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    if around.constraints:
+        object_set(model, "ConstraintSet", "constraintset")[0].extend(around.constraints)
+    document = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    refuse_coupler_functions(document)
+    return document
+
+
+def tmj_elements(tmj: TwoDofTmj | SaloonTmj) -> TmjElements:
+    """What the ported model's TMJ writes around its two-DOF joint (nothing for the two-DOF TMJ)."""
+    return saloon_elements(tmj) if isinstance(tmj, SaloonTmj) else TmjElements()
 
 
 def check_that_model_is_osimable(ported: PortedModel) -> None:
@@ -244,7 +249,7 @@ def _jaw_body(body: Body) -> etree._Element:
     return element
 
 
-def _tmj_joint(tmj: TwoDofTmj, jaw_name: str) -> etree._Element:
+def _tmj_joint(tmj: TwoDofTmj, jaw_name: str, parent: str) -> etree._Element:
     centre = frames.point_to_si(tmj.centre_mm)
     joint = etree.Element("CustomJoint", name=JOINT_NAME)
     sub_element(joint, "socket_parent_frame", "ground_offset")
@@ -253,7 +258,7 @@ def _tmj_joint(tmj: TwoDofTmj, jaw_name: str) -> etree._Element:
     coordinates.append(coordinate_element(OPENING, tmj.opening_range_rad))
     coordinates.append(coordinate_element(PROTRUSION, np.asarray(tmj.protrusion_range_mm) * frames.MM_TO_M))
     joint_frames = sub_element(joint, "frames")
-    joint_frames.append(offset_frame("ground_offset", "/ground", centre))
+    joint_frames.append(offset_frame("ground_offset", parent, centre))
     joint_frames.append(offset_frame(f"{jaw_name}_offset", f"/bodyset/{jaw_name}", centre))
     joint.append(_spatial_transform(tmj))
     return joint

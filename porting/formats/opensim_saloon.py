@@ -1,7 +1,7 @@
 """The saloon-door TMJ (:mod:`jawport.joints.saloon`) in an OpenSim 4 model document.
 
-:func:`add_saloon_to_document` takes the document of :mod:`jawport.porting.formats.opensim`
-(two-DOF joint ``tmj`` between ground and jaw) and inserts the saloon door in front of it:
+:func:`saloon_elements` gives what :mod:`jawport.porting.formats.opensim` writes around the
+two-DOF joint ``tmj`` of a saloon door (:class:`~jawport.porting.formats.opensim_xml.TmjElements`):
 
 - bodies ``tmj_phantom_1`` and ``tmj_phantom_2`` (the phantom bodies between the pins) and
   ``tmj_lateral_phantom`` (carrier of the phantom coordinate), each with the tiny mass of
@@ -17,8 +17,8 @@
   X-Y-Z angle rates (0, yaw rate, -opening rate) carry the same power as the angular velocity,
   so the bushing's rotational damping is exactly -d_r omega; with the path tilt or tilted pin
   axes it differs at second order in the angles;
-- the two-DOF joint's parent frame moves from ground to ``tmj_phantom_2``, whose frame is
-  ground's at ``tmj_lateral = 0``, so every other element stays as written.
+- the two-DOF joint's parent frame is on ``tmj_phantom_2``, whose frame is ground's at
+  ``tmj_lateral = 0``, so every other element is written as for the two-DOF TMJ.
 
 Coupler functions are ``SimmSpline`` s only: :func:`refuse_coupler_functions` rejects a
 document whose couplers use ``PiecewiseLinearFunction``, ``MultivariatePolynomialFunction`` or
@@ -39,10 +39,10 @@ from lxml import etree
 
 from jawport.ground.errors import ConversionError
 from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
-from jawport.joints.two_dof import JOINT_NAME
 from jawport.models import frames
 from jawport.models.frames import body_fixed_xyz, transform_to_si
 from jawport.porting.formats.opensim_xml import (
+    TmjElements,
     constant_function,
     coordinate_element,
     coordinate_force,
@@ -116,24 +116,18 @@ def saloon_functions(saloon: SaloonTmj) -> tuple[SampledFunction, ...]:
     return tuple(functions)
 
 
-def add_saloon_to_document(document: bytes, saloon: SaloonTmj) -> bytes:
-    """Insert the saloon door between ground and the two-DOF joint of a written document."""
-    root = etree.fromstring(document, etree.XMLParser(remove_blank_text=True))
-    model = root.find("Model")
-    _objects(model, "BodySet", "bodyset").extend(_phantom_bodies(saloon))
-    joints = _objects(model, "JointSet", "jointset")
-    two_dof = joints.find(f"CustomJoint[@name='{JOINT_NAME}']")
-    if two_dof is None:
-        raise ConversionError(f"the OpenSim document has no two-DOF joint {JOINT_NAME!r}")
-    _reparent_two_dof(two_dof)
+def saloon_elements(saloon: SaloonTmj) -> TmjElements:
+    """The saloon door's bodies, joints, couplers and lateral law; the two-DOF joint hangs from
+    ``tmj_phantom_2``, whose frame is ground's at ``tmj_lateral = 0``."""
     functions = {f.name: f for f in saloon_functions(saloon)}
-    for index, joint in enumerate(_saloon_joints(saloon, functions)):
-        joints.insert(index, joint)
-    _objects(model, "ConstraintSet", "constraintset").extend(
-        _coupler(pin, functions[f"{pin.name}_coupling"]) for pin in (saloon.left, saloon.right))
     law = coordinate_law_si(saloon.lateral_law, 1.0)
-    _objects(model, "ForceSet", "forceset").append(coordinate_force(LATERAL, law))
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return TmjElements(
+        joint_parent=f"/bodyset/{PHANTOM_2}",
+        bodies=tuple(_phantom_bodies(saloon)),
+        joints=tuple(_saloon_joints(saloon, functions)),
+        constraints=tuple(_coupler(pin, functions[f"{pin.name}_coupling"]) for pin in (saloon.left, saloon.right)),
+        forces=(coordinate_force(LATERAL, law),),
+    )
 
 
 def refuse_coupler_functions(document: bytes, path: str | Path | None = None) -> None:
@@ -152,24 +146,6 @@ def refuse_coupler_functions(document: bytes, path: str | Path | None = None) ->
                     if function.tag in REFUSED_COUPLER_FUNCTIONS else ""
                 raise ConversionError(f"coupler {coupler.get('name')!r} uses {function.tag}{refused}; "
                                       "saloon-door couplers must be SimmSpline", path, function.sourceline)
-
-
-def _objects(model, tag: str, name: str) -> etree._Element:
-    container = model.find(tag)
-    if container is None:
-        container = sub_element(model, tag, name=name)
-        sub_element(container, "objects")
-        sub_element(container, "groups")
-    return container.find("objects")
-
-
-def _reparent_two_dof(joint) -> None:
-    for frame in joint.find("frames"):
-        parent = frame.find("socket_parent")
-        if parent is not None and parent.text == "/ground":
-            parent.text = f"/bodyset/{PHANTOM_2}"
-            return
-    raise ConversionError(f"the two-DOF joint {JOINT_NAME!r} has no frame on ground")
 
 
 def _phantom_bodies(saloon: SaloonTmj) -> list[etree._Element]:

@@ -7,6 +7,7 @@ frames, transform axes, functions and coordinate force laws as OpenSim 4 documen
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from lxml import etree
 
@@ -19,6 +20,19 @@ def sub_element(parent, tag: str, text: str | None = None, **attributes) -> etre
     if text is not None:
         element.text = text
     return element
+
+
+@dataclass(frozen=True)
+class TmjElements:
+    """What a TMJ adds to the document around the two-DOF joint ``tmj``: the frame the joint hangs
+    from, bodies (after the jaw), joints (before ``tmj``), constraints and forces (after the
+    model's own)."""
+
+    joint_parent: str = "/ground"
+    bodies: tuple[etree._Element, ...] = ()
+    joints: tuple[etree._Element, ...] = ()
+    constraints: tuple[etree._Element, ...] = ()
+    forces: tuple[etree._Element, ...] = ()
 
 
 def object_set(parent, tag: str, name: str) -> etree._Element:
