@@ -106,7 +106,8 @@ def convert_whole_model(output: str | Path, model_folder: str | Path | None = No
                         body_list: str | Path | None = None, artisynth: str = "jawlarynxdemo") -> WholeConversion:
     """``jawport convert --artisynth jawlarynxdemo``: the whole jaw-and-hyoid model (bodyListAll.txt,
     muscleListAll.txt, membranes, springs, food boluses) as an ``.osim``, a ``.skel`` and the manifest
-    the replica runs; two-DOF TMJ and the thesis workflow from its rest lengths."""
+    the replica runs; two-DOF TMJ and the thesis workflow (the jaw muscles from the jaw-only
+    configuration's passive opening, the others from their rest lengths)."""
     folder = Path(model_folder) if model_folder else hannam2008_folder()
     _check_model_folder(folder)
     if configuration_named(artisynth).fixed_laryngeal:

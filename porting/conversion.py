@@ -92,6 +92,11 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
                       None if mjcf is None else output / mjcf.path.name)
 
 
+# The jaw-only configuration whose passive opening gives the whole model's jaw muscles their lengths:
+# JawLarynxDemo's jaw is JawModel's (the same muscles, attachments and TMJ surfaces; the hyoid fixed).
+WHOLE_MODEL_JAW = "jawmodel"
+
+
 @dataclass(frozen=True)
 class WholeConversion:
     """A whole-model conversion folder: its OpenSim model, its DART skeleton and its manifest, and the
@@ -106,18 +111,22 @@ class WholeConversion:
 
 def convert_whole_model(model: JawModel, model_folder: Path, output: Path, options: dict[str, str]) -> WholeConversion:
     """Write the whole model's conversion into ``output``, whole or not at all: its OpenSim model
-    (:mod:`~.formats.opensim_whole`, the thesis workflow from the rest lengths) with its meshes, its DART
+    (:mod:`~.formats.opensim_whole`, the thesis workflow from the jaw-only configuration's passive
+    opening for the jaw muscles and from the rest lengths for the others) with its meshes, its DART
     skeleton (:mod:`~.formats.skel_whole`) and its manifest (:mod:`~.formats.whole_model_manifest`)."""
     from jawport.porting.formats.opensim_whole import write_whole_opensim_model
     from jawport.porting.formats.skel_whole import write_whole_skel
+    from jawport.porting.methods.passive_opening import whole_model_lengths_mm
     from jawport.porting.methods.thesis import port_thesis_workflow
     from jawport.porting.tmj import two_dof_tmj_of
 
-    ported = port_thesis_workflow(model, {m.name: m.rest_length_mm for m in model.muscles}, tmj=two_dof_tmj_of(model))
+    lengths = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
+    ported = port_thesis_workflow(model, lengths, tmj=two_dof_tmj_of(model))
     with staged_directory(output) as stage:
         written = write_whole_opensim_model(ported, stage)
         skel = write_whole_skel(model, stage / f"{written.osim.stem}.skel")
         document = whole_model_manifest(model, model_folder, options)
+        document["porting_lengths_mm"] = lengths
         document["outputs"] = [{"path": shown_path(p, stage), "sha256": sha256_of(p)}
                                for p in (written.osim, skel, *written.meshes)]
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))

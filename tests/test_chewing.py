@@ -263,9 +263,12 @@ def whole_osim(tmp_path_factory):
 
 @pytest.mark.slow
 def test_the_whole_models_opensim_port_on_the_chewing_recordings(whole, whole_osim, leftchew_runs, recorded):
-    """Shortfall (goal 0.5 mm from the replica, 1.0 mm from the recording): the .osim (two-DOF TMJ, thesis
-    workflow from the rest lengths, the bolus without its crush state) is 10.7 mm RMSE
-    from the step-converged replica on leftchew, 8.6 mm from the recording; hingeopenchew 3.0 mm."""
+    """Shortfall (goal 0.5 mm from the replica, 1.0 mm from the recording): the .osim (two-DOF TMJ, its
+    jaw muscles from jawmodel's passive opening and the others from their rest lengths, the bite
+    planes, the bolus without its crush state) is 5.7 mm RMSE from the step-converged replica on
+    leftchew, 4.1 mm from the recording; hingeopenchew 2.8 mm. From the rest lengths and without the
+    bite planes it was 10.7, 8.6 and 3.0 mm (the closers held the jaw from opening, and drove the incisor
+    9.6 mm up through the upper teeth)."""
     from jawport.validation.chewing_recordings import RECORDED_POINTS, opensim_chewing, track_difference
 
     run = opensim_chewing(whole_osim, whole, "leftchew", 1.0)
@@ -277,11 +280,9 @@ def test_the_whole_models_opensim_port_on_the_chewing_recordings(whole, whole_os
         times, values = recorded["leftchew"].series(RECORDED_POINTS[marker])
         figures[f"{marker} vs recording"] = track_difference(run.times_s, run.displacements_mm[marker],
                                                              times, values).rmse_mm
-    # with the bite planes as stiff as jawmodel's (1e5 N/mm^2; 10.826 / 8.722 / 3.506 / 3.090 mm at the
-    # joint's default 2000)
-    assert figures == pytest.approx({"lowerincisor vs replica": 10.691, "lowerincisor vs recording": 8.565,
-                                     "hyoidRef vs replica": 3.673, "hyoidRef vs recording": 3.229}, abs=0.05)
+    assert figures == pytest.approx({"lowerincisor vs replica": 5.718, "lowerincisor vs recording": 4.136,
+                                     "hyoidRef vs replica": 2.705, "hyoidRef vs recording": 2.346}, abs=0.05)
     hinge = opensim_chewing(whole_osim, whole, "hingeopenchew", 1.0)
     times, values = recorded["hingeopenchew"].series("incisorDisp")
     assert track_difference(hinge.times_s, hinge.displacements_mm["lowerincisor"], times, values).rmse_mm == \
-        pytest.approx(3.011, abs=0.05)
+        pytest.approx(2.783, abs=0.05)

@@ -241,6 +241,32 @@ def test_the_whole_models_osim_loads_and_runs_in_opensim(whole_conversion):
     assert manager.integrate(0.02).getTime() == pytest.approx(0.02)
 
 
+def test_the_whole_models_jaw_is_ported_as_the_jaw_only_model_is_with_its_bite_planes(whole_conversion,
+                                                                                        converted_folder, whole):
+    """The jaw muscles take the jaw-only configuration's passive-opening lengths, so their Millard
+    parameters are the default conversion's; the others keep their rest lengths; the bite planes are
+    the jaw-only document's bite contact, element for element."""
+    from lxml import etree
+
+    def forces(osim):
+        return {e.get("name"): e for e in etree.parse(str(osim)).getroot().find("Model/ForceSet/objects")}
+
+    mine, jaw_only = forces(whole_conversion / "hannam2008.osim"), forces(converted_folder / "hannam2008.osim")
+    shared = [name for name, element in jaw_only.items() if element.tag == "Millard2012EquilibriumMuscle"]
+    assert len(shared) == 24
+    for name in shared:
+        for field in ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
+                      "pennation_angle_at_optimal"):
+            assert mine[name].findtext(field) == jaw_only[name].findtext(field), (name, field)
+    for name in ("bite_contact_lbite", "bite_contact_rbite"):
+        assert etree.tostring(mine[name], method="c14n") == etree.tostring(jaw_only[name], method="c14n")
+    lengths = json.loads((whole_conversion / "manifest.json").read_text())["porting_lengths_mm"]
+    passive = json.loads((converted_folder / "manifest.json").read_text())["passive_opening_lengths_mm"]
+    assert {name: lengths[name] for name in shared} == {name: passive[name] for name in shared}
+    others = {m.name: m.rest_length_mm for m in whole.muscles if m.name not in shared}
+    assert len(others) == 16 and {name: lengths[name] for name in others} == others
+
+
 def test_the_whole_models_skel_loads_in_darts_skelparser(whole_conversion):
     import dartpy as dart
 

@@ -64,8 +64,8 @@ def run(args: argparse.Namespace) -> int:
     if not configuration_named(args.artisynth).fixed_laryngeal:
         if args.tmj != "two-dof" or args.porting != DEFAULT_METHOD:
             raise ModelError(f"the whole model ({args.artisynth}) is ported with the two-DOF TMJ and the thesis "
-                             f"workflow from its rest lengths; --tmj {args.tmj} --porting {args.porting} is not "
-                             "available for it")
+                             f"workflow (its jaw muscles from jawmodel's passive opening); --tmj {args.tmj} "
+                             f"--porting {args.porting} is not available for it")
         whole = api.convert_whole_model(args.output, args.model_dir, args.body_list, args.artisynth)
         for line in whole_model_lines(whole):
             print(line)

@@ -1,13 +1,15 @@
 """The whole jaw-and-hyoid model (``jawlarynxdemo``) as an OpenSim 4 model document.
 
 What :mod:`~jawport.porting.formats.opensim` writes for the jaw (its meshes, the two-DOF TMJ and its
-laws, the jaw damping, Millard muscles, markers), plus:
+laws, the jaw damping, the bite planes as the bite contact, Millard muscles, markers), plus:
 
 - the hyoid and the thyroid as ``Body`` s on ``FreeJoint`` s to ground, the cricoid on a
   ``PinJoint`` to the thyroid at the cricothyroid articulation (the pin's z axis is OpenSim's z,
   ArtiSynth's x: the hinge axis);
-- every muscle between any two bodies (40), ported by the thesis workflow from the rest lengths
-  (no passive opening of the whole model exists: the rest lengths stand in);
+- every muscle between any two bodies (40), ported by the thesis workflow: the 24 jaw muscles from
+  the passive opening of the jaw-only configuration (``jawmodel``: the same muscles on the same
+  jaw, the hyoid fixed), the others from their rest lengths (no configuration opens the hyoid and
+  the larynx passively);
 - the frame damping of the laryngeal bodies as zero-stiffness ``BushingForce`` s at their frame
   origins, as the jaw's;
 - every membrane strand and spring as a ``PointToPointSpring`` (linear, at its rest length; the
@@ -34,6 +36,7 @@ from jawport.models.types import JawModel
 from jawport.porting.formats.opensim import (
     OPENSIM_DOCUMENT_VERSION,
     WrittenModel,
+    _bite_contact,
     _ground,
     _jaw_body,
     _jaw_damping,
@@ -41,6 +44,7 @@ from jawport.porting.formats.opensim import (
     _millard_muscle,
     _tmj_joint,
     body_frame_path,
+    tmj_elements,
     write_osim_and_meshes,
 )
 from jawport.porting.formats.opensim_xml import (
@@ -65,6 +69,7 @@ def write_whole_opensim_model(ported: PortedModel, folder: Path, name: str | Non
 def whole_model_document(ported: PortedModel) -> bytes:
     """The ``.osim`` document of the whole model, as UTF-8 bytes."""
     source, tmj = ported.source, ported.tmj.two_dof
+    around = tmj_elements(ported.tmj)
     root = etree.Element("OpenSimDocument", Version=OPENSIM_DOCUMENT_VERSION)
     model = sub_element(root, "Model", name=source.name)
     sub_element(model, "credits", f"Hannam et al. 2008 ArtiSynth jaw-and-hyoid model, ported by jawport {__version__}")
@@ -75,8 +80,9 @@ def whole_model_document(ported: PortedModel) -> bytes:
     bodies = object_set(model, "BodySet", "bodyset")[0]
     for body in source.dynamic_bodies:
         bodies.append(_jaw_body(body))
+    bodies.extend(around.bodies)
     joints = object_set(model, "JointSet", "jointset")[0]
-    joints.append(_tmj_joint(tmj, "jaw"))
+    joints.extend([*around.joints, _tmj_joint(tmj, "jaw", around.joint_parent)])
     joints.extend(_free_joint(name) for name in FREE_BODIES)
     joints.extend(_pin_joint(joint) for joint in source.joints)
     forces = object_set(model, "ForceSet", "forceset")[0]
@@ -84,10 +90,15 @@ def whole_model_document(ported: PortedModel) -> bytes:
     forces.append(coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
     forces.append(coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
     forces.append(_jaw_damping(tmj.jaw_damping, "jaw"))
+    if tmj.bite_contact is not None:
+        forces.extend(_bite_contact(tmj.bite_contact, "jaw"))
     forces.extend(_body_damping(source, body.name) for body in source.dynamic_bodies if body.name != "jaw")
     forces.extend(_spring(source, spring) for spring in source.springs)
     forces.extend(_bolus(source, bolus) for bolus in source.boluses if bolus.active)
+    forces.extend(around.forces)
     model.append(_marker_set(source))
+    if around.constraints:
+        object_set(model, "ConstraintSet", "constraintset")[0].extend(around.constraints)
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 
 

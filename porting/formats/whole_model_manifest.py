@@ -18,9 +18,10 @@ WHOLE_MODEL_KIND = "whole"
 # What the whole model's .osim (porting/formats/opensim_whole.py) approximates or drops.
 OSIM_APPROXIMATIONS = (
     "TMJ: the thesis's two-DOF joint (opening, protrusion along the articular path) in place of ArtiSynth's "
-    "one-sided articular surfaces, posterior and lateral walls; bite planes dropped",
-    "muscles: Millard2012EquilibriumMuscle (rigid tendon) by the thesis workflow from the rest lengths, which stand "
-    "in for the passive-opening lengths (no passive opening of the whole model exists)",
+    "one-sided articular surfaces, posterior and lateral walls; the bite planes as the bite contact law",
+    "muscles: Millard2012EquilibriumMuscle (rigid tendon) by the thesis workflow, the jaw muscles from the passive "
+    "opening of the jaw-only configuration (jawmodel), the others from their rest lengths (porting_lengths_mm; no "
+    "configuration opens the hyoid and the larynx passively)",
     "membranes and springs: PointToPointSpring, their 0.001 N*s/m damping dropped",
     "food bolus: an ExpressionBasedPointToPointForce with the bolus law while the bite point closes toward its bite "
     "plane between 0.001 mm and the diameter, without the crush state (no stateful OpenSim force element without a "

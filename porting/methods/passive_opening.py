@@ -88,6 +88,22 @@ def passive_opening_lengths(model: JawModel) -> dict[str, float]:
     return opening.muscle_lengths_mm
 
 
+def whole_model_lengths_mm(model: JawModel, jaw: JawModel) -> dict[str, float]:
+    """Muscle name -> length (mm) the whole model ``model`` is ported from: the passive-opening lengths
+    of ``jaw`` (its jaw-only configuration, the hyoid fixed) for the muscles the two share, with the
+    same attachments, and the rest lengths of the others (on the hyoid and the larynx, whose own
+    passive opening no configuration makes)."""
+    shared = {m.name for m in jaw.muscles} & {m.name for m in model.muscles if _attached_as_in(m, jaw)}
+    opening = passive_opening_lengths(jaw)
+    return {m.name: opening[m.name] if m.name in shared else m.rest_length_mm for m in model.muscles}
+
+
+def _attached_as_in(muscle, jaw: JawModel) -> bool:
+    twin = next((m for m in jaw.muscles if m.name == muscle.name), None)
+    return twin is not None and (twin.origin_body, twin.origin_mm, twin.insertion_body, twin.insertion_mm) == (
+        muscle.origin_body, muscle.origin_mm, muscle.insertion_body, muscle.insertion_mm)
+
+
 @dataclass(frozen=True)
 class StaticRest:
     """A jaw pose reached from ICP: gape (mm), muscle lengths (mm), rotation vector and
