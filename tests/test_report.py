@@ -721,3 +721,23 @@ def test_the_chewing_section_pictures_the_model_at_rest_at_maximal_gape_at_mid_c
     found = re.search(r'id="plot-model-cycle-leftchew"[^>]*src="data:image/gif;base64,([^"]+)"', page)
     animation = Image.open(io.BytesIO(base64.b64decode(found.group(1))))
     assert animation.n_frames == QUICK_CYCLE_FRAMES and animation.info["loop"] == 0
+
+
+def test_the_chewing_section_runs_the_whole_models_opensim_port_against_the_recording_and_the_replica(built):
+    from jawport.validation.chewing_recordings import track_difference
+
+    document = built[0]
+    ports = _present(document["sections"], "chewing", "ports")
+    assert set(ports) == {"leftchew_opensim", "hingeopenchew_opensim"}
+    for name, (to_recording, to_replica) in {"leftchew": (1.110, 0.944), "hingeopenchew": (1.127, 1.045)}.items():
+        entry = ports[f"{name}_opensim"]
+        replica = document["sections"]["chewing"]["runs"][f"{name}_sources"]
+        mine = np.asarray(entry["displacement_mm"]["lowerincisor"])
+        versus = track_difference(np.asarray(entry["times_s"]), mine, np.asarray(replica["times_s"]),
+                                  np.asarray(replica["displacement_mm"]["lowerincisor"]))
+        assert entry["versus_replica_rmse_mm"]["lowerincisor"] == pytest.approx(versus.rmse_mm, rel=1e-12)
+        # the quick report's first 20 ms (the whole runs: tests/test_chewing.py, slow)
+        assert entry["rmse_mm"]["lowerincisor"] == pytest.approx(to_recording, abs=0.01)
+        assert entry["versus_replica_rmse_mm"]["lowerincisor"] == pytest.approx(to_replica, abs=0.01)
+    goals = [g for g in document["goals"] if "OpenSim port of the whole model" in g["figure"]]
+    assert len(goals) == 8 and all(g["met"] in (True, False) for g in goals)

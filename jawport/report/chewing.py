@@ -6,7 +6,9 @@ driven by each recording's own excitation probes, as the sources give the model 
 recordings show it differed (the lateral pterygoid strengths of ``leftchew/``'s force probe, the
 pharyngeal springs at rest at ICP, the boluses crushed at 0.9 of their maximal resistance). Figures: RMSE and maximum
 of the incisor, hyoid and condyles against the recording (mm), the bolus-force peak beside the
-recorded one, and the chewing-cycle plots (the incisor envelope in the frontal and sagittal planes,
+recorded one, the OpenSim port of the whole model (its ``.osim`` as ``jawport convert --artisynth
+jawlarynxdemo`` writes it, run in OpenSim) against the recording and the sources' replica, and the
+chewing-cycle plots (the incisor envelope in the frontal and sagittal planes,
 the hyoid path, the bolus force against time), each beside ArtiSynth's recording. Pictures of the
 model itself in the first run there is of :data:`PICTURED_RUNS` (:mod:`jawport.report.model_pictures`):
 its meshes and muscle lines at rest, at maximal gape and at mid-chew, and one chewing cycle animated.
@@ -22,6 +24,7 @@ from jawport.report.guard import guarded, is_missing
 
 TITLE = "Chewing: the jaw-and-hyoid model on ArtiSynth's chewing recordings"
 TARGET_RMSE_MM = 0.5
+TARGET_PORT_RMSE_TO_RECORDING_MM = 1.0  # the ports' goal against the recording (against the replica: 0.5 mm)
 TARGET_BOLUS_PEAK = 0.05
 QUICK_DURATION_S = 0.02
 MARKERS = ("lowerincisor", "hyoidRef", "ltmj", "rtmj")
@@ -80,9 +83,52 @@ def compute(context: ReportContext) -> dict:
                 lambda n=name, v=variant, text=label: _run_entry(chewing_comparison(v, n, duration), text, quick))
         entry = next((r for k, r in runs.items() if k.startswith(name) and not is_missing(r)), None)
         recorded[name] = _recorded(name, entry["duration_s"] if entry else QUICK_DURATION_S)
+    context.note("the OpenSim port of the whole model on the chewing recordings")
+    ports = guarded(_port_entries, context, model, runs, duration)
     return {"model_folder": str(context.model_folder), "target_rmse_mm": TARGET_RMSE_MM,
+            "target_port_rmse_to_recording_mm": TARGET_PORT_RMSE_TO_RECORDING_MM,
             "target_bolus_peak": TARGET_BOLUS_PEAK, "recorded_strengths": strengths, "runs": runs, "recorded": recorded,
-            "stepping": "SymplecticEuler at 0.1 ms (ArtiSynth's)"}
+            "ports": ports, "stepping": "SymplecticEuler at 0.1 ms (ArtiSynth's)"}
+
+
+def _port_entries(context: ReportContext, model, runs: dict, duration: float | None) -> dict:
+    """The whole model converted as ``jawport convert --artisynth jawlarynxdemo`` converts it, its ``.osim``
+    run in OpenSim on each recording, against the recording and the sources' replica."""
+    from jawport.porting.conversion import convert_whole_model
+    from jawport.validation.chewing_recordings import SIDES_EXCHANGED, opensim_chewing
+
+    osim = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {}).osim
+    entries = {}
+    for name in SIDES_EXCHANGED:
+        replica = runs.get(f"{name}_sources", {"missing": "no replica run"})
+        seconds = duration if duration is not None else _recording_duration(name)
+        entries[f"{name}_opensim"] = guarded(
+            lambda n=name, r=replica, t=seconds: _port_entry(opensim_chewing(osim, model, n, t), n, t, r))
+    return entries
+
+
+def _recording_duration(name: str) -> float:
+    from jawport.porting.artisynth.chewing import read_chewing_recording
+    from jawport.validation.chewing_recordings import chewing_folder
+
+    times, _ = read_chewing_recording(chewing_folder(name)).series("incisorDisp")
+    return float(times[-1])
+
+
+def _port_entry(run, name: str, duration_s: float, replica: dict) -> dict:
+    from jawport.porting.artisynth.chewing import read_chewing_recording
+    from jawport.validation.chewing_recordings import RECORDED_POINTS, chewing_folder, track_difference
+
+    recording = read_chewing_recording(chewing_folder(name))
+    errors = {m: track_difference(run.times_s, run.displacements_mm[m], *recording.series(stem))
+              for m, stem in RECORDED_POINTS.items()}
+    versus = {} if is_missing(replica) else {
+        m: track_difference(run.times_s, run.displacements_mm[m], np.asarray(replica["times_s"]),
+                            np.asarray(replica["displacement_mm"][m])).rmse_mm for m in MARKERS[:2]}
+    return {"label": "OpenSim port of the whole model", "recording": name, "duration_s": duration_s,
+            "rmse_mm": {m: e.rmse_mm for m, e in errors.items()}, "max_mm": {m: e.max_mm for m, e in errors.items()},
+            "versus_replica_rmse_mm": versus, "times_s": run.times_s,
+            "displacement_mm": {m: run.displacements_mm[m] for m in MARKERS[:2]}}
 
 
 def tables(data: dict) -> list:
@@ -102,7 +148,30 @@ def tables(data: dict) -> list:
     columns = ("run", "incisor RMSE [mm]", "incisor max [mm]", "hyoid RMSE [mm]", "hyoid max [mm]",
                "left condyle RMSE [mm]", "right condyle RMSE [mm]", "bolus-force peak")
     return [table("chewing", "The replica of jawlarynxdemo (ArtiSynth's stepping) against the chewing recordings",
-                  columns, rows)]
+                  columns, rows), *_port_tables(data.get("ports", {}))]
+
+
+def _port_tables(ports: dict) -> list:
+    from jawport.report.tables import table
+
+    if is_missing(ports):
+        return [table("chewing-ports", "The OpenSim port of the whole model on the chewing recordings", ("missing",),
+                      [(ports["missing"],)])]
+    rows = []
+    for key, entry in ports.items():
+        if is_missing(entry):
+            rows.append((key, None, None, None, None, None, None, entry["missing"]))
+            continue
+        rmse, versus = entry["rmse_mm"], entry["versus_replica_rmse_mm"]
+        rows.append((f"{entry['recording']}/ ({entry['duration_s']:.3f} s)", rmse["lowerincisor"],
+                     versus.get("lowerincisor"), rmse["hyoidRef"], versus.get("hyoidRef"), rmse["ltmj"], rmse["rtmj"],
+                     ""))
+    columns = ("recording", "incisor RMSE vs recording [mm]", "incisor RMSE vs replica [mm]",
+               "hyoid RMSE vs recording [mm]", "hyoid RMSE vs replica [mm]", "left condyle RMSE [mm]",
+               "right condyle RMSE [mm]", "note")
+    return [table("chewing-ports", "The OpenSim port of the whole model (jawport convert --artisynth jawlarynxdemo) "
+                  "on the chewing recordings: against the recording (goal 1.0 mm) and the sources' replica "
+                  "(goal 0.5 mm)", columns, rows)]
 
 
 def plots(data: dict) -> list:
@@ -111,7 +180,10 @@ def plots(data: dict) -> list:
     figures = []
     for name, recorded in data["recorded"].items():
         runs = [entry for key, entry in data["runs"].items() if key.startswith(name) and not is_missing(entry)]
-        styles = ("b-", "g--")
+        ports = data.get("ports", {})
+        runs += [] if is_missing(ports) else [entry for key, entry in ports.items()
+                                              if key.startswith(name) and not is_missing(entry)]
+        styles = ("b-", "g--", "r-.")
         panels = []
         for title, marker, (i, j), labels in (
                 ("incisor, frontal plane", "lowerincisor", (0, 2), ("left [mm]", "up [mm]")),
@@ -125,7 +197,7 @@ def plots(data: dict) -> list:
             panels.append(Panel(title, tuple(series), *labels))
         series = [Series("ArtiSynth recording", recorded["times_s"], recorded["bolus_force_n"]["rightbolus"], "k-")]
         series += [Series(entry["label"], entry["times_s"], entry["bolus_force_n"].get("rightbolus", []), style)
-                   for entry, style in zip(runs, styles)]
+                   for entry, style in zip(runs, styles) if "bolus_force_n" in entry]
         panels.append(Panel("bolus force (rightbolus)", tuple(series), "time [s]", "force [N]"))
         figures.append(panel_plot(f"plot-chewing-{name}", f"The chewing cycle of {name}/: replica and recording",
                                   panels, columns=4))

@@ -201,6 +201,26 @@ def _chewing(sections):
                        f"within {number_text(100 * CHEWING_BOLUS_PEAK)} %", abs(off) <= CHEWING_BOLUS_PEAK)
 
 
+def _chewing_ports(sections):
+    ports = _get(sections, "chewing", "ports")
+    if "missing" in ports:
+        raise Missing(ports["missing"])
+    to_recording = _get(sections, "chewing", "target_port_rmse_to_recording_mm")
+    to_replica = _get(sections, "chewing", "target_rmse_mm")
+    for run in ports.values():
+        if "missing" in run:
+            raise Missing(run["missing"])
+        where = f"{run['recording']}/, {run['label']} ({number_text(run['duration_s'])} s)"
+        for marker, name in (("lowerincisor", "incisor"), ("hyoidRef", "hyoid")):
+            rmse = run["rmse_mm"][marker]
+            yield ("chewing", f"{where}: {name} RMSE vs the recording", _mm(rmse),
+                   f"at most {number_text(to_recording)} mm", rmse <= to_recording)
+            versus = run["versus_replica_rmse_mm"].get(marker)
+            if versus is not None:
+                yield ("chewing", f"{where}: {name} RMSE vs the sources' replica", _mm(versus),
+                       f"at most {number_text(to_replica)} mm", versus <= to_replica)
+
+
 def _timings(sections):
     ratio = _get(sections, "timings", "forward", "wall_time_ratios", "opensim_port_over_dart_port")
     yield ("timings", "wall time of the OpenSim port over the DART port", f"{number_text(ratio)}x",
@@ -229,6 +249,7 @@ CHECKS: tuple[tuple[str, str, Callable], ...] = (  # the headline figures first
     ("inverse", "toy", _toy),
     ("inverse", "lateral pterygoid", _lateral_pterygoid),
     ("chewing", "chewing recordings", _chewing),
+    ("chewing", "the whole model's OpenSim port on the chewing recordings", _chewing_ports),
     ("timings", "timings", _timings),
 )
 

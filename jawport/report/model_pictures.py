@@ -36,7 +36,7 @@ from jawport.report.plotting import Plot
 CLOSED_FRACTION = 0.9
 UP_AXIS = 2  # ArtiSynth's z
 CYCLE_FRAMES = 24
-QUICK_CYCLE_FRAMES = 4
+QUICK_CYCLE_FRAMES = 3
 FRAME_MS = 120
 BONE = (0.90, 0.86, 0.76)
 CARTILAGE = (0.70, 0.80, 0.90)
