@@ -22,7 +22,9 @@ Then, in the same run:
 
 - one doStep(0, 10) of the two-DOF FMU and of the saloon-door FMU (variant saloon-path), 1 ms
   internal substeps, in the C host: CPU time and real-time factor of each (goal >= 1000x for the
-  saloon door), and the saloon door's cost as a ratio to the two-DOF FMU's;
+  saloon door), and the saloon door's cost as a ratio to the two-DOF FMU's; and where the saloon
+  door's substep goes (``benchmarks/c/saloon_costs.c``: the evaluation at the state, its Jacobian by
+  forward differences, the integrator);
 - model exchange: ``fmpy.simulate_fmu`` with CVode (relative tolerance 1e-6) against the
   co-simulation's 1 ms steps, seconds per simulated second and their ratio.
 """
@@ -148,6 +150,29 @@ def _one_long_step(builds: dict, scratch: Path, repeats: int) -> None:
     print(f"  the saloon door costs {saloon / two_dof:.1f}x the two-DOF FMU")
 
 
+def _saloon_costs(build, scratch: Path) -> None:
+    """Where the saloon-door FMU's substep spends its time (``benchmarks/c/saloon_costs.c``, CPU time)."""
+    folder = scratch / f"unzipped_{build.path.stem}"
+    if not folder.exists():
+        with zipfile.ZipFile(build.path) as archive:
+            archive.extractall(folder)
+    sources, program = folder / "sources", scratch / "saloon_costs"
+    source = Path(__file__).resolve().parent / "c" / "saloon_costs.c"
+    subprocess.run(["gcc", "-std=c99", "-O3", "-I", str(sources), "-o", str(program), str(source),
+                    str(sources / "jaw_constants.c"), "-lm"], check=True)
+    lines = subprocess.run([str(program), "100000"], capture_output=True, text=True, check=True).stdout.split("\n")
+    us = {name: float(value) for name, value in (line.split() for line in lines if line.strip())}
+    state = us["configure"] + us["motion"]
+    jacobian = us["evaluate"] - state
+    print(f"where the saloon door's substep goes ({us['substep']:.2f} us, C, CPU time):")
+    for label, value in (("the evaluation at the state (one configure, one motion)", state),
+                         ("its Jacobian by forward differences (3 configures, 6 motions)", jacobian),
+                         ("the integrator and the rest", us["substep"] - us["evaluate"])):
+        print(f"  {label:64s} {value:7.2f} us  {100 * value / us['substep']:5.1f} %")
+    print(f"  configure {us['configure']:.2f} us, motion {us['motion']:.2f} us; with no Jacobian at all a substep "
+          f"would still cost {state:.2f} us: {1e3 / state:.0f}x real time at 1 ms")
+
+
 def _opensim_seconds(ported, scratch: Path, duration: float, repeats: int) -> float:
     import opensim
 
@@ -187,6 +212,7 @@ def main(argv=None) -> int:
         builds = {"two-DOF FMU": build, "saloon-path FMU": build_fmu(saloon, scratch / "saloon_path.fmu", 2)}
         exchange, co_simulation = _exchange_seconds(build, args.duration, args.repeats)
         _one_long_step(builds, scratch, max(args.repeats, 5))
+        _saloon_costs(builds["saloon-path FMU"], scratch)
     opensim = seconds["OpenSim port"]
     print(f"{args.duration:g} s of opener excitation, communication step {STEP_S * 1e3:g} ms")
     for name, wall in seconds.items():

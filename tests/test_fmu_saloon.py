@@ -404,3 +404,21 @@ def test_tmj_reaction_forces_balance_the_turning_jaw(saloon_fmu, saloon_ports):
     print(f"{variant}: TMJ force up to {scale:.2f} N; balance of the jaw within {error:.2e} N")
     assert scale > 1.0
     assert error < 0.01 * scale
+
+
+def test_the_substep_cost_breakdown_builds_on_the_fmus_own_sources_and_names_each_part(saloon_fmu, tmp_path):
+    """``benchmarks/c/saloon_costs.c`` (benchmarks/fmu.py's breakdown of a substep) compiles without a
+    warning against a saloon-door FMU's sources and prints each part's cost; no figure is asserted."""
+    import subprocess
+    from pathlib import Path
+
+    folder = unzip_fmu(saloon_fmu("saloon-path", 2).path, tmp_path / "fmu")
+    sources, program = folder / "sources", tmp_path / "saloon_costs"
+    source = Path(__file__).resolve().parents[1] / "benchmarks" / "c" / "saloon_costs.c"
+    built = subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-I", str(sources), "-o", str(program),
+                            str(source), str(sources / "jaw_constants.c"), "-lm"], capture_output=True, text=True)
+    assert built.returncode == 0 and built.stderr == "", built.stderr
+    printed = subprocess.run([str(program), "200"], capture_output=True, text=True, check=True).stdout.split("\n")
+    costs = dict(line.split() for line in printed if line)
+    assert list(costs) == ["configure", "motion", "evaluate", "substep"]
+    assert all(float(value) > 0.0 for value in costs.values())
