@@ -741,3 +741,20 @@ def test_the_chewing_section_runs_the_whole_models_opensim_port_against_the_reco
         assert entry["versus_replica_rmse_mm"]["lowerincisor"] == pytest.approx(to_replica, abs=0.01)
     goals = [g for g in document["goals"] if "OpenSim port of the whole model" in g["figure"]]
     assert len(goals) == 8 and all(g["met"] in (True, False) for g in goals)
+
+
+def test_the_readme_tables_chewing_rows_give_the_replica_and_the_opensim_port_or_why_not():
+    from jawport.report.readme_table import chewing_rows
+
+    run = {"recording": "leftchew", "rmse_mm": {"lowerincisor": 1.204, "hyoidRef": 0.6}}
+    port = {"recording": "leftchew", "rmse_mm": {"lowerincisor": 4.133, "hyoidRef": 2.345},
+            "versus_replica_rmse_mm": {"lowerincisor": 5.718, "hyoidRef": 2.704}}
+    sections = {"chewing": {"runs": {"leftchew_as_recorded": run, "leftchew_sources": run},
+                            "ports": {"leftchew_opensim": port}}}
+    rows = chewing_rows(sections)
+    assert [(cells[1], cells[2]) for cells in rows] == [("leftchew/ 1.20 / 0.60 mm", "0.5 mm"),
+                                                        ("leftchew/ 4.13 / 2.35 mm", "1.0 mm"),
+                                                        ("leftchew/ 5.72 / 2.70 mm", "0.5 mm")]
+    sections["chewing"]["ports"] = {"missing": "OpenSim failed"}
+    assert chewing_rows(sections)[-1][1] == "missing: OpenSim failed"
+    assert chewing_rows({})[0][1].startswith("missing: no chewing.runs")
