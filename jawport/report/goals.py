@@ -187,11 +187,8 @@ def _chewing(sections):
     for key, run in runs.items():
         if "missing" in run:
             raise Missing(run["missing"])
-        where = f"{run['recording']}/, {run['label']} ({number_text(run['duration_s'])} s)"
-        for marker, name in (("lowerincisor", "incisor"), ("hyoidRef", "hyoid")):
-            rmse = run["rmse_mm"][marker]
-            yield ("chewing", f"{where}: {name} RMSE vs the recording", _mm(rmse),
-                   f"at most {number_text(CHEWING_RMSE_MM)} mm", rmse <= CHEWING_RMSE_MM)
+        where = _chewing_run(run)
+        yield from _chewing_rmse(where, "the recording", run["rmse_mm"], CHEWING_RMSE_MM)
         for bolus, peak in run["bolus_peak_n"].items():
             recorded = run["recorded_bolus_peak_n"][bolus]
             if recorded > 0:
@@ -210,15 +207,22 @@ def _chewing_ports(sections):
     for run in ports.values():
         if "missing" in run:
             raise Missing(run["missing"])
-        where = f"{run['recording']}/, {run['label']} ({number_text(run['duration_s'])} s)"
-        for marker, name in (("lowerincisor", "incisor"), ("hyoidRef", "hyoid")):
-            rmse = run["rmse_mm"][marker]
-            yield ("chewing", f"{where}: {name} RMSE vs the recording", _mm(rmse),
-                   f"at most {number_text(to_recording)} mm", rmse <= to_recording)
-            versus = run["versus_replica_rmse_mm"].get(marker)
-            if versus is not None:
-                yield ("chewing", f"{where}: {name} RMSE vs the sources' replica", _mm(versus),
-                       f"at most {number_text(to_replica)} mm", versus <= to_replica)
+        where = _chewing_run(run)
+        yield from _chewing_rmse(where, "the recording", run["rmse_mm"], to_recording)
+        yield from _chewing_rmse(where, "the sources' replica", run["versus_replica_rmse_mm"], to_replica)
+
+
+def _chewing_run(run: dict) -> str:
+    return f"{run['recording']}/, {run['label']} ({number_text(run['duration_s'])} s)"
+
+
+def _chewing_rmse(where: str, against: str, rmse_mm: dict, goal_mm: float):
+    """The incisor's and the hyoid's RMSE rows (those ``rmse_mm`` holds) against ``goal_mm``."""
+    for marker, name in (("lowerincisor", "incisor"), ("hyoidRef", "hyoid")):
+        if marker in rmse_mm:
+            rmse = rmse_mm[marker]
+            yield ("chewing", f"{where}: {name} RMSE vs {against}", _mm(rmse), f"at most {number_text(goal_mm)} mm",
+                   rmse <= goal_mm)
 
 
 def _timings(sections):
