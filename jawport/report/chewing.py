@@ -148,12 +148,13 @@ def tables(data: dict) -> list:
     columns = ("run", "incisor RMSE [mm]", "incisor max [mm]", "hyoid RMSE [mm]", "hyoid max [mm]",
                "left condyle RMSE [mm]", "right condyle RMSE [mm]", "bolus-force peak")
     return [table("chewing", "The replica of jawlarynxdemo (ArtiSynth's stepping) against the chewing recordings",
-                  columns, rows), *_port_tables(data.get("ports", {}))]
+                  columns, rows), *_port_tables(data)]
 
 
-def _port_tables(ports: dict) -> list:
-    from jawport.report.tables import table
+def _port_tables(data: dict) -> list:
+    from jawport.report.tables import number_text, table
 
+    ports = data.get("ports", {})
     if is_missing(ports):
         return [table("chewing-ports", "The OpenSim port of the whole model on the chewing recordings", ("missing",),
                       [(ports["missing"],)])]
@@ -169,9 +170,10 @@ def _port_tables(ports: dict) -> list:
     columns = ("recording", "incisor RMSE vs recording [mm]", "incisor RMSE vs replica [mm]",
                "hyoid RMSE vs recording [mm]", "hyoid RMSE vs replica [mm]", "left condyle RMSE [mm]",
                "right condyle RMSE [mm]", "note")
+    goals = (number_text(data["target_port_rmse_to_recording_mm"]), number_text(data["target_rmse_mm"]))
     return [table("chewing-ports", "The OpenSim port of the whole model (jawport convert --artisynth jawlarynxdemo) "
-                  "on the chewing recordings: against the recording (goal 1.0 mm) and the sources' replica "
-                  "(goal 0.5 mm)", columns, rows)]
+                  f"on the chewing recordings: against the recording (goal {goals[0]} mm) and the sources' replica "
+                  f"(goal {goals[1]} mm)", columns, rows)]
 
 
 def plots(data: dict) -> list:
