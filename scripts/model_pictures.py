@@ -13,7 +13,6 @@ others grey). The meshes are those the ``.osim`` attaches to each body.
 from __future__ import annotations
 
 import argparse
-import io
 from pathlib import Path
 
 import numpy as np
@@ -109,9 +108,9 @@ def model_pictures_png(folder: Path) -> bytes:
     _draw(gape, _scene(meshes, jaw_transform(port, opening, protrusion), muscles, groups),
           f"maximal gape (1 s of the openers): {np.degrees(opening):.1f} deg, {protrusion * 1e3:.1f} mm forward")
     figure.suptitle("The ported Hannam et al. 2008 jaw from its right (muscles: closers red, openers blue)")
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return buffer.getvalue()
+    from jawport.report.plotting import figure_png
+
+    return figure_png(figure)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -17,7 +17,6 @@ from jawport.report.mesh_views import (
     animated_gif,
     clustered,
     draw_scene,
-    figure_png,
     shaded_faces,
     view_limits,
 )
@@ -26,6 +25,7 @@ from jawport.report.model_pictures import (
     picture_frames,
     posed_scene,
 )
+from jawport.report.plotting import figure_png
 
 WHITE = (1.0, 1.0, 1.0)
 

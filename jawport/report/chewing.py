@@ -94,32 +94,25 @@ def compute(context: ReportContext) -> dict:
 def _port_entries(context: ReportContext, model, runs: dict, duration: float | None) -> dict:
     """The whole model converted as ``jawport convert --artisynth jawlarynxdemo`` converts it, its ``.osim``
     run in OpenSim on each recording, against the recording and the sources' replica."""
+    from jawport.porting.artisynth.chewing import read_chewing_recording
     from jawport.porting.conversion import convert_whole_model
-    from jawport.validation.chewing_recordings import SIDES_EXCHANGED, opensim_chewing
+    from jawport.validation.chewing_recordings import SIDES_EXCHANGED, chewing_folder, opensim_chewing
 
     osim = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {}).osim
     entries = {}
     for name in SIDES_EXCHANGED:
+        recording = read_chewing_recording(chewing_folder(name))
         replica = runs.get(f"{name}_sources", {"missing": "no replica run"})
-        seconds = duration if duration is not None else _recording_duration(name)
+        seconds = duration if duration is not None else float(recording.series("incisorDisp")[0][-1])
         entries[f"{name}_opensim"] = guarded(
-            lambda n=name, r=replica, t=seconds: _port_entry(opensim_chewing(osim, model, n, t), n, t, r))
+            lambda n=name, c=recording, r=replica, t=seconds: _port_entry(opensim_chewing(osim, model, n, t), n, t,
+                                                                         c, r))
     return entries
 
 
-def _recording_duration(name: str) -> float:
-    from jawport.porting.artisynth.chewing import read_chewing_recording
-    from jawport.validation.chewing_recordings import chewing_folder
+def _port_entry(run, name: str, duration_s: float, recording, replica: dict) -> dict:
+    from jawport.validation.chewing_recordings import RECORDED_POINTS, track_difference
 
-    times, _ = read_chewing_recording(chewing_folder(name)).series("incisorDisp")
-    return float(times[-1])
-
-
-def _port_entry(run, name: str, duration_s: float, replica: dict) -> dict:
-    from jawport.porting.artisynth.chewing import read_chewing_recording
-    from jawport.validation.chewing_recordings import RECORDED_POINTS, chewing_folder, track_difference
-
-    recording = read_chewing_recording(chewing_folder(name))
     errors = {m: track_difference(run.times_s, run.displacements_mm[m], *recording.series(stem))
               for m, stem in RECORDED_POINTS.items()}
     versus = {} if is_missing(replica) else {
@@ -180,11 +173,10 @@ def plots(data: dict) -> list:
     from jawport.report.plotting import Panel, Series, panel_plot
 
     figures = []
+    ports = data.get("ports", {})
+    entries = {**data["runs"], **({} if is_missing(ports) else ports)}
     for name, recorded in data["recorded"].items():
-        runs = [entry for key, entry in data["runs"].items() if key.startswith(name) and not is_missing(entry)]
-        ports = data.get("ports", {})
-        runs += [] if is_missing(ports) else [entry for key, entry in ports.items()
-                                              if key.startswith(name) and not is_missing(entry)]
+        runs = [entry for key, entry in entries.items() if key.startswith(name) and not is_missing(entry)]
         styles = ("b-", "g--", "r-.")
         panels = []
         for title, marker, (i, j), labels in (

@@ -10,7 +10,6 @@ posterior, z up); a :class:`View` names the axes of any other frame.
 
 from __future__ import annotations
 
-import base64
 import io
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -138,12 +137,6 @@ def views_figure(scenes: Sequence[Scene], titles: Sequence[str], limits: dict, t
     return figure
 
 
-def figure_png(figure) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return buffer.getvalue()
-
-
 def animated_gif(frames: Sequence[bytes], frame_ms: int) -> bytes:
     """A looping GIF of PNG images of one size, each reduced to :data:`GIF_COLOURS` colours of its own
     (a third the size of an animated PNG of the same frames)."""
@@ -153,7 +146,3 @@ def animated_gif(frames: Sequence[bytes], frame_ms: int) -> bytes:
     buffer = io.BytesIO()
     images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:], duration=frame_ms, loop=0)
     return buffer.getvalue()
-
-
-def base64_text(data: bytes) -> str:
-    return base64.b64encode(data).decode("ascii")

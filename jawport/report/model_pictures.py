@@ -25,13 +25,11 @@ from jawport.report.mesh_views import (
     Scene,
     Surface,
     animated_gif,
-    base64_text,
     clustered,
-    figure_png,
     view_limits,
     views_figure,
 )
-from jawport.report.plotting import Plot
+from jawport.report.plotting import Plot, figure_png, image_base64
 
 CLOSED_FRACTION = 0.9
 UP_AXIS = 2  # ArtiSynth's z
@@ -136,5 +134,5 @@ def pictures_plots(model, entry: dict, recording: str) -> list[Plot]:
     frames = [figure_png(views_figure([posed_scene(model, surfaces, frame["poses"])], [f"{frame['time_s']:.3f} s"],
                                       limits, dpi=80, views_across=True)) for frame in entry["cycle"]]
     cycle_title = f"One chewing cycle of {recording}/ (replica; animated)"
-    return [Plot(f"plot-model-{recording}", title, base64_text(stills)),
-            Plot(f"plot-model-cycle-{recording}", cycle_title, base64_text(animated_gif(frames, FRAME_MS)), "gif")]
+    return [Plot(f"plot-model-{recording}", title, image_base64(stills)),
+            Plot(f"plot-model-cycle-{recording}", cycle_title, image_base64(animated_gif(frames, FRAME_MS)), "gif")]

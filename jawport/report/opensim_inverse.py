@@ -9,8 +9,6 @@ static strength), :mod:`jawport.validation.opensim_inverse` (SO and CMC run live
 
 from __future__ import annotations
 
-import base64
-import io
 import warnings
 from dataclasses import asdict
 
@@ -302,14 +300,6 @@ def _moco_table(moco: dict):
 
 # ------------------------------------------------------------------ plots
 
-def _figure_plot(plot_id: str, title: str, figure):
-    from jawport.report.plotting import Plot
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return Plot(plot_id, title, base64.b64encode(buffer.getvalue()).decode("ascii"))
-
-
 def _poses_plot(handle: dict):
     """Thesis fig. 17: the arm (shoulder, elbow, hand; sagittal plane) at 1, 5 and 10 N and where
     each version stops, the force-target version above, the external-force version below."""
@@ -335,7 +325,9 @@ def _poses_plot(handle: dict):
             axis.tick_params(labelsize=6)
     figure.suptitle("Arm26 holding the handle (x forward, y up, m); grey: initial pose; dotted: the handle's plane",
                     fontsize=9)
-    return _figure_plot("plot-opensim-inverse-poses", "Handle: arm poses (thesis fig. 17)", figure)
+    from jawport.report.plotting import figure_plot
+
+    return figure_plot("plot-opensim-inverse-poses", "Handle: arm poses (thesis fig. 17)", figure)
 
 
 def _handle_series_plot(handle: dict):

@@ -62,7 +62,7 @@ def panel_plot(plot_id: str, title: str, panels: Sequence[Panel], columns: int =
         figure.legend(handles, labels, loc="outside lower center", fontsize=LEGEND_FONT_SIZE,
                       ncols=legend_columns(labels, panel_width_in * columns))
     figure.suptitle(title, fontsize=10)
-    return Plot(plot_id, title, _png_base64(figure))
+    return figure_plot(plot_id, title, figure)
 
 
 LEGEND_FONT_SIZE = 8
@@ -128,7 +128,18 @@ def _draw_panel(axis, panel: Panel) -> None:
         axis.legend(fontsize=6, ncols=2, loc="best")
 
 
-def _png_base64(figure) -> str:
+def figure_png(figure) -> bytes:
+    """A matplotlib figure as PNG bytes."""
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png")
-    return base64.b64encode(buffer.getvalue()).decode("ascii")
+    return buffer.getvalue()
+
+
+def image_base64(image: bytes) -> str:
+    """An image's bytes as the base64 text a :class:`Plot` holds."""
+    return base64.b64encode(image).decode("ascii")
+
+
+def figure_plot(plot_id: str, title: str, figure) -> Plot:
+    """A matplotlib figure as a PNG :class:`Plot`."""
+    return Plot(plot_id, title, image_base64(figure_png(figure)))

@@ -291,12 +291,8 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
     for item in ported.muscles:
         objects.append(_millard_muscle(ported.source, item) if item.degroote is None
                        else _degroote_muscle(ported.source, item))
-    objects.append(coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
-    objects.append(coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
     moco_ready = any(item.degroote is not None for item in ported.muscles)
-    objects.append(_jaw_damping(tmj.jaw_damping, ported.source.dynamic_body.name, moco_ready))
-    if tmj.bite_contact is not None:
-        objects.extend(_bite_contact(tmj.bite_contact, ported.source.dynamic_body.name))
+    objects.extend(tmj_forces(tmj, ported.source.dynamic_body.name, moco_ready))
     written = {m.name for m in ported.muscles}
     for group in ported.source.groups:
         members = [name for name in group.muscles if name in written]
@@ -304,6 +300,14 @@ def _force_set(ported: PortedModel, tmj: TwoDofTmj) -> etree._Element:
             element = sub_element(groups, "ObjectGroup", name=group.name)
             sub_element(element, "members", " ".join(members))
     return forces
+
+
+def tmj_forces(tmj: TwoDofTmj, jaw_name: str, moco_ready: bool = False) -> list[etree._Element]:
+    """The two-DOF joint's coordinate laws, the jaw damping and the bite contact (if the joint has one)."""
+    forces = [coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)),
+              coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)),
+              _jaw_damping(tmj.jaw_damping, jaw_name, moco_ready)]
+    return forces if tmj.bite_contact is None else [*forces, *_bite_contact(tmj.bite_contact, jaw_name)]
 
 
 def _jaw_damping(damping: JawDamping, jaw_name: str, moco_ready: bool = False) -> etree._Element:

@@ -29,14 +29,13 @@ import numpy as np
 from lxml import etree
 
 from jawport.joints.artisynth_tmj import PlanarSurface
-from jawport.joints.two_dof import OPENING, PROTRUSION, JawDamping
+from jawport.joints.two_dof import JawDamping
 from jawport.models import frames
 from jawport.models.ported import PortedModel
 from jawport.models.types import JawModel
 from jawport.porting.formats.opensim import (
     OPENSIM_DOCUMENT_VERSION,
     WrittenModel,
-    _bite_contact,
     _ground,
     _jaw_body,
     _jaw_damping,
@@ -45,11 +44,10 @@ from jawport.porting.formats.opensim import (
     _tmj_joint,
     body_frame_path,
     tmj_elements,
+    tmj_forces,
     write_osim_and_meshes,
 )
 from jawport.porting.formats.opensim_xml import (
-    coordinate_force,
-    coordinate_law_si,
     format_number,
     format_vector,
     object_set,
@@ -87,11 +85,7 @@ def whole_model_document(ported: PortedModel) -> bytes:
     joints.extend(_pin_joint(joint) for joint in source.joints)
     forces = object_set(model, "ForceSet", "forceset")[0]
     forces.extend(_millard_muscle(source, item) for item in ported.muscles)
-    forces.append(coordinate_force(OPENING, coordinate_law_si(tmj.opening_law, 1.0)))
-    forces.append(coordinate_force(PROTRUSION, coordinate_law_si(tmj.protrusion_law, frames.MM_TO_M)))
-    forces.append(_jaw_damping(tmj.jaw_damping, "jaw"))
-    if tmj.bite_contact is not None:
-        forces.extend(_bite_contact(tmj.bite_contact, "jaw"))
+    forces.extend(tmj_forces(tmj, "jaw"))
     forces.extend(_body_damping(source, body.name) for body in source.dynamic_bodies if body.name != "jaw")
     forces.extend(_spring(source, spring) for spring in source.springs)
     forces.extend(_bolus(source, bolus) for bolus in source.boluses if bolus.active)

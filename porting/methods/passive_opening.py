@@ -93,15 +93,13 @@ def whole_model_lengths_mm(model: JawModel, jaw: JawModel) -> dict[str, float]:
     of ``jaw`` (its jaw-only configuration, the hyoid fixed) for the muscles the two share, with the
     same attachments, and the rest lengths of the others (on the hyoid and the larynx, whose own
     passive opening no configuration makes)."""
-    shared = {m.name for m in jaw.muscles} & {m.name for m in model.muscles if _attached_as_in(m, jaw)}
+    def attachments(muscle) -> tuple:
+        return muscle.origin_body, muscle.origin_mm, muscle.insertion_body, muscle.insertion_mm
+
+    twins = {m.name: attachments(m) for m in jaw.muscles}
     opening = passive_opening_lengths(jaw)
-    return {m.name: opening[m.name] if m.name in shared else m.rest_length_mm for m in model.muscles}
-
-
-def _attached_as_in(muscle, jaw: JawModel) -> bool:
-    twin = next((m for m in jaw.muscles if m.name == muscle.name), None)
-    return twin is not None and (twin.origin_body, twin.origin_mm, twin.insertion_body, twin.insertion_mm) == (
-        muscle.origin_body, muscle.origin_mm, muscle.insertion_body, muscle.insertion_mm)
+    return {m.name: opening[m.name] if twins.get(m.name) == attachments(m) else m.rest_length_mm
+            for m in model.muscles}
 
 
 @dataclass(frozen=True)
