@@ -58,6 +58,7 @@ COMMAND_MODULES = (
 )
 TRACEBACK_VARIABLE = "JAWPORT_TRACEBACK"
 MAX_LINE = 600
+RESEND_DELAY_S = 0.05  # long enough for the callback that swallowed a Ctrl-C to return
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -178,9 +179,15 @@ def _ended(ending: BaseException) -> int:
 class _Endings:
     """The last Ctrl-C or termination raised while a command ran. A compiled library whose loading one
     stops may replace it by an error of its own that keeps no trace of it (numpy's C extension: an
-    ImportError with numpy's advice); an error after one of them stands for it."""
+    ImportError with numpy's advice); an error after one of them stands for it.
+
+    One raised where Python cannot pass it on (a weakref callback of the import machinery, a
+    ``__del__``) reaches ``sys.unraisablehook`` instead, which would print its traceback and let the
+    command run on: :meth:`resend` records it and sends its signal again a moment later, from a
+    timer thread, so that its handler runs where the command can unwind."""
 
     last: BaseException | None = None
+    resending: threading.Timer | None = None
 
     def raise_dropped(self) -> None:
         """Raise the last Ctrl-C or termination again once the command has returned: one was raised
@@ -189,11 +196,32 @@ class _Endings:
         if self.last is not None:
             raise self.last
 
+    def resend(self, ending: KeyboardInterrupt | Terminated) -> None:
+        self.last = ending
+        if self.resending is None or not self.resending.is_alive():
+            signum = ending.signum if isinstance(ending, Terminated) else signal.SIGINT
+            self.resending = threading.Timer(RESEND_DELAY_S, os.kill, (os.getpid(), signum))
+            self.resending.daemon = True
+            self.resending.start()
+
+    def stop_resending(self) -> None:
+        """Cancel a signal not yet sent again, and wait for one being sent (its handler may run here)."""
+        if self.resending is not None:
+            self.resending.cancel()
+            self.resending.join()
+
+    def raise_resent(self) -> None:
+        """Raise the ending once sent again, whose handler may not have run before the handlers were
+        restored: the command ends as the signal meant, whatever it did after."""
+        if self.resending is not None and self.last is not None:
+            raise self.last
+
 
 @contextlib.contextmanager
 def _termination_raised(endings: _Endings):
     """SIGTERM and SIGHUP handled as Ctrl-C is while a command runs (main thread only), then restored;
-    each of them, and Ctrl-C, recorded in ``endings`` as it is raised."""
+    each of them, and Ctrl-C, recorded in ``endings`` as it is raised, and sent again when it was
+    raised where it could not propagate."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -203,14 +231,26 @@ def _termination_raised(endings: _Endings):
         endings.last = ending
         raise ending
 
+    def unraisable(report):
+        if isinstance(report.exc_value, (KeyboardInterrupt, Terminated)):
+            endings.resend(report.exc_value)
+        else:
+            previous_hook(report)
+
     handled = (signal.SIGINT, *Terminated.CODES) if signal.getsignal(signal.SIGINT) is signal.default_int_handler \
         else tuple(Terminated.CODES)
+    previous_hook, sys.unraisablehook = sys.unraisablehook, unraisable
     previous = {signum: signal.signal(signum, raise_ending) for signum in handled}
     try:
         yield
     finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+        try:
+            endings.stop_resending()
+        finally:
+            sys.unraisablehook = previous_hook
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+        endings.raise_resent()
 
 
 def check_declared_output(args: argparse.Namespace) -> None:

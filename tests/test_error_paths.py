@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import time
+import weakref
 from pathlib import Path
 
 import pytest
@@ -292,6 +293,38 @@ def test_ctrl_c_while_the_staged_outputs_are_written_leaves_no_output(tmp_path, 
                  str(tmp_path / "out")]) == EXIT_INTERRUPTED
     assert_one_line(capsys.readouterr().err, "interrupted")
     assert snapshot(tmp_path) == {"out": None, "out/markers.sto": b"an earlier run\n"}
+
+
+def _ended_inside_a_weakref_callback(signum):
+    """A run whose signal's handler raises inside a weakref callback (the import machinery's module
+    locks have them), where Python prints the exception and drops it; then a wait the signal sent
+    again must end."""
+
+    def run(*_args, **_kwargs):
+        held = type("Held", (), {})()
+        reference = weakref.ref(held, lambda _gone: signal.raise_signal(signum))
+        del held
+        time.sleep(10)
+        raise AssertionError(f"the dropped signal was not sent again ({reference})")
+
+    return run
+
+
+@pytest.mark.parametrize("signum, code, fragment", [(signal.SIGINT, EXIT_INTERRUPTED, "interrupted (Ctrl-C)"),
+                                                    (signal.SIGTERM, EXIT_TERMINATED, "terminated (SIGTERM)")])
+def test_a_signal_python_drops_inside_a_callback_is_sent_again_and_ends_the_command_in_one_line(
+        signum, code, fragment, tmp_path, converted_folder, monkeypatch, capsys):
+    import jawport.api as api
+
+    monkeypatch.setattr(api, "simulate", _ended_inside_a_weakref_callback(signum))
+    started = time.monotonic()
+    assert main(["simulate", str(converted_folder), "--engine", "dart", "--duration", "0.01", "-o",
+                 str(tmp_path / "out")]) == code
+    assert time.monotonic() - started < 3.0
+    assert_one_line(capsys.readouterr().err, fragment)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
 
 def test_fmu_build_without_fmpy_names_the_extra(tmp_path, converted_folder, monkeypatch, capsys):

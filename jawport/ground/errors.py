@@ -190,6 +190,7 @@ class Terminated(BaseException):
 
     def __init__(self, signum: int):
         super().__init__(signum)
+        self.signum = signum
         self.name = signal.Signals(signum).name
         self.word, self.exit_code = self.CODES[signum]
 
