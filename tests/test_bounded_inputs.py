@@ -145,7 +145,7 @@ def test_a_run_an_overwhelming_load_throws_out_of_range_ends_with_exit_3_and_its
     error = printed.strip()
     print(error)
     assert code == 3 and printed.count("\n") == 1 and not (tmp_path / "run").exists()  # DART's own warnings too
-    assert {"opensim": "left the model's range at t = 0.01 s", "mujoco": "left the model's range at t = 0.005 s",
+    assert {"opensim": "left the model's range at t = 0.01 s", "mujoco": "left the model's range at t = 0.01 s",
             "fmu": "fmu: the lower incisor would be more than 0.2 m from its rest position after t = 0 ",
             "dart": "diverged"}[engine] in error
 

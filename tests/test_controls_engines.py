@@ -100,8 +100,8 @@ def test_engines_agree_on_a_time_varying_controls_file_as_on_constant_excitation
     assert varying["dart"] == pytest.approx(0.265, abs=0.02) and steady["dart"] == pytest.approx(0.029, abs=0.005)
     assert varying["fmu"] == pytest.approx(0.054, abs=0.008) and steady["fmu"] == pytest.approx(0.007, abs=0.003)
     mujoco = {name: rms_mm(run["mujoco"], run["dart"]) for name, run in (("chewing", chewing), ("constant", constant))}
-    # MuJoCo's fitted muscles: 0.14 mm RMS from the DART port chewing, 0.36 mm under the constant file.
-    assert mujoco["chewing"] == pytest.approx(0.14, abs=0.03) and mujoco["constant"] == pytest.approx(0.36, abs=0.05)
+    # MuJoCo's fitted muscles: 0.13 mm RMS from the DART port chewing, 0.36 mm under the constant file.
+    assert mujoco["chewing"] == pytest.approx(0.13, abs=0.03) and mujoco["constant"] == pytest.approx(0.36, abs=0.05)
 
 
 def test_the_dart_port_converges_on_opensim_under_a_time_varying_controls_file(converted_folder, chewing_controls,

@@ -137,7 +137,7 @@ AGREEMENT = {
     ("maximal", "dart"): (0.0333, 3.37, 0.0002, 0.03),
     ("maximal", "dart_0.5ms"): (0.0032, 0.377, 2e-5, 0.001),
     ("maximal", "fmu"): (0.0084, 0.442, 0.0003, 0.05),
-    ("maximal", "mujoco"): (0.0450, 4.410, 0.022, 1.7),
+    ("maximal", "mujoco"): (0.0315, 1.919, 0.024, 2.0),
     ("clench", "dart"): (0.0185, 3.822, 0.0001, 0.015),
     ("clench", "dart_0.5ms"): (0.0036, 0.576, 1e-5, 0.001),
     ("clench", "fmu"): (0.327, 65.26, 2e-5, 0.002),
@@ -146,7 +146,7 @@ AGREEMENT = {
     # transient; settled, the DART port and the FMU agree with OpenSim to 0.002 N.
     ("bite", "dart"): (0.0032, 14.31, 1e-5, 0.002),
     ("bite", "fmu"): (0.0076, 8.692, 1e-5, 0.001),
-    ("bite", "mujoco"): (0.0279, 18.52, 0.005, 1.9),
+    ("bite", "mujoco"): (0.0089, 3.437, 0.005, 0.7),
     # The replica is ArtiSynth's model, not a port: Peck muscles at full force from the first instant (no
     # activation dynamics) against the thesis workflow's Millard muscles; settled, 5.3 % of the largest
     # tension and 9.1 N at the TMJ in the maximal bite, 21 % and 40 N in maximal opening (README).

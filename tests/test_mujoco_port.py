@@ -182,7 +182,7 @@ def opening_runs(converted_folder, tmp_path_factory):
 
 
 # Scenario -> (MuJoCo vs DART port RMSE, MuJoCo vs replica RMSE, DART port vs replica RMSE), mm, today.
-OPENING_FIGURES_MM = {"passive": (0.211, 2.551, 2.740), "maximal": (0.379, 5.423, 5.282)}
+OPENING_FIGURES_MM = {"passive": (0.211, 2.551, 2.740), "maximal": (0.391, 5.441, 5.282)}
 
 
 @pytest.mark.parametrize("scenario", sorted(OPENING_FIGURES_MM))

@@ -25,7 +25,7 @@ PORTS = tuple(engine for engine in ENGINES if engine != REPLICA)
 GOAL_MM = 0.1
 # engine -> today's (largest vertical, largest 3D distance) of the lower incisor from the replica's, mm.
 CLENCH_FIGURES_MM = {"opensim": (0.0509, 0.956), "dart": (0.0509, 0.956), "fmu": (0.0509, 0.956),
-                     "mujoco": (0.0207, 1.064)}
+                     "mujoco": (0.0088, 1.091)}
 
 
 def _incisor_mm(run) -> np.ndarray:
@@ -60,7 +60,7 @@ def test_the_replica_stays_at_the_teeth_and_slides_along_them(clench_runs):
 
 # engine -> today's settled (bite force, TMJ load) per side, N (the FMU's bite force: its law at its pose).
 MAXIMAL_BITE_N = {"replica": (333.8, 324.6), "opensim": (318.6, 315.5), "dart": (318.6, 315.5),
-                  "fmu": (318.6, 315.5), "mujoco": (318.8, 313.8)}
+                  "fmu": (318.6, 315.5), "mujoco": (318.0, 315.6)}
 
 
 @pytest.fixture(scope="module")
@@ -88,30 +88,24 @@ def test_maximal_bite_spread_between_the_ports_and_from_the_replica(bite):
           f"OpenSim against the replica {100 * against['bite']:+.2f} % (bite), {100 * against['tmj']:+.2f} % (TMJ)")
     assert spread["bite"] <= 1e-3 and spread["tmj"] <= 1e-3
     assert every["bite"] <= 0.02 and every["tmj"] <= 0.02
-    assert every["tmj"] == pytest.approx(0.0054, abs=0.001)  # MuJoCo's condyles carry 313.8 N, OpenSim's 315.5 N
+    # MuJoCo's soft bite contact carries 318.0 N a side, OpenSim's bushings 318.6 N; their condyles 315.6 and 315.5 N
+    assert every["bite"] == pytest.approx(0.0018, abs=0.0003)
+    assert every["tmj"] == pytest.approx(0.0001, abs=0.0003)
     # A shortfall (README): the ports' Millard closers pull 4.6 % less than the replica's Peck muscles.
     assert against["bite"] == pytest.approx(-0.0457, abs=0.003)
     assert against["tmj"] == pytest.approx(-0.0280, abs=0.003)
 
 
-def test_maximal_bite_holds_the_incisor_within_0_1_mm_of_the_replica(bite):
-    for engine in ("opensim", "dart", "fmu"):
-        distance = bite.incisor_from_replica_mm(engine)
-        print(f"maximal bite, {engine}: incisor within {distance:.4f} mm of the replica's")
-        assert distance <= GOAL_MM
+# engine -> today's largest distance of the lower incisor from the replica's in the maximal bite (0.3 s), mm.
+# MuJoCo's soft constraints (the path equality, the posterior stop and the bite contact at a time constant of
+# two steps) hold it at 0.25 ms steps behind the posterior walls; at 0.5 ms they gave 0.204 mm, at 1 ms the jaw
+# rattled on them (1.45 mm, the bite force 341-400 N).
+MAXIMAL_BITE_INCISOR_MM = {"opensim": 0.0920, "dart": 0.0920, "fmu": 0.0920, "mujoco": 0.0535}
 
 
-# Today's MuJoCo maximal bite (0.3 s): the largest distance of its incisor from the replica's (mm).
-MUJOCO_MAXIMAL_BITE_MM = 0.204
-
-
-def test_mujoco_holds_the_maximal_bite_0_2_mm_from_the_replica(bite):
-    """A shortfall (README): MuJoCo's soft constraints (the path equality, the posterior stop and the bite
-    contact at a 1 ms time constant, its 0.5 ms step behind the posterior walls) hold the maximal bite's
-    hundreds of newtons without rattling, but give 0.2 mm; at 1 ms steps the jaw rattled on them
-    (1.45 mm, the bite force 341-400 N), at 0.25 ms it holds within 0.053 mm."""
-    distance = bite.incisor_from_replica_mm("mujoco")
-    print(f"maximal bite, mujoco: incisor up to {distance:.3f} mm from the replica's (OpenSim "
-          f"{bite.incisor_from_replica_mm('opensim'):.3f} mm)")
-    assert distance > GOAL_MM
-    assert distance == pytest.approx(MUJOCO_MAXIMAL_BITE_MM, rel=0.1)
+@pytest.mark.parametrize("engine", sorted(MAXIMAL_BITE_INCISOR_MM))
+def test_maximal_bite_holds_the_incisor_within_0_1_mm_of_the_replica(bite, engine):
+    distance = bite.incisor_from_replica_mm(engine)
+    print(f"maximal bite, {engine}: incisor within {distance:.4f} mm of the replica's")
+    assert distance <= GOAL_MM
+    assert distance == pytest.approx(MAXIMAL_BITE_INCISOR_MM[engine], rel=0.05)

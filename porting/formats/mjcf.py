@@ -74,8 +74,9 @@ WALL_STIFFNESS = 1e4
 # The time step of a port with such walls: the maximal bite (all closers at 1) presses the bite points
 # and the condyles with about 320 N each, which constraints at a 2 ms time constant (at 1 ms steps) let
 # go of, the jaw rattling on them (incisor 1.45 mm from the replica's, the bite force 341-400 N); at
-# 0.5 ms steps (a 1 ms time constant) the bite holds (0.20 mm, 318.8 N, OpenSim 318.6 N; 0.25 ms: 0.053 mm).
-WALL_TIMESTEP_S = 5e-4
+# 0.5 ms steps (a 1 ms time constant) the bite holds 0.20 mm from the replica's, at 0.25 ms 0.053 mm
+# (318.0 N a side, OpenSim 318.6 N): within the 0.1 mm the other ports keep, at half the speed.
+WALL_TIMESTEP_S = 2.5e-4
 BITE_TOOTH_SUFFIX = "_tooth"
 OPENING_GRID = 19
 PROTRUSION_GRID = 11
