@@ -28,7 +28,7 @@ from jawport.porting.engines.opensim import simulate_constant_excitations
 from jawport.porting.engines.opensim_functions import check_spline_errors
 from jawport.porting.formats.opensim import opensim_document
 from jawport.porting.methods.catalogue import port
-from jawport.porting.tmj import saloon_tmj_of
+from jawport.porting.ported.tmj import saloon_tmj_of
 
 DRIVES = {"right": {"rip": 1.0, "rsp": 1.0}, "left": {"lip": 1.0, "lsp": 1.0},
           "opening": {"lad": 1.0, "rad": 1.0}, "protrusion": {"lip": 1.0, "rip": 1.0, "lsp": 1.0, "rsp": 1.0}}

@@ -26,7 +26,7 @@ from jawport.ground.compiler import compile_library as build_shared_library
 from jawport.ground.errors import ConversionError, MissingExtraError, ModelError
 from jawport.ground.staging import write_bytes_atomically
 from jawport.models.ported import PortedModel
-from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.porting.ported.port_spec import PortSpec, port_spec
 
 PLATFORM_FOLDER = {version: PLATFORMS[HOST_PLATFORM].folder(version) for version in (2, 3)}  # the Linux library's
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),

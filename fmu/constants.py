@@ -1,7 +1,7 @@
 """The numbers the jaw FMU is built from, in SI, taken from a ported model.
 
 Positions are ICP positions in the SI frame of :mod:`jawport.models.frames`, read from the ported
-jaw's SI description (:class:`~jawport.porting.port_spec.PortSpec`). What the FMU
+jaw's SI description (:class:`~jawport.porting.ported.port_spec.PortSpec`). What the FMU
 fixes (masses, attachment points, curves) is :class:`JawConstants`; what an importer may set
 is :class:`JawParameters`, its defaults: the muscles' Millard parameters, the coordinate laws,
 the articular path (the cubic of :class:`~jawport.joints.two_dof.CubicPath` up to its length,
@@ -15,7 +15,7 @@ fibre, the path's end, inverse time constants, the bite planes' unit normal, the
 leak compensation) are computed by the C code from the parameters at initialization, and
 nowhere else.
 
-The TMJ is the ported model's (:attr:`PortSpec.tmj <jawport.porting.port_spec.PortSpec>`):
+The TMJ is the ported model's (:attr:`PortSpec.tmj <jawport.porting.ported.port_spec.PortSpec>`):
 the two-DOF joint, or the saloon door in front of it (:class:`~jawport.joints.saloon.SaloonTmj`,
 variants ``saloon`` and ``saloon-path``), whose pins, blend ramp width and path tilt axes
 :class:`SaloonData` carries to the C code (SI) and whose lateral coordinate law is a parameter.
@@ -45,8 +45,8 @@ from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, T
 from jawport.models.frames import MM_TO_M, point_to_si, vector_to_si
 from jawport.models.types import INCISOR, JAW_BODY, LEFT_CONDYLE, RIGHT_CONDYLE, TRACKED_MARKERS, vec3
 from jawport.muscles.millard import SegmentedCurve, bezier_parameter, curve_value, millard_muscle
-from jawport.porting.port_spec import PortSpec, SkelMuscle
-from jawport.porting.tmj import BITE_MARKERS
+from jawport.porting.ported.port_spec import PortSpec, SkelMuscle
+from jawport.porting.ported.tmj import BITE_MARKERS
 
 MIN_PIECES = 16
 MAX_PIECES = 4096

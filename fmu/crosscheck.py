@@ -35,7 +35,7 @@ from jawport.fmu.build import build_fmu
 from jawport.fmu.platforms import HOST_PLATFORM
 from jawport.ground.errors import ModelError
 from jawport.models.excitations import THESIS_OPENERS
-from jawport.porting.port_spec import PortSpec
+from jawport.porting.ported.port_spec import PortSpec
 from jawport.version import __version__
 
 TOOL = "jawport"
@@ -162,7 +162,7 @@ def variant_specs(model, variants: Sequence[CrossCheckVariant] = VARIANTS) -> di
     of ``variants`` (one passive opening for all)."""
     from jawport.porting.methods.catalogue import port
     from jawport.porting.methods.passive_opening import passive_opening_lengths
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     lengths = passive_opening_lengths(model)
     return {tmj: port_spec(port(model, tmj=tmj, passive_lengths_mm=lengths))

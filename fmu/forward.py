@@ -33,8 +33,8 @@ import numpy as np
 from jawport.fmu.variables import BITE_POINT_NAMES
 from jawport.ground.errors import ConversionError, ModelError, SolverError
 from jawport.models.types import INCISOR, JAW_BODY, vec3
-from jawport.porting.forces import TMJ_SIDES, bite_contact_columns, vector_columns
 from jawport.porting.formats.external_loads import GROUND, ExternalLoads
+from jawport.porting.ported.forces import TMJ_SIDES, bite_contact_columns, vector_columns
 
 COMMUNICATION_STEP_S = 1e-3
 INCISOR_OUTPUTS = tuple(f"{INCISOR}_{axis}" for axis in "xyz")
@@ -120,7 +120,7 @@ def fmu_bite_contact(path: Path, start_values: Mapping[str, float]):
 
     from jawport.joints.two_dof import BiteContact
     from jawport.models.frames import ARTISYNTH_TO_SI_ROTATION, MM_TO_M, point_from_si
-    from jawport.porting.tmj import BITE_MARKERS
+    from jawport.porting.ported.tmj import BITE_MARKERS
 
     values = {v.name: float(v.start) for v in read_model_description(str(path)).modelVariables
               if v.name.startswith("bite_contact_") and v.start is not None}

@@ -210,7 +210,7 @@ def configuration_constants(model, artisynth: str, porting: str) -> JawConstants
     from jawport.fmu.constants import jaw_constants
     from jawport.porting.methods.catalogue import port
     from jawport.porting.methods.passive_opening import passive_opening_lengths
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     configured = model.configured(artisynth)
     ported = port(configured, porting, "two-dof", passive_opening_lengths(configured))

@@ -5,5 +5,5 @@ frame damping), :mod:`~.saloon` (the saloon-door TMJ in front of it) and :mod:`~
 (ArtiSynth's own unilateral surfaces, for the replica). Positions in ArtiSynth's frame and mm.
 
 The bottom of the house: imports only errors (and numpy); built for a model by
-:mod:`jawport.porting.tmj`.
+:mod:`jawport.porting.ported.tmj`.
 """

@@ -2,7 +2,7 @@
 
 Lengths in mm, forces in N, times in s, as in :mod:`jawport.models.types`. The TMJ is one of
 the typed joints of :mod:`jawport.joints` (the two-DOF joint or a saloon door in front of it),
-built once when the model is ported (:mod:`jawport.porting.tmj`).
+built once when the model is ported (:mod:`jawport.porting.ported.tmj`).
 """
 
 from __future__ import annotations

@@ -3,8 +3,9 @@
 - :mod:`~jawport.porting.artisynth`: readers of ArtiSynth's dynjaw files into the neutral model;
 - :mod:`~jawport.porting.methods`: the porting methods (thesis workflow, force-length fit, the
   passive opening that gives their lengths) and the table of methods;
-- :mod:`~jawport.porting.tmj`: the TMJ a ported model carries, built from the model's markers;
-- :mod:`~jawport.porting.port_spec`: the ported jaw in SI, as DART and the FMU read it;
+- :mod:`~jawport.porting.ported`: the ported model below the formats and the engines: its TMJ,
+  built from the model's markers, its SI description (as DART and the FMU read it) and the
+  columns of ``forces.sto``;
 - :mod:`~jawport.porting.formats`: one module per file format written or read back
   (``.osim``, ``.skel``, ``.sto``/``.mot``, the muscle table, the manifest);
 - :mod:`~jawport.porting.engines`: the engines that run models (OpenSim, the DART port and

@@ -31,7 +31,7 @@ from jawport.porting.formats.opensim import mesh_files_of, write_opensim_model
 from jawport.porting.formats.skel import read_port_spec, write_skel
 from jawport.porting.formats.whole_model_manifest import WHOLE_MODEL_KIND, whole_model_manifest
 from jawport.porting.methods.catalogue import port
-from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.porting.ported.port_spec import PortSpec, port_spec
 
 MUSCLE_TABLE = "muscle_properties.csv"
 MANIFEST = "manifest.json"
@@ -118,7 +118,7 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
     from jawport.porting.formats.skel_whole import write_whole_skel
     from jawport.porting.methods.passive_opening import whole_model_lengths_mm
     from jawport.porting.methods.thesis import port_thesis_workflow
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     lengths = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
     ported = port_thesis_workflow(model, lengths, tmj=two_dof_tmj_of(model))
@@ -203,7 +203,7 @@ def _key_line(text: str, key: str) -> int:
 def _check_manifest(document, path: Path, text: str) -> None:
     """The manifest's entries that conversions are read by: their presence and type."""
     from jawport.porting.methods.catalogue import PORTING_METHODS
-    from jawport.porting.tmj import TMJ_KINDS
+    from jawport.porting.ported.tmj import TMJ_KINDS
 
     if not isinstance(document, dict):
         raise ConversionError("expected a JSON object at the top of the manifest", path, 1)

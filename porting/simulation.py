@@ -158,7 +158,7 @@ def replica_surface_forces(run) -> dict:
     """``forces.sto``'s TMJ and bite columns of a replica run that records its surfaces' forces: at
     each condyle the sum of its surfaces' (articular surface or plane, posterior and lateral walls),
     at each bite point its bite plane's."""
-    from jawport.porting.forces import vector_columns
+    from jawport.porting.ported.forces import vector_columns
 
     totals: dict[str, np.ndarray] = {}
     for name, force in run.surface_forces_n.items():
@@ -175,7 +175,7 @@ def _simulate_whole_replica(model, excitations: Mapping[str, float], duration_s:
     each active bolus's force (``bolus_<name>_force``, N)."""
     from jawport.models import frames
     from jawport.porting.engines.larynx_replica import LarynxReplicaSettings, simulate_larynx
-    from jawport.porting.forces import muscle_columns
+    from jawport.porting.ported.forces import muscle_columns
 
     if stepping not in (None, "artisynth"):
         raise ModelError(f"the {model.artisynth.name} replica steps as ArtiSynth does (--stepping artisynth)")
@@ -201,7 +201,7 @@ def replica_muscle_forces(model, excitation: np.ndarray, times_s, lengths_mm) ->
     muscles); ArtiSynth's muscles take the excitation as their activation (no activation dynamics)
     and have no fibre length."""
     from jawport.muscles.peck import peck_force_n
-    from jawport.porting.forces import muscle_columns
+    from jawport.porting.ported.forces import muscle_columns
 
     names = [m.name for m in model.muscles]
     lengths = np.asarray(lengths_mm, dtype=float)

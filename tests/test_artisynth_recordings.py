@@ -21,7 +21,7 @@ from jawport.cli import main
 from jawport.ground.errors import ModelError
 from jawport.models.configuration import CONFIGURATIONS, JAWDEMO, JAWMODEL
 from jawport.porting.formats.skel import read_port_spec
-from jawport.porting.tmj import artisynth_tmj_of, two_dof_tmj_of
+from jawport.porting.ported.tmj import artisynth_tmj_of, two_dof_tmj_of
 from jawport.validation.artisynth_recordings import (
     compare_tracks,
     dart_track,

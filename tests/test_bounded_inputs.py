@@ -62,7 +62,7 @@ def test_an_fmu_of_more_muscles_than_its_layout_holds_is_refused_as_bad_input(th
     from jawport.fmu.build import build_fmu
     from jawport.fmu.variables import MAX_MUSCLES
     from jawport.ground.errors import EXIT_INPUT, ModelError
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     spec = port_spec(thesis_port)
     many = tuple(dataclasses.replace(spec.muscles[k % len(spec.muscles)], name=f"m{k}") for k in range(MAX_MUSCLES + 1))

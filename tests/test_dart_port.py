@@ -72,7 +72,7 @@ def _skeleton_summary(skeleton):
 
 def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory_skeleton(ported, written):
     from jawport.porting.engines.dart_port import build_skeleton, read_skel_skeleton
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     from_file = read_skel_skeleton(written[1])
     in_memory = build_skeleton(port_spec(ported))
@@ -87,7 +87,7 @@ def test_skel_file_loads_in_skelparser_with_the_bodies_and_dofs_of_the_in_memory
 
 def test_skel_file_reads_back_into_the_same_port_description(ported, written):
     from jawport.porting.formats.skel import read_port_spec
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     assert read_port_spec(written[1]) == port_spec(ported)
 
@@ -178,7 +178,7 @@ def test_jaw_damping_wrench_gives_the_neutral_damping_matrix(port):
 
 
 def test_skel_file_keeps_the_jaw_damping_and_the_zero_fibre_damping(ported, port):
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     assert port.spec.tmj == two_dof_tmj_of(ported.source)
     assert port.spec.tmj.jaw_damping.translational_n_s_per_m == ported.source.damping_translational
@@ -200,7 +200,7 @@ def test_gravity_alone_accelerates_the_jaw_as_dart_and_the_mapping_say(ported):
     from dataclasses import replace
 
     from jawport.porting.engines.dart_port import DartPort
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     spec = port_spec(ported)
     no_muscles = DartPort.from_spec(replace(spec, muscles=spec.muscles[:0]))

@@ -23,7 +23,7 @@ from jawport.porting.methods.passive_opening import (
     static_rest,
 )
 from jawport.porting.methods.thesis import port_thesis_workflow
-from jawport.porting.tmj import artisynth_tmj_of
+from jawport.porting.ported.tmj import artisynth_tmj_of
 
 CONDYLE_SURFACES = ("LTMJ", "RTMJ", "LPOST", "RPOST", "LLTRL", "RLTRL")
 PENETRATION_LIMIT_MM = 0.1

@@ -163,7 +163,7 @@ PROTRUDERS = {"lip": 1.0, "rip": 1.0}
 
 
 def test_protrusion_beyond_the_cubic_follows_its_tangent_as_the_dart_port_does(ported, fmus):
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     result = _simulate(fmus[2].path, PROTRUDERS, outputs=(*INCISOR, "tmj_protrusion"))
     rmse, largest, dart = _rmse_vs_dart_mm(ported, PROTRUDERS, _incisor(result))
@@ -207,7 +207,7 @@ RETRACTORS = {"lpt": 1.0, "rpt": 1.0, "lad": 1.0, "rad": 1.0}
 def _reaction_run(fmus, ported, excitations):
     """TMJ forces and what the test rebuilds from the coordinates: COM, muscle pulls, jaw damping force."""
     from jawport.models.frames import point_to_si
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     names = ["tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed",
              *(f"tmj_{side}_force_{axis}" for side in ("left", "right") for axis in "xyz"),
@@ -312,7 +312,7 @@ def fibre_damped(ported, tmp_path_factory):
 def test_incisor_and_muscle_forces_match_two_dof_tmj_and_millard_py(request, fmus, ported, fibres):
     from jawport.models.frames import point_to_si
     from jawport.muscles.millard import millard_muscle, tendon_force_n
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     model, build = (ported, fmus[2]) if fibres == "port" else request.getfixturevalue("fibre_damped")
     path = build.path
@@ -393,7 +393,7 @@ def test_c_curve_tables_match_millard_py_within_1e_10(unzipped, ported, tmp_path
 def test_analytic_jacobian_of_the_jaw_damping_matches_finite_differences(unzipped, ported, tmp_path):
     """The damping's share of d qdd / d (q, qd): the integrator's Jacobian with and without the jaw
     damping, against central differences of qdd, on the cubic and on its tangent extension."""
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     probe = two_dof_jacobian_probe(("parameters.translational_damping", "parameters.rotational_damping"),
                                    unzipped[2] / "sources", tmp_path / "probe")

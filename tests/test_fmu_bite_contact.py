@@ -140,7 +140,7 @@ def test_the_tmj_reaction_leaves_the_bite_contact_out(jawdemo_fmus, jawdemo_fit_
 
 def test_a_saloon_door_port_of_jawdemo_is_refused_at_conversion(jawdemo_model, tmp_path, capsys):
     from jawport.cli import main
-    from jawport.porting.tmj import saloon_tmj_of
+    from jawport.porting.ported.tmj import saloon_tmj_of
 
     with pytest.raises(ConversionError, match="the saloon-door TMJ has no bite contact, which the jawdemo"):
         saloon_tmj_of(jawdemo_model, "saloon")
@@ -152,7 +152,7 @@ def test_a_saloon_door_port_of_jawdemo_is_refused_at_conversion(jawdemo_model, t
 def test_a_saloon_door_fmu_of_a_joint_with_the_bite_contact_is_refused(jawdemo_model, jawdemo_fit_port, tmp_path):
     from jawport.fmu.build import build_fmu
     from jawport.joints.saloon import saloon_tmj
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     markers = [jawdemo_model.marker(name).position_mm for name in ("ltmj", "rtmj")]
     saloon = saloon_tmj(two_dof_tmj_of(jawdemo_model), *markers, "saloon")

@@ -23,7 +23,7 @@ import pytest
 from jawport.fmu.build import build_fmu, build_fmu_of_constants
 from jawport.fmu.constants import jaw_constants
 from jawport.models.excitations import THESIS_OPENERS
-from jawport.porting.port_spec import port_spec
+from jawport.porting.ported.port_spec import port_spec
 
 OPENERS = dict.fromkeys(THESIS_OPENERS, 1.0)
 CLOSERS = {"lat": 0.4, "rmt": 0.6, "lsm": 0.3}
@@ -138,7 +138,7 @@ def _changed_joint(k, tmj, source):
     parameters), jaw damping and gravity; the FMU parameters that say the same; and the joint
     with the changed path (the saloon door's pins tilt along it)."""
     from jawport.fmu.constants import path_cubic_si
-    from jawport.porting.tmj import saloon_tmj_of
+    from jawport.porting.ported.tmj import saloon_tmj_of
 
     path = replace(tmj.two_dof.path, length_mm=6.0, drop_mm=2.5, end_slope_deg=-20.0)
     p = k.parameters

@@ -288,7 +288,7 @@ def test_the_phantom_masses_the_fmu_leaves_out_move_the_dart_port_far_less_than_
 
     from jawport.joints.saloon import PhantomInertia
     from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     spec = port_spec(saloon_ports[variant])
     phantom = spec.tmj.phantom

@@ -22,7 +22,7 @@ from jawport.fmu.constants import jaw_constants
 from jawport.fmu.ssp import DEFAULT_SSD, check_carried
 from jawport.ground.errors import EXIT_INPUT, EXIT_OUTPUT, ModelError
 from jawport.models.excitations import THESIS_OPENERS
-from jawport.porting.port_spec import port_spec
+from jawport.porting.ported.port_spec import port_spec
 
 OPENERS = dict.fromkeys(THESIS_OPENERS, 1.0)
 OUTPUTS = ("lowerincisor_x", "lowerincisor_y", "lowerincisor_z", "tmj_left_force_y", "tmj_right_force_y")

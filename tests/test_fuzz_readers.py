@@ -178,7 +178,7 @@ def _mesh(path: Path):
 
 
 def read_model_and_joints(folder: Path) -> None:
-    from jawport.porting.tmj import TMJ_KINDS, artisynth_tmj_of, tmj_of
+    from jawport.porting.ported.tmj import TMJ_KINDS, artisynth_tmj_of, tmj_of
 
     model = artisynth_model.read_artisynth_model(folder)
     for kind in TMJ_KINDS:

@@ -45,7 +45,7 @@ def comparisons(model, jawdemo_conversion, jawdemo_fmus):
 
 
 def test_two_dof_motion_moves_jaw_points_as_the_joint_does(jawdemo_fit_port):
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     tmj = port_spec(jawdemo_fit_port).tmj
     point_mm = np.array([0.0, 60.0, -40.0])

@@ -28,7 +28,7 @@ def test_the_recording_ships_with_its_licence():
 
 def test_pose_probes_become_coordinates_that_reach_the_sagittal_path(jawdemo_fit_port):
     from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     spec = port_spec(jawdemo_fit_port)
     incisor = point_from_si(np.asarray(spec.marker("lowerincisor").position_m))

@@ -5,23 +5,40 @@ from __future__ import annotations
 import ast
 import importlib
 import pkgutil
+import runpy
 from collections import defaultdict
 from pathlib import Path
-
-import jawport
 
 COMMANDS = "jawport.commands"
 CLI = "jawport.cli"
 GROUND = "jawport.ground"
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+def installed_packages() -> list[str]:
+    """``jawport`` and the design's top-level folders installed under it (setup.py's ``FOLDERS``)."""
+    link_tree = runpy.run_path(str(REPOSITORY / "scripts" / "link_tree.py"))
+    return sorted(link_tree["package_folders"](REPOSITORY / "setup.py"))
 
 
 def jawport_modules() -> dict[str, Path]:
-    """Every module of the installed package, by dotted name, with its file."""
-    found = {"jawport": Path(jawport.__file__)}
-    for info in pkgutil.walk_packages(jawport.__path__, "jawport."):
-        spec = importlib.util.find_spec(info.name)
-        found[info.name] = Path(spec.origin)
+    """Every module of the installed package, by dotted name, with its file: those in ``jawport/``
+    and those of every remapped folder (``porting/``, ``joints/``, ``fmu/``, ...)."""
+    found = {}
+    for package in installed_packages():
+        module = importlib.import_module(package)
+        found[package] = Path(module.__file__)
+        for info in pkgutil.walk_packages(module.__path__, package + "."):
+            found[info.name] = Path(importlib.util.find_spec(info.name).origin)
     return found
+
+
+def test_the_house_tests_see_every_room():
+    """The remapped folders' modules are in the graph the tests below check, not only ``jawport/``'s."""
+    modules = jawport_modules()
+    rooms = {name.split(".")[1] for name in modules if name.count(".") >= 1}
+    assert {"porting", "joints", "fmu", "inverse", "models", "ground", "report"} <= rooms
+    assert len(modules) > 200
 
 
 def imported_modules(path: Path, known: set[str]) -> set[str]:
@@ -125,9 +142,8 @@ def test_the_link_tree_spells_every_installed_module_for_static_tools(tmp_path):
     """scripts/link_tree.py: a path-based finder (what mypy, pyright or an IDE use) finds every module of
     every remapped folder under its ``jawport.*`` name, and reaches the repository's own file."""
     import importlib.machinery
-    import runpy
 
-    repository = Path(__file__).resolve().parents[1]
+    repository = REPOSITORY
     link_tree = runpy.run_path(str(repository / "scripts" / "link_tree.py"))
     tree = link_tree["build_link_tree"](tmp_path)
     folders = {folder: package for package, folder in link_tree["package_folders"](repository / "setup.py").items()}
@@ -145,9 +161,8 @@ def test_the_link_tree_spells_every_installed_module_for_static_tools(tmp_path):
 
 def test_ci_runs_ruff_and_mypy_before_the_tests():
     """``.ci/run`` gates on ``make lint`` (ruff, then mypy through the link tree) before ``make test``."""
-    repository = Path(__file__).resolve().parents[1]
-    commands = [line.strip() for line in (repository / ".ci" / "run").read_text().splitlines()]
-    makefile = (repository / "Makefile").read_text()
+    commands = [line.strip() for line in (REPOSITORY / ".ci" / "run").read_text().splitlines()]
+    makefile = (REPOSITORY / "Makefile").read_text()
     assert "make lint" in commands and commands.index("make lint") < commands.index("make test")
     assert "-m ruff check ." in makefile and "-m mypy" in makefile and "scripts/link_tree.py" in makefile
 

@@ -174,7 +174,7 @@ def test_jaw_moco_inverse_beside_the_closed_loop_qp(jaw_beside_moco):
 def test_target_coordinates_bring_the_incisor_onto_the_target(jawdemo_fit_port, tmp_path):
     from jawport.inverse.studies.artisynth_inverse import incisor_target
     from jawport.porting.formats.storage import read_storage
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
     from jawport.validation.jaw_moco import COORDINATE_PATHS, target_kinematics
 
     spec = port_spec(jawdemo_fit_port)

@@ -17,7 +17,7 @@ from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.engines.opensim import simulate_constant_excitations
 from jawport.porting.formats.opensim import OPENING, PROTRUSION, write_opensim_model
 from jawport.porting.methods.thesis import port_thesis_workflow
-from jawport.porting.tmj import two_dof_tmj_of
+from jawport.porting.ported.tmj import two_dof_tmj_of
 
 # Fact sheet (shared/artisynth_dynjaw/README.md): values as written in JawModel.java, then
 # rotated by -90 degrees about z into the model frame.

@@ -15,7 +15,7 @@ from jawport.porting.artisynth.model import read_artisynth_model
 from jawport.porting.artisynth.readers import read_landmarks
 from jawport.porting.formats.muscle_table import read_thesis_appendix_a
 from jawport.porting.methods.thesis import port_thesis_workflow
-from jawport.porting.tmj import two_dof_tmj_of
+from jawport.porting.ported.tmj import two_dof_tmj_of
 
 
 @pytest.fixture(scope="module")

@@ -174,7 +174,7 @@ def test_appendix_a_fit_column_is_the_fitted_muscle(sections, model):
 
 def test_neutral_lengths_and_moment_arms_are_muscle_geometry_s(sections, model):
     from jawport.muscles.geometry import moment_arm, muscle_length_mm
-    from jawport.porting.tmj import two_dof_tmj_of
+    from jawport.porting.ported.tmj import two_dof_tmj_of
 
     geometry = _present(sections, "muscle_geometry")
     openings = geometry["opening_rad"]

@@ -16,7 +16,7 @@ from jawport.porting.engines.opensim import simulate_constant_excitations  # noq
 from jawport.porting.engines.opensim_functions import check_spline_errors  # noqa: E402
 from jawport.porting.formats.opensim import opensim_document  # noqa: E402
 from jawport.porting.formats.opensim_saloon import refuse_coupler_functions  # noqa: E402
-from jawport.porting.tmj import saloon_tmj_of
+from jawport.porting.ported.tmj import saloon_tmj_of
 
 VARIANTS = ("saloon", "saloon-path")
 RIGHT_PTERYGOID = {"rip": 1.0, "rsp": 1.0}

@@ -9,7 +9,7 @@ import pytest
 
 from jawport.joints.artisynth_tmj import articular_surface
 from jawport.joints.two_dof import PROTRUSION_UPPER_MM, CubicPath
-from jawport.porting.tmj import two_dof_tmj_of
+from jawport.porting.ported.tmj import two_dof_tmj_of
 
 
 @pytest.fixture(scope="module")

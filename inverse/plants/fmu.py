@@ -19,7 +19,7 @@ from jawport.ground.errors import SolverError
 from jawport.inverse.plants.motion import JawMotion, two_dof_motion
 from jawport.inverse.plants.muscles import port_muscles
 from jawport.porting.engines.dart_port import activation_constants
-from jawport.porting.port_spec import PortSpec
+from jawport.porting.ported.port_spec import PortSpec
 
 STATE_OUTPUTS = ("tmj_opening", "tmj_protrusion", "tmj_opening_speed", "tmj_protrusion_speed")
 

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from jawport.inverse.scenario import MuscleSpec
-from jawport.porting.port_spec import PortSpec
+from jawport.porting.ported.port_spec import PortSpec
 
 
 def port_muscles(spec: PortSpec) -> tuple[MuscleSpec, ...]:

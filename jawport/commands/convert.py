@@ -17,7 +17,7 @@ from jawport.ground.terminal import progress_bar
 from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION, configuration_named
 from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, MUSCLE_MODELS, PORTING_METHODS
-from jawport.porting.tmj import TMJ_KINDS
+from jawport.porting.ported.tmj import TMJ_KINDS
 
 DEFAULT_OUTPUT = Path("out")
 

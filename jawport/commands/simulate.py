@@ -63,8 +63,8 @@ from jawport.ground.staging import staged_directory
 from jawport.ground.terminal import progress_bar
 from jawport.models.types import WRITTEN_MARKERS
 from jawport.porting.engines.planar_replica import STEPPINGS
-from jawport.porting.forces import FORCES_FILE
 from jawport.porting.formats.storage import write_storage
+from jawport.porting.ported.forces import FORCES_FILE
 from jawport.porting.simulation import DEFAULT_REPORT_STEP_S, tmj_coordinates
 
 

@@ -183,7 +183,7 @@ class ReportContext:
         """The MuJoCo port of the converted method (two-DOF TMJ): the conversion's MJCF when it has one."""
         from jawport.porting.engines.mujoco import MujocoPort
         from jawport.porting.formats.mjcf import write_mjcf
-        from jawport.porting.port_spec import port_spec
+        from jawport.porting.ported.port_spec import port_spec
 
         if self.conversion is not None and self.conversion.mjcf is not None:
             return MujocoPort.from_mjcf(self.conversion.mjcf)

@@ -58,7 +58,7 @@ def mujoco_curves(fitted, millard_parameters, muscle, lengths_mm: np.ndarray) ->
 def compute(context: ReportContext) -> dict:
     from jawport.porting.formats.mjcf import mjcf_muscles
     from jawport.porting.methods.fit import fit_report
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     rows = fit_report(context.model, context.fitted, context.thesis, context.tmj)
     mujoco = {m.spec.name: m.actuator for m in mjcf_muscles(port_spec(context.two_dof_ported))}

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from jawport.ground.staging import write_bytes_atomically
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel
-from jawport.porting.tmj import two_dof_tmj_of
+from jawport.porting.ported.tmj import two_dof_tmj_of
 from jawport.sweep.variation import PortBase
 from jawport.version import __version__
 

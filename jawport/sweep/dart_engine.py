@@ -29,7 +29,7 @@ class DartSession:
 
     def evaluate(self, values: SampleValues, scenario: str, options: Mapping[str, float]) -> dict[str, float]:
         from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
-        from jawport.porting.port_spec import port_spec
+        from jawport.porting.ported.port_spec import port_spec
 
         port = DartPort.from_spec(port_spec(varied_port(self.base, values)), self.skeleton)
         run = simulate_dart_port(port, FORWARD_SCENARIOS[scenario], options["duration_s"],

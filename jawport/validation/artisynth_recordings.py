@@ -277,7 +277,7 @@ def mujoco_track(ported: PortedModel, recording: MarkerLoadRecording, folder: Pa
     the load at the recording's marker, at each step's middle."""
     from jawport.porting.engines.mujoco import MujocoPort, simulate_mujoco
     from jawport.porting.formats.mjcf import write_mjcf
-    from jawport.porting.port_spec import port_spec
+    from jawport.porting.ported.port_spec import port_spec
 
     duration = recording.duration_s if duration_s is None else duration_s
     port = MujocoPort.from_mjcf(write_mjcf(port_spec(ported), Path(folder) / f"{ported.source.name}.xml", {}).path)

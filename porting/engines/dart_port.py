@@ -95,7 +95,7 @@ from jawport.models.types import INCISOR, JAW_BODY, TRACKED_MARKERS
 from jawport.muscles.millard import activation_derivative, millard_muscles
 from jawport.muscles.tabulated import TabulatedMillard
 from jawport.porting.formats.skel import PLANAR_DOF_NAMES, read_port_spec
-from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.porting.ported.port_spec import PortSpec, port_spec
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -823,9 +823,9 @@ def _run(port: DartPort, samples, markers, times: np.ndarray, step_s: float, met
 
 
 def dart_forces(port: DartPort, states: np.ndarray, transforms: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
-    """``forces.sto``'s columns (:mod:`jawport.porting.forces`: muscles, bite contact, TMJ reaction)
+    """``forces.sto``'s columns (:mod:`jawport.porting.ported.forces`: muscles, bite contact, TMJ reaction)
     of sampled states (q, qdot, activations) at ``times`` and the jaw's world transforms there."""
-    from jawport.porting.forces import bite_contact_columns, millard_fiber_lengths_m, muscle_columns
+    from jawport.porting.ported.forces import bite_contact_columns, millard_fiber_lengths_m, muscle_columns
 
     if port.muscles is None:
         return {}
@@ -845,7 +845,7 @@ def dart_forces(port: DartPort, states: np.ndarray, transforms: np.ndarray, time
 
 
 def _external_columns(port: DartPort, transforms: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
-    from jawport.porting.forces import vector_columns
+    from jawport.porting.ported.forces import vector_columns
 
     assert port.external_loads is not None
     loads = port.external_loads.loads
@@ -855,7 +855,7 @@ def _external_columns(port: DartPort, transforms: np.ndarray, times: np.ndarray)
 
 
 def _tmj_columns(port: DartPort, states: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
-    from jawport.porting.forces import split_between_condyles, tmj_columns
+    from jawport.porting.ported.forces import split_between_condyles, tmj_columns
 
     sides = []
     for state, time_s in zip(states, times):

@@ -69,7 +69,7 @@ from jawport.porting.engines.dart_port import (
     set_body_inertia,
 )
 from jawport.porting.formats.skel import read_port_spec
-from jawport.porting.port_spec import PortSpec, port_spec
+from jawport.porting.ported.port_spec import PortSpec, port_spec
 
 COORDINATES = ("tmj_opening", "tmj_protrusion", LATERAL)
 DEFAULT_STEP_S = 1e-4

@@ -221,7 +221,7 @@ def _surfaces(model: JawModel, settings: LarynxReplicaSettings) -> tuple[Surface
     import dataclasses
 
     from jawport.joints.artisynth_tmj import medial_wall
-    from jawport.porting.tmj import artisynth_tmj_of
+    from jawport.porting.ported.tmj import artisynth_tmj_of
 
     configured = model
     if settings.lateral_wall_offset_mm is not None:

@@ -38,14 +38,14 @@ from jawport.ground.errors import ConversionError, ModelError, SolverError
 from jawport.ground.terminal import report_progress
 from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import JAW_BODY, TRACKED_MARKERS
-from jawport.porting.forces import (
+from jawport.porting.formats.mjcf import BITE_TOOTH_SUFFIX, DAMPING_ACTUATORS, DROP, PASSIVE_SUFFIX
+from jawport.porting.ported.forces import (
     millard_fiber_lengths_m,
     muscle_columns,
     split_between_condyles,
     tmj_columns,
     vector_columns,
 )
-from jawport.porting.formats.mjcf import BITE_TOOTH_SUFFIX, DAMPING_ACTUATORS, DROP, PASSIVE_SUFFIX
 
 DEFAULT_REPORT_STEP_S = 0.005
 COORDINATES = (OPENING, PROTRUSION)

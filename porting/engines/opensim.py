@@ -44,7 +44,7 @@ from jawport.ground.errors import ConversionError, ModelError, SolverError
 from jawport.ground.terminal import report_progress
 from jawport.models.excitations import excitation_values
 from jawport.models.types import TRACKED_MARKERS
-from jawport.porting.forces import muscle_columns, split_between_condyles, tmj_columns, vector_columns
+from jawport.porting.ported.forces import muscle_columns, split_between_condyles, tmj_columns, vector_columns
 
 if TYPE_CHECKING:
     from jawport.porting.formats.external_loads import ExternalLoads
@@ -333,7 +333,7 @@ def _forward_run(times, samples, marker_names, coordinate_names, accuracy, repor
 
 @dataclass(frozen=True, eq=False)
 class OpenSimForces:
-    """What ``forces.sto`` takes from OpenSim at a sample (:mod:`jawport.porting.forces`): each
+    """What ``forces.sto`` takes from OpenSim at a sample (:mod:`jawport.porting.ported.forces`): each
     muscle's tendon force, activation and fibre length; the reaction on the jaw of the joint
     ``tmj`` whose child is the jaw (``Joint.calcReactionOnChildExpressedInGround``, what OpenSim's
     JointReaction analysis reports; with a saloon door, the last joint of its chain, which carries

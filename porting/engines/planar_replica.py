@@ -158,7 +158,7 @@ def _plane_arrays(tmj: ArtisynthTmj, model: JawModel) -> PlaneArrays:
 
 def planar_jaw(model: JawModel, include_bite_planes: bool = True) -> PlanarJaw:
     """The planar replica's data of ``model`` (its configuration's damping and planes)."""
-    from jawport.porting.tmj import artisynth_tmj_of
+    from jawport.porting.ported.tmj import artisynth_tmj_of
 
     body = model.dynamic_body
     inertia = JawInertia(body.mass_kg, np.array(body.com_mm, dtype=float), np.array(body.inertia_kg_mm2, dtype=float))

@@ -76,7 +76,7 @@ from jawport.models import frames
 from jawport.models.excitations import THESIS_OPENERS, excitation_values
 from jawport.models.types import INCISOR, TRACKED_MARKERS, JawModel
 from jawport.muscles.peck import PeckArrays, peck_force_n
-from jawport.porting.tmj import artisynth_tmj_of
+from jawport.porting.ported.tmj import artisynth_tmj_of
 
 # Step-halving (tests/test_dart_replica.py): maximal opening 2.5e-4 s vs 1.25e-4 s and the
 # passive-stiffness load 2e-3 s vs 1e-3 s differ by a few micrometres along the incisor path.

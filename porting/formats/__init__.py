@@ -4,5 +4,5 @@ door), OpenSim storage files, the muscle-properties table and the conversion man
 
 Writers build documents from the ported model (or its SI description) without an engine import
 and write atomically; readers name file and line in their errors. Imports models, joints,
-muscles and :mod:`jawport.porting.port_spec`; imported by engines, conversion and the commands.
+muscles and :mod:`jawport.porting.ported.port_spec`; imported by engines, conversion and the commands.
 """

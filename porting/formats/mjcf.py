@@ -1,6 +1,6 @@
 """The ported jaw as MuJoCo's MJCF (``<name>.xml``), beside the ``.osim`` and the ``.skel``.
 
-Built from the same :class:`~jawport.porting.port_spec.PortSpec` as the ``.skel`` (SI, x anterior,
+Built from the same :class:`~jawport.porting.ported.port_spec.PortSpec` as the ``.skel`` (SI, x anterior,
 y up, z right; every body frame is the world frame at ICP), with the ``.osim``'s meshes
 (``Geometry/``, OBJ in metres in that frame). What each part becomes:
 
@@ -50,7 +50,7 @@ from jawport.joints.two_dof import OPENING, PROTRUSION, PROTRUSION_UPPER_MM, Two
 from jawport.models.frames import MM_TO_M, point_from_si, point_to_si, vector_to_si
 from jawport.models.types import JAW_BODY
 from jawport.muscles.mujoco_muscle import MujocoMuscle, fit_mujoco_muscle
-from jawport.porting.port_spec import PortSpec, SkelMuscle
+from jawport.porting.ported.port_spec import PortSpec, SkelMuscle
 
 DROP = "tmj_drop"
 PATH_EQUALITY = "tmj_path"

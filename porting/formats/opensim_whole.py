@@ -155,7 +155,7 @@ def _bolus(model: JawModel, bolus) -> etree._Element:
     pushes the jaw along the normal); it acts only while the point closes toward the plane (ddot > 0,
     ramped in over 1 mm/s) between the crush distance and the diameter: F = k (D - delta) + c (closing
     speed), delta = L - d."""
-    from jawport.porting.tmj import artisynth_tmj_of
+    from jawport.porting.ported.tmj import artisynth_tmj_of
 
     plane = next(s for s in artisynth_tmj_of(model).surfaces if s.name == bolus.plane)
     assert isinstance(plane, PlanarSurface)  # a bolus acts along a bite plane

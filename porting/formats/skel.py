@@ -1,6 +1,6 @@
 """The ``.skel`` file of the ported jaw: DART's SKEL XML plus jawport's own element.
 
-:func:`skel_document` turns a :class:`~jawport.porting.port_spec.PortSpec` (the ported jaw in
+:func:`skel_document` turns a :class:`~jawport.porting.ported.port_spec.PortSpec` (the ported jaw in
 SI) into DART's SKEL XML (``<skel><world>`` with physics, one ``<skeleton>``, ``<body>`` with
 ``<inertia>`` and ``<marker>``, ``<joint>``); :func:`write_skel` writes it. What SKEL cannot
 express (muscles, the TMJ coordinate mapping, its force laws and the jaw damping) goes into a
@@ -29,8 +29,8 @@ from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, J
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.models.types import JAW_BODY
 from jawport.porting.formats.skel_saloon import add_saloon_to_skel, read_saloon_element
-from jawport.porting.port_spec import PortSpec, SkelBody, SkelMarker, SkelMuscle, port_spec
-from jawport.porting.tmj import Tmj
+from jawport.porting.ported.port_spec import PortSpec, SkelBody, SkelMarker, SkelMuscle, port_spec
+from jawport.porting.ported.tmj import Tmj
 
 PLANAR_DOF_NAMES = ("tmj_x", "tmj_y", "tmj_rz")
 SKEL_FORMAT_VERSION = "1"

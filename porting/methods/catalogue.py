@@ -16,7 +16,7 @@ from jawport.models.types import JawModel
 from jawport.porting.methods.fit import port_fit
 from jawport.porting.methods.passive_opening import passive_opening_lengths
 from jawport.porting.methods.thesis import port_thesis_workflow
-from jawport.porting.tmj import tmj_of
+from jawport.porting.ported.tmj import tmj_of
 
 PORTING_METHODS = ("passive-opening", "fit")
 DEFAULT_METHOD = "passive-opening"
@@ -26,7 +26,7 @@ DEFAULT_MUSCLE = "millard"
 
 def port(model: JawModel, method: str = DEFAULT_METHOD, tmj: str = "two-dof",
          passive_lengths_mm: Mapping[str, float] | None = None) -> PortedModel:
-    """Port ``model`` by ``method`` with the TMJ ``tmj`` (see :data:`jawport.porting.tmj.TMJ_KINDS`).
+    """Port ``model`` by ``method`` with the TMJ ``tmj`` (see :data:`jawport.porting.ported.tmj.TMJ_KINDS`).
 
     ``passive_lengths_mm`` (muscle name -> mm) are simulated with the replica when not given.
     """

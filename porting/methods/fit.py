@@ -36,7 +36,7 @@ from jawport.models.ported import DeGrooteParameters, MillardParameters, PortedM
 from jawport.models.types import JawModel, Muscle
 from jawport.muscles import millard
 from jawport.muscles.peck import peck_active_factor, peck_passive_factor
-from jawport.porting.tmj import Tmj, two_dof_tmj_of
+from jawport.porting.ported.tmj import Tmj, two_dof_tmj_of
 
 OPENING_SAMPLES = 9
 PROTRUSION_SAMPLES = 5

@@ -32,7 +32,7 @@ from jawport.porting.engines.replica import (
     build_replica,
     run_replica,
 )
-from jawport.porting.tmj import artisynth_tmj_of
+from jawport.porting.ported.tmj import artisynth_tmj_of
 
 PASSIVE_TIME_STEP_S = 1e-2
 

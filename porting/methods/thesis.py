@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from jawport.ground.errors import ModelError
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel, Muscle
-from jawport.porting.tmj import Tmj, two_dof_tmj_of
+from jawport.porting.ported.tmj import Tmj, two_dof_tmj_of
 
 DEFAULT_SLACK_FRACTION = 0.1
 

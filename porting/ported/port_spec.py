@@ -20,7 +20,7 @@ from jawport.joints.two_dof import JOINT_NAME
 from jawport.models.frames import MM_TO_M, inertia_to_si, point_to_si, vector_to_si
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.models.types import JAW_BODY, vec3
-from jawport.porting.tmj import Tmj
+from jawport.porting.ported.tmj import Tmj
 
 PLANAR_DOF_NAMES = ("tmj_x", "tmj_y", "tmj_rz")
 SKEL_FORMAT_VERSION = "1"
