@@ -197,6 +197,7 @@ class _Endings:
             raise self.last
 
     def resend(self, ending: KeyboardInterrupt | Terminated) -> None:
+        """Record an ending Python dropped and send its signal again (once at a time)."""
         self.last = ending
         if self.resending is None or not self.resending.is_alive():
             signum = ending.signum if isinstance(ending, Terminated) else signal.SIGINT

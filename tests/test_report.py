@@ -302,9 +302,10 @@ def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_pat
     osim = write_opensim_model(ported, tmp_path).osim
     expected = compare_opensim_and_dart(osim, DartPort.from_ported(ported), {}, QUICK.passive_duration_s, "passive")
     # a second process's run of the same ports: CI measured 2.2e-9 mm between the two (the engines' last bits
-    # depend on the process), on paths 0.04 um apart
+    # depend on the process), on paths 0.04 um apart; the final gape difference, a difference of two 3.0 mm
+    # gapes, 2.5e-8 mm apart with the machine loaded by a second test run (8e-9 of the gapes)
     assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, abs=1e-8)
-    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, abs=1e-8)
+    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, abs=1e-7)
 
 
 def test_replica_run_is_dart_replica_simulate(sections, model):
