@@ -40,6 +40,7 @@ import numpy as np
 
 from jawport.ground.errors import ConversionError, ModelError
 from jawport.joints.artisynth_tmj import bite_plane
+from jawport.joints.kinds import visit
 from jawport.joints.saloon import SaloonPin, SaloonTmj
 from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, TwoDofTmj
 from jawport.models.frames import MM_TO_M, point_to_si, vector_to_si
@@ -334,26 +335,46 @@ def switched_off_bite(spec: PortSpec) -> BiteParameters:
     return BiteParameters(0.0, _vec(vector_to_si(normal)), points)
 
 
-def _bite(spec: PortSpec) -> BiteParameters | None:
-    """The two-DOF TMJ's bite contact parameters (switched off without one); None for the saloon door."""
-    if isinstance(spec.tmj, SaloonTmj):
-        return None
-    contact = spec.tmj.bite_contact
-    return switched_off_bite(spec) if contact is None else bite_parameters(contact)
+@dataclass(frozen=True)
+class _TmjParts:
+    """What the FMU's constants hold of one TMJ kind: the two-DOF TMJ's bite contact (switched off
+    without one), the saloon door's lateral law and pins."""
+
+    bite: BiteParameters | None = None
+    lateral: LawParameters | None = None
+    saloon: SaloonData | None = None
 
 
-def _parameters(spec: PortSpec, internal_step_s: float, max_substeps: int) -> JawParameters:
+@dataclass(frozen=True)
+class _TmjPartsOf:
+    """The :class:`_TmjParts` of ``spec``'s TMJ for a jaw of inertia ``inertia_kg_m2``; refuses the
+    saloon door with a bite contact, which its C model does not carry."""
+
+    spec: PortSpec
+    inertia_kg_m2: np.ndarray
+
+    def two_dof(self, tmj: TwoDofTmj) -> _TmjParts:
+        contact = tmj.bite_contact
+        return _TmjParts(bite=switched_off_bite(self.spec) if contact is None else bite_parameters(contact))
+
+    def saloon(self, tmj: SaloonTmj) -> _TmjParts:
+        if tmj.two_dof.bite_contact is not None:
+            raise ConversionError(f"the {tmj.kind} FMU has no bite contact, which this conversion's TMJ carries "
+                                  "(jawdemo's bite planes): build the FMU of a two-dof conversion")
+        return _TmjParts(lateral=_law(tmj.lateral_law, 1.0), saloon=saloon_data(tmj, self.inertia_kg_m2))
+
+
+def _parameters(spec: PortSpec, parts: _TmjParts, internal_step_s: float, max_substeps: int) -> JawParameters:
     """The defaults of the FMU parameters: the ported model's, the TMJ's and the integrator's."""
     tmj = spec.tmj.two_dof
     damping = tmj.jaw_damping
     first = millard_muscle(spec.muscles[0].millard) if spec.muscles else None
-    lateral = _law(spec.tmj.lateral_law, 1.0) if isinstance(spec.tmj, SaloonTmj) else None
     return JawParameters(
         _gravity_si(spec)[0], float(damping.translational_n_s_per_m), float(damping.rotational_n_m_s_per_rad),
         internal_step_s, float(first.minimum_activation) if first else 0.0, float(max_substeps),
         _vec(spec.marker(INCISOR).position_m), _law(tmj.opening_law, 1.0),
         _law(tmj.protrusion_law, MM_TO_M), path_cubic_si(tmj.path), tmj.path.length_mm * MM_TO_M,
-        tuple(_muscle_parameters(m) for m in spec.muscles), lateral, _bite(spec))
+        tuple(_muscle_parameters(m) for m in spec.muscles), parts.lateral, parts.bite)
 
 
 def _pin_data(pin: SaloonPin) -> PinData:
@@ -368,29 +389,24 @@ def saloon_data(saloon: SaloonTmj, inertia_kg_m2) -> SaloonData:
     """The C data of a saloon-door TMJ (SI) for a jaw of inertia ``inertia_kg_m2`` (SI axes)."""
     inertia = np.asarray(inertia_kg_m2, dtype=float)
     return SaloonData((_pin_data(saloon.left), _pin_data(saloon.right)),
-                      float(saloon.ramp.width_rad), saloon.variant == "saloon-path", float(inertia[0, 0]),
+                      float(saloon.ramp.width_rad), saloon.tilts_along_path, float(inertia[0, 0]),
                       float(inertia[1, 1]), float(inertia[0, 1]))
 
 
 def jaw_constants(spec: PortSpec, internal_step_s: float = DEFAULT_INTERNAL_STEP_S,
                   max_substeps: int = DEFAULT_MAX_SUBSTEPS) -> JawConstants:
     """The FMU constants of a ported jaw (its SI description) with its TMJ: two-DOF or saloon door."""
-    if not isinstance(spec.tmj, (TwoDofTmj, SaloonTmj)):
-        raise ModelError(f"the FMU generator realises the two-DOF and saloon-door TMJs, not {spec.tmj.kind!r}")
-    if isinstance(spec.tmj, SaloonTmj) and spec.tmj.two_dof.bite_contact is not None:
-        raise ConversionError(f"the {spec.tmj.kind} FMU has no bite contact, which this conversion's TMJ carries "
-                              "(jawdemo's bite planes): build the FMU of a two-dof conversion")
     jaw = next((b for b in spec.bodies if b.name == JAW_BODY), None)
     if jaw is None:
         raise ModelError(f"the ported model has no dynamic body named {JAW_BODY!r}")
     tmj = spec.tmj.two_dof
     inertia = np.asarray(jaw.inertia_kg_m2, dtype=float)
+    parts = visit(spec.tmj, _TmjPartsOf(spec, inertia))
     markers = {name: _vec(spec.marker(name).position_m) for name in TRACKED_MARKERS}
     curves: dict[tuple, CurveConstants] = {}
     muscles = tuple(_muscle_data(m, curves) for m in spec.muscles)
-    saloon = saloon_data(spec.tmj, inertia) if isinstance(spec.tmj, SaloonTmj) else None
     return JawConstants(
         spec.name, jaw.mass_kg, _vec(jaw.com_m), float(inertia[2, 2]), float(inertia[0, 2]),
         float(inertia[1, 2]), _vec(point_to_si(tmj.centre_mm)), _vec(point_to_si(tmj.jaw_damping.point_mm)),
         markers[LEFT_CONDYLE], markers[RIGHT_CONDYLE], markers[INCISOR], _gravity_si(spec)[1], muscles,
-        tuple(curves.values()), _parameters(spec, internal_step_s, max_substeps), spec.tmj.kind, saloon)
+        tuple(curves.values()), _parameters(spec, parts, internal_step_s, max_substeps), spec.tmj.kind, parts.saloon)

@@ -253,6 +253,11 @@ class SaloonTmj:
         """``saloon`` or ``saloon-path``, as ``jawport convert --tmj`` names it."""
         return self.variant
 
+    @property
+    def tilts_along_path(self) -> bool:
+        """Whether the pins also tilt to follow the articular path (variant ``saloon-path``)."""
+        return self.variant == "saloon-path"
+
     def pin_angles(self, phi: float) -> tuple[float, float]:
         return float(self.left.coupling.value(phi)), float(self.right.coupling.value(phi))
 

@@ -73,7 +73,7 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
 
     The MJCF is written for the TMJs MuJoCo can carry (:func:`~jawport.porting.formats.mjcf.mjcf_refusal`
     says why not; the manifest's ``mjcf`` entry records it)."""
-    spline_errors = () if ported.tmj.kind == "two-dof" else check_spline_errors(ported.tmj)
+    spline_errors = check_spline_errors(ported.tmj)
     spec = port_spec(ported)
     with staged_directory(output) as stage:
         model_files = write_opensim_model(ported, stage)

@@ -166,14 +166,16 @@ def jaws3d_motion(position: Path, orientation: Path, output: Path, model: Path |
 def jaws3d_coordinates(position: Path, orientation: Path, model: Path | None = None) -> tuple[Any, np.ndarray, Any]:
     """(the two-DOF TMJ of ``model``, its lower incisor at ICP in mm, the JAWS3D probes' motion as
     that joint's coordinates)."""
+    from jawport.joints.kinds import two_dof_joint
     from jawport.models.frames import point_from_si
     from jawport.porting.conversion import port_spec_from
     from jawport.porting.jaws3d import incisor_path_mm, two_dof_motion_of
 
     spec = port_spec_from(model)
-    if spec.tmj.kind != "two-dof":
+    joint = two_dof_joint(spec.tmj)
+    if joint is None:
         raise ModelError(f"--jaw-orientation needs a two-DOF TMJ; {model} has {spec.tmj.kind}")
     incisor = point_from_si(np.asarray(spec.marker("lowerincisor").position_m))
     times, path = incisor_path_mm(position, orientation, incisor)
     check_count(len(times), "rows of the jaw's position probe")
-    return spec.tmj.two_dof, incisor, two_dof_motion_of(spec.tmj.two_dof, incisor, times, path)
+    return joint, incisor, two_dof_motion_of(joint, incisor, times, path)

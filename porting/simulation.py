@@ -26,6 +26,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from jawport.ground.errors import ConversionError, ModelError, SolverError
+from jawport.joints.kinds import visit
 from jawport.joints.saloon import LATERAL
 from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import INCISOR, JAW_BODY, TRACKED_MARKERS
@@ -268,31 +269,64 @@ def load_dart_model(path: Path) -> DartModel:
     :class:`~jawport.porting.engines.dart_saloon.DartSaloon` (saloon door); its ``skeleton`` is
     the dartpy skeleton.
     """
-    from jawport.porting.engines.dart_port import DartPort
-    from jawport.porting.engines.dart_saloon import DartSaloon
     from jawport.porting.formats.skel import read_port_spec
 
     path = model_file(path, "dart")
-    if read_port_spec(path).tmj.kind == "two-dof":
-        return DartPort.from_skel(path)
-    return DartSaloon.from_skel(path)
+    return visit(read_port_spec(path).tmj, _DartFile(path))
+
+
+@dataclass(frozen=True)
+class _DartFile:
+    """The DART port of a ``.skel`` for its TMJ (the TMJ visitor of :mod:`jawport.joints.kinds`)."""
+
+    path: Path
+
+    def two_dof(self, tmj):
+        from jawport.porting.engines.dart_port import DartPort
+
+        return DartPort.from_skel(self.path)
+
+    def saloon(self, tmj):
+        from jawport.porting.engines.dart_saloon import DartSaloon
+
+        return DartSaloon.from_skel(self.path)
+
+
+@dataclass(frozen=True)
+class _DartFileRun:
+    """A run of a ``.skel``'s DART port for its TMJ: the two-DOF port takes external loads, the
+    saloon door refuses them."""
+
+    path: Path
+    excitations: Any
+    duration_s: float
+    options: dict[str, Any]
+    loads: Any
+
+    def two_dof(self, tmj):
+        from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
+
+        return simulate_dart_port(DartPort.from_skel(self.path), self.excitations, self.duration_s,
+                                  external_loads=self.loads, **self.options)
+
+    def saloon(self, tmj):
+        from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
+
+        model = DartSaloon.from_skel(self.path)
+        if self.loads is not None:
+            raise ModelError("external loads are applied by the two-DOF DART port only, not by the saloon-door one")
+        return simulate_dart_saloon(model, self.excitations, self.duration_s, **self.options)
 
 
 def simulate_dart_file(path: Path, excitations, duration_s: float, report_step_s: float, loads=None, controls=None,
                    step_s: float | None = None):
-    from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
-    from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
+    from jawport.porting.formats.skel import read_port_spec
 
-    model = load_dart_model(path)
-    step: dict[str, Any] = {} if step_s is None else {"step_s": step_s}
-    if isinstance(model, DartPort):
-        return simulate_dart_port(model, excitations, duration_s, report_step_s=report_step_s,
-                                  markers=TRACKED_MARKERS, external_loads=loads, controls=controls, **step)
-    if loads is not None:
-        raise ModelError("external loads are applied by the two-DOF DART port only, not by the saloon-door one")
-    assert isinstance(model, DartSaloon)
-    return simulate_dart_saloon(model, excitations, duration_s, report_step_s=report_step_s,
-                                markers=TRACKED_MARKERS, controls=controls, **step)
+    path = model_file(path, "dart")
+    options: dict[str, Any] = {"report_step_s": report_step_s, "markers": TRACKED_MARKERS, "controls": controls}
+    if step_s is not None:
+        options["step_s"] = step_s
+    return visit(read_port_spec(path).tmj, _DartFileRun(path, excitations, duration_s, options, loads))
 
 
 def simulate_mujoco_file(path: Path, excitations, duration_s: float, report_step_s: float, loads=None, controls=None):

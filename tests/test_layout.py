@@ -177,3 +177,59 @@ def test_the_fmus_c_folder_holds_only_what_an_fmu_ships():
     shipped = {entry.name for entry in resources.files("jawport.fmu").joinpath("c").iterdir() if entry.is_file()}
     used = set(COMMON_FILES) | {name for files in MODEL_FILES.values() for name in files}
     assert shipped == used
+
+
+TMJ_PACKAGE = ("jawport.joints", "jawport.porting.ported.tmj")
+TMJ_CLASSES = {"TwoDofTmj", "SaloonTmj", "ArtisynthTmj", "DartPort", "DartSaloon"}
+
+
+def _names(node: ast.AST) -> set[str]:
+    return ({n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
+            | {n.attr for n in ast.walk(node) if isinstance(n, ast.Attribute)})
+
+
+def tmj_kind_tests(tree: ast.AST, kinds: set[str]) -> list[ast.AST]:
+    """The tests of which TMJ a value is: ``isinstance`` against a TMJ (or kind-specific DART port)
+    class, ``==``/``!=`` against a kind's name or a TMJ's ``variant``/``tmj_kind``, membership in the
+    saloon ``VARIANTS``."""
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "isinstance":
+            if len(node.args) == 2 and _names(node.args[1]) & TMJ_CLASSES:
+                found.append(node)
+        elif isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+            named = any(isinstance(o, ast.Constant) and o.value in kinds for o in operands)
+            named |= any(isinstance(o, ast.Attribute) and o.attr in ("tmj_kind", "variant") for o in operands)
+            named |= any("DEFAULT_TMJ" in _names(o) for o in operands)
+            equality = any(isinstance(op, (ast.Eq, ast.NotEq)) for op in node.ops)
+            variants = any(isinstance(op, (ast.In, ast.NotIn)) for op in node.ops) and any(
+                "VARIANTS" in _names(o) for o in node.comparators)
+            if (named and equality) or variants:
+                found.append(node)
+    return found
+
+
+def test_tmj_kind_tests_catch_the_forms_they_name():
+    kinds = {"two-dof", "saloon"}
+    caught = ['isinstance(tmj, SaloonTmj)', 'isinstance(m, (DartPort, X))', 'tmj.kind == "two-dof"',
+              'k.tmj_kind != other', 'saloon.variant == x', 'kind in VARIANTS', 'args.tmj != DEFAULT_TMJ',
+              '(a.tmj, b) != (DEFAULT_TMJ, c)']
+    passed = ['kind in TMJ_KINDS', 'self.kind == "uniform"', 'isinstance(x, dict)', 'name == "saloon_x"']
+    assert [len(tmj_kind_tests(ast.parse(c), kinds)) for c in caught] == [1] * len(caught)
+    assert [len(tmj_kind_tests(ast.parse(c), kinds)) for c in passed] == [0] * len(passed)
+
+
+def test_only_the_tmj_package_tells_tmj_kinds_apart():
+    """Outside the joints and the one place a kind's name becomes its joint, a layer hands the TMJ a
+    visitor (:mod:`jawport.joints.kinds`) instead of testing which kind it holds."""
+    from jawport.porting.ported.tmj import TMJ_KINDS
+
+    offenders = {}
+    for name, path in jawport_modules().items():
+        if name.startswith(TMJ_PACKAGE):
+            continue
+        found = tmj_kind_tests(ast.parse(path.read_text(encoding="utf-8")), set(TMJ_KINDS))
+        if found:
+            offenders[name] = [f"{node.lineno}: {ast.unparse(node)}" for node in found]
+    assert offenders == {}

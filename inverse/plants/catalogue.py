@@ -38,17 +38,18 @@ def default_conversion(output: Path, muscle: str = "millard") -> Path:
     from jawport.porting.artisynth.model import read_artisynth_model
     from jawport.porting.conversion import convert
     from jawport.porting.methods.catalogue import port, with_muscle_model
+    from jawport.porting.ported.tmj import DEFAULT_TMJ
 
     folder = hannam2008_folder()
     model = read_artisynth_model(folder).configured(DEFAULT_ARTISYNTH)
-    convert(with_muscle_model(port(model, DEFAULT_PORTING, "two-dof"), muscle), folder, output,
+    convert(with_muscle_model(port(model, DEFAULT_PORTING, DEFAULT_TMJ), muscle), folder, output,
             {"model_dir": str(folder), "body_list": "", "porting": DEFAULT_PORTING, "muscle": muscle,
-             "tmj": "two-dof", "artisynth": DEFAULT_ARTISYNTH})
+             "tmj": DEFAULT_TMJ, "artisynth": DEFAULT_ARTISYNTH})
     return output
 
 
 def _plant(name: str, folder: Path, scratch: Path, fmu: Path | None):
-    from jawport.porting.conversion import is_conversion, read_conversion
+    from jawport.porting.conversion import is_conversion, port_spec_from, read_conversion
 
     if not is_conversion(folder):
         raise ModelError(f"{folder}: the {name} plant needs a conversion folder (jawport convert -o FOLDER)")
@@ -61,10 +62,11 @@ def _plant(name: str, folder: Path, scratch: Path, fmu: Path | None):
     if name == "opensim":
         from jawport.inverse.plants.muscles import port_muscles
         from jawport.inverse.plants.opensim import OpenSimJawPlant
-        from jawport.porting.conversion import port_spec_from
 
         return OpenSimJawPlant(conversion.osim, port_muscles(port_spec_from(folder)))
-    if conversion.tmj_kind != "two-dof":
+    from jawport.joints.kinds import two_dof_joint
+
+    if two_dof_joint(port_spec_from(folder).tmj) is None:
         raise ModelError(f"{folder}: the {name} plant needs the two-DOF TMJ, the conversion has {conversion.tmj_kind}")
     if name == "dart":
         from jawport.inverse.plants.dart import DartJawPlant

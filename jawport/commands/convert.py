@@ -17,7 +17,7 @@ from jawport.ground.terminal import progress_bar
 from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION, configuration_named
 from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, MUSCLE_MODELS, PORTING_METHODS
-from jawport.porting.ported.tmj import TMJ_KINDS
+from jawport.porting.ported.tmj import DEFAULT_TMJ, TMJ_KINDS, is_default_tmj
 
 DEFAULT_OUTPUT = Path("out")
 
@@ -44,7 +44,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="the OpenSim port's muscles: millard (Millard2012EquilibriumMuscle, default) or "
                              "degroote (DeGrooteFregly2016Muscle, for OpenSim Moco), parameters by the same "
                              "porting method; the DART, MuJoCo and FMU ports keep Millard muscles")
-    parser.add_argument("--tmj", choices=TMJ_KINDS, default="two-dof",
+    parser.add_argument("--tmj", choices=TMJ_KINDS, default=DEFAULT_TMJ,
                         help="TMJ of both engines' models: two-dof (default), saloon (saloon door, pins "
                              "translating forward) or saloon-path (saloon door along the articular path)")
     parser.add_argument("--artisynth", choices=tuple(CONFIGURATIONS), default=DEFAULT_CONFIGURATION,
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     from jawport import api
 
     if not configuration_named(args.artisynth).fixed_laryngeal:
-        if args.tmj != "two-dof" or args.porting != DEFAULT_METHOD:
+        if not is_default_tmj(args.tmj) or args.porting != DEFAULT_METHOD:
             raise ModelError(f"the whole model ({args.artisynth}) is ported with the two-DOF TMJ and the thesis "
                              f"workflow (its jaw muscles from jawmodel's passive opening); --tmj {args.tmj} "
                              f"--porting {args.porting} is not available for it")

@@ -13,6 +13,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from jawport.porting.ported.tmj import DEFAULT_TMJ, saloon_door_kind
+
 if TYPE_CHECKING:
     from jawport.report.progress import Progress
 
@@ -106,7 +108,7 @@ class ReportContext:
         self.measured_s["passive_opening_lengths"] = time.perf_counter() - began
         return lengths
 
-    def port(self, method: str, tmj: str = "two-dof"):
+    def port(self, method: str, tmj: str = DEFAULT_TMJ):
         """The model ported by ``method`` with the TMJ ``tmj``, from the shared passive lengths (cached)."""
         from jawport.porting.methods.catalogue import port
 
@@ -119,7 +121,7 @@ class ReportContext:
     def converted_choice(self) -> tuple[str, str]:
         """(porting method, TMJ) of the conversion, or ``jawport convert``'s defaults without one."""
         if self.conversion is None:
-            return "passive-opening", "two-dof"
+            return "passive-opening", DEFAULT_TMJ
         return self.conversion.porting_method, self.conversion.tmj_kind
 
     @property
@@ -140,13 +142,22 @@ class ReportContext:
     @property
     def two_dof_ported(self):
         """The converted porting method with the two-DOF TMJ (the FMU's and the two-DOF engines' model)."""
-        return self.port(self.converted_choice[0])
+        return self.port(*self._two_dof_choice)
+
+    @property
+    def _two_dof_choice(self) -> tuple[str, str]:
+        return self.converted_choice[0], DEFAULT_TMJ
+
+    @property
+    def _conversion_is_two_dof(self) -> bool:
+        """Whether the conversion is the two-DOF port the report runs (so its files serve)."""
+        return self.conversion is not None and self.converted_choice == self._two_dof_choice
 
     @property
     def saloon_ported(self):
         """The converted model with a saloon-door TMJ (the conversion's, else the plain saloon door)."""
         method, tmj = self.converted_choice
-        return self.port(method, tmj if tmj != "two-dof" else "saloon")
+        return self.port(method, saloon_door_kind(tmj))
 
     @property
     def tmj(self):
@@ -158,7 +169,7 @@ class ReportContext:
         """The two-DOF OpenSim port of the converted method: the conversion's ``.osim`` when it is one."""
         from jawport.porting.formats.opensim import write_opensim_model
 
-        if self.conversion is not None and self.conversion.tmj_kind == "two-dof":
+        if self._conversion_is_two_dof:
             return self.conversion.osim
         return write_opensim_model(self.two_dof_ported, self.scratch("opensim")).osim
 
@@ -174,7 +185,7 @@ class ReportContext:
         """The two-DOF DART port of the converted method: from the conversion's ``.skel`` when it is one."""
         from jawport.porting.engines.dart_port import DartPort
 
-        if self.conversion is not None and self.conversion.tmj_kind == "two-dof":
+        if self._conversion_is_two_dof:
             return DartPort.from_skel(self.conversion.skel)
         return DartPort.from_ported(self.two_dof_ported)
 

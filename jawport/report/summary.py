@@ -107,9 +107,7 @@ def _computed_manifest(context: ReportContext) -> dict:
     from jawport.porting.engines.opensim_functions import check_spline_errors
     from jawport.porting.formats.manifest import model_manifest
 
-    tmj = context.ported.tmj
-    errors = () if tmj.kind == "two-dof" else check_spline_errors(tmj)
-    return model_manifest(context.ported, context.model_folder, errors)
+    return model_manifest(context.ported, context.model_folder, check_spline_errors(context.ported.tmj))
 
 
 def tables(data: dict) -> list:

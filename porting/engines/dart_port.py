@@ -88,6 +88,7 @@ import numpy as np
 from jawport.ground.budget import WallTimeBudget
 from jawport.ground.errors import ModelError, SolverError
 from jawport.ground.terminal import report_progress
+from jawport.joints.kinds import two_dof_joint
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, CubicPath
 from jawport.models.frames import MM_TO_M, gape_mm, point_to_si
 from jawport.models.ported import PortedModel
@@ -279,15 +280,16 @@ class DartPort:
 
     @classmethod
     def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartPort":
-        if spec.tmj.kind != "two-dof":
+        tmj = two_dof_joint(spec.tmj)
+        if tmj is None:
             raise ModelError(f"the two-DOF DART port cannot realise the {spec.tmj.kind} TMJ; use DartSaloon")
         skeleton = build_skeleton(spec) if skeleton is None else skeleton
         _check_skeleton(skeleton)
         muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None
         fixed = np.array([m.fixed_point_m for m in spec.muscles]).reshape(-1, 3)
         jaw = np.array([m.jaw_point_m for m in spec.muscles]).reshape(-1, 3)
-        damping = point_to_si(spec.tmj.jaw_damping.point_mm)
-        return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles, fixed, jaw, PlanarMap.of(spec.tmj.path),
+        damping = point_to_si(tmj.jaw_damping.point_mm)
+        return cls(spec, skeleton, skeleton.getBodyNode(JAW_BODY), muscles, fixed, jaw, PlanarMap.of(tmj.path),
                    damping, geometry=PlanarGeometry.of(spec.tmj_centre_m, fixed, jaw, damping))
 
     @classmethod

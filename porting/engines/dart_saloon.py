@@ -48,6 +48,7 @@ import numpy as np
 from jawport.ground.budget import WallTimeBudget
 from jawport.ground.errors import ConversionError, ModelError, SolverError
 from jawport.ground.terminal import report_progress
+from jawport.joints.kinds import saloon_door
 from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
 from jawport.joints.two_dof import JOINT_NAME
 from jawport.models import frames
@@ -233,18 +234,19 @@ class DartSaloon:
     def from_skel(cls, path: Path) -> "DartSaloon":
         """The saloon-door port of a ``.skel`` file, with the skeleton DART's SkelParser reads."""
         spec = read_port_spec(path)
-        if spec.tmj.kind == "two-dof":
+        saloon = saloon_door(spec.tmj)
+        if saloon is None:
             raise ConversionError("not a saloon-door .skel (no <jawport><saloon> element)", path)
         skeleton = read_skel_skeleton(path)
-        for name in (LATERAL, spec.tmj.left.name, spec.tmj.right.name, JOINT_NAME):
+        for name in (LATERAL, saloon.left.name, saloon.right.name, JOINT_NAME):
             if skeleton.getJoint(name) is None:
                 raise ConversionError(f"the DART skeleton has no joint {name!r}", path)
         return cls.from_spec(spec, skeleton)
 
     @classmethod
     def from_spec(cls, spec: PortSpec, skeleton=None) -> "DartSaloon":
-        saloon = spec.tmj
-        if saloon.kind == "two-dof":
+        saloon = saloon_door(spec.tmj)
+        if saloon is None:
             raise ModelError("the DART saloon-door port needs a saloon-door TMJ; use DartPort for the two-DOF TMJ")
         skeleton = build_saloon_skeleton(spec, saloon) if skeleton is None else skeleton
         muscles = TabulatedMillard.of(millard_muscles([m.millard for m in spec.muscles])) if spec.muscles else None

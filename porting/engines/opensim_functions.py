@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from jawport.ground.errors import ConversionError
-from jawport.joints.saloon import SaloonTmj
+from jawport.joints.kinds import Tmj
 from jawport.porting.engines.opensim import opensim_module
-from jawport.porting.formats.opensim_saloon import SampledFunction, saloon_functions
+from jawport.porting.formats.opensim_saloon import SampledFunction, tmj_functions
 
 MAX_SPLINE_ERROR_RAD = 1e-6
 
@@ -50,9 +50,10 @@ def _spline_derivatives(opensim, spline, x: float) -> tuple[float, float, float]
             spline.calcDerivative(opensim.StdVectorInt([0, 0]), point))
 
 
-def check_spline_errors(saloon: SaloonTmj) -> tuple[SplineError, ...]:
-    """Errors of every spline; refuses the joint when a value error reaches 1e-6 rad."""
-    errors = tuple(spline_errors(f) for f in saloon_functions(saloon))
+def check_spline_errors(tmj: Tmj) -> tuple[SplineError, ...]:
+    """Errors of every spline of ``tmj``'s OpenSim realisation (none for the two-DOF joint); refuses
+    the joint when a value error reaches 1e-6 rad."""
+    errors = tuple(spline_errors(f) for f in tmj_functions(tmj))
     bad = [e for e in errors if not e.value_rad < MAX_SPLINE_ERROR_RAD]
     if bad:
         raise ConversionError("SimmSpline sampling error too large: " + ", ".join(

@@ -11,9 +11,13 @@ import hashlib
 import json
 import os
 import platform
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
+from jawport.joints.kinds import Tmj, visit
+from jawport.joints.saloon import SaloonTmj
+from jawport.joints.two_dof import TwoDofTmj
 from jawport.models.ported import PortedModel
 from jawport.porting.formats.opensim import OPENSIM_DOCUMENT_VERSION
 from jawport.version import __version__
@@ -61,17 +65,42 @@ JAWDEMO_APPROXIMATIONS = (
 )
 
 
-def port_approximations(tmj_kind: str, configuration: str = "jawmodel") -> list[str]:
-    """What a port with the TMJ ``tmj_kind`` approximates or drops of the ArtiSynth model run in
-    the ArtiSynth ``configuration``."""
-    joint = TWO_DOF_APPROXIMATIONS if tmj_kind == "two-dof" else SALOON_APPROXIMATIONS
-    if configuration == "jawdemo" and tmj_kind == "two-dof":
-        common = [a for a in COMMON_APPROXIMATIONS if not a.startswith("bite planes")]
-        return [*JAWDEMO_APPROXIMATIONS, *common]
-    return [*joint, *COMMON_APPROXIMATIONS]
+@dataclass(frozen=True)
+class _Approximations:
+    """What a port with a TMJ approximates or drops of the ArtiSynth model run in ``configuration``."""
+
+    configuration: str
+
+    def two_dof(self, tmj: TwoDofTmj) -> list[str]:
+        if self.configuration == "jawdemo":
+            common = [a for a in COMMON_APPROXIMATIONS if not a.startswith("bite planes")]
+            return [*JAWDEMO_APPROXIMATIONS, *common]
+        return [*TWO_DOF_APPROXIMATIONS, *COMMON_APPROXIMATIONS]
+
+    def saloon(self, tmj: SaloonTmj) -> list[str]:
+        return [*SALOON_APPROXIMATIONS, *COMMON_APPROXIMATIONS]
 
 
-def tmj_entry(tmj, spline_errors=()) -> dict:
+def port_approximations(tmj: Tmj, configuration: str = "jawmodel") -> list[str]:
+    """What a port with the TMJ ``tmj`` approximates or drops of the ArtiSynth model run in the
+    ArtiSynth ``configuration``."""
+    return visit(tmj, _Approximations(configuration))
+
+
+@dataclass(frozen=True)
+class _SaloonDoorEntry:
+    """The saloon door's part of the manifest's TMJ entry (none for the two-DOF joint)."""
+
+    spline_errors: tuple
+
+    def two_dof(self, tmj: TwoDofTmj) -> dict | None:
+        return None
+
+    def saloon(self, tmj: SaloonTmj) -> dict | None:
+        return _saloon_entry(tmj, self.spline_errors)
+
+
+def tmj_entry(tmj: Tmj, spline_errors=()) -> dict:
     """The TMJ of a ported model, JSON-ready: kind, parameters and (saloon door) approximation errors."""
     two_dof = tmj.two_dof
     entry = {
@@ -89,8 +118,9 @@ def tmj_entry(tmj, spline_errors=()) -> dict:
     if contact is not None:
         entry["bite_contact"] = {"points_mm": dict(zip(contact.names, map(list, contact.points_mm))),
                                  "normal": list(contact.normal), "stiffness_n_per_mm2": contact.stiffness_n_per_mm2}
-    if tmj.kind != "two-dof":
-        entry["saloon_door"] = _saloon_entry(tmj, spline_errors)
+    saloon_door = visit(tmj, _SaloonDoorEntry(tuple(spline_errors)))
+    if saloon_door is not None:
+        entry["saloon_door"] = saloon_door
     return entry
 
 
@@ -158,7 +188,7 @@ def model_manifest(ported: PortedModel, model_folder: Path | None = None, spline
         "artisynth": model.artisynth.name,
         "inputs": [{"path": shown_path(s.path, model_folder), "sha256": s.sha256} for s in model.sources],
         "tools": tool_versions(),
-        "approximations": port_approximations(ported.tmj.kind, model.artisynth.name),
+        "approximations": port_approximations(ported.tmj, model.artisynth.name),
         "reader_notes": list(model.notes),
         "porting_method": ported.porting_method,
         "passive_opening_lengths": passive_length_source(ported),

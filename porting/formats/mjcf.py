@@ -46,6 +46,7 @@ from lxml import etree
 
 from jawport.ground.errors import ModelError
 from jawport.ground.staging import write_bytes_atomically
+from jawport.joints.kinds import two_dof_joint
 from jawport.joints.two_dof import OPENING, PROTRUSION, PROTRUSION_UPPER_MM, TwoDofTmj
 from jawport.models.frames import MM_TO_M, point_from_si, point_to_si, vector_to_si
 from jawport.models.types import JAW_BODY
@@ -85,7 +86,7 @@ MESH_FOLDER = "Geometry"
 
 def mjcf_refusal(spec: PortSpec) -> str | None:
     """Why the MJCF of ``spec`` cannot be written, or None."""
-    if spec.tmj.kind != "two-dof":
+    if two_dof_joint(spec.tmj) is None:
         return (f"MuJoCo cannot carry the {spec.tmj.kind} TMJ: its pins hand the jaw over by a blended "
                 "coupling, and MuJoCo's joint equality is a polynomial of one joint")
     return None

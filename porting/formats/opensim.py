@@ -52,6 +52,7 @@ from lxml import etree
 
 from jawport.ground.errors import ModelError
 from jawport.ground.staging import write_bytes_atomically
+from jawport.joints.kinds import Tmj, visit
 from jawport.joints.saloon import SaloonTmj
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, BiteContact, JawDamping, TwoDofTmj
 from jawport.models import frames
@@ -144,9 +145,17 @@ def opensim_document(ported: PortedModel) -> bytes:
     return document
 
 
-def tmj_elements(tmj: TwoDofTmj | SaloonTmj) -> TmjElements:
+class _AroundTheJoint:
+    def two_dof(self, tmj: TwoDofTmj) -> TmjElements:
+        return TmjElements()
+
+    def saloon(self, tmj: SaloonTmj) -> TmjElements:
+        return saloon_elements(tmj)
+
+
+def tmj_elements(tmj: Tmj) -> TmjElements:
     """What the ported model's TMJ writes around its two-DOF joint (nothing for the two-DOF TMJ)."""
-    return saloon_elements(tmj) if isinstance(tmj, SaloonTmj) else TmjElements()
+    return visit(tmj, _AroundTheJoint())
 
 
 def check_that_model_is_osimable(ported: PortedModel) -> None:

@@ -38,7 +38,9 @@ import numpy as np
 from lxml import etree
 
 from jawport.ground.errors import ConversionError
+from jawport.joints.kinds import Tmj, visit
 from jawport.joints.saloon import LATERAL, LATERAL_PHANTOM, PHANTOM_1, PHANTOM_2, SaloonPin, SaloonTmj
+from jawport.joints.two_dof import TwoDofTmj
 from jawport.models import frames
 from jawport.models.frames import body_fixed_xyz, transform_to_si
 from jawport.porting.formats.opensim_xml import (
@@ -111,9 +113,22 @@ def saloon_functions(saloon: SaloonTmj) -> tuple[SampledFunction, ...]:
     """Every SimmSpline the OpenSim realisation writes."""
     knots = coupler_knots(saloon)
     functions = [coupler_function(saloon.left, knots), coupler_function(saloon.right, knots)]
-    if saloon.variant == "saloon-path":
+    if saloon.tilts_along_path:
         functions += [tilt_function(saloon.left), tilt_function(saloon.right)]
     return tuple(functions)
+
+
+class _Splines:
+    def two_dof(self, tmj: TwoDofTmj) -> tuple[SampledFunction, ...]:
+        return ()
+
+    def saloon(self, tmj: SaloonTmj) -> tuple[SampledFunction, ...]:
+        return saloon_functions(tmj)
+
+
+def tmj_functions(tmj: Tmj) -> tuple[SampledFunction, ...]:
+    """Every SimmSpline the OpenSim realisation of ``tmj`` writes (none for the two-DOF joint)."""
+    return visit(tmj, _Splines())
 
 
 def saloon_elements(saloon: SaloonTmj) -> TmjElements:

@@ -25,6 +25,7 @@ from lxml import etree
 from jawport.ground.errors import ConversionError, ModelError
 from jawport.ground.staging import write_bytes_atomically
 from jawport.ground.text_lines import read_xml
+from jawport.joints.kinds import saloon_door
 from jawport.joints.two_dof import BiteContact, CoordinateForceLaw, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.ported import MillardParameters, PortedModel
 from jawport.models.types import JAW_BODY
@@ -130,8 +131,9 @@ def skel_document(spec: PortSpec) -> bytes:
     root.append(etree.Comment(" jawport DART port: SI units, x anterior, y up, z right "))
     _write_world(root, spec)
     _write_extension(root, spec)
-    if spec.tmj.kind != "two-dof":
-        add_saloon_to_skel(root, spec.tmj)
+    saloon = saloon_door(spec.tmj)
+    if saloon is not None:
+        add_saloon_to_skel(root, saloon)
     return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
 
 

@@ -17,14 +17,13 @@ import numpy as np
 
 from jawport.ground.errors import ConversionError
 from jawport.joints.artisynth_tmj import CONDYLAR_ANGLE_DEG, ArtisynthTmj, artisynth_tmj, bite_plane
+from jawport.joints.kinds import Tmj
 from jawport.joints.saloon import DEFAULT_BLEND_WIDTH_RAD, DEFAULT_LATERAL_RANGE_RAD, VARIANTS, SaloonTmj, saloon_tmj
 from jawport.joints.two_dof import BITE_CONTACT_STIFFNESS_N_PER_MM2, BiteContact, CubicPath, JawDamping, TwoDofTmj
 from jawport.models.types import JawModel, vec3
 
-TMJ_KINDS = ("two-dof", *VARIANTS)
-Tmj = TwoDofTmj | SaloonTmj
-
-
+DEFAULT_TMJ = TwoDofTmj.kind
+TMJ_KINDS = (DEFAULT_TMJ, *VARIANTS)
 BITE_MARKERS = ("lbite", "rbite")
 # jawmodel's muscles press the bite points on the bite planes and the condyles on the posterior
 # walls with hundreds of newtons (all closers at full excitation: 334 N a side at the teeth in the
@@ -88,13 +87,24 @@ def saloon_tmj_of(model: JawModel, variant: str = "saloon", blend_width_rad: flo
                       blend_width_rad, pin_axis, lateral_range_rad)
 
 
-def tmj_of(model: JawModel, kind: str = "two-dof") -> Tmj:
-    """The TMJ of ``kind`` (one of :data:`TMJ_KINDS`) with its default parameters."""
-    if kind == "two-dof":
+def tmj_of(model: JawModel, kind: str = DEFAULT_TMJ) -> Tmj:
+    """The TMJ of ``kind`` (one of :data:`TMJ_KINDS`) with its default parameters: the one place
+    where a kind's name becomes its joint."""
+    if kind == DEFAULT_TMJ:
         return two_dof_tmj_of(model)
     if kind in VARIANTS:
         return saloon_tmj_of(model, kind)
     raise ConversionError(f"unknown TMJ {kind!r}; expected one of {', '.join(TMJ_KINDS)}")
+
+
+def is_default_tmj(kind: str) -> bool:
+    """Whether ``kind`` names the default TMJ (``jawport convert``'s two-DOF joint)."""
+    return kind == DEFAULT_TMJ
+
+
+def saloon_door_kind(kind: str) -> str:
+    """``kind`` when it names a saloon door, else the plain saloon door's name."""
+    return kind if kind in VARIANTS else VARIANTS[0]
 
 
 def artisynth_tmj_of(model: JawModel, include_bite_planes: bool = True) -> ArtisynthTmj:
