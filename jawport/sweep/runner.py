@@ -355,16 +355,30 @@ def _remote_client(options: ClusterOptions) -> Iterator[tuple[Any, str]]:
 def _answer_within(address: str, timeout: float) -> None:
     """Open a dask connection to ``address`` and close it: a TimeoutError when no handshake comes
     within ``timeout`` s (dask's Client and ``comm.connect`` wait forever on a server that accepts
-    the TCP connection but never answers)."""
+    the TCP connection but never answers), an OSError at once where nothing listens."""
     import asyncio
 
     from distributed.comm import connect
+
+    _refused_at_once(address, timeout)
 
     async def handshake():
         comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
         await comm.close()
 
     asyncio.run(handshake())
+
+
+def _refused_at_once(address: str, timeout: float) -> None:
+    """An OSError when a TCP or TLS ``address`` refuses the connection (dask's ``connect`` would try
+    again for the whole ``timeout``); other transports are left to dask."""
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    scheme, location = parse_address(address)
+    if scheme in ("tcp", "tls"):
+        socket.create_connection(parse_host_port(location), timeout=timeout).close()
 
 
 def check_scheduler(options: ClusterOptions) -> None:
