@@ -11,7 +11,8 @@ the XML, :mod:`jawport.fmu.build` compiles (a library per platform of
 FMI cross-check package and :mod:`jawport.fmu.ssp` the SSP package of parameter sets.
 ``jawport fmu build``, ``crosscheck`` and ``ssp`` are :mod:`jawport.commands.fmu`. The FMU holds the ported
 model's TMJ: the two-DOF joint (model ``c/jaw_model.c``) or the saloon door, variants ``saloon``
-and ``saloon-path`` (``c/jaw_saloon.c``, with the lateral coordinate ``tmj_lateral``); the
-integrator (``c/jaw_integrator.h``), the muscles and the FMI layers are shared. Imports porting
-(the SI description), muscles, joints and models.
+and ``saloon-path`` (``c/jaw_saloon.c``, with the lateral coordinate ``tmj_lateral``), each kind's
+C files and words in :mod:`jawport.fmu.tmj_models`; the integrator (``c/jaw_integrator.h``), the
+muscles and the FMI layers are shared. Imports porting (the SI description), muscles, joints and
+models.
 """

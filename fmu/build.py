@@ -21,6 +21,7 @@ from jawport.fmu.c_source import GeneratedSources, generate_sources
 from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS, JawConstants, jaw_constants
 from jawport.fmu.model_description import build_description_fmi3, model_description_fmi2, model_description_fmi3
 from jawport.fmu.platforms import HOST_PLATFORM, PLATFORMS, Platform, buildable_platforms
+from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 from jawport.fmu.variables import fmu_variables
 from jawport.ground.compiler import compile_library as build_shared_library
 from jawport.ground.errors import ConversionError, MissingExtraError, ModelError
@@ -32,32 +33,17 @@ PLATFORM_FOLDER = {version: PLATFORMS[HOST_PLATFORM].folder(version) for version
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 COMPILE_FLAGS = PLATFORMS[HOST_PLATFORM].flags
-# What the model description says of each TMJ (PortSpec.tmj.kind), and of the rest of the FMU.
-TMJ_DESCRIPTIONS = {
-    "two-dof": "a two-DOF TMJ with a bite contact (JawModel's bite planes: a stiff one-sided law at two bite points, "
-               "parameters bite_contact_*; stiffness 0 switches it off)",
-    "saloon": "the saloon-door TMJ (two coordinates of the two-DOF TMJ behind condyle pins on near-vertical axes, "
-              "coupled to the lateral coordinate tmj_lateral by a C2 blend ramp, with leak compensation)",
-    "saloon-path": "the saloon-door TMJ with the path tilt (two coordinates of the two-DOF TMJ behind condyle pins "
-                   "on near-vertical axes, coupled to the lateral coordinate tmj_lateral by a C2 blend ramp, with "
-                   "leak compensation; each pin tilts so that the other condyle follows the articular path)",
-}
-FORWARD_DIFFERENCES = ("a forward-difference Jacobian, fixed substep internal_step, one model evaluation (the dynamics "
-                       "and their six differences) per substep")
-SUBSTEP_DESCRIPTIONS = {
-    "two-dof": "the analytic Jacobian, fixed substep internal_step, one model evaluation per substep",
-    "saloon": FORWARD_DIFFERENCES, "saloon-path": FORWARD_DIFFERENCES,
-}
 
 
 def description_of(tmj_kind: str) -> str:
     """The modelDescription.xml description of an FMU with the TMJ ``tmj_kind``."""
-    return (f"ArtiSynth Hannam 2008 jaw ported to Millard muscles and {TMJ_DESCRIPTIONS[tmj_kind]} (jawport), "
+    model = FMU_TMJ_MODELS[tmj_kind]
+    return (f"ArtiSynth Hannam 2008 jaw ported to Millard muscles and {model.joint} (jawport), "
             "damped as in ArtiSynth (translational damping at the jaw frame origin, rotational damping); inputs: "
             "muscle excitations and an external force at a jaw point; muscle, joint and damping constants are "
             "parameters; TMJ reaction outputs: constraint and coordinate limit forces, without the jaw damping and "
             "the external force; integrator: linearly implicit variable-step BDF2 (first substep ROS2) with "
-            f"{SUBSTEP_DESCRIPTIONS[tmj_kind]}")
+            f"{model.substep}")
 
 
 @dataclass(frozen=True)

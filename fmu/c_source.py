@@ -21,14 +21,12 @@ from importlib import resources
 
 from jawport.fmu.constants import CurveConstants, JawConstants, MuscleData
 from jawport.fmu.model_description import LOG_CATEGORIES
+from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 from jawport.fmu.variables import FmuVariable, fmu_variables, reference_macros
 
 COMMON_FILES = ("jaw_model.h", "jaw_curves.h", "jaw_joint.h", "jaw_linear.h", "jaw_muscles.h", "jaw_integrator.h",
                 "jaw_outputs.h", "jaw_variables.h", "jaw_variables.c", "jaw_fmi.h", "jaw_fmi.c", "fmi2_layer.c",
                 "fmi3_layer.c")
-# The model file and the header of its working constants, per TMJ kind (PortSpec.tmj.kind).
-MODEL_FILES = {"two-dof": ("jaw_model.c", "jaw_two_dof.h"), "saloon": ("jaw_saloon.c", "jaw_saloon.h"),
-               "saloon-path": ("jaw_saloon.c", "jaw_saloon.h")}
 LAYER_SOURCE = {2: "fmi2_layer.c", 3: "fmi3_layer.c"}
 
 
@@ -183,11 +181,12 @@ def generate_sources(k: JawConstants) -> GeneratedSources:
     """All C files of the FMU of ``k``."""
     if not k.muscles:
         raise ValueError("a jaw FMU needs at least one muscle")
-    if k.tmj_kind not in MODEL_FILES:
+    model = FMU_TMJ_MODELS.get(k.tmj_kind)
+    if model is None:
         raise ValueError(f"no jaw FMU model for the TMJ {k.tmj_kind!r}")
     constants = constants_source(k)
     guid = model_guid(constants)
-    files = {name: fixed_file(name) for name in (*COMMON_FILES, *MODEL_FILES[k.tmj_kind])}
+    files = {name: fixed_file(name) for name in (*COMMON_FILES, *model.c_files)}
     files["jaw_constants.c"] = constants
     files["jaw_generated.h"] = generated_header(k, guid)
-    return GeneratedSources(files, guid, MODEL_FILES[k.tmj_kind][0])
+    return GeneratedSources(files, guid, model.model_file)

@@ -33,13 +33,13 @@ import numpy as np
 
 from jawport.fmu.build import build_fmu
 from jawport.fmu.platforms import HOST_PLATFORM
+from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 from jawport.ground.errors import ModelError
 from jawport.models.excitations import THESIS_OPENERS
 from jawport.porting.ported.port_spec import PortSpec
 from jawport.version import __version__
 
 TOOL = "jawport"
-MODEL_NAMES = {"two-dof": "Hannam2008TwoDof", "saloon": "Hannam2008Saloon", "saloon-path": "Hannam2008SaloonPath"}
 INTERFACE_TYPES = {"cs": "CoSimulation", "me": "ModelExchange"}
 MAXIMAL_OPENING = dict.fromkeys(THESIS_OPENERS, 1.0)
 REFERENCE_OUTPUTS = tuple(f"{name}_{axis}" for name in ("lowerincisor", "tmj_left_force", "tmj_right_force")
@@ -53,7 +53,8 @@ MAX_FILE_BYTES = 1_000_000
 
 @dataclass(frozen=True)
 class CrossCheckVariant:
-    """One FMU of the package: its TMJ (:data:`MODEL_NAMES`), FMI version and interface type."""
+    """One FMU of the package: its TMJ (a kind of :data:`~jawport.fmu.tmj_models.FMU_TMJ_MODELS`), FMI
+    version and interface type."""
 
     tmj: str
     fmi_version: int
@@ -61,7 +62,7 @@ class CrossCheckVariant:
 
     @property
     def model_name(self) -> str:
-        return MODEL_NAMES[self.tmj]
+        return FMU_TMJ_MODELS[self.tmj].crosscheck_name
 
     def folder(self) -> Path:
         """The variant's folder in the package."""

@@ -22,7 +22,7 @@ import pytest
 from cosim_run import cosim_fmu_run
 from fmu_instance import FmuInstance
 
-from jawport.fmu.c_source import MODEL_FILES
+from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 from jawport.models.excitations import THESIS_OPENERS
 
 OPENERS = dict.fromkeys(THESIS_OPENERS, 1.0)
@@ -36,7 +36,7 @@ GRID_TOLERANCE_M = 1e-9
 LEAST_TRAVEL_M = 0.01
 
 
-@pytest.fixture(scope="module", params=sorted(MODEL_FILES))
+@pytest.fixture(scope="module", params=sorted(FMU_TMJ_MODELS))
 def fmi2_fmu(request, rest_length_fmus, saloon_fmu):
     """The FMI 2 FMU of each TMJ the FMU generator realises."""
     if request.param == "two-dof":

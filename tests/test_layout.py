@@ -172,10 +172,11 @@ def test_the_fmus_c_folder_holds_only_what_an_fmu_ships():
     and the benchmark host in ``benchmarks/c``."""
     from importlib import resources
 
-    from jawport.fmu.c_source import COMMON_FILES, MODEL_FILES
+    from jawport.fmu.c_source import COMMON_FILES
+    from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 
     shipped = {entry.name for entry in resources.files("jawport.fmu").joinpath("c").iterdir() if entry.is_file()}
-    used = set(COMMON_FILES) | {name for files in MODEL_FILES.values() for name in files}
+    used = set(COMMON_FILES) | {name for model in FMU_TMJ_MODELS.values() for name in model.c_files}
     assert shipped == used
 
 
