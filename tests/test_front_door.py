@@ -47,7 +47,7 @@ def _subcommands() -> set[str]:
     return {command.prog.removeprefix(f"{build_parser().prog} ") for command in command_parsers(build_parser())}
 
 
-def test_every_subcommand_is_mapped_to_its_api_function_or_named_as_not_yet():
+def test_every_subcommand_is_mapped_to_its_api_function():
     mapped = {name.split(" --", 1)[0].removesuffix(" on an OpenSim model") for name in CALLS}
     assert mapped == _subcommands()
     assert {function for _, function in CALLS.values()} <= set(api.__all__) == set(jawport.__all__) - {"__version__"}
