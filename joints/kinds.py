@@ -32,27 +32,11 @@ def visit(tmj: Tmj, visitor: TmjVisitor[T_co]) -> T_co:
     return visitor.two_dof(tmj)
 
 
-class _TwoDofOnly:
-    def two_dof(self, tmj: TwoDofTmj) -> TwoDofTmj | None:
-        return tmj
-
-    def saloon(self, tmj: SaloonTmj) -> TwoDofTmj | None:
-        return None
-
-
-class _SaloonOnly:
-    def two_dof(self, tmj: TwoDofTmj) -> SaloonTmj | None:
-        return None
-
-    def saloon(self, tmj: SaloonTmj) -> SaloonTmj | None:
-        return tmj
-
-
 def two_dof_joint(tmj: Tmj) -> TwoDofTmj | None:
     """``tmj`` when it is the two-DOF joint itself, else None (a saloon door holds one behind its pins)."""
-    return visit(tmj, _TwoDofOnly())
+    return tmj if isinstance(tmj, TwoDofTmj) else None
 
 
 def saloon_door(tmj: Tmj) -> SaloonTmj | None:
     """``tmj`` when it is a saloon door (either variant), else None."""
-    return visit(tmj, _SaloonOnly())
+    return tmj if isinstance(tmj, SaloonTmj) else None

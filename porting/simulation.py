@@ -304,15 +304,15 @@ class _DartFileRun:
     loads: Any
 
     def two_dof(self, tmj):
-        from jawport.porting.engines.dart_port import DartPort, simulate_dart_port
+        from jawport.porting.engines.dart_port import simulate_dart_port
 
-        return simulate_dart_port(DartPort.from_skel(self.path), self.excitations, self.duration_s,
+        return simulate_dart_port(_DartFile(self.path).two_dof(tmj), self.excitations, self.duration_s,
                                   external_loads=self.loads, **self.options)
 
     def saloon(self, tmj):
-        from jawport.porting.engines.dart_saloon import DartSaloon, simulate_dart_saloon
+        from jawport.porting.engines.dart_saloon import simulate_dart_saloon
 
-        model = DartSaloon.from_skel(self.path)
+        model = _DartFile(self.path).saloon(tmj)
         if self.loads is not None:
             raise ModelError("external loads are applied by the two-DOF DART port only, not by the saloon-door one")
         return simulate_dart_saloon(model, self.excitations, self.duration_s, **self.options)
