@@ -144,11 +144,13 @@ def _port_file(kind: str) -> Callable[[Path], Path]:
 
 
 def _run_opensim(path: Path, request: Request) -> EngineRun:
-    from jawport.models.types import TRACKED_MARKERS
+    from jawport.models.types import WRITTEN_MARKERS
     from jawport.porting.engines.opensim import simulate_constant_excitations
+    from jawport.porting.formats.osim_read import read_osim_outline
 
+    markers = [name for name in WRITTEN_MARKERS if name in read_osim_outline(path).markers]
     return simulate_constant_excitations(path, request.excitations, request.duration_s,
-                                         report_step_s=request.report_step_s, markers=TRACKED_MARKERS,
+                                         report_step_s=request.report_step_s, markers=markers,
                                          external_loads=_loads(request), controls=_controls(request))
 
 

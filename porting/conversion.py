@@ -116,12 +116,8 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
     skeleton (:mod:`~.formats.skel_whole`) and its manifest (:mod:`~.formats.whole_model_manifest`)."""
     from jawport.porting.formats.opensim_whole import write_whole_opensim_model
     from jawport.porting.formats.skel_whole import write_whole_skel
-    from jawport.porting.methods.passive_opening import whole_model_lengths_mm
-    from jawport.porting.methods.thesis import port_thesis_workflow
-    from jawport.porting.ported.tmj import two_dof_tmj_of
 
-    lengths = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
-    ported = port_thesis_workflow(model, lengths, tmj=two_dof_tmj_of(model))
+    ported, lengths = whole_ported_model(model, model_folder)
     with staged_directory(output) as stage:
         written = write_whole_opensim_model(ported, stage)
         skel = write_whole_skel(model, stage / f"{written.osim.stem}.skel")
@@ -132,6 +128,36 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
     output = Path(output)
     return WholeConversion(output, output / written.osim.name, output / skel.name, output / MANIFEST, model)
+
+
+def whole_ported_model(model: JawModel, model_folder: Path) -> tuple[PortedModel, dict[str, float]]:
+    """The whole model ported as its conversion ports it (the thesis workflow: the jaw muscles from the
+    passive opening of :data:`WHOLE_MODEL_JAW`, the others from their rest lengths), and those lengths (mm)."""
+    from jawport.porting.methods.passive_opening import whole_model_lengths_mm
+    from jawport.porting.methods.thesis import port_thesis_workflow
+    from jawport.porting.ported.tmj import two_dof_tmj_of
+
+    lengths = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
+    return port_thesis_workflow(model, lengths, tmj=two_dof_tmj_of(model)), lengths
+
+
+def read_whole_conversion(folder: Path) -> tuple[WholeConversion, Path]:
+    """A whole-model conversion folder (its ``.osim`` and ``.skel`` as its manifest names them, its model
+    read again) and the ArtiSynth model folder it was converted from; a ConversionError otherwise."""
+    folder = Path(folder)
+    model = whole_model_of(folder)
+    if model is None:
+        raise ConversionError("not a whole-model conversion (convert --artisynth jawlarynxdemo)", folder)
+    document = json.loads(read_text(folder / MANIFEST))
+    files = [entry.get("path", "") for entry in document.get("outputs", []) if isinstance(entry, dict)]
+    found = {suffix: [f for f in files if isinstance(f, str) and f.endswith(suffix) and "/" not in f]
+             for suffix in (".osim", ".skel")}
+    if len(found[".osim"]) != 1 or len(found[".skel"]) != 1:
+        raise ConversionError("the manifest's outputs do not name one .osim and one .skel", folder / MANIFEST)
+    options = document.get("options") if isinstance(document.get("options"), dict) else {}
+    model_folder = Path(options.get("model_dir") or hannam2008_folder())
+    return (WholeConversion(folder, folder / found[".osim"][0], folder / found[".skel"][0], folder / MANIFEST, model),
+            model_folder)
 
 
 def whole_model_of(folder: Path) -> JawModel | None:
@@ -151,10 +177,10 @@ def whole_model_of(folder: Path) -> JawModel | None:
 
 
 def whole_model_refusal(document: dict) -> str:
-    """Why a whole-model conversion has no port for OpenSim, DART, MuJoCo or the FMU, naming the parts."""
+    """Why a whole-model conversion has no MuJoCo port and no FMU, naming the parts."""
     dynamic = [b.get("name") for b in document.get("bodies", []) if isinstance(b, dict) and b.get("dynamic")]
-    return (f"the whole model ({document.get('artisynth')}) runs on the replica only (--engine replica; its .osim "
-            "and .skel open in OpenSim and DART themselves): jawport's OpenSim, DART and MuJoCo engines and the FMU "
+    return (f"the whole model ({document.get('artisynth')}) runs on the replica, OpenSim and DART only (--engine "
+            "replica, opensim or dart): jawport's MuJoCo engine and the FMU "
             f"carry one dynamic body, the jaw; this one has {', '.join(map(str, dynamic))}, muscles and "
             f"{len(document.get('springs', []))} membrane strands and springs between moving bodies, the "
             f"cricothyroid hinge and {len(document.get('boluses', []))} food boluses")

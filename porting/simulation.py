@@ -34,6 +34,8 @@ from jawport.porting.conversion import is_conversion, read_conversion, whole_mod
 from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
 
 MODEL_SUFFIX = {"opensim": ".osim", "dart": ".skel", "mujoco": ".xml"}
+# The port engines that run the whole jaw-and-hyoid model (its .osim, its .skel).
+WHOLE_MODEL_ENGINES = ("opensim", "dart")
 TMJ_COORDINATES = (OPENING, PROTRUSION, LATERAL)
 DEFAULT_REPORT_STEP_S = 0.005
 
@@ -56,6 +58,8 @@ def model_file(path: Path, engine: str) -> Path:
     """The model file for ``engine``: ``path`` itself, the conversion's, or the one such file in ``path``."""
     suffix = MODEL_SUFFIX[engine]
     path = Path(path)
+    if path.is_dir() and is_conversion(path) and whole_model_of(path) is not None:
+        return _whole_model_file(path, engine)
     if path.is_dir():
         if is_conversion(path):
             return _conversion_model(read_conversion(path), engine)
@@ -68,6 +72,17 @@ def model_file(path: Path, engine: str) -> Path:
     if path.suffix != suffix:
         raise ConversionError(f"engine {engine} needs a {suffix} model, got {path.suffix or 'no suffix'}", path)
     return path
+
+
+def _whole_model_file(folder: Path, engine: str) -> Path:
+    """The whole-model conversion's ``.osim`` or ``.skel``; the other engines are refused, naming what
+    they lack (:func:`~jawport.porting.conversion.read_conversion`'s refusal)."""
+    from jawport.porting.conversion import read_whole_conversion
+
+    if engine not in WHOLE_MODEL_ENGINES:
+        read_conversion(folder)
+    conversion, _ = read_whole_conversion(folder)
+    return conversion.osim if engine == "opensim" else conversion.skel
 
 
 def _conversion_model(conversion, engine: str) -> Path:
@@ -176,7 +191,7 @@ def _simulate_whole_replica(model, excitations: Mapping[str, float], duration_s:
     each active bolus's force (``bolus_<name>_force``, N)."""
     from jawport.models import frames
     from jawport.porting.engines.larynx_replica import LarynxReplicaSettings, simulate_larynx
-    from jawport.porting.ported.forces import muscle_columns
+    from jawport.porting.ported.forces import bolus_column, muscle_columns
 
     if stepping not in (None, "artisynth"):
         raise ModelError(f"the {model.artisynth.name} replica steps as ArtiSynth does (--stepping artisynth)")
@@ -192,7 +207,7 @@ def _simulate_whole_replica(model, excitations: Mapping[str, float], duration_s:
     names = list(run.muscle_tension_n)
     forces = muscle_columns(names, np.column_stack([run.muscle_tension_n[n] for n in names]),
                             np.array([excitation_at(float(t)) for t in run.times_s]))
-    forces.update({f"bolus_{name}_force": values for name, values in run.bolus_force_n.items()})
+    forces.update({bolus_column(name): values for name, values in run.bolus_force_n.items()})
     return ReplicaRun(run.times_s, markers, {}, "artisynth", model.artisynth.name, forces)
 
 
@@ -266,12 +281,16 @@ def load_dart_model(path: Path) -> DartModel:
     DART's own ``SkelParser`` reads the skeleton; the muscles, the TMJ's coordinate mapping, its
     laws and the jaw damping come from the file's ``<jawport>`` element. Returns a
     :class:`~jawport.porting.engines.dart_port.DartPort` (two-DOF TMJ) or a
-    :class:`~jawport.porting.engines.dart_saloon.DartSaloon` (saloon door); its ``skeleton`` is
-    the dartpy skeleton.
+    :class:`~jawport.porting.engines.dart_saloon.DartSaloon` (saloon door), or for the whole model's
+    conversion a :class:`~jawport.porting.engines.dart_whole.WholeDartPort` (its force elements from the
+    model the conversion was made from); its ``skeleton`` is the dartpy skeleton.
     """
     from jawport.porting.formats.skel import read_port_spec
 
     path = model_file(path, "dart")
+    whole = _whole_skel_conversion(path)
+    if whole is not None:
+        return whole_dart_port(whole)
     return visit(read_port_spec(path).tmj, _DartFile(path))
 
 
@@ -323,10 +342,42 @@ def simulate_dart_file(path: Path, excitations, duration_s: float, report_step_s
     from jawport.porting.formats.skel import read_port_spec
 
     path = model_file(path, "dart")
+    whole = _whole_skel_conversion(path)
+    if whole is not None:
+        return _simulate_whole_dart(whole, excitations, duration_s, report_step_s, loads, controls, step_s)
     options: dict[str, Any] = {"report_step_s": report_step_s, "markers": TRACKED_MARKERS, "controls": controls}
     if step_s is not None:
         options["step_s"] = step_s
     return visit(read_port_spec(path).tmj, _DartFileRun(path, excitations, duration_s, options, loads))
+
+
+def _whole_skel_conversion(skel: Path) -> Path | None:
+    """The whole-model conversion folder whose ``.skel`` this is, or None."""
+    folder = Path(skel).resolve().parent
+    if is_conversion(folder) and whole_model_of(folder) is not None:
+        return folder
+    return None
+
+
+def whole_dart_port(folder: Path):
+    """The whole model's DART port (:class:`~jawport.porting.engines.dart_whole.WholeDartPort`) of a
+    whole-model conversion folder: its ``.skel`` and its model, ported again as the conversion ported it."""
+    from jawport.porting.conversion import read_whole_conversion, whole_ported_model
+    from jawport.porting.engines.dart_whole import WholeDartPort
+
+    conversion, model_folder = read_whole_conversion(folder)
+    return WholeDartPort.of(whole_ported_model(conversion.model, model_folder)[0], conversion.skel)
+
+
+def _simulate_whole_dart(folder: Path, excitations, duration_s: float, report_step_s: float, loads, controls,
+                         step_s: float | None):
+    from jawport.models.types import WRITTEN_MARKERS
+    from jawport.porting.engines.dart_whole import DEFAULT_STEP_S, simulate_whole_dart
+
+    if loads is not None:
+        raise ModelError("external loads are applied by the jaw-only DART ports, not by the whole model's")
+    return simulate_whole_dart(whole_dart_port(folder), excitations, duration_s, step_s or DEFAULT_STEP_S,
+                               report_step_s, WRITTEN_MARKERS, controls)
 
 
 def simulate_mujoco_file(path: Path, excitations, duration_s: float, report_step_s: float, loads=None, controls=None):

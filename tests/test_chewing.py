@@ -286,3 +286,41 @@ def test_the_whole_models_opensim_port_on_the_chewing_recordings(whole, whole_os
     times, values = recorded["hingeopenchew"].series("incisorDisp")
     assert track_difference(hinge.times_s, hinge.displacements_mm["lowerincisor"], times, values).rmse_mm == \
         pytest.approx(2.783, abs=0.05)
+
+
+@pytest.mark.slow
+def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim, leftchew_runs, recorded):
+    """The .skel's DART port (:mod:`~jawport.porting.engines.dart_whole`, the .osim's force elements on
+    DART's dynamics) follows the OpenSim port on the whole of leftchew (incisor 0.016 mm and hyoid 0.011
+    mm RMSE) and of hingeopenchew (incisor 0.016 mm RMSE, 0.10 mm at most), so it falls short of the
+    goals as the OpenSim port does (the Millard muscles and the two-DOF TMJ; test above). Its bolus
+    peaks at 36.3 N, 13 % above the recorded 32.1 N."""
+    from jawport.validation.chewing_recordings import RECORDED_POINTS, dart_chewing, opensim_chewing, track_difference
+
+    run = dart_chewing(whole_osim.parent, whole, "leftchew", 1.252)
+    opensim = opensim_chewing(whole_osim, whole, "leftchew", 1.252)
+    replica = leftchew_runs["sources"].run
+    figures = {}
+    for marker in ("lowerincisor", "hyoidRef"):
+        figures[f"{marker} vs opensim"] = track_difference(run.times_s, run.displacements_mm[marker],
+                                                           opensim.times_s, opensim.displacements_mm[marker]).rmse_mm
+        figures[f"{marker} vs replica"] = track_difference(run.times_s, run.displacements_mm[marker],
+                                                           replica.times_s, replica.displacements_mm[marker]).rmse_mm
+        times, values = recorded["leftchew"].series(RECORDED_POINTS[marker])
+        figures[f"{marker} vs recording"] = track_difference(run.times_s, run.displacements_mm[marker],
+                                                             times, values).rmse_mm
+    assert figures == pytest.approx({"lowerincisor vs opensim": 0.0155, "hyoidRef vs opensim": 0.0108,
+                                     "lowerincisor vs replica": 5.724, "lowerincisor vs recording": 4.139,
+                                     "hyoidRef vs replica": 2.705, "hyoidRef vs recording": 2.346}, abs=0.005)
+    times, forces = recorded["leftchew"].series("rightBolusForce")
+    recorded_peak = float(forces[times <= 1.252, 0].max())
+    peak = float(run.forces["bolus_rightbolus_force"].max())
+    assert (recorded_peak, peak) == pytest.approx((32.1, 36.27), abs=0.05)
+    hinge = dart_chewing(whole_osim.parent, whole, "hingeopenchew", 1.0)
+    hinge_opensim = opensim_chewing(whole_osim, whole, "hingeopenchew", 1.0)
+    times, values = recorded["hingeopenchew"].series("incisorDisp")
+    incisor = hinge.displacements_mm["lowerincisor"]
+    versus = track_difference(hinge.times_s, incisor, hinge_opensim.times_s,
+                              hinge_opensim.displacements_mm["lowerincisor"])
+    assert (versus.rmse_mm, versus.max_mm) == pytest.approx((0.0158, 0.1007), abs=0.005)
+    assert track_difference(hinge.times_s, incisor, times, values).rmse_mm == pytest.approx(2.788, abs=0.01)

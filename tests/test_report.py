@@ -8,6 +8,7 @@ test calls them itself, and its ``index.html`` is loaded from disk in headless C
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import os
 import re
@@ -724,14 +725,16 @@ def test_the_chewing_section_pictures_the_model_at_rest_at_maximal_gape_at_mid_c
     assert animation.n_frames == QUICK_CYCLE_FRAMES and animation.info["loop"] == 0
 
 
-def test_the_chewing_section_runs_the_whole_models_opensim_port_against_the_recording_and_the_replica(built):
+def test_the_chewing_section_runs_the_whole_models_opensim_and_dart_ports_against_the_recording_and_the_replica(
+        built):
     from jawport.validation.chewing_recordings import track_difference
 
     document = built[0]
     ports = _present(document["sections"], "chewing", "ports")
-    assert set(ports) == {"leftchew_opensim", "hingeopenchew_opensim"}
-    for name, (to_recording, to_replica) in {"leftchew": (1.110, 0.944), "hingeopenchew": (1.127, 1.045)}.items():
-        entry = ports[f"{name}_opensim"]
+    assert set(ports) == {"leftchew_opensim", "hingeopenchew_opensim", "leftchew_dart", "hingeopenchew_dart"}
+    quick = {"leftchew": (1.110, 0.944), "hingeopenchew": (1.127, 1.045)}
+    for (name, (to_recording, to_replica)), engine in itertools.product(quick.items(), ("opensim", "dart")):
+        entry = ports[f"{name}_{engine}"]
         replica = document["sections"]["chewing"]["runs"][f"{name}_sources"]
         mine = np.asarray(entry["displacement_mm"]["lowerincisor"])
         versus = track_difference(np.asarray(entry["times_s"]), mine, np.asarray(replica["times_s"]),
@@ -740,22 +743,30 @@ def test_the_chewing_section_runs_the_whole_models_opensim_port_against_the_reco
         # the quick report's first 20 ms (the whole runs: tests/test_chewing.py, slow)
         assert entry["rmse_mm"]["lowerincisor"] == pytest.approx(to_recording, abs=0.01)
         assert entry["versus_replica_rmse_mm"]["lowerincisor"] == pytest.approx(to_replica, abs=0.01)
-    goals = [g for g in document["goals"] if "OpenSim port of the whole model" in g["figure"]]
-    assert len(goals) == 8 and all(g["met"] in (True, False) for g in goals)
+    for label in ("OpenSim port of the whole model", "DART port of the whole model"):
+        goals = [g for g in document["goals"] if label in g["figure"]]
+        assert len(goals) == 8 and all(g["met"] in (True, False) for g in goals)
 
 
-def test_the_readme_tables_chewing_rows_give_the_replica_and_the_opensim_port_or_why_not():
+def test_the_readme_tables_chewing_rows_give_the_replica_and_each_port_or_why_not():
     from jawport.report.readme_table import chewing_rows
 
     run = {"recording": "leftchew", "rmse_mm": {"lowerincisor": 1.204, "hyoidRef": 0.6}}
-    port = {"recording": "leftchew", "rmse_mm": {"lowerincisor": 4.133, "hyoidRef": 2.345},
+    port = {"label": "OpenSim port of the whole model", "recording": "leftchew",
+            "rmse_mm": {"lowerincisor": 4.133, "hyoidRef": 2.345},
             "versus_replica_rmse_mm": {"lowerincisor": 5.718, "hyoidRef": 2.704}}
+    dart = {**port, "label": "DART port of the whole model", "rmse_mm": {"lowerincisor": 4.141, "hyoidRef": 2.349}}
     sections = {"chewing": {"runs": {"leftchew_as_recorded": run, "leftchew_sources": run},
-                            "ports": {"leftchew_opensim": port}}}
+                            "ports": {"leftchew_opensim": port, "leftchew_dart": dart}}}
     rows = chewing_rows(sections)
     assert [(cells[1], cells[2]) for cells in rows] == [("leftchew/ 1.20 / 0.60 mm", "0.5 mm"),
                                                         ("leftchew/ 4.13 / 2.35 mm", "1.0 mm"),
+                                                        ("leftchew/ 5.72 / 2.70 mm", "0.5 mm"),
+                                                        ("leftchew/ 4.14 / 2.35 mm", "1.0 mm"),
                                                         ("leftchew/ 5.72 / 2.70 mm", "0.5 mm")]
+    assert [cells[0].split(": ")[1] for cells in rows[1:]] == [
+        "OpenSim port of the whole model, vs the recording", "OpenSim port of the whole model, vs the sources' replica",
+        "DART port of the whole model, vs the recording", "DART port of the whole model, vs the sources' replica"]
     sections["chewing"]["ports"] = {"missing": "OpenSim failed"}
     assert chewing_rows(sections)[-1][1] == "missing: OpenSim failed"
     assert chewing_rows({})[0][1].startswith("missing: no chewing.runs")

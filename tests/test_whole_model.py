@@ -204,15 +204,15 @@ def test_muscle_points_of_the_whole_model_lie_on_their_bodies(whole):
 
 
 @pytest.mark.parametrize("command", [["fmu", "build", "{out}", "-o", "{tmp}/jaw.fmu"],
-                                     ["simulate", "{out}", "--engine", "opensim", "--duration", "0.1", "-o",
+                                     ["simulate", "{out}", "--engine", "mujoco", "--duration", "0.1", "-o",
                                       "{tmp}/run"]])
-def test_the_ports_and_the_fmu_refuse_the_whole_model_in_one_line_naming_its_parts(whole_conversion, tmp_path,
-                                                                                   capsys, command):
+def test_mujoco_and_the_fmu_refuse_the_whole_model_in_one_line_naming_its_parts(whole_conversion, tmp_path,
+                                                                                capsys, command):
     capsys.readouterr()
     code = main([part.format(out=whole_conversion, tmp=tmp_path) for part in command])
     assert code == 2
     (message,) = capsys.readouterr().err.strip().splitlines()
-    assert "runs on the replica only" in message and "hyoid, thyroid, cricoid" in message
+    assert "runs on the replica, OpenSim and DART only" in message and "hyoid, thyroid, cricoid" in message
     assert "cricothyroid hinge" in message and "2 food boluses" in message
     assert list(tmp_path.iterdir()) == []
 
@@ -283,13 +283,20 @@ def test_the_whole_models_skel_loads_in_darts_skelparser(whole_conversion):
     assert hyoid.getNumMarkers() == 5 and skeleton.getBodyNode("jaw").getNumMarkers() == 13
 
 
-def test_jawports_dart_port_refuses_the_whole_models_skel_in_one_line(whole_conversion, tmp_path, capsys):
+def test_the_whole_models_skel_runs_in_its_conversion_and_is_refused_in_one_line_without_it(whole_conversion,
+                                                                                             tmp_path, capsys):
+    """Its muscles, springs and boluses are the conversion's (the .skel has the bodies and joints only)."""
+    import shutil
+
+    assert main(["simulate", str(whole_conversion / "hannam2008.skel"), "--engine", "dart", "--duration", "0.01",
+                 "-o", str(tmp_path / "run")]) == 0
+    assert "hyoidRef_ty" in (tmp_path / "run" / "markers.sto").read_text(encoding="utf-8")
+    alone = shutil.copy(whole_conversion / "hannam2008.skel", tmp_path / "alone.skel")
     capsys.readouterr()
-    code = main(["simulate", str(whole_conversion / "hannam2008.skel"), "--engine", "dart", "--duration", "0.01",
-                 "-o", str(tmp_path / "run")])
+    code = main(["simulate", str(alone), "--engine", "dart", "--duration", "0.01", "-o", str(tmp_path / "other")])
     assert code == 2
     (message,) = capsys.readouterr().err.strip().splitlines()
-    assert "hannam2008.skel" in message and not (tmp_path / "run").exists()
+    assert "alone.skel" in message and not (tmp_path / "other").exists()
 
 
 def test_the_replica_runs_a_whole_conversion_and_writes_the_hyoid_and_the_bolus(whole_conversion, tmp_path, capsys):
@@ -306,3 +313,98 @@ def test_the_replica_runs_a_whole_conversion_and_writes_the_hyoid_and_the_bolus(
     assert hyoid_m == pytest.approx([-1.6876e-3, 7.12046e-3, 0.0], abs=2e-4)
     _, forces = read_storage(out / "forces.sto")
     assert "bolus_rightbolus_force" in forces and "lth_tension" in forces
+
+
+# ---------------------------------------------------------------- the whole model on DART and OpenSim
+
+
+@pytest.fixture(scope="module")
+def whole_dart_port(whole_conversion):
+    import jawport
+    from jawport.porting.engines.dart_whole import WholeDartPort
+
+    port = jawport.load_dart_model(whole_conversion)
+    assert isinstance(port, WholeDartPort) and port.skeleton.getNumDofs() == 19
+    return port
+
+
+def test_the_whole_dart_ports_position_rates_are_dart_s_own(whole_dart_port):
+    """The free joints' positions (rotation vector, origin) move at the rates the port integrates (dr/dt =
+    Jl(r)^-1 w, dp/dt = v) as DART's own integratePositions moves them; the jaw's map (opening,
+    protrusion -> its free joint) has the velocities and the bias acceleration of its derivatives."""
+    from jawport.porting.engines.dart_whole import rotation_vector_rate
+
+    skeleton, rng, step = whole_dart_port.skeleton, np.random.default_rng(3), 1e-7
+    for _ in range(5):
+        positions, velocities = 0.4 * rng.normal(size=19), rng.normal(size=19)
+        skeleton.setPositions(positions)
+        skeleton.setVelocities(velocities)
+        skeleton.integratePositions(step)
+        rates = (skeleton.getPositions() - positions) / step
+        for start in (0, 6, 12):
+            assert np.allclose(rates[start:start + 3], rotation_vector_rate(positions[start:start + 3],
+                                                                            velocities[start:start + 3]), atol=1e-5)
+            assert np.allclose(rates[start + 3:start + 6], velocities[start + 3:start + 6], atol=1e-5)
+    q, u = np.zeros(15), np.zeros(15)
+    q[:2], u[:2] = (0.25, 0.003), (2.0, 0.02)
+    positions, velocities, _, bias = whole_dart_port.dart_state(q, u)
+    later, later_velocities, _, _ = whole_dart_port.dart_state(q + step * u, u)
+    assert np.allclose((later - positions)[:6] / step, velocities[:6], atol=1e-6)
+    assert np.allclose((later_velocities - velocities)[:6] / step, bias[:6], atol=1e-5)
+
+
+@pytest.fixture(scope="module")
+def chewing_on_both_ports(whole_conversion, tmp_path_factory):
+    """The first 0.2 s of leftchew's excitation probes (``artisynth-probe --art``) through ``simulate
+    --controls`` on OpenSim and on DART: each run's markers.sto and forces.sto."""
+    from jawport.models.shipped import artisynth_recordings_folder
+    from jawport.porting.formats.storage import read_storage_table
+
+    folder = tmp_path_factory.mktemp("whole-chewing")
+    controls = folder / "leftchew.sto"
+    art = artisynth_recordings_folder() / "leftchew" / "leftchew.art"
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(controls), "--interpolation", "pre2014",
+                 "--model", str(whole_conversion)]) == 0
+    runs = {}
+    for engine in ("opensim", "dart"):
+        out = folder / engine
+        assert main(["simulate", str(whole_conversion), "--engine", engine, "--controls", str(controls),
+                     "--duration", "0.2", "-o", str(out)]) == 0
+        runs[engine] = {name: read_storage_table(out / name) for name in ("markers.sto", "forces.sto")}
+    return runs
+
+
+def test_the_whole_model_chews_on_opensim_and_dart_alike(chewing_on_both_ports):
+    """The same conversion, the same controls: DART's port (ROS2 at 1 ms) follows OpenSim's integrator
+    (RMS / largest distance over 0.2 s of leftchew) at the incisor to 0.015 / 0.027 mm and at the hyoid
+    to 0.027 / 0.12 mm (its 0.5 ms steps move the hyoid 0.05 mm: the step's share); the muscle
+    tensions, the TMJ's and the bite contact's forces agree within 1 N; both write the bolus force."""
+    opensim, dart = (chewing_on_both_ports[e] for e in ("opensim", "dart"))
+    figures = {}
+    for marker in ("lowerincisor", "hyoidRef"):
+        columns = [f"{marker}_{axis}" for axis in ("tx", "ty", "tz")]
+        distance = np.linalg.norm(np.column_stack([opensim["markers.sto"].column(c) - dart["markers.sto"].column(c)
+                                                   for c in columns]), axis=1) * 1e3
+        figures[marker] = (float(np.sqrt(np.mean(distance**2))), float(distance.max()))
+    assert figures["lowerincisor"] == pytest.approx((0.0147, 0.0269), abs=0.003)
+    assert figures["hyoidRef"] == pytest.approx((0.0266, 0.1171), abs=0.005)
+    forces = {name: float(np.abs(opensim["forces.sto"].column(name) - dart["forces.sto"].column(name)).max())
+              for name in opensim["forces.sto"].labels}
+    assert set(forces) == set(dart["forces.sto"].labels)
+    assert "bolus_rightbolus_force" in forces and "tmj_left_force_magnitude" in forces
+    assert max(v for k, v in forces.items() if k.endswith("_tension")) < 1.0
+    assert max(v for k, v in forces.items() if k.startswith(("tmj_", "bite_"))) < 1.0
+
+
+def test_the_whole_models_dart_port_refuses_external_loads_in_one_line(whole_conversion, tmp_path, capsys):
+    from jawport.models.shipped import artisynth_recordings_folder
+
+    probe = tmp_path / "incforce.mot"
+    assert main(["artisynth-probe", str(artisynth_recordings_folder() / "stiffness" / "incforce.txt"), "-o",
+                 str(probe), "--interpolation", "pre2014", "--step", "0.005", "--force-on", "lowerincisor"]) == 0
+    capsys.readouterr()
+    code = main(["simulate", str(whole_conversion), "--engine", "dart", "--duration", "0.01", "--external-loads",
+                 str(probe.with_name("incforce_external_loads.xml")), "-o", str(tmp_path / "run")])
+    assert code == 2
+    (message,) = capsys.readouterr().err.strip().splitlines()
+    assert "external loads are applied by the jaw-only DART ports" in message and not (tmp_path / "run").exists()

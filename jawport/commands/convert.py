@@ -84,8 +84,9 @@ def whole_model_lines(written) -> list[str]:
     model = written.model
     dynamic = ", ".join(b.name for b in model.dynamic_bodies)
     return [f"{written.osim}: OpenSim model of the whole model ({len(model.muscles)} muscles, {len(model.springs)} "
-            f"springs, dynamic {dynamic}; OpenSim GUI, opensim.Model)",
-            f"{written.skel}: DART skeleton of its bodies, joints and markers (dartpy's SkelParser)",
+            f"springs, dynamic {dynamic}; OpenSim GUI, opensim.Model, jawport simulate OUT --engine opensim)",
+            f"{written.skel}: DART skeleton of its bodies, joints and markers (dartpy's SkelParser; "
+            "jawport simulate OUT --engine dart adds the model's force elements)",
             f"{written.manifest}: the whole model of ArtiSynth configuration {model.artisynth.name} "
             f"({len(model.muscles)} muscles, {len(model.springs)} membrane strands and springs, {len(model.boluses)} "
             "food boluses) with its inputs' SHA-256 (a text editor; jawport simulate OUT --engine replica)"]

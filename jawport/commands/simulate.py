@@ -154,7 +154,7 @@ def force_summary(forces) -> str:
     parts = [f"{muscles} muscles' tension, activation" + (" and fibre length" if any(
         name.endswith("_fiber_length") for name in forces) else "")]
     for prefix, what in (("tmj_left_force", "the TMJ force per condyle"), ("bite_", "the bite contact per point"),
-                         ("external_force", "the external load")):
+                         ("external_force", "the external load"), ("bolus_", "the food bolus force")):
         if any(name.startswith(prefix) for name in forces):
             parts.append(what)
     return ", ".join(parts)

@@ -83,7 +83,6 @@ def compute(context: ReportContext) -> dict:
                 lambda n=name, v=variant, text=label: _run_entry(chewing_comparison(v, n, duration), text, quick))
         entry = next((r for k, r in runs.items() if k.startswith(name) and not is_missing(r)), None)
         recorded[name] = _recorded(name, entry["duration_s"] if entry else QUICK_DURATION_S)
-    context.note("the OpenSim port of the whole model on the chewing recordings")
     ports = guarded(_port_entries, context, model, runs, duration)
     return {"model_folder": str(context.model_folder), "target_rmse_mm": TARGET_RMSE_MM,
             "target_port_rmse_to_recording_mm": TARGET_PORT_RMSE_TO_RECORDING_MM,
@@ -93,24 +92,30 @@ def compute(context: ReportContext) -> dict:
 
 def _port_entries(context: ReportContext, model, runs: dict, duration: float | None) -> dict:
     """The whole model converted as ``jawport convert --artisynth jawlarynxdemo`` converts it, its ``.osim``
-    run in OpenSim on each recording, against the recording and the sources' replica."""
+    run in OpenSim and its ``.skel`` in DART on each recording, against the recording and the sources'
+    replica."""
     from jawport.porting.artisynth.chewing import read_chewing_recording
     from jawport.porting.conversion import convert_whole_model
-    from jawport.validation.chewing_recordings import SIDES_EXCHANGED, chewing_folder, opensim_chewing
+    from jawport.validation.chewing_recordings import SIDES_EXCHANGED, chewing_folder, dart_chewing, opensim_chewing
 
-    osim = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {}).osim
+    conversion = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {})
+    ports = {"opensim": ("OpenSim port of the whole model", lambda n, t: opensim_chewing(conversion.osim, model, n, t)),
+             "dart": ("DART port of the whole model",
+                      lambda n, t: dart_chewing(conversion.folder, model, n, t))}
     entries = {}
     for name in SIDES_EXCHANGED:
         recording = read_chewing_recording(chewing_folder(name))
         replica = runs.get(f"{name}_sources", {"missing": "no replica run"})
         seconds = duration if duration is not None else float(recording.series("incisorDisp")[0][-1])
-        entries[f"{name}_opensim"] = guarded(
-            lambda n=name, c=recording, r=replica, t=seconds: _port_entry(opensim_chewing(osim, model, n, t), n, t,
-                                                                         c, r))
+        for engine, (label, run) in ports.items():
+            context.note(f"the {label} on {name}/")
+            entries[f"{name}_{engine}"] = guarded(
+                lambda n=name, c=recording, r=replica, t=seconds, go=run, text=label: _port_entry(go(n, t), text, n, t,
+                                                                                                 c, r))
     return entries
 
 
-def _port_entry(run, name: str, duration_s: float, recording, replica: dict) -> dict:
+def _port_entry(run, label: str, name: str, duration_s: float, recording, replica: dict) -> dict:
     from jawport.validation.chewing_recordings import RECORDED_POINTS, track_difference
 
     errors = {m: track_difference(run.times_s, run.displacements_mm[m], *recording.series(stem))
@@ -118,7 +123,7 @@ def _port_entry(run, name: str, duration_s: float, recording, replica: dict) -> 
     versus = {} if is_missing(replica) else {
         m: track_difference(run.times_s, run.displacements_mm[m], np.asarray(replica["times_s"]),
                             np.asarray(replica["displacement_mm"][m])).rmse_mm for m in MARKERS[:2]}
-    return {"label": "OpenSim port of the whole model", "recording": name, "duration_s": duration_s,
+    return {"label": label, "recording": name, "duration_s": duration_s,
             "rmse_mm": {m: e.rmse_mm for m, e in errors.items()}, "max_mm": {m: e.max_mm for m, e in errors.items()},
             "versus_replica_rmse_mm": versus, "times_s": run.times_s,
             "displacement_mm": {m: run.displacements_mm[m] for m in MARKERS[:2]}}
@@ -149,7 +154,8 @@ def _port_tables(data: dict) -> list:
 
     ports = data.get("ports", {})
     if is_missing(ports):
-        return [table("chewing-ports", "The OpenSim port of the whole model on the chewing recordings", ("missing",),
+        return [table("chewing-ports", "The OpenSim and DART ports of the whole model on the chewing recordings",
+                      ("missing",),
                       [(ports["missing"],)])]
     rows = []
     for key, entry in ports.items():
@@ -157,14 +163,15 @@ def _port_tables(data: dict) -> list:
             rows.append((key, None, None, None, None, None, None, entry["missing"]))
             continue
         rmse, versus = entry["rmse_mm"], entry["versus_replica_rmse_mm"]
-        rows.append((f"{entry['recording']}/ ({entry['duration_s']:.3f} s)", rmse["lowerincisor"],
+        rows.append((f"{entry['recording']}/, {entry['label']} ({entry['duration_s']:.3f} s)", rmse["lowerincisor"],
                      versus.get("lowerincisor"), rmse["hyoidRef"], versus.get("hyoidRef"), rmse["ltmj"], rmse["rtmj"],
                      ""))
-    columns = ("recording", "incisor RMSE vs recording [mm]", "incisor RMSE vs replica [mm]",
+    columns = ("recording and port", "incisor RMSE vs recording [mm]", "incisor RMSE vs replica [mm]",
                "hyoid RMSE vs recording [mm]", "hyoid RMSE vs replica [mm]", "left condyle RMSE [mm]",
                "right condyle RMSE [mm]", "note")
     goals = (number_text(data["target_port_rmse_to_recording_mm"]), number_text(data["target_rmse_mm"]))
-    return [table("chewing-ports", "The OpenSim port of the whole model (jawport convert --artisynth jawlarynxdemo) "
+    return [table("chewing-ports", "The OpenSim and DART ports of the whole model (jawport convert --artisynth "
+                  "jawlarynxdemo) "
                   f"on the chewing recordings: against the recording (goal {goals[0]} mm) and the sources' replica "
                   f"(goal {goals[1]} mm)", columns, rows)]
 

@@ -253,7 +253,7 @@ CHECKS: tuple[tuple[str, str, Callable], ...] = (  # the headline figures first
     ("inverse", "toy", _toy),
     ("inverse", "lateral pterygoid", _lateral_pterygoid),
     ("chewing", "chewing recordings", _chewing),
-    ("chewing", "the whole model's OpenSim port on the chewing recordings", _chewing_ports),
+    ("chewing", "the whole model's OpenSim and DART ports on the chewing recordings", _chewing_ports),
     ("timings", "timings", _timings),
 )
 

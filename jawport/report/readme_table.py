@@ -161,7 +161,7 @@ def bite_rows(sections: dict) -> list[tuple[str, str, str]]:
 
 def chewing_rows(sections: dict) -> list[tuple[str, str, str]]:
     """The whole model on ArtiSynth's chewing recordings: the replica as the recordings show the model,
-    and the OpenSim port against the recording and the sources' replica (incisor / hyoid RMSE)."""
+    and each port (OpenSim, DART) against the recording and the sources' replica (incisor / hyoid RMSE)."""
     label = "chewing recordings (incisor / hyoid RMSE)"
     runs, reason = _get(sections, "chewing", "runs")
     if reason is not None:
@@ -171,15 +171,17 @@ def chewing_rows(sections: dict) -> list[tuple[str, str, str]]:
     rows = [(f"{label}: replica as the recordings show the model, vs the recording", replica or "-", "0.5 mm")]
     ports, reason = _get(sections, "chewing", "ports")
     if reason is not None:
-        return [*rows, (f"{label}: OpenSim port of the whole model", _cell(None, reason), "-")]
+        return [*rows, (f"{label}: the ports of the whole model", _cell(None, reason), "-")]
     entries = [e for e in ports.values() if "missing" not in e]
-    rows.append((f"{label}: OpenSim port of the whole model, vs the recording",
-                 "; ".join(f"{e['recording']}/ {e['rmse_mm']['lowerincisor']:.2f} / {e['rmse_mm']['hyoidRef']:.2f} mm"
-                           for e in entries) or "-", "1.0 mm"))
-    rows.append((f"{label}: OpenSim port of the whole model, vs the sources' replica",
-                 "; ".join(f"{e['recording']}/ {e['versus_replica_rmse_mm']['lowerincisor']:.2f} / "
-                           f"{e['versus_replica_rmse_mm']['hyoidRef']:.2f} mm" for e in entries
-                           if e["versus_replica_rmse_mm"]) or "-", "0.5 mm"))
+    for port in dict.fromkeys(e["label"] for e in entries):
+        mine = [e for e in entries if e["label"] == port]
+        rows.append((f"{label}: {port}, vs the recording",
+                     "; ".join(f"{e['recording']}/ {e['rmse_mm']['lowerincisor']:.2f} / "
+                               f"{e['rmse_mm']['hyoidRef']:.2f} mm" for e in mine), "1.0 mm"))
+        rows.append((f"{label}: {port}, vs the sources' replica",
+                     "; ".join(f"{e['recording']}/ {e['versus_replica_rmse_mm']['lowerincisor']:.2f} / "
+                               f"{e['versus_replica_rmse_mm']['hyoidRef']:.2f} mm" for e in mine
+                               if e["versus_replica_rmse_mm"]) or "-", "0.5 mm"))
     return rows
 
 

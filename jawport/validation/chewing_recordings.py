@@ -152,16 +152,43 @@ def _recorded_peak(recording, stem: str, duration_s: float) -> float:
 
 
 @dataclass(frozen=True)
-class OpenSimChewing:
-    """The whole model's ``.osim`` driven by a chewing recording's excitations (OpenSim's own
-    integrator): times (s) and displacements from ICP (mm, ArtiSynth's frame) of the tracked markers."""
+class PortChewing:
+    """A port of the whole model driven by a chewing recording's excitations: times (s) and
+    displacements from ICP (mm, ArtiSynth's frame) of the tracked markers, and the run's forces."""
 
     times_s: np.ndarray
     displacements_mm: dict[str, np.ndarray]
+    forces: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+
+
+def recording_controls(model: JawModel, name: str, duration_s: float, step_s: float = 1e-3):
+    """Recording ``name``'s excitations (sides as :data:`SIDES_EXCHANGED`) sampled every ``step_s`` up to
+    ``duration_s``, as the :class:`~jawport.porting.formats.controls.Controls` ``--controls`` reads."""
+    from jawport.porting.formats.controls import Controls
+
+    excitations = probe_excitations(chewing_folder(name) / CHEWING_ART[name], model)
+    if SIDES_EXCHANGED[name]:
+        excitations = excitations.with_sides_exchanged()
+    times = np.arange(0.0, duration_s + step_s / 2, step_s)
+    return Controls(chewing_folder(name) / CHEWING_ART[name], times, tuple(excitations.names), excitations.at(times), 1)
+
+
+def dart_chewing(conversion: Path, model: JawModel, name: str, duration_s: float,
+                 step_s: float | None = None) -> PortChewing:
+    """Run a whole-model conversion's DART port (:mod:`~jawport.porting.engines.dart_whole`) under
+    recording ``name``'s excitations, sampled every 1 ms."""
+    from jawport.porting.engines.dart_whole import DEFAULT_STEP_S, simulate_whole_dart
+    from jawport.porting.simulation import whole_dart_port
+
+    run = simulate_whole_dart(whole_dart_port(conversion), {}, duration_s, step_s or DEFAULT_STEP_S,
+                              report_step_s=1e-3, markers=tuple(RECORDED_POINTS),
+                              controls=recording_controls(model, name, duration_s))
+    return PortChewing(run.times_s[1:], {m: frames.point_from_si(track[1:]) - frames.point_from_si(track[0])
+                                         for m, track in run.markers_m.items()}, dict(run.forces))
 
 
 def opensim_chewing(osim_path: Path, model: JawModel, name: str, duration_s: float, step_s: float = 1e-3,
-                    accuracy: float = 1e-4) -> OpenSimChewing:
+                    accuracy: float = 1e-4) -> PortChewing:
     """Run ``osim_path`` (a whole-model conversion's ``.osim``) under recording ``name``'s excitations
     (sides as :data:`SIDES_EXCHANGED`), each muscle's control a piecewise-linear function of them at
     ``step_s``; samples every ``step_s``."""
@@ -194,7 +221,7 @@ def opensim_chewing(osim_path: Path, model: JawModel, name: str, duration_s: flo
         loaded.realizePosition(state)
         for m, marker in markers.items():
             tracks[m].append(frames.point_from_si(marker.getLocationInGround(state).to_numpy()) - start[m])
-    return OpenSimChewing(times[1:], {m: np.array(v) for m, v in tracks.items()})
+    return PortChewing(times[1:], {m: np.array(v) for m, v in tracks.items()})
 
 
 def track_difference(times_a, track_a, times_b, track_b) -> PointError:

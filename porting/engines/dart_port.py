@@ -635,8 +635,12 @@ def _stop_forces(port, state: np.ndarray) -> np.ndarray:
     spec = getattr(port, "spec", None)
     if spec is None:
         return np.zeros(2)
-    tmj = spec.tmj.two_dof
-    theta, travel_mm = float(state[0]), float(state[1]) * M_TO_MM
+    return stop_forces_of(spec.tmj.two_dof, float(state[0]), float(state[1]))
+
+
+def stop_forces_of(tmj, theta: float, travel_m: float) -> np.ndarray:
+    """:func:`_stop_forces` of a two-DOF TMJ at opening ``theta`` (rad) and protrusion ``travel_m``."""
+    travel_mm = travel_m * M_TO_MM
     laws = np.abs([_law_force(tmj.opening_law, theta, 0.0), _law_force(tmj.protrusion_law, travel_mm, 0.0)])
     if tmj.bite_contact is None:
         return laws
@@ -725,7 +729,7 @@ def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
     return np.where(excitation > a, rising * scale, falling / scale)
 
 
-def activation_constants(spec: PortSpec):
+def activation_constants(spec: PortSpec | PortedModel):
     """Activation and deactivation time constants (s) and minimum activation, one entry a muscle."""
     millard = [m.millard for m in spec.muscles]
     return (np.array([p.activation_time_constant_s for p in millard]),

@@ -44,7 +44,13 @@ from jawport.ground.errors import ConversionError, ModelError, SolverError
 from jawport.ground.terminal import report_progress
 from jawport.models.excitations import excitation_values
 from jawport.models.types import TRACKED_MARKERS
-from jawport.porting.ported.forces import muscle_columns, split_between_condyles, tmj_columns, vector_columns
+from jawport.porting.ported.forces import (
+    bolus_column,
+    muscle_columns,
+    split_between_condyles,
+    tmj_columns,
+    vector_columns,
+)
 
 if TYPE_CHECKING:
     from jawport.porting.formats.external_loads import ExternalLoads
@@ -346,11 +352,13 @@ class OpenSimForces:
     condyles: tuple
     bite: tuple
     external_loads: ExternalLoads | None
+    boluses: tuple = ()
 
     @classmethod
     def of(cls, model, external_loads=None) -> "OpenSimForces":
         from jawport.joints.two_dof import JOINT_NAME
         from jawport.models.types import JAW_BODY
+        from jawport.porting.formats.opensim_whole import BOLUS_FORCE_PREFIX
 
         muscles = model.getMuscles()
         joints = model.getJointSet()
@@ -363,8 +371,11 @@ class OpenSimForces:
         forces = model.getForceSet()
         bite = tuple((name, forces.get(f"bite_contact_{name}")) for name in ("lbite", "rbite")
                      if forces.contains(f"bite_contact_{name}"))
+        boluses = tuple((forces.get(k).getName().removeprefix(BOLUS_FORCE_PREFIX),
+                         opensim_module().ExpressionBasedPointToPointForce.safeDownCast(forces.get(k)))
+                        for k in range(forces.getSize()) if forces.get(k).getName().startswith(BOLUS_FORCE_PREFIX))
         return cls(model, tuple(muscles.get(k) for k in range(muscles.getSize())), joint, condyles, bite,
-                   external_loads)
+                   external_loads, boluses)
 
     def sample(self, state) -> dict:
         self.model.realizeAcceleration(state)
@@ -380,6 +391,8 @@ class OpenSimForces:
             found[name] = np.array([values.get(k) for k in range(6, 9)])  # the force on the jaw frame (ground)
         if self.external_loads is not None:
             found["external"] = self._external(state)
+        for name, force in self.boluses:
+            found[bolus_column(name)] = force.getForceMagnitude(state)
         return found
 
     def _external(self, state) -> np.ndarray:
@@ -403,4 +416,6 @@ class OpenSimForces:
             found.update(vector_columns(f"bite_{name}_force", [s[name] for s in samples]))
         if self.external_loads is not None:
             found.update(vector_columns("external_force", [s["external"] for s in samples], magnitude=False))
+        for name, _ in self.boluses:
+            found[bolus_column(name)] = np.array([s[bolus_column(name)] for s in samples])
         return found

@@ -147,6 +147,37 @@ BOLUS_LEVER_M = 1.0
 # The bolus acts while the point closes; it is ramped in over the first 1 mm/s of closing speed so
 # that OpenSim's error-controlled integrator is not stopped by a switch at rest.
 BOLUS_GATE_SPEED_M_S = 1e-3
+# The name of a bolus's force element is this prefix and the bolus's name.
+BOLUS_FORCE_PREFIX = "bolus_"
+
+
+def bolus_points_m(model: JawModel, bolus) -> tuple[np.ndarray, np.ndarray]:
+    """The bolus force's two points (m, at ICP): the jaw's bite point and the ground point
+    :data:`BOLUS_LEVER_M` along its bite plane's normal."""
+    from jawport.porting.ported.tmj import artisynth_tmj_of
+
+    plane = next(s for s in artisynth_tmj_of(model).surfaces if s.name == bolus.plane)
+    assert isinstance(plane, PlanarSurface)  # a bolus acts along a bite plane
+    normal = frames.vector_to_si(np.asarray(plane.normal))
+    point = frames.point_to_si(model.marker(bolus.contact_marker).position_mm)
+    return point, point + BOLUS_LEVER_M * normal
+
+
+def bolus_tension_n(bolus, distance_m: float, distance_rate_m_s: float) -> float:
+    """The bolus law the ``.osim``'s expression writes (:func:`_bolus`), at the points' distance d and
+    its rate: F = k (D - delta) + c ddot for crush < delta < D while the point closes, delta = L - d."""
+    stiffness, damping, diameter, crush = _bolus_constants(bolus)
+    delta = BOLUS_LEVER_M - distance_m
+    if not (delta >= crush and diameter >= delta):
+        return 0.0
+    gate = max(0.0, min(1.0, distance_rate_m_s / BOLUS_GATE_SPEED_M_S))
+    return gate * (stiffness * (diameter - delta) + damping * distance_rate_m_s)
+
+
+def _bolus_constants(bolus) -> tuple[float, float, float, float]:
+    """Stiffness (N/m), damping (N*s/m), diameter and crush distance (m) of a bolus."""
+    return (bolus.stiffness_n_per_mm / frames.MM_TO_M, bolus.damping_n_s_per_mm / frames.MM_TO_M,
+            bolus.diameter_mm * frames.MM_TO_M, bolus.crush_distance_mm * frames.MM_TO_M)
 
 
 def _bolus(model: JawModel, bolus) -> etree._Element:
@@ -155,19 +186,12 @@ def _bolus(model: JawModel, bolus) -> etree._Element:
     pushes the jaw along the normal); it acts only while the point closes toward the plane (ddot > 0,
     ramped in over 1 mm/s) between the crush distance and the diameter: F = k (D - delta) + c (closing
     speed), delta = L - d."""
-    from jawport.porting.ported.tmj import artisynth_tmj_of
-
-    plane = next(s for s in artisynth_tmj_of(model).surfaces if s.name == bolus.plane)
-    assert isinstance(plane, PlanarSurface)  # a bolus acts along a bite plane
-    normal = frames.vector_to_si(np.asarray(plane.normal))
-    point = frames.point_to_si(model.marker(bolus.contact_marker).position_mm)
-    stiffness = bolus.stiffness_n_per_mm / frames.MM_TO_M
-    damping = bolus.damping_n_s_per_mm / frames.MM_TO_M
-    diameter, crush = bolus.diameter_mm * frames.MM_TO_M, bolus.crush_distance_mm * frames.MM_TO_M
+    point, ground = bolus_points_m(model, bolus)
+    stiffness, damping, diameter, crush = _bolus_constants(bolus)
     delta = f"({format_number(BOLUS_LEVER_M)}-d)"
-    element = etree.Element("ExpressionBasedPointToPointForce", name=f"bolus_{bolus.name}")
+    element = etree.Element("ExpressionBasedPointToPointForce", name=f"{BOLUS_FORCE_PREFIX}{bolus.name}")
     sub_element(element, "body1", "ground")
-    sub_element(element, "point1", format_vector(point + BOLUS_LEVER_M * normal))
+    sub_element(element, "point1", format_vector(ground))
     sub_element(element, "body2", "jaw")
     sub_element(element, "point2", format_vector(point))
     gate = f"max(0,min(1,ddot/{format_number(BOLUS_GATE_SPEED_M_S)}))"

@@ -6,7 +6,9 @@ articulation, about z (ArtiSynth's x, the hinge axis). Bodies carry their mass, 
 inertia (SI, x anterior, y up, z right) and their markers; every body frame is the world frame at
 ICP. What SKEL cannot express (the muscles between the bodies, the membranes and springs, the food
 bolus, ArtiSynth's one-sided TMJ surfaces) is described in the conversion's ``manifest.json``; the
-file has no ``<jawport>`` element, so jawport's DART port does not take it.
+file has no ``<jawport>`` element: the whole model's DART port
+(:mod:`~jawport.porting.engines.dart_whole`) takes the ``.osim``'s force elements from the model the
+conversion was made from, and moves the jaw on the ``.osim``'s two-DOF TMJ.
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ Columns (SI, OpenSim's frame: x anterior, y up, z right), each engine writing th
   forces; not the jaw damping, the bite contact or external loads, which act on the jaw from
   ground) is split between the condyle points as the FMU splits it (:func:`split_between_condyles`);
 - ``bite_<point>_force_x|y|z|magnitude`` (N): the bite contact's force on the jaw at each bite point;
-- ``external_force_x|y|z`` (N): the external load applied (its force).
+- ``external_force_x|y|z`` (N): the external load applied (its force);
+- ``bolus_<name>_force`` (N): each active food bolus's push on the jaw (the whole model).
 """
 
 from __future__ import annotations
@@ -23,6 +24,11 @@ from jawport.models.frames import MM_TO_M
 FORCES_FILE = "forces.sto"
 AXES = ("x", "y", "z")
 TMJ_SIDES = ("left", "right")
+
+
+def bolus_column(name: str) -> str:
+    """The column of food bolus ``name``'s force."""
+    return f"bolus_{name}_force"
 
 
 def muscle_columns(names: Sequence[str], tensions_n, activations, fiber_lengths_m=None) -> dict[str, np.ndarray]:

@@ -1,0 +1,93 @@
+"""The whole jaw-and-hyoid model on DART and on OpenSim: one chewing run each, in the same process.
+
+    .venv/bin/python benchmarks/whole_model_speed.py [FOLDER] [--duration S] [--repeats N] [--step S]
+
+FOLDER is a ``jawport convert --artisynth jawlarynxdemo`` output (default: a fresh conversion in a
+temporary folder). Both engines run ``leftchew``'s excitation probes (as ``jawport artisynth-probe
+--art`` writes them) for ``--duration`` seconds through ``jawport.simulate`` (model loading
+included), the fastest of ``--repeats``; DART's port also without loading (its ROS2 steps alone, at
+``--step``), with its time per step. Printed: wall times, real-time factors (simulated / wall
+time) and the ratio of OpenSim's wall time to DART's. The issue's goal: DART at least 10x real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+GOAL_REAL_TIME = 10.0
+RECORDING = "leftchew"
+
+
+def _fastest(function, repeats: int) -> float:
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def _conversion(folder: Path | None, scratch: Path) -> Path:
+    from jawport.cli import main
+
+    if folder is not None:
+        return folder
+    out = scratch / "whole"
+    assert main(["convert", "--artisynth", "jawlarynxdemo", "-o", str(out)]) == 0
+    return out
+
+
+def _controls_file(folder: Path, duration_s: float, scratch: Path) -> tuple[Path, object]:
+    from jawport.porting.conversion import read_whole_conversion
+    from jawport.porting.formats.controls import write_controls
+    from jawport.validation.chewing_recordings import recording_controls
+
+    conversion, _ = read_whole_conversion(folder)
+    controls = recording_controls(conversion.model, RECORDING, duration_s)
+    path = write_controls(scratch / "controls.sto", controls.times_s, dict(zip(controls.labels, controls.values.T)))
+    return path, controls
+
+
+def _stepping_only(folder: Path, controls, duration_s: float, step_s: float, repeats: int) -> float:
+    import jawport
+    from jawport.porting.engines.dart_whole import simulate_whole_dart
+
+    port = jawport.load_dart_model(folder)
+    return _fastest(lambda: simulate_whole_dart(port, {}, duration_s, step_s, controls=controls), repeats)
+
+
+def main(argv: list[str] | None = None) -> int:
+    import jawport
+    from jawport.porting.engines.dart_whole import DEFAULT_STEP_S
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("folder", nargs="?", type=Path)
+    parser.add_argument("--duration", type=float, default=0.5)
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--step", type=float, default=DEFAULT_STEP_S)
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="jawport-whole-bench-") as scratch:
+        folder = _conversion(args.folder, Path(scratch))
+        path, controls = _controls_file(folder, args.duration, Path(scratch))
+        walls = {engine: _fastest(lambda e=engine: jawport.simulate(folder, engine=e, duration_s=args.duration,
+                                                                    controls=path, step_s=args.step if e == "dart"
+                                                                    else None), args.repeats)
+                 for engine in ("dart", "opensim")}
+        stepping = _stepping_only(folder, controls, args.duration, args.step, args.repeats)
+    print(f"{RECORDING} excitations, {args.duration:g} s simulated, fastest of {args.repeats}")
+    for engine, wall in walls.items():
+        print(f"  {engine:8s} {wall:8.2f} s wall  {args.duration / wall:8.3f}x real time (loading included)")
+    steps = args.duration / args.step
+    print(f"  dart, stepping only: {stepping:.2f} s, {args.duration / stepping:.3f}x real time, "
+          f"{stepping / steps * 1e3:.2f} ms a {args.step * 1e3:g} ms step")
+    print(f"  OpenSim / DART wall time: {walls['opensim'] / walls['dart']:.2f}")
+    met = args.duration / walls["dart"] >= GOAL_REAL_TIME
+    print(f"  goal: DART at least {GOAL_REAL_TIME:g}x real time: {'met' if met else 'not met'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

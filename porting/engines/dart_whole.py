@@ -1,0 +1,545 @@
+"""The whole jaw-and-hyoid model (``jawlarynxdemo``) simulated with DART.
+
+Usage::
+
+    from jawport.porting.engines.dart_whole import WholeDartPort, simulate_whole_dart
+    port = WholeDartPort.of(ported, Path("whole/hannam2008.skel"))   # a jawlarynxdemo conversion's
+    run = simulate_whole_dart(port, {}, 0.5, controls=controls)
+    run.markers_m["hyoidRef"]      # (n, 3) m, world frame (x anterior, y up, z right)
+
+Skeleton. DART's ``SkelParser`` reads the conversion's ``.skel``: the fixed bodies welded to the
+world, the jaw, the hyoid and the thyroid on ``FreeJoint`` s, the cricoid on a revolute joint to the
+thyroid. A free joint's positions are (r, p), the rotation vector of the body's rotation and its
+origin; its velocities are (w, v), the body's angular velocity and its origin's velocity, both in
+world axes (so dr/dt = Jl(r)^-1 w, dp/dt = v, with Jl SO(3)'s left Jacobian; the tests check this
+against DART's own ``integratePositions``).
+
+Reduced coordinates. The jaw moves on the two-DOF TMJ of the ``.osim`` (its opening theta and
+protrusion s, :class:`~jawport.joints.two_dof.TwoDofTmj`): its rotation is -theta about z and its
+centre c travels along the path, c + (s, H(s), 0), so its free joint is at
+
+    r = (0, 0, -theta),   p = c + (s, H(s), 0) - R c,
+    w = (0, 0, -thetadot),   v = (sdot, H'(s) sdot, 0) - thetadot (a_y, -a_x, 0),   a = R c,
+
+and the bias acceleration of that map is (0, 0, 0, thetadot^2 a_x, thetadot^2 a_y + H'' sdot^2, 0).
+The other coordinates are DART's own. With DART's mass matrix M, Coriolis and gravity forces b and
+the map's Jacobian J (identity beyond the jaw), d'Alembert's principle gives
+
+    (J^T M J) qddot = J^T (tau - b - M Jdot qdot) + Q_law,
+
+tau the generalised forces of the force elements (through each body's world Jacobian) and Q_law the
+TMJ's coordinate laws and bite contact. The force elements are the ``.osim``'s, one for one:
+
+- every muscle between any two bodies: Millard2012, rigid tendon (the jaw-only DART port's tabulated
+  curves, :mod:`jawport.muscles.tabulated`), with OpenSim's first-order activation dynamics;
+- every membrane strand and spring: linear, k (l - l0), as OpenSim's ``PointToPointSpring``;
+- the frame damping of the jaw (at its damping point) and of each laryngeal body (at its origin);
+- each active food bolus: the ``.osim``'s ``ExpressionBasedPointToPointForce``
+  (:func:`~jawport.porting.formats.opensim_whole.bolus_tension_n`), between the bite point and a
+  ground point :data:`~jawport.porting.formats.opensim_whole.BOLUS_LEVER_M` along the bite plane's
+  normal.
+
+Integration: ROS2 (the jaw-only port's Rosenbrock-W method, :data:`DEFAULT_STEP_S`) with the
+mechanical 30x30 Jacobian by forward differences at every step (:class:`WholeRos2Stepper`) and
+-1/tau on the activations; a step in which a stop (a coordinate law's limit, the bite contact)
+engages is made again in ten steps, as the jaw-only port does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jawport.ground.budget import WallTimeBudget
+from jawport.ground.errors import ModelError, SolverError
+from jawport.ground.terminal import report_progress
+from jawport.joints.kinds import two_dof_joint
+from jawport.joints.two_dof import OPENING, PROTRUSION, TwoDofTmj
+from jawport.models import frames
+from jawport.models.ported import PortedModel
+from jawport.models.types import JAW_BODY, WRITTEN_MARKERS
+from jawport.muscles.millard import activation_derivative, millard_muscles
+from jawport.muscles.tabulated import TabulatedMillard
+from jawport.porting.engines.dart_port import (
+    ROS2_GAMMA,
+    STOP_GROWTH,
+    STOP_SUBSTEPS,
+    PlanarMap,
+    _activation_time_constant,
+    _law_force,
+    _report_times,
+    _steps_within,
+    activation_constants,
+    read_skel_skeleton,
+    stop_forces_of,
+)
+from jawport.porting.formats.opensim_whole import bolus_tension_n
+
+DEFAULT_STEP_S = 1e-3
+M_TO_MM = 1.0 / frames.MM_TO_M
+# Forward-difference steps: angles and rotation vectors (rad), translations (m), then their speeds.
+ANGLE_DELTA, LENGTH_DELTA, ANGULAR_SPEED_DELTA, SPEED_DELTA = 1e-7, 1e-9, 1e-6, 1e-8
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (n, 3) arrays (numpy's ``cross`` costs more than the arithmetic)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def rotation_vector_rate(r: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """dr/dt of a rotation vector r at world angular velocity w: Jl(r)^-1 w."""
+    angle = float(np.linalg.norm(r))
+    skew = _skew(r)
+    if angle < 1e-6:
+        factor = 1.0 / 12.0
+    else:
+        factor = (1.0 - 0.5 * angle * math.sin(angle) / (1.0 - math.cos(angle))) / angle**2
+    return w - 0.5 * skew @ w + factor * skew @ (skew @ w)
+
+
+@dataclass(frozen=True, eq=False)
+class LineElements:
+    """Point-to-point elements: each end's body (an index into the port's bodies; the last one is the
+    ground) and point in that body's frame (m; body frames are the world frame at ICP)."""
+
+    body_a: np.ndarray
+    point_a_m: np.ndarray
+    body_b: np.ndarray
+    point_b_m: np.ndarray
+
+    @classmethod
+    def of(cls, bodies: tuple[str, ...], ends) -> "LineElements":
+        """From (body_a, point_a_mm, body_b, point_b_mm) tuples; a body not in ``bodies`` is ground."""
+        ends = list(ends)
+        ground = len(bodies)
+
+        def index(name: str) -> int:
+            return bodies.index(name) if name in bodies else ground
+        return cls(np.array([index(e[0]) for e in ends], dtype=int),
+                   np.array([frames.point_to_si(e[1]) for e in ends]).reshape(-1, 3),
+                   np.array([index(e[2]) for e in ends], dtype=int),
+                   np.array([frames.point_to_si(e[3]) for e in ends]).reshape(-1, 3))
+
+
+@dataclass(frozen=True, eq=False)
+class BodyMotion:
+    """Every moving body's pose and world velocities (the ground last, at rest) and world Jacobian."""
+
+    rotations: np.ndarray     # (bodies + 1, 3, 3)
+    origins: np.ndarray       # (bodies + 1, 3) m
+    angular: np.ndarray       # (bodies + 1, 3) rad/s
+    linear: np.ndarray        # (bodies + 1, 3) m/s, of the origin
+    jacobians: tuple          # per moving body: (DART world Jacobian 6 x k, its DOF indices)
+
+    def points(self, bodies: np.ndarray, local_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World points, their arms from their body's origin and their velocities."""
+        arms = np.einsum("nij,nj->ni", self.rotations[bodies], local_m)
+        return arms + self.origins[bodies], arms, self.linear[bodies] + _cross(self.angular[bodies], arms)
+
+
+@dataclass(frozen=True, eq=False)
+class WholeDartPort:
+    """The whole model's DART skeleton and the ``.osim``'s force elements beside it."""
+
+    skeleton: Any  # dartpy.dynamics.Skeleton
+    bodies: tuple[str, ...]  # the moving bodies, jaw first
+    nodes: tuple
+    dof_indices: tuple  # per body, the DOFs its world Jacobian's columns belong to
+    tmj: TwoDofTmj
+    planar: PlanarMap
+    centre_m: np.ndarray
+    muscle_names: tuple[str, ...]
+    muscles: TabulatedMillard
+    millard: tuple
+    muscle_lines: LineElements
+    activation_constants: tuple  # activation and deactivation time constants (s), minimum activation
+    springs: LineElements
+    spring_stiffness_n_per_m: np.ndarray
+    spring_rest_m: np.ndarray
+    damping_bodies: np.ndarray  # body index per damper
+    damping_points_m: np.ndarray
+    damping_n_s_per_m: np.ndarray
+    damping_n_m_s_per_rad: np.ndarray
+    boluses: tuple  # (name, FoodBolus, jaw point m, ground point m)
+    markers: dict  # name -> (body index, point m)
+
+    @classmethod
+    def of(cls, ported: PortedModel, skel: Path) -> "WholeDartPort":
+        """The port of the whole model ``ported`` on the skeleton DART's SkelParser reads from ``skel``."""
+        source, tmj = ported.source, two_dof_joint(ported.tmj)
+        larynx = source.artisynth.larynx
+        if larynx is None or tmj is None:
+            raise ModelError("the whole-model DART port needs the whole model (jawlarynxdemo) on the two-DOF TMJ")
+        skeleton = read_skel_skeleton(skel)
+        bodies = (JAW_BODY, *(b.name for b in source.dynamic_bodies if b.name != JAW_BODY))
+        nodes = tuple(skeleton.getBodyNode(name) for name in bodies)
+        if any(node is None for node in nodes):
+            raise ModelError(f"{skel}: the skeleton lacks a body of {', '.join(bodies)}")
+        millard = tuple(m.millard for m in ported.muscles)
+        dampers = [(0, frames.point_to_si(tmj.jaw_damping.point_mm), tmj.jaw_damping.translational_n_s_per_m,
+                    tmj.jaw_damping.rotational_n_m_s_per_rad)]
+        dampers += [(k, np.zeros(3), larynx.damping_translational_n_s_per_m, larynx.damping_rotational_n_m_s_per_rad)
+                    for k in range(1, len(bodies))]
+        ground = len(bodies)
+        return cls(
+            skeleton=skeleton, bodies=bodies, nodes=nodes, dof_indices=tuple(_dof_indices(node) for node in nodes),
+            tmj=tmj, planar=PlanarMap.of(tmj.path), centre_m=frames.point_to_si(tmj.centre_mm),
+            muscle_names=tuple(m.name for m in ported.muscles), muscles=TabulatedMillard.of(millard_muscles(millard)),
+            millard=millard,
+            muscle_lines=LineElements.of(bodies, ((m.muscle.origin_body, m.muscle.origin_mm, m.muscle.insertion_body,
+                                                   m.muscle.insertion_mm) for m in ported.muscles)),
+            activation_constants=activation_constants(ported),
+            springs=LineElements.of(bodies, ((s.body_a, s.point_a_mm, s.body_b, s.point_b_mm) for s in source.springs)),
+            spring_stiffness_n_per_m=np.array([s.stiffness_n_per_m for s in source.springs]),
+            spring_rest_m=np.array([s.rest_length_mm for s in source.springs]) * frames.MM_TO_M,
+            damping_bodies=np.array([d[0] for d in dampers]), damping_points_m=np.array([d[1] for d in dampers]),
+            damping_n_s_per_m=np.array([d[2] for d in dampers]),
+            damping_n_m_s_per_rad=np.array([d[3] for d in dampers]),
+            boluses=tuple(_bolus_points(source, bolus) for bolus in source.boluses if bolus.active),
+            markers={m.name: (bodies.index(m.body) if m.body in bodies else ground, frames.point_to_si(m.position_mm))
+                     for m in source.markers})
+
+    # ------------------------------------------------------------ state and motion
+
+    @property
+    def coordinate_count(self) -> int:
+        return 2 + self.skeleton.getNumDofs() - 6
+
+    def dart_state(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """DART's positions and velocities at reduced positions q and speeds u, the map's Jacobian
+        (dofs x coordinates) and its bias acceleration."""
+        theta, travel, theta_dot, travel_dot = float(q[0]), float(q[1]), float(u[0]), float(u[1])
+        height_mm, slope, curvature_per_mm = self.planar._height_slope_curvature(travel * M_TO_MM)
+        cos, sin = math.cos(theta), math.sin(theta)
+        c = self.centre_m
+        a = np.array([cos * c[0] + sin * c[1], -sin * c[0] + cos * c[1], c[2]])  # Rz(-theta) c
+        dofs = self.skeleton.getNumDofs()
+        jacobian = np.zeros((dofs, len(q)))
+        jacobian[2, 0] = -1.0
+        jacobian[3:6, 0] = (-a[1], a[0], 0.0)
+        jacobian[3:6, 1] = (1.0, slope, 0.0)
+        jacobian[6:, 2:] = np.eye(dofs - 6)
+        positions = np.concatenate([(0.0, 0.0, -theta), c + (travel, height_mm / M_TO_MM, 0.0) - a, q[2:]])
+        bias = np.zeros(dofs)
+        bias[3:5] = (theta_dot**2 * a[0], theta_dot**2 * a[1] + curvature_per_mm * M_TO_MM * travel_dot**2)
+        return positions, jacobian @ u, jacobian, bias
+
+    def position_rates(self, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """dq/dt: the speeds, with each free joint's rotation-vector rate."""
+        rates = np.array(u, dtype=float)
+        for start in range(2, len(q) - 1, 6):
+            rates[start:start + 3] = rotation_vector_rate(q[start:start + 3], u[start:start + 3])
+        return rates
+
+    def motion(self, velocities: np.ndarray) -> BodyMotion:
+        """The bodies' motion at DART's current positions and ``velocities``."""
+        count = len(self.nodes) + 1
+        rotations, origins = np.tile(np.eye(3), (count, 1, 1)), np.zeros((count, 3))
+        angular, linear = np.zeros((count, 3)), np.zeros((count, 3))
+        jacobians = []
+        for k, (node, indices) in enumerate(zip(self.nodes, self.dof_indices)):
+            transform = node.getWorldTransform().matrix()
+            rotations[k], origins[k] = transform[:3, :3], transform[:3, 3]
+            jacobian = node.getWorldJacobian(np.zeros(3))
+            twist = jacobian @ velocities[indices]
+            angular[k], linear[k] = twist[:3], twist[3:]
+            jacobians.append((jacobian, indices))
+        return BodyMotion(rotations, origins, angular, linear, tuple(jacobians))
+
+    # ------------------------------------------------------------ forces
+
+    def muscle_state(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Each muscle's unit line from end a to end b, length and lengthening speed (SI), and the arms."""
+        lines = self.muscle_lines
+        at_a, arm_a, speed_a = motion.points(lines.body_a, lines.point_a_m)
+        at_b, arm_b, speed_b = motion.points(lines.body_b, lines.point_b_m)
+        span = at_b - at_a
+        lengths = np.sqrt(np.einsum("ij,ij->i", span, span))
+        units = span / lengths[:, None]
+        return units, lengths, np.einsum("ij,ij->i", units, speed_b - speed_a), np.stack([arm_a, arm_b])
+
+    def muscle_tensions_n(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
+        _, lengths, speeds, _ = self.muscle_state(motion)
+        return self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
+
+    def bolus_forces_n(self, motion: BodyMotion) -> np.ndarray:
+        """Each active bolus's tension (N; positive pushes the bite point along its plane's normal)."""
+        found = []
+        for _name, bolus, jaw_point, ground_point in self.boluses:
+            at, _, velocity = motion.points(np.array([0]), jaw_point[None, :])
+            line = ground_point - at[0]
+            distance = float(np.linalg.norm(line))
+            found.append(bolus_tension_n(bolus, distance, -float(line @ velocity[0]) / distance))
+        return np.array(found)
+
+    def generalized_forces(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
+        """tau: DART's generalised forces of every force element at ``motion``."""
+        count = len(self.nodes) + 1
+        forces, torques = np.zeros((count, 3)), np.zeros((count, 3))
+
+        def add(bodies, arms, pulls):
+            np.add.at(forces, bodies, pulls)
+            np.add.at(torques, bodies, _cross(arms, pulls))
+
+        units, lengths, speeds, arms = self.muscle_state(motion)
+        tensions = self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
+        add(self.muscle_lines.body_a, arms[0], units * tensions[:, None])
+        add(self.muscle_lines.body_b, arms[1], -units * tensions[:, None])
+        springs = self.springs
+        at_a, arm_a, _ = motion.points(springs.body_a, springs.point_a_m)
+        at_b, arm_b, _ = motion.points(springs.body_b, springs.point_b_m)
+        span = at_b - at_a
+        spring_lengths = np.sqrt(np.einsum("ij,ij->i", span, span))
+        pulls = span * (self.spring_stiffness_n_per_m * (spring_lengths - self.spring_rest_m) / spring_lengths)[:, None]
+        add(springs.body_a, arm_a, pulls)
+        add(springs.body_b, arm_b, -pulls)
+        _, arms_d, velocities_d = motion.points(self.damping_bodies, self.damping_points_m)
+        add(self.damping_bodies, arms_d, -self.damping_n_s_per_m[:, None] * velocities_d)
+        damped = self.damping_bodies
+        np.add.at(torques, damped, -self.damping_n_m_s_per_rad[:, None] * motion.angular[damped])
+        for (_name, _bolus, jaw_point, ground_point), tension in zip(self.boluses, self.bolus_forces_n(motion)):
+            at, arm, _ = motion.points(np.array([0]), jaw_point[None, :])
+            line = ground_point - at[0]
+            add(np.array([0]), arm, (tension * line / np.linalg.norm(line))[None, :])
+        tau = np.zeros(self.skeleton.getNumDofs())
+        for k, (jacobian, indices) in enumerate(motion.jacobians):
+            tau[indices] += jacobian.T @ np.concatenate([torques[k], forces[k]])
+        return tau
+
+    def law_forces(self, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The TMJ's coordinate laws and bite contact on (opening, protrusion), in (N*m, N)."""
+        travel_mm = float(q[1]) * M_TO_MM
+        laws = np.array([_law_force(self.tmj.opening_law, float(q[0]), float(u[0])),
+                         _law_force(self.tmj.protrusion_law, travel_mm, float(u[1]) * M_TO_MM)])
+        if self.tmj.bite_contact is not None:
+            laws += self.tmj.contact_generalized_force_si(float(q[0]), travel_mm)
+        return laws
+
+    def set_state(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Put the skeleton at (q, u); DART's velocities, the map's Jacobian and bias."""
+        positions, velocities, jacobian, bias = self.dart_state(q, u)
+        if not (np.isfinite(positions).all() and np.isfinite(velocities).all()):
+            raise SolverError("the whole-model DART port diverged (a non-finite state; DART is not given it)")
+        self.skeleton.setPositions(positions)
+        self.skeleton.setVelocities(velocities)
+        return velocities, jacobian, bias
+
+    def accelerations(self, q: np.ndarray, u: np.ndarray, activations: np.ndarray) -> np.ndarray:
+        """du/dt of the reduced dynamics (module docstring)."""
+        velocities, jacobian, bias = self.set_state(q, u)
+        mass = self.skeleton.getMassMatrix()
+        rhs = self.generalized_forces(self.motion(velocities), activations) \
+            - self.skeleton.getCoriolisAndGravityForces() - mass @ bias
+        reduced = jacobian.T @ rhs
+        reduced[:2] += self.law_forces(q, u)
+        return np.linalg.solve(jacobian.T @ mass @ jacobian, reduced)
+
+    def derivative(self, state: np.ndarray, excitation: np.ndarray) -> np.ndarray:
+        n = self.coordinate_count
+        q, u, activations = state[:n], state[n:2 * n], state[2 * n:]
+        return np.concatenate([self.position_rates(q, u), self.accelerations(q, u, activations),
+                               activation_derivative(excitation, activations, *self.activation_constants)])
+
+    def initial_state(self) -> np.ndarray:
+        """ICP at rest (DART's positions of the bodies as the ``.skel`` has them), activations at their minimum."""
+        n = self.coordinate_count
+        return np.concatenate([np.zeros(2 * n), self.activation_constants[2]])
+
+    def jacobian_deltas(self) -> np.ndarray:
+        """Forward-difference steps for the mechanical state (q, u)."""
+        angles = [ANGLE_DELTA, LENGTH_DELTA]
+        for _ in range((self.coordinate_count - 3) // 6):
+            angles += [ANGLE_DELTA] * 3 + [LENGTH_DELTA] * 3
+        angles.append(ANGLE_DELTA)
+        speeds = [ANGULAR_SPEED_DELTA if d == ANGLE_DELTA else SPEED_DELTA for d in angles]
+        return np.array(angles + speeds)
+
+    def marker_at(self, motion: BodyMotion, name: str) -> np.ndarray:
+        """A marker's world position (m) at ``motion``."""
+        body, point = self.markers[name]
+        return motion.points(np.array([body]), point[None, :])[0][0]
+
+    @property
+    def tmj_reaction_markers(self) -> tuple[str, ...]:
+        """The condyle markers the TMJ's reaction is split between, and the bite points."""
+        bite = () if self.tmj.bite_contact is None else self.tmj.bite_contact.names
+        return ("ltmj", "rtmj", *bite)
+
+    def bite_generalized_forces(self, motion: BodyMotion) -> np.ndarray:
+        """DART's generalised forces of the bite contact's forces at the bite points."""
+        tau = np.zeros(self.skeleton.getNumDofs())
+        contact = self.tmj.bite_contact
+        if contact is None:
+            return tau
+        points = np.array([self.marker_at(motion, name) for name in contact.names])
+        forces = frames.vector_to_si(contact.forces_n(frames.point_from_si(points)))
+        arms = points - motion.origins[0]
+        jacobian, indices = motion.jacobians[0]
+        tau[indices] += jacobian.T @ np.concatenate([_cross(arms, forces).sum(axis=0), forces.sum(axis=0)])
+        return tau
+
+    def tmj_reaction(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The TMJ's force on the jaw at each condyle (N, ground), as
+        :func:`~jawport.porting.ported.forces.split_between_condyles` splits its wrench: what holds the
+        jaw on the joint beside the applied forces (M xddot + b less the force elements and the bite
+        contact, on the jaw's free joint: a torque about its origin and a force; the coordinate laws
+        are the joint's)."""
+        from jawport.porting.ported.forces import split_between_condyles
+
+        n = self.coordinate_count
+        q, u, activations = state[:n], state[n:2 * n], state[2 * n:]
+        accelerations = self.accelerations(q, u, activations)
+        velocities, jacobian, bias = self.set_state(q, u)
+        motion = self.motion(velocities)
+        total = self.skeleton.getMassMatrix() @ (jacobian @ accelerations + bias) \
+            + self.skeleton.getCoriolisAndGravityForces()
+        wrench = (total - self.generalized_forces(motion, activations) - self.bite_generalized_forces(motion))[:6]
+        left, right = self.marker_at(motion, "ltmj"), self.marker_at(motion, "rtmj")
+        middle = 0.5 * (left + right)
+        moment = wrench[:3] - np.cross(middle - motion.origins[0], wrench[3:])
+        return split_between_condyles(wrench[3:], moment, left, right)
+
+
+def _dof_indices(node) -> np.ndarray:
+    """The skeleton's DOFs a body's world Jacobian has columns for, in their order."""
+    return np.array([node.getDependentGenCoordIndex(i) for i in range(node.getNumDependentGenCoords())])
+
+
+def _bolus_points(model, bolus):
+    """(name, bolus, bite point, ground point): the ``.osim``'s two points of the bolus force (m)."""
+    from jawport.porting.formats.opensim_whole import bolus_points_m
+
+    point, ground = bolus_points_m(model, bolus)
+    return bolus.name, bolus, point, ground
+
+
+# ---------------------------------------------------------------- stepping
+
+
+class WholeRos2Stepper:
+    """ROS2 (as :class:`~jawport.porting.engines.dart_port._Ros2Stepper`) with the mechanical Jacobian by
+    forward differences at every step: a W-method keeps its order with any Jacobian, but not its
+    accuracy here (on ``hingeopenchew/`` at 1 ms, a Jacobian kept 2 steps puts the incisor 0.24 mm
+    from OpenSim's, kept 4 steps 2.3 mm; taken at every step 0.10 mm). A step in which a stop engages
+    is made again in :data:`STOP_SUBSTEPS` steps. ``excitation`` is read at every step: set it in place."""
+
+    def __init__(self, port: WholeDartPort, step_s: float, excitation: np.ndarray, stop_substeps: int = STOP_SUBSTEPS):
+        self.port, self.step, self.excitation, self.stop_substeps = port, step_s, excitation, stop_substeps
+        self.deltas = port.jacobian_deltas()
+
+    def __call__(self, state: np.ndarray) -> np.ndarray:
+        port, step, n = self.port, self.step, 2 * self.port.coordinate_count
+        rate = port.derivative(state, self.excitation)
+        inverse, stops = self._inverse_w(state, rate), self._stops(state)
+        activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(self.excitation, state[n:],
+                                                                         port.activation_constants)
+
+        def solve(vector):
+            return np.concatenate([inverse @ vector[:n], vector[n:] / activation])
+
+        k1 = solve(rate)
+        k2 = solve(port.derivative(state + step * k1, self.excitation) - 2.0 * k1)
+        result = state + step * (1.5 * k1 + 0.5 * k2)
+        outgrown = any(np.any(self._stops(s) > STOP_GROWTH * stops) for s in (state + step * k1, result))
+        if self.stop_substeps and outgrown:
+            inner = WholeRos2Stepper(self.port, step / self.stop_substeps, self.excitation, stop_substeps=0)
+            result = state
+            for _ in range(self.stop_substeps):
+                result = inner(result)
+        return result
+
+    def _stops(self, state: np.ndarray) -> np.ndarray:
+        return stop_forces_of(self.port.tmj, float(state[0]), float(state[1]))
+
+    def _inverse_w(self, state: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        n = 2 * self.port.coordinate_count
+        jacobian = np.empty((n, n))
+        for column, delta in enumerate(self.deltas):
+            shifted = state.copy()
+            shifted[column] += delta
+            jacobian[:, column] = (self.port.derivative(shifted, self.excitation)[:n] - rate[:n]) / delta
+        return np.linalg.inv(np.eye(n) - ROS2_GAMMA * self.step * jacobian)
+
+
+@dataclass(frozen=True)
+class WholeDartRun:
+    """A run of the whole-model DART port: SI, OpenSim's frame."""
+
+    times_s: np.ndarray
+    markers_m: dict
+    coordinates: dict
+    forces: dict
+    step_s: float
+
+
+def simulate_whole_dart(port: WholeDartPort, excitations: Mapping[str, float], duration_s: float,
+                        step_s: float = DEFAULT_STEP_S, report_step_s: float = 0.005, markers=WRITTEN_MARKERS,
+                        controls=None) -> WholeDartRun:
+    """From ICP at rest under constant ``excitations`` or ``controls`` (each step takes the excitations
+    at its middle), fixed steps of at most ``step_s`` that divide each report interval."""
+    from jawport.models.excitations import excitation_values
+
+    times = _report_times(duration_s, step_s, report_step_s)
+    excitation_at = (lambda _t: excitation_values(port.muscle_names, excitations)) if controls is None \
+        else controls.schedule(list(port.muscle_names))
+    state = port.initial_state()
+    states, steppers = [state], dict[float, WholeRos2Stepper]()
+    budget = WallTimeBudget("DART port")
+    for start, interval in zip(times[:-1], np.diff(times)):
+        count, step = _steps_within(float(interval), step_s)
+        stepper = steppers.setdefault(round(step, 15), WholeRos2Stepper(port, step, np.zeros(len(port.muscle_names))))
+        for index in range(count):
+            stepper.excitation[:] = excitation_at(float(start) + (index + 0.5) * step)
+            with np.errstate(over="ignore", invalid="ignore"):
+                state = stepper(state)
+        if not np.isfinite(state).all():
+            raise SolverError(f"DART port integration diverged by t = {start + interval:.4g} s (step {step:g} s): "
+                              "pass simulate --step S with a smaller S (e.g. 0.0005)")
+        states.append(state)
+        report_progress(float(start + interval), duration_s)
+        budget.check(float(start + interval))
+    return _whole_run(port, times, np.array(states), markers, _steps_within(report_step_s, step_s)[1])
+
+
+def _whole_run(port: WholeDartPort, times, states: np.ndarray, markers, step_s: float) -> WholeDartRun:
+    from jawport.porting.ported.forces import (
+        bite_contact_columns,
+        bolus_column,
+        millard_fiber_lengths_m,
+        muscle_columns,
+        tmj_columns,
+    )
+
+    n = port.coordinate_count
+    tracks: dict[str, list] = {name: [] for name in {*markers, *port.tmj_reaction_markers} if name in port.markers}
+    tensions, lengths, boluses, sides = [], [], [], []
+    for state in states:
+        sides.append(port.tmj_reaction(state))  # leaves the skeleton at the state
+        motion = port.motion(port.skeleton.getVelocities())
+        for name in tracks:
+            tracks[name].append(port.marker_at(motion, name))
+        units, muscle_lengths, speeds, _ = port.muscle_state(motion)
+        tensions.append(port.muscles.tendon_force_n(muscle_lengths * M_TO_MM, speeds * M_TO_MM, state[2 * n:]))
+        lengths.append(muscle_lengths)
+        boluses.append(port.bolus_forces_n(motion))
+    forces = muscle_columns(list(port.muscle_names), np.array(tensions), states[:, 2 * n:],
+                            millard_fiber_lengths_m(port.millard, np.array(lengths)))
+    forces.update(tmj_columns(sides))
+    found = {name: np.array(track) for name, track in tracks.items()}
+    if port.tmj.bite_contact is not None:
+        forces.update(bite_contact_columns(port.tmj.bite_contact, found))
+    for k, (name, *_rest) in enumerate(port.boluses):
+        forces[bolus_column(name)] = np.array(boluses)[:, k]
+    coordinates = {OPENING: states[:, 0], PROTRUSION: states[:, 1]}
+    return WholeDartRun(np.asarray(times), {name: found[name] for name in markers if name in found}, coordinates,
+                        forces, step_s)
