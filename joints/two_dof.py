@@ -21,6 +21,7 @@ port carry no damping of their own.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import ClassVar, Literal
@@ -55,7 +56,7 @@ class CubicPath:
         slope = math.tan(math.radians(angle_deg))
         return cls(length_mm, slope * length_mm, -math.degrees(slope), -math.degrees(slope))
 
-    @property
+    @functools.cached_property
     def coefficients(self) -> tuple[float, float, float]:
         length, c = self.length_mm, math.radians(self.start_slope_deg)
         end_slope = math.radians(self.end_slope_deg)
@@ -143,10 +144,10 @@ class BiteContact:
     stiffness_n_per_mm2: float = BITE_CONTACT_STIFFNESS_N_PER_MM2
 
     def forces_n(self, points_mm) -> np.ndarray:
-        """Contact forces (n x 3, N) at the points' current positions (n x 3, mm)."""
+        """Contact forces (..., n, 3; N) at the points' current positions (..., n, 3; mm)."""
         normal = np.asarray(self.normal, dtype=float)
         depth = np.maximum(-(np.asarray(points_mm, dtype=float) - np.asarray(self.points_mm)) @ normal, 0.0)
-        return (self.stiffness_n_per_mm2 * depth**2)[:, None] * normal
+        return (self.stiffness_n_per_mm2 * depth**2)[..., None] * normal
 
 
 # Protrusion upper soft limit (mm): ArtiSynth has no anterior stop (its last articular plane

@@ -345,12 +345,28 @@ def test_the_whole_dart_ports_position_rates_are_dart_s_own(whole_dart_port):
             assert np.allclose(rates[start:start + 3], rotation_vector_rate(positions[start:start + 3],
                                                                             velocities[start:start + 3]), atol=1e-5)
             assert np.allclose(rates[start + 3:start + 6], velocities[start + 3:start + 6], atol=1e-5)
-    q, u = np.zeros(15), np.zeros(15)
-    q[:2], u[:2] = (0.25, 0.003), (2.0, 0.02)
+    q, u = np.zeros((1, 15)), np.zeros((1, 15))
+    q[0, :2], u[0, :2] = (0.25, 0.003), (2.0, 0.02)
     positions, velocities, _, bias = whole_dart_port.dart_state(q, u)
     later, later_velocities, _, _ = whole_dart_port.dart_state(q + step * u, u)
-    assert np.allclose((later - positions)[:6] / step, velocities[:6], atol=1e-6)
-    assert np.allclose((later_velocities - velocities)[:6] / step, bias[:6], atol=1e-5)
+    assert np.allclose((later - positions)[0, :6] / step, velocities[0, :6], atol=1e-6)
+    assert np.allclose((later_velocities - velocities)[0, :6] / step, bias[0, :6], atol=1e-5)
+
+
+def test_the_whole_dart_port_evaluates_a_batch_of_states_as_it_evaluates_each(whole_dart_port):
+    """The forward-difference Jacobian's 30 columns are one batch; each row equals the state's own
+    derivative to round-off (DART's quantities that depend on the positions alone are reused along a
+    batch whose positions repeat)."""
+    rng = np.random.default_rng(5)
+    base = whole_dart_port.initial_state()
+    states = np.tile(base, (4, 1))
+    states[:, :30] += 1e-3 * rng.normal(size=(4, 30))
+    states[2, :15] = states[1, :15]  # a row that moves the speeds only
+    states[:, 30:] = rng.uniform(0.0, 1.0, size=(4, 40))
+    excitation = rng.uniform(0.0, 1.0, size=40)
+    batch = whole_dart_port.derivatives(states, excitation)
+    each = np.array([whole_dart_port.derivative(state, excitation) for state in states])
+    assert np.abs(batch - each).max() <= 1e-9 * np.abs(each).max()
 
 
 @pytest.fixture(scope="module")

@@ -28,16 +28,21 @@ the map's Jacobian J (identity beyond the jaw), d'Alembert's principle gives
     (J^T M J) qddot = J^T (tau - b - M Jdot qdot) + Q_law,
 
 tau the generalised forces of the force elements (through each body's world Jacobian) and Q_law the
-TMJ's coordinate laws and bite contact. The force elements are the ``.osim``'s, one for one:
+TMJ's coordinate laws. The force elements are the ``.osim``'s, one for one:
 
 - every muscle between any two bodies: Millard2012, rigid tendon (the jaw-only DART port's tabulated
   curves, :mod:`jawport.muscles.tabulated`), with OpenSim's first-order activation dynamics;
 - every membrane strand and spring: linear, k (l - l0), as OpenSim's ``PointToPointSpring``;
 - the frame damping of the jaw (at its damping point) and of each laryngeal body (at its origin);
+- the bite contact (:class:`~jawport.joints.two_dof.BiteContact`) at the bite points;
 - each active food bolus: the ``.osim``'s ``ExpressionBasedPointToPointForce``
   (:func:`~jawport.porting.formats.opensim_whole.bolus_tension_n`), between the bite point and a
   ground point :data:`~jawport.porting.formats.opensim_whole.BOLUS_LEVER_M` along the bite plane's
   normal.
+
+Every evaluation takes a batch of states (leading axis): the forward-difference Jacobian's 30
+columns are one batch, numpy's arithmetic done once for all of them, DART called state by state (its
+mass matrix, transforms and Jacobians once per distinct positions).
 
 Integration: ROS2 (the jaw-only port's Rosenbrock-W method, :data:`DEFAULT_STEP_S`) with the
 mechanical 30x30 Jacobian by forward differences at every step (:class:`WholeRos2Stepper`) and
@@ -47,7 +52,6 @@ engages is made again in ten steps, as the jaw-only port does.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,35 +91,40 @@ ANGLE_DELTA, LENGTH_DELTA, ANGULAR_SPEED_DELTA, SPEED_DELTA = 1e-7, 1e-9, 1e-6, 
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of (n, 3) arrays (numpy's ``cross`` costs more than the arithmetic)."""
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
-
-
-def _skew(a: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    """Cross products over the last axis (numpy's ``cross`` costs more than the arithmetic)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def rotation_vector_rate(r: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """dr/dt of a rotation vector r at world angular velocity w: Jl(r)^-1 w."""
-    angle = float(np.linalg.norm(r))
-    skew = _skew(r)
-    if angle < 1e-6:
-        factor = 1.0 / 12.0
-    else:
-        factor = (1.0 - 0.5 * angle * math.sin(angle) / (1.0 - math.cos(angle))) / angle**2
-    return w - 0.5 * skew @ w + factor * skew @ (skew @ w)
+    """dr/dt of rotation vectors r (..., 3) at world angular velocities w: Jl(r)^-1 w."""
+    angle = np.sqrt(np.einsum("...i,...i->...", r, r))
+    small = angle < 1e-6
+    safe = np.where(small, 1.0, angle)
+    factor = np.where(small, 1.0 / 12.0, (1.0 - 0.5 * safe * np.sin(safe) / (1.0 - np.cos(safe))) / safe**2)
+    rw = _cross(r, w)
+    return w - 0.5 * rw + factor[..., None] * _cross(r, rw)
+
+
+def _scatter(indices: np.ndarray, count: int) -> np.ndarray:
+    """(count, len(indices)): 1 where an element belongs to a body, to sum the elements body by body."""
+    matrix = np.zeros((count, len(indices)))
+    matrix[indices, np.arange(len(indices))] = 1.0
+    return matrix
 
 
 @dataclass(frozen=True, eq=False)
 class LineElements:
     """Point-to-point elements: each end's body (an index into the port's bodies; the last one is the
-    ground) and point in that body's frame (m; body frames are the world frame at ICP)."""
+    ground), its point in that body's frame (m; body frames are the world frame at ICP) and the
+    matrices that sum the ends' forces body by body."""
 
     body_a: np.ndarray
     point_a_m: np.ndarray
     body_b: np.ndarray
     point_b_m: np.ndarray
+    scatter_a: np.ndarray
+    scatter_b: np.ndarray
 
     @classmethod
     def of(cls, bodies: tuple[str, ...], ends) -> "LineElements":
@@ -125,26 +134,28 @@ class LineElements:
 
         def index(name: str) -> int:
             return bodies.index(name) if name in bodies else ground
-        return cls(np.array([index(e[0]) for e in ends], dtype=int),
-                   np.array([frames.point_to_si(e[1]) for e in ends]).reshape(-1, 3),
-                   np.array([index(e[2]) for e in ends], dtype=int),
-                   np.array([frames.point_to_si(e[3]) for e in ends]).reshape(-1, 3))
+        body_a = np.array([index(e[0]) for e in ends], dtype=int)
+        body_b = np.array([index(e[2]) for e in ends], dtype=int)
+        return cls(body_a, np.array([frames.point_to_si(e[1]) for e in ends]).reshape(-1, 3),
+                   body_b, np.array([frames.point_to_si(e[3]) for e in ends]).reshape(-1, 3),
+                   _scatter(body_a, ground + 1), _scatter(body_b, ground + 1))
 
 
 @dataclass(frozen=True, eq=False)
 class BodyMotion:
-    """Every moving body's pose and world velocities (the ground last, at rest) and world Jacobian."""
+    """Of each of a batch of states: every moving body's pose and world velocities (the ground last, at
+    rest) and world Jacobian (the leading axis is the batch's)."""
 
-    rotations: np.ndarray     # (bodies + 1, 3, 3)
-    origins: np.ndarray       # (bodies + 1, 3) m
-    angular: np.ndarray       # (bodies + 1, 3) rad/s
-    linear: np.ndarray        # (bodies + 1, 3) m/s, of the origin
-    jacobians: tuple          # per moving body: (DART world Jacobian 6 x k, its DOF indices)
+    rotations: np.ndarray     # (batch, bodies + 1, 3, 3)
+    origins: np.ndarray       # (batch, bodies + 1, 3) m
+    angular: np.ndarray       # (batch, bodies + 1, 3) rad/s
+    linear: np.ndarray        # (batch, bodies + 1, 3) m/s, of the origin
+    jacobians: tuple          # per moving body: its DART world Jacobians (batch, 6, k)
 
     def points(self, bodies: np.ndarray, local_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """World points, their arms from their body's origin and their velocities."""
-        arms = np.einsum("nij,nj->ni", self.rotations[bodies], local_m)
-        return arms + self.origins[bodies], arms, self.linear[bodies] + _cross(self.angular[bodies], arms)
+        """World points (batch, points, 3), their arms from their body's origin and their velocities."""
+        arms = np.einsum("bnij,nj->bni", self.rotations[:, bodies], local_m)
+        return arms + self.origins[:, bodies], arms, self.linear[:, bodies] + _cross(self.angular[:, bodies], arms)
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,140 +226,180 @@ class WholeDartPort:
     def coordinate_count(self) -> int:
         return 2 + self.skeleton.getNumDofs() - 6
 
+    @property
+    def damping_scatter(self) -> np.ndarray:
+        return _scatter(self.damping_bodies, len(self.nodes) + 1)
+
     def dart_state(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """DART's positions and velocities at reduced positions q and speeds u, the map's Jacobian
-        (dofs x coordinates) and its bias acceleration."""
-        theta, travel, theta_dot, travel_dot = float(q[0]), float(q[1]), float(u[0]), float(u[1])
-        height_mm, slope, curvature_per_mm = self.planar._height_slope_curvature(travel * M_TO_MM)
-        cos, sin = math.cos(theta), math.sin(theta)
+        """DART's positions and velocities at reduced positions q and speeds u (batch, coordinates), the
+        map's Jacobian (batch, dofs, coordinates) and its bias acceleration (batch, dofs)."""
+        theta, travel, theta_dot, travel_dot = q[:, 0], q[:, 1], u[:, 0], u[:, 1]
+        height_mm, slope, curvature_per_mm = _path_height_slope_curvature(self.planar, travel * M_TO_MM)
+        cos, sin = np.cos(theta), np.sin(theta)
         c = self.centre_m
-        a = np.array([cos * c[0] + sin * c[1], -sin * c[0] + cos * c[1], c[2]])  # Rz(-theta) c
-        dofs = self.skeleton.getNumDofs()
-        jacobian = np.zeros((dofs, len(q)))
-        jacobian[2, 0] = -1.0
-        jacobian[3:6, 0] = (-a[1], a[0], 0.0)
-        jacobian[3:6, 1] = (1.0, slope, 0.0)
-        jacobian[6:, 2:] = np.eye(dofs - 6)
-        positions = np.concatenate([(0.0, 0.0, -theta), c + (travel, height_mm / M_TO_MM, 0.0) - a, q[2:]])
-        bias = np.zeros(dofs)
-        bias[3:5] = (theta_dot**2 * a[0], theta_dot**2 * a[1] + curvature_per_mm * M_TO_MM * travel_dot**2)
-        return positions, jacobian @ u, jacobian, bias
+        a_x, a_y = cos * c[0] + sin * c[1], -sin * c[0] + cos * c[1]  # Rz(-theta) c
+        batch, dofs = len(q), self.skeleton.getNumDofs()
+        jacobian = np.zeros((batch, dofs, q.shape[1]))
+        jacobian[:, 2, 0] = -1.0
+        jacobian[:, 3, 0], jacobian[:, 4, 0] = -a_y, a_x
+        jacobian[:, 3, 1], jacobian[:, 4, 1] = 1.0, slope
+        jacobian[:, 6:, 2:] = np.eye(dofs - 6)
+        positions = np.zeros((batch, dofs))
+        positions[:, 2] = -theta
+        positions[:, 3], positions[:, 4], positions[:, 5] = c[0] + travel - a_x, c[1] + height_mm / M_TO_MM - a_y, 0.0
+        positions[:, 6:] = q[:, 2:]
+        bias = np.zeros((batch, dofs))
+        bias[:, 3], bias[:, 4] = theta_dot**2 * a_x, theta_dot**2 * a_y + curvature_per_mm * M_TO_MM * travel_dot**2
+        return positions, np.einsum("bij,bj->bi", jacobian, u), jacobian, bias
 
     def position_rates(self, q: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """dq/dt: the speeds, with each free joint's rotation-vector rate."""
+        """dq/dt (batch, coordinates): the speeds, with each free joint's rotation-vector rate."""
         rates = np.array(u, dtype=float)
-        for start in range(2, len(q) - 1, 6):
-            rates[start:start + 3] = rotation_vector_rate(q[start:start + 3], u[start:start + 3])
+        for start in range(2, q.shape[1] - 1, 6):
+            rates[:, start:start + 3] = rotation_vector_rate(q[:, start:start + 3], u[:, start:start + 3])
         return rates
 
-    def motion(self, velocities: np.ndarray) -> BodyMotion:
-        """The bodies' motion at DART's current positions and ``velocities``."""
-        count = len(self.nodes) + 1
-        rotations, origins = np.tile(np.eye(3), (count, 1, 1)), np.zeros((count, 3))
-        angular, linear = np.zeros((count, 3)), np.zeros((count, 3))
-        jacobians = []
-        for k, (node, indices) in enumerate(zip(self.nodes, self.dof_indices)):
-            transform = node.getWorldTransform().matrix()
-            rotations[k], origins[k] = transform[:3, :3], transform[:3, 3]
-            jacobian = node.getWorldJacobian(np.zeros(3))
-            twist = jacobian @ velocities[indices]
-            angular[k], linear[k] = twist[:3], twist[3:]
-            jacobians.append((jacobian, indices))
-        return BodyMotion(rotations, origins, angular, linear, tuple(jacobians))
+    def dynamics(self, positions: np.ndarray, velocities: np.ndarray) -> tuple[np.ndarray, np.ndarray, BodyMotion]:
+        """DART's mass matrices, Coriolis and gravity forces and the bodies' motion at each of a batch of
+        DART states."""
+        batch, count = len(positions), len(self.nodes) + 1
+        mass = np.empty((batch, positions.shape[1], positions.shape[1]))
+        bias = np.empty_like(positions)
+        rotations, origins = np.tile(np.eye(3), (batch, count, 1, 1)), np.zeros((batch, count, 3))
+        twists = np.zeros((batch, count, 6))
+        jacobians = [np.empty((batch, 6, len(indices))) for indices in self.dof_indices]
+        if not (np.isfinite(positions).all() and np.isfinite(velocities).all()):
+            raise SolverError("the whole-model DART port diverged (a non-finite state; DART is not given it)")
+        for b in range(batch):
+            moved = b == 0 or not np.array_equal(positions[b], positions[b - 1])
+            if moved:  # what depends on the positions alone is DART's to compute again
+                self.skeleton.setPositions(positions[b])
+            self.skeleton.setVelocities(velocities[b])
+            mass[b] = self.skeleton.getMassMatrix() if moved else mass[b - 1]
+            bias[b] = self.skeleton.getCoriolisAndGravityForces()
+            for k, (node, indices) in enumerate(zip(self.nodes, self.dof_indices)):
+                if moved:
+                    transform = node.getWorldTransform().matrix()
+                    rotations[b, k], origins[b, k] = transform[:3, :3], transform[:3, 3]
+                    jacobians[k][b] = node.getWorldJacobian(np.zeros(3))
+                else:
+                    rotations[b, k], origins[b, k], jacobians[k][b] = (rotations[b - 1, k], origins[b - 1, k],
+                                                                       jacobians[k][b - 1])
+                twists[b, k] = jacobians[k][b] @ velocities[b, indices]
+        return mass, bias, BodyMotion(rotations, origins, twists[..., :3], twists[..., 3:], tuple(jacobians))
+
+    def state_dynamics(self, q: np.ndarray, u: np.ndarray):
+        """:meth:`dart_state` and :meth:`dynamics` of a batch of reduced states: DART's velocities, the
+        map's Jacobian and bias, the mass matrices, the Coriolis and gravity forces and the motion."""
+        positions, velocities, jacobian, bias = self.dart_state(q, u)
+        mass, coriolis_gravity, motion = self.dynamics(positions, velocities)
+        return velocities, jacobian, bias, mass, coriolis_gravity, motion
 
     # ------------------------------------------------------------ forces
 
-    def muscle_state(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Each muscle's unit line from end a to end b, length and lengthening speed (SI), and the arms."""
+    def muscle_state(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Each muscle's unit line from end a to end b, length and lengthening speed (SI), and both ends' arms."""
         lines = self.muscle_lines
         at_a, arm_a, speed_a = motion.points(lines.body_a, lines.point_a_m)
         at_b, arm_b, speed_b = motion.points(lines.body_b, lines.point_b_m)
         span = at_b - at_a
-        lengths = np.sqrt(np.einsum("ij,ij->i", span, span))
-        units = span / lengths[:, None]
-        return units, lengths, np.einsum("ij,ij->i", units, speed_b - speed_a), np.stack([arm_a, arm_b])
+        lengths = np.sqrt(np.einsum("bij,bij->bi", span, span))
+        units = span / lengths[..., None]
+        return units, lengths, np.einsum("bij,bij->bi", units, speed_b - speed_a), arm_a, arm_b
 
     def muscle_tensions_n(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
-        _, lengths, speeds, _ = self.muscle_state(motion)
+        _, lengths, speeds, _, _ = self.muscle_state(motion)
         return self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
 
+    def _bolus_lines(self, motion: BodyMotion, jaw_point: np.ndarray, ground_point: np.ndarray):
+        """The bite point's arm (batch, 1, 3), its unit line to the ground point, the distance and its rate."""
+        at, arm, velocity = motion.points(np.array([0]), jaw_point[None, :])
+        line = ground_point - at[:, 0]
+        distance = np.sqrt(np.einsum("bi,bi->b", line, line))
+        units = line / distance[:, None]
+        return arm, units, distance, -np.einsum("bi,bi->b", units, velocity[:, 0])
+
     def bolus_forces_n(self, motion: BodyMotion) -> np.ndarray:
-        """Each active bolus's tension (N; positive pushes the bite point along its plane's normal)."""
-        found = []
-        for _name, bolus, jaw_point, ground_point in self.boluses:
-            at, _, velocity = motion.points(np.array([0]), jaw_point[None, :])
-            line = ground_point - at[0]
-            distance = float(np.linalg.norm(line))
-            found.append(bolus_tension_n(bolus, distance, -float(line @ velocity[0]) / distance))
-        return np.array(found)
+        """Each active bolus's tension (batch, boluses; N, positive pushes the bite point along its
+        plane's normal)."""
+        found = [bolus_tension_n(bolus, *self._bolus_lines(motion, jaw_point, ground_point)[2:])
+                 for _name, bolus, jaw_point, ground_point in self.boluses]
+        return np.array(found).reshape(len(self.boluses), -1).T
 
     def generalized_forces(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
-        """tau: DART's generalised forces of every force element at ``motion``."""
-        count = len(self.nodes) + 1
-        forces, torques = np.zeros((count, 3)), np.zeros((count, 3))
+        """tau (batch, dofs): DART's generalised forces of every force element at ``motion``."""
+        batch, count = len(motion.origins), len(self.nodes) + 1
+        forces, torques = np.zeros((batch, count, 3)), np.zeros((batch, count, 3))
 
-        def add(bodies, arms, pulls):
-            np.add.at(forces, bodies, pulls)
-            np.add.at(torques, bodies, _cross(arms, pulls))
+        def add(scatter, arms, pulls):
+            forces[:] += np.einsum("kn,bni->bki", scatter, pulls)
+            torques[:] += np.einsum("kn,bni->bki", scatter, _cross(arms, pulls))
 
-        units, lengths, speeds, arms = self.muscle_state(motion)
+        lines = self.muscle_lines
+        units, lengths, speeds, arm_a, arm_b = self.muscle_state(motion)
         tensions = self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
-        add(self.muscle_lines.body_a, arms[0], units * tensions[:, None])
-        add(self.muscle_lines.body_b, arms[1], -units * tensions[:, None])
+        add(lines.scatter_a, arm_a, units * tensions[..., None])
+        add(lines.scatter_b, arm_b, -units * tensions[..., None])
         springs = self.springs
         at_a, arm_a, _ = motion.points(springs.body_a, springs.point_a_m)
         at_b, arm_b, _ = motion.points(springs.body_b, springs.point_b_m)
         span = at_b - at_a
-        spring_lengths = np.sqrt(np.einsum("ij,ij->i", span, span))
-        pulls = span * (self.spring_stiffness_n_per_m * (spring_lengths - self.spring_rest_m) / spring_lengths)[:, None]
-        add(springs.body_a, arm_a, pulls)
-        add(springs.body_b, arm_b, -pulls)
-        _, arms_d, velocities_d = motion.points(self.damping_bodies, self.damping_points_m)
-        add(self.damping_bodies, arms_d, -self.damping_n_s_per_m[:, None] * velocities_d)
-        damped = self.damping_bodies
-        np.add.at(torques, damped, -self.damping_n_m_s_per_rad[:, None] * motion.angular[damped])
-        for (_name, _bolus, jaw_point, ground_point), tension in zip(self.boluses, self.bolus_forces_n(motion)):
-            at, arm, _ = motion.points(np.array([0]), jaw_point[None, :])
-            line = ground_point - at[0]
-            add(np.array([0]), arm, (tension * line / np.linalg.norm(line))[None, :])
-        tau = np.zeros(self.skeleton.getNumDofs())
-        for k, (jacobian, indices) in enumerate(motion.jacobians):
-            tau[indices] += jacobian.T @ np.concatenate([torques[k], forces[k]])
+        spring_lengths = np.sqrt(np.einsum("bij,bij->bi", span, span))
+        tensions = self.spring_stiffness_n_per_m * (spring_lengths - self.spring_rest_m)
+        pulls = span * (tensions / spring_lengths)[..., None]
+        add(springs.scatter_a, arm_a, pulls)
+        add(springs.scatter_b, arm_b, -pulls)
+        scatter, damped = self.damping_scatter, self.damping_bodies
+        _, arms, velocities = motion.points(damped, self.damping_points_m)
+        add(scatter, arms, -self.damping_n_s_per_m[:, None] * velocities)
+        rotary = -self.damping_n_m_s_per_rad[:, None] * motion.angular[:, damped]
+        torques[:] += np.einsum("kn,bni->bki", scatter, rotary)
+        jaw = _scatter(np.array([0]), count)
+        if self.tmj.bite_contact is not None:
+            points, bite = self.bite_contact_forces_n(motion)
+            add(_scatter(np.zeros(points.shape[1], dtype=int), count), points - motion.origins[:, :1], bite)
+        for _name, bolus, jaw_point, ground_point in self.boluses:
+            arm, units, distance, rate = self._bolus_lines(motion, jaw_point, ground_point)
+            add(jaw, arm, (bolus_tension_n(bolus, distance, rate)[:, None] * units)[:, None, :])
+        tau = np.zeros((batch, self.skeleton.getNumDofs()))
+        for k, (jacobian, indices) in enumerate(zip(motion.jacobians, self.dof_indices)):
+            tau[:, indices] += np.einsum("bji,bj->bi", jacobian, np.concatenate([torques[:, k], forces[:, k]], axis=1))
         return tau
 
     def law_forces(self, q: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The TMJ's coordinate laws and bite contact on (opening, protrusion), in (N*m, N)."""
-        travel_mm = float(q[1]) * M_TO_MM
-        laws = np.array([_law_force(self.tmj.opening_law, float(q[0]), float(u[0])),
-                         _law_force(self.tmj.protrusion_law, travel_mm, float(u[1]) * M_TO_MM)])
-        if self.tmj.bite_contact is not None:
-            laws += self.tmj.contact_generalized_force_si(float(q[0]), travel_mm)
-        return laws
+        """The TMJ's coordinate laws on (opening, protrusion), in (N*m, N), of each state (the bite contact
+        acts through :meth:`generalized_forces`)."""
+        found = np.empty((len(q), 2))
+        for b in range(len(q)):
+            found[b] = (_law_force(self.tmj.opening_law, float(q[b, 0]), float(u[b, 0])),
+                        _law_force(self.tmj.protrusion_law, float(q[b, 1]) * M_TO_MM, float(u[b, 1]) * M_TO_MM))
+        return found
 
-    def set_state(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Put the skeleton at (q, u); DART's velocities, the map's Jacobian and bias."""
-        positions, velocities, jacobian, bias = self.dart_state(q, u)
-        if not (np.isfinite(positions).all() and np.isfinite(velocities).all()):
-            raise SolverError("the whole-model DART port diverged (a non-finite state; DART is not given it)")
-        self.skeleton.setPositions(positions)
-        self.skeleton.setVelocities(velocities)
-        return velocities, jacobian, bias
+    def bite_contact_forces_n(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray]:
+        """The bite points (batch, points, 3; m) and the bite contact's forces on the jaw there (N, SI axes)."""
+        contact = self.tmj.bite_contact
+        assert contact is not None
+        points = np.stack([self.marker_at(motion, name) for name in contact.names], axis=1)
+        return points, frames.vector_to_si(contact.forces_n(frames.point_from_si(points)))
 
     def accelerations(self, q: np.ndarray, u: np.ndarray, activations: np.ndarray) -> np.ndarray:
-        """du/dt of the reduced dynamics (module docstring)."""
-        velocities, jacobian, bias = self.set_state(q, u)
-        mass = self.skeleton.getMassMatrix()
-        rhs = self.generalized_forces(self.motion(velocities), activations) \
-            - self.skeleton.getCoriolisAndGravityForces() - mass @ bias
-        reduced = jacobian.T @ rhs
-        reduced[:2] += self.law_forces(q, u)
-        return np.linalg.solve(jacobian.T @ mass @ jacobian, reduced)
+        """du/dt (batch, coordinates) of the reduced dynamics (module docstring)."""
+        _, jacobian, bias, mass, coriolis_gravity, motion = self.state_dynamics(q, u)
+        rhs = self.generalized_forces(motion, activations) - coriolis_gravity - np.einsum("bij,bj->bi", mass, bias)
+        reduced = np.einsum("bji,bj->bi", jacobian, rhs)
+        reduced[:, :2] += self.law_forces(q, u)
+        reduced_mass = jacobian.transpose(0, 2, 1) @ mass @ jacobian
+        return np.linalg.solve(reduced_mass, reduced[..., None])[..., 0]
+
+    def derivatives(self, states: np.ndarray, excitation: np.ndarray) -> np.ndarray:
+        """dy/dt of a batch of states (batch, 2 coordinates + muscles) at one excitation."""
+        n = self.coordinate_count
+        q, u, activations = states[:, :n], states[:, n:2 * n], states[:, 2 * n:]
+        return np.concatenate([self.position_rates(q, u), self.accelerations(q, u, activations),
+                               activation_derivative(excitation, activations, *self.activation_constants)], axis=1)
 
     def derivative(self, state: np.ndarray, excitation: np.ndarray) -> np.ndarray:
-        n = self.coordinate_count
-        q, u, activations = state[:n], state[n:2 * n], state[2 * n:]
-        return np.concatenate([self.position_rates(q, u), self.accelerations(q, u, activations),
-                               activation_derivative(excitation, activations, *self.activation_constants)])
+        return self.derivatives(state[None, :], excitation)[0]
 
     def initial_state(self) -> np.ndarray:
         """ICP at rest (DART's positions of the bodies as the ``.skel`` has them), activations at their minimum."""
@@ -365,9 +416,9 @@ class WholeDartPort:
         return np.array(angles + speeds)
 
     def marker_at(self, motion: BodyMotion, name: str) -> np.ndarray:
-        """A marker's world position (m) at ``motion``."""
+        """A marker's world position (batch, 3; m) at ``motion``."""
         body, point = self.markers[name]
-        return motion.points(np.array([body]), point[None, :])[0][0]
+        return motion.points(np.array([body]), point[None, :])[0][:, 0]
 
     @property
     def tmj_reaction_markers(self) -> tuple[str, ...]:
@@ -375,39 +426,30 @@ class WholeDartPort:
         bite = () if self.tmj.bite_contact is None else self.tmj.bite_contact.names
         return ("ltmj", "rtmj", *bite)
 
-    def bite_generalized_forces(self, motion: BodyMotion) -> np.ndarray:
-        """DART's generalised forces of the bite contact's forces at the bite points."""
-        tau = np.zeros(self.skeleton.getNumDofs())
-        contact = self.tmj.bite_contact
-        if contact is None:
-            return tau
-        points = np.array([self.marker_at(motion, name) for name in contact.names])
-        forces = frames.vector_to_si(contact.forces_n(frames.point_from_si(points)))
-        arms = points - motion.origins[0]
-        jacobian, indices = motion.jacobians[0]
-        tau[indices] += jacobian.T @ np.concatenate([_cross(arms, forces).sum(axis=0), forces.sum(axis=0)])
-        return tau
-
     def tmj_reaction(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The TMJ's force on the jaw at each condyle (N, ground), as
         :func:`~jawport.porting.ported.forces.split_between_condyles` splits its wrench: what holds the
-        jaw on the joint beside the applied forces (M xddot + b less the force elements and the bite
-        contact, on the jaw's free joint: a torque about its origin and a force; the coordinate laws
+        jaw on the joint beside the applied forces (M xddot + b less the force elements, the bite contact
+        included, on the jaw's free joint: a torque about its origin and a force; the coordinate laws
         are the joint's)."""
         from jawport.porting.ported.forces import split_between_condyles
 
         n = self.coordinate_count
-        q, u, activations = state[:n], state[n:2 * n], state[2 * n:]
+        q, u, activations = state[None, :n], state[None, n:2 * n], state[None, 2 * n:]
         accelerations = self.accelerations(q, u, activations)
-        velocities, jacobian, bias = self.set_state(q, u)
-        motion = self.motion(velocities)
-        total = self.skeleton.getMassMatrix() @ (jacobian @ accelerations + bias) \
-            + self.skeleton.getCoriolisAndGravityForces()
-        wrench = (total - self.generalized_forces(motion, activations) - self.bite_generalized_forces(motion))[:6]
-        left, right = self.marker_at(motion, "ltmj"), self.marker_at(motion, "rtmj")
-        middle = 0.5 * (left + right)
-        moment = wrench[:3] - np.cross(middle - motion.origins[0], wrench[3:])
+        _, jacobian, bias, mass, coriolis_gravity, motion = self.state_dynamics(q, u)
+        total = np.einsum("bij,bj->bi", mass, np.einsum("bij,bj->bi", jacobian, accelerations) + bias) \
+            + coriolis_gravity
+        wrench = (total - self.generalized_forces(motion, activations))[0, :6]
+        left, right = self.marker_at(motion, "ltmj")[0], self.marker_at(motion, "rtmj")[0]
+        moment = wrench[:3] - np.cross(0.5 * (left + right) - motion.origins[0, 0], wrench[3:])
         return split_between_condyles(wrench[3:], moment, left, right)
+
+
+def _path_height_slope_curvature(planar: PlanarMap, travel_mm: np.ndarray):
+    """:meth:`PlanarMap._height_slope_curvature` of an array of travels (mm)."""
+    found = np.array([planar._height_slope_curvature(float(s)) for s in travel_mm]).reshape(-1, 3)
+    return found[:, 0], found[:, 1], found[:, 2]
 
 
 def _dof_indices(node) -> np.ndarray:
@@ -462,12 +504,11 @@ class WholeRos2Stepper:
         return stop_forces_of(self.port.tmj, float(state[0]), float(state[1]))
 
     def _inverse_w(self, state: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """(I - gamma h A)^-1 of the mechanical Jacobian A, its columns evaluated as one batch."""
         n = 2 * self.port.coordinate_count
-        jacobian = np.empty((n, n))
-        for column, delta in enumerate(self.deltas):
-            shifted = state.copy()
-            shifted[column] += delta
-            jacobian[:, column] = (self.port.derivative(shifted, self.excitation)[:n] - rate[:n]) / delta
+        shifted = np.tile(state, (n, 1))
+        shifted[np.arange(n), np.arange(n)] += self.deltas
+        jacobian = ((self.port.derivatives(shifted, self.excitation)[:, :n] - rate[:n]) / self.deltas[:, None]).T
         return np.linalg.inv(np.eye(n) - ROS2_GAMMA * self.step * jacobian)
 
 
@@ -521,25 +562,19 @@ def _whole_run(port: WholeDartPort, times, states: np.ndarray, markers, step_s: 
     )
 
     n = port.coordinate_count
-    tracks: dict[str, list] = {name: [] for name in {*markers, *port.tmj_reaction_markers} if name in port.markers}
-    tensions, lengths, boluses, sides = [], [], [], []
-    for state in states:
-        sides.append(port.tmj_reaction(state))  # leaves the skeleton at the state
-        motion = port.motion(port.skeleton.getVelocities())
-        for name in tracks:
-            tracks[name].append(port.marker_at(motion, name))
-        units, muscle_lengths, speeds, _ = port.muscle_state(motion)
-        tensions.append(port.muscles.tendon_force_n(muscle_lengths * M_TO_MM, speeds * M_TO_MM, state[2 * n:]))
-        lengths.append(muscle_lengths)
-        boluses.append(port.bolus_forces_n(motion))
-    forces = muscle_columns(list(port.muscle_names), np.array(tensions), states[:, 2 * n:],
-                            millard_fiber_lengths_m(port.millard, np.array(lengths)))
+    _, _, _, _, _, motion = port.state_dynamics(states[:, :n], states[:, n:2 * n])
+    names = [name for name in {*markers, *port.tmj_reaction_markers} if name in port.markers]
+    found = {name: port.marker_at(motion, name) for name in names}
+    _, lengths, _, _, _ = port.muscle_state(motion)
+    tensions, boluses = port.muscle_tensions_n(motion, states[:, 2 * n:]), port.bolus_forces_n(motion)
+    sides = [port.tmj_reaction(state) for state in states]
+    forces = muscle_columns(list(port.muscle_names), tensions, states[:, 2 * n:],
+                            millard_fiber_lengths_m(port.millard, lengths))
     forces.update(tmj_columns(sides))
-    found = {name: np.array(track) for name, track in tracks.items()}
     if port.tmj.bite_contact is not None:
         forces.update(bite_contact_columns(port.tmj.bite_contact, found))
     for k, (name, *_rest) in enumerate(port.boluses):
-        forces[bolus_column(name)] = np.array(boluses)[:, k]
+        forces[bolus_column(name)] = boluses[:, k]
     coordinates = {OPENING: states[:, 0], PROTRUSION: states[:, 1]}
     return WholeDartRun(np.asarray(times), {name: found[name] for name in markers if name in found}, coordinates,
                         forces, step_s)

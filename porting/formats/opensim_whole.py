@@ -163,15 +163,16 @@ def bolus_points_m(model: JawModel, bolus) -> tuple[np.ndarray, np.ndarray]:
     return point, point + BOLUS_LEVER_M * normal
 
 
-def bolus_tension_n(bolus, distance_m: float, distance_rate_m_s: float) -> float:
-    """The bolus law the ``.osim``'s expression writes (:func:`_bolus`), at the points' distance d and
-    its rate: F = k (D - delta) + c ddot for crush < delta < D while the point closes, delta = L - d."""
+def bolus_tension_n(bolus, distance_m, distance_rate_m_s):
+    """The bolus law the ``.osim``'s expression writes (:func:`_bolus`), at the points' distances d and
+    their rates (arrays): F = k (D - delta) + c ddot for crush <= delta <= D while the point closes,
+    delta = L - d."""
     stiffness, damping, diameter, crush = _bolus_constants(bolus)
-    delta = BOLUS_LEVER_M - distance_m
-    if not (delta >= crush and diameter >= delta):
-        return 0.0
-    gate = max(0.0, min(1.0, distance_rate_m_s / BOLUS_GATE_SPEED_M_S))
-    return gate * (stiffness * (diameter - delta) + damping * distance_rate_m_s)
+    delta = BOLUS_LEVER_M - np.asarray(distance_m, dtype=float)
+    rate = np.asarray(distance_rate_m_s, dtype=float)
+    gate = np.clip(rate / BOLUS_GATE_SPEED_M_S, 0.0, 1.0)
+    acting = (delta >= crush) & (diameter >= delta)
+    return np.where(acting, gate * (stiffness * (diameter - delta) + damping * rate), 0.0)
 
 
 def _bolus_constants(bolus) -> tuple[float, float, float, float]:
