@@ -424,3 +424,18 @@ def test_the_whole_models_dart_port_refuses_external_loads_in_one_line(whole_con
     assert code == 2
     (message,) = capsys.readouterr().err.strip().splitlines()
     assert "external loads are applied by the jaw-only DART ports" in message and not (tmp_path / "run").exists()
+
+
+def test_a_whole_skel_whose_joints_are_not_the_whole_models_is_refused_in_one_line(whole_conversion, tmp_path, capsys):
+    import shutil
+
+    folder = tmp_path / "edited"
+    shutil.copytree(whole_conversion, folder)
+    skel = folder / "hannam2008.skel"
+    skel.write_text(skel.read_text(encoding="utf-8").replace('type="revolute"', 'type="weld"'), encoding="utf-8")
+    capsys.readouterr()
+    code = main(["simulate", str(folder), "--engine", "dart", "--duration", "0.01", "-o", str(tmp_path / "run")])
+    assert code == 2
+    (message,) = capsys.readouterr().err.strip().splitlines()
+    assert "hannam2008.skel" in message and "cricoid on a RevoluteJoint" in message
+    assert not (tmp_path / "run").exists()

@@ -216,7 +216,7 @@ class PlanarMap:
     def of(cls, path: CubicPath) -> "PlanarMap":
         return cls(*path.coefficients, path.length_mm)
 
-    def _height_slope_curvature(self, s: float) -> tuple[float, float, float]:
+    def height_slope_curvature(self, s: float) -> tuple[float, float, float]:
         """H (mm), H' and H'' (1/mm) at forward travel s (mm)."""
         a, b, c = self.a, self.b, self.c
         if s <= self.length_mm:
@@ -226,15 +226,15 @@ class PlanarMap:
         return ((a * end + b) * end + c) * end + end_slope * (s - end), end_slope, 0.0
 
     def positions(self, opening_rad: float, protrusion_m: float) -> np.ndarray:
-        height_mm = self._height_slope_curvature(protrusion_m * M_TO_MM)[0]
+        height_mm = self.height_slope_curvature(protrusion_m * M_TO_MM)[0]
         return np.array([protrusion_m, height_mm / M_TO_MM, -opening_rad])
 
     def jacobian(self, protrusion_m: float) -> np.ndarray:
-        slope = self._height_slope_curvature(protrusion_m * M_TO_MM)[1]
+        slope = self.height_slope_curvature(protrusion_m * M_TO_MM)[1]
         return np.array([[0.0, 1.0], [0.0, slope], [-1.0, 0.0]])
 
     def bias_acceleration(self, protrusion_m: float, protrusion_speed: float) -> np.ndarray:
-        curvature_per_m = self._height_slope_curvature(protrusion_m * M_TO_MM)[2] * M_TO_MM
+        curvature_per_m = self.height_slope_curvature(protrusion_m * M_TO_MM)[2] * M_TO_MM
         return np.array([0.0, curvature_per_m * protrusion_speed**2, 0.0])
 
 
@@ -371,7 +371,7 @@ class DartPort:
         (:meth:`planar_forces`), in floats where they are scalars: no per-evaluation Jacobians.
         """
         theta, travel, theta_dot, travel_dot = float(q[0]), float(q[1]), float(qdot[0]), float(qdot[1])
-        height_mm, slope, curvature_per_mm = self.planar._height_slope_curvature(travel * M_TO_MM)
+        height_mm, slope, curvature_per_mm = self.planar.height_slope_curvature(travel * M_TO_MM)
         x, xdot = (travel, height_mm / M_TO_MM, -theta), (travel_dot, slope * travel_dot, -theta_dot)
         if not all(map(math.isfinite, (*x, *xdot))):
             raise SolverError("DART port integration diverged (a non-finite state; DART is not given it)")
@@ -412,8 +412,8 @@ class DartPort:
     def law_forces_of(self, theta: float, theta_dot: float, travel_m: float, travel_speed_m_s: float):
         """The coordinate laws' (and the bite contact's) generalised forces (N*m, N), in floats."""
         tmj = self.spec.tmj.two_dof
-        opening = _law_force(tmj.opening_law, theta, theta_dot)
-        protrusion = _law_force(tmj.protrusion_law, travel_m * M_TO_MM, travel_speed_m_s * M_TO_MM)
+        opening = law_force(tmj.opening_law, theta, theta_dot)
+        protrusion = law_force(tmj.protrusion_law, travel_m * M_TO_MM, travel_speed_m_s * M_TO_MM)
         if tmj.bite_contact is not None:
             contact = tmj.contact_generalized_force_si(theta, travel_m * M_TO_MM)
             opening, protrusion = opening + float(contact[0]), protrusion + float(contact[1])
@@ -471,7 +471,7 @@ def _reduced_solve(mass: np.ndarray, slope: float, r0: float, r1: float) -> tupl
     return (m11 * r0 - m01 * r1) / determinant, (m00 * r1 - m10 * r0) / determinant
 
 
-def _law_force(law, q: float, qdot: float) -> float:
+def law_force(law, q: float, qdot: float) -> float:
     """:meth:`~jawport.joints.two_dof.CoordinateForceLaw.generalized_force` in floats."""
     below, above = max(law.lower - q, 0.0), max(q - law.upper, 0.0)
     return law.stiffness * (below * below - above * above) - law.damping * qdot
@@ -594,7 +594,7 @@ class _Ros2Stepper:
         if self.steps % (self.refresh_steps if settled else 1) == 0:
             self._take_jacobian(state, k1_rate, time_s)
         self.steps += 1
-        activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(excitation, state[4:], constants)
+        activation = 1.0 + ROS2_GAMMA * step / activation_time_constant(excitation, state[4:], constants)
 
         def solve(vector):
             return np.concatenate([self.mechanical @ vector[:4], vector[4:] / activation])
@@ -641,7 +641,7 @@ def _stop_forces(port, state: np.ndarray) -> np.ndarray:
 def stop_forces_of(tmj, theta: float, travel_m: float) -> np.ndarray:
     """:func:`_stop_forces` of a two-DOF TMJ at opening ``theta`` (rad) and protrusion ``travel_m``."""
     travel_mm = travel_m * M_TO_MM
-    laws = np.abs([_law_force(tmj.opening_law, theta, 0.0), _law_force(tmj.protrusion_law, travel_mm, 0.0)])
+    laws = np.abs([law_force(tmj.opening_law, theta, 0.0), law_force(tmj.protrusion_law, travel_mm, 0.0)])
     if tmj.bite_contact is None:
         return laws
     return laws + np.abs(tmj.contact_generalized_force_si(theta, travel_mm))
@@ -722,7 +722,7 @@ def _advance_controlled(stepper, state: np.ndarray, count: int, start_s: float, 
     return state
 
 
-def _activation_time_constant(excitation, activation, constants) -> np.ndarray:
+def activation_time_constant(excitation, activation, constants) -> np.ndarray:
     rising, falling, minimum = constants
     a = np.minimum(np.maximum(activation, minimum), 1.0)
     scale = 0.5 + 1.5 * a
@@ -755,7 +755,7 @@ def marker_tracks_m(port: DartPort, transforms: np.ndarray, names) -> dict[str, 
     return tracks
 
 
-def _report_times(duration_s: float, step_s: float, report_step_s: float) -> np.ndarray:
+def report_times(duration_s: float, step_s: float, report_step_s: float) -> np.ndarray:
     """Sample times 0, report step, ... up to the duration (the last interval may be shorter)."""
     if not duration_s > 0:
         raise ModelError(f"simulation duration must be positive, got {duration_s}")
@@ -765,7 +765,7 @@ def _report_times(duration_s: float, step_s: float, report_step_s: float) -> np.
     return np.minimum(np.arange(count + 1) * report_step_s, duration_s)
 
 
-def _steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
+def steps_within(interval_s: float, step_s: float) -> tuple[int, float]:
     """Number and length of equal steps, none longer than ``step_s``, that fill an interval."""
     count = max(1, int(np.ceil(interval_s / step_s - 1e-9)))
     return count, interval_s / count
@@ -791,7 +791,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
         from jawport.porting.engines.dart_external_loads import DartExternalLoads
 
         port = dataclasses.replace(port, external_loads=DartExternalLoads.of(external_loads))
-    times = _report_times(duration_s, step_s, report_step_s)
+    times = report_times(duration_s, step_s, report_step_s)
     excitation_at = None if controls is None else controls.schedule(port.muscle_names)
     excitation = excitation_vector(port, excitations) if excitation_at is None else excitation_at(0.0)
     constants = activation_constants(port.spec)
@@ -800,7 +800,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
     samples, steppers = [_sample(port, state)], {}
     budget = WallTimeBudget("DART port")
     for start, interval in zip(times[:-1], np.diff(times)):
-        count, step = _steps_within(float(interval), step_s)
+        count, step = steps_within(float(interval), step_s)
         key = round(step, 15)
         if key not in steppers:
             steppers[key] = _stepper(method, port, step, excitation, constants, kernel_model)
@@ -817,7 +817,7 @@ def simulate_dart_port(port: DartPort, excitations: Mapping[str, float], duratio
         report_progress(float(times[len(samples) - 1]), duration_s)
         budget.check(float(times[len(samples) - 1]))
     port.set_state(state[:2], state[2:4])
-    return _run(port, samples, markers, times, _steps_within(report_step_s, step_s)[1], method)
+    return _run(port, samples, markers, times, steps_within(report_step_s, step_s)[1], method)
 
 
 def _run(port: DartPort, samples, markers, times: np.ndarray, step_s: float, method: str) -> DartRun:

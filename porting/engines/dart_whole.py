@@ -74,12 +74,12 @@ from jawport.porting.engines.dart_port import (
     STOP_GROWTH,
     STOP_SUBSTEPS,
     PlanarMap,
-    _activation_time_constant,
-    _law_force,
-    _report_times,
-    _steps_within,
     activation_constants,
+    activation_time_constant,
+    law_force,
     read_skel_skeleton,
+    report_times,
+    steps_within,
     stop_forces_of,
 )
 from jawport.porting.formats.opensim_whole import bolus_tension_n
@@ -194,8 +194,7 @@ class WholeDartPort:
         skeleton = read_skel_skeleton(skel)
         bodies = (JAW_BODY, *(b.name for b in source.dynamic_bodies if b.name != JAW_BODY))
         nodes = tuple(skeleton.getBodyNode(name) for name in bodies)
-        if any(node is None for node in nodes):
-            raise ModelError(f"{skel}: the skeleton lacks a body of {', '.join(bodies)}")
+        _check_layout(skel, bodies, nodes)
         millard = tuple(m.millard for m in ported.muscles)
         dampers = [(0, frames.point_to_si(tmj.jaw_damping.point_mm), tmj.jaw_damping.translational_n_s_per_m,
                     tmj.jaw_damping.rotational_n_m_s_per_rad)]
@@ -371,8 +370,8 @@ class WholeDartPort:
         acts through :meth:`generalized_forces`)."""
         found = np.empty((len(q), 2))
         for b in range(len(q)):
-            found[b] = (_law_force(self.tmj.opening_law, float(q[b, 0]), float(u[b, 0])),
-                        _law_force(self.tmj.protrusion_law, float(q[b, 1]) * M_TO_MM, float(u[b, 1]) * M_TO_MM))
+            found[b] = (law_force(self.tmj.opening_law, float(q[b, 0]), float(u[b, 0])),
+                        law_force(self.tmj.protrusion_law, float(q[b, 1]) * M_TO_MM, float(u[b, 1]) * M_TO_MM))
         return found
 
     def bite_contact_forces_n(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray]:
@@ -447,9 +446,31 @@ class WholeDartPort:
 
 
 def _path_height_slope_curvature(planar: PlanarMap, travel_mm: np.ndarray):
-    """:meth:`PlanarMap._height_slope_curvature` of an array of travels (mm)."""
-    found = np.array([planar._height_slope_curvature(float(s)) for s in travel_mm]).reshape(-1, 3)
+    """:meth:`PlanarMap.height_slope_curvature` of an array of travels (mm)."""
+    found = np.array([planar.height_slope_curvature(float(s)) for s in travel_mm]).reshape(-1, 3)
     return found[:, 0], found[:, 1], found[:, 2]
+
+
+# The skeleton's joints, in DART's DOF order: what the reduced coordinates take for granted.
+LAYOUT = (("jaw", "FreeJoint"), ("hyoid", "FreeJoint"), ("thyroid", "FreeJoint"), ("cricoid", "RevoluteJoint"))
+
+
+def _check_layout(skel: Path, bodies: tuple[str, ...], nodes: tuple) -> None:
+    """The moving bodies' joints are :data:`LAYOUT`'s, their DOFs in that order and no others."""
+    if any(node is None for node in nodes):
+        raise ModelError(f"{skel}: the skeleton lacks a body of {', '.join(bodies)}")
+    found, first = [], 0
+    for name, kind in LAYOUT:
+        joint = nodes[bodies.index(name)].getParentJoint() if name in bodies else None
+        count = 0 if joint is None else joint.getNumDofs()
+        if joint is None or joint.getType() != kind or \
+                [joint.getIndexInSkeleton(i) for i in range(count)] != list(range(first, first + count)):
+            found.append(f"{name} on a {kind}")
+        first += count
+    if found or first != nodes[0].getSkeleton().getNumDofs():
+        raise ModelError(f"{skel}: expected the jaw, the hyoid and the thyroid on free joints and the cricoid on a "
+                         f"revolute joint, in that DOF order (the whole model's .skel); not so: "
+                         f"{', '.join(found) or 'other DOFs'}")
 
 
 def _dof_indices(node) -> np.ndarray:
@@ -483,7 +504,7 @@ class WholeRos2Stepper:
         port, step, n = self.port, self.step, 2 * self.port.coordinate_count
         rate = port.derivative(state, self.excitation)
         inverse, stops = self._inverse_w(state, rate), self._stops(state)
-        activation = 1.0 + ROS2_GAMMA * step / _activation_time_constant(self.excitation, state[n:],
+        activation = 1.0 + ROS2_GAMMA * step / activation_time_constant(self.excitation, state[n:],
                                                                          port.activation_constants)
 
         def solve(vector):
@@ -530,14 +551,14 @@ def simulate_whole_dart(port: WholeDartPort, excitations: Mapping[str, float], d
     at its middle), fixed steps of at most ``step_s`` that divide each report interval."""
     from jawport.models.excitations import excitation_values
 
-    times = _report_times(duration_s, step_s, report_step_s)
+    times = report_times(duration_s, step_s, report_step_s)
     excitation_at = (lambda _t: excitation_values(port.muscle_names, excitations)) if controls is None \
         else controls.schedule(list(port.muscle_names))
     state = port.initial_state()
     states, steppers = [state], dict[float, WholeRos2Stepper]()
     budget = WallTimeBudget("DART port")
     for start, interval in zip(times[:-1], np.diff(times)):
-        count, step = _steps_within(float(interval), step_s)
+        count, step = steps_within(float(interval), step_s)
         stepper = steppers.setdefault(round(step, 15), WholeRos2Stepper(port, step, np.zeros(len(port.muscle_names))))
         for index in range(count):
             stepper.excitation[:] = excitation_at(float(start) + (index + 0.5) * step)
@@ -549,7 +570,7 @@ def simulate_whole_dart(port: WholeDartPort, excitations: Mapping[str, float], d
         states.append(state)
         report_progress(float(start + interval), duration_s)
         budget.check(float(start + interval))
-    return _whole_run(port, times, np.array(states), markers, _steps_within(report_step_s, step_s)[1])
+    return _whole_run(port, times, np.array(states), markers, steps_within(report_step_s, step_s)[1])
 
 
 def _whole_run(port: WholeDartPort, times, states: np.ndarray, markers, step_s: float) -> WholeDartRun:
