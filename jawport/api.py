@@ -248,10 +248,11 @@ def probe_storage(probe: str | Path, output: str | Path, art: str | Path | None 
 
 
 def art_controls(art: str | Path, output: str | Path, step_s: float | None = None, interpolation: str | None = None,
-                 model: str | Path | None = None) -> ArtControls:
+                 model: str | Path | None = None, exchange_sides: bool = False) -> ArtControls:
     """``jawport artisynth-probe --art ART``: every excitation input probe of an ``.art`` file as one
-    OpenSim controls storage (what ``simulate --controls`` reads); with ``model``, its muscles only."""
-    return _art_controls(Path(art), Path(output), step_s, interpolation, _path(model))
+    OpenSim controls storage (what ``simulate --controls`` reads); with ``model``, its muscles only;
+    ``exchange_sides``: each probe drives the other side's muscle (``--exchange-sides``)."""
+    return _art_controls(Path(art), Path(output), step_s, interpolation, _path(model), exchange_sides)
 
 
 def jaws3d_motion(position: str | Path, orientation: str | Path, output: str | Path,

@@ -49,6 +49,7 @@ class ArtControls:
     step_s: float
     rule: str
     path: Path
+    sides_exchanged: bool = False
 
 
 @dataclass(frozen=True)
@@ -122,10 +123,12 @@ def _write_loads(output: Path, probe, samples, marker: str, model: Path | None) 
 
 
 def art_controls(art: Path, output: Path, step_s: float | None = None, interpolation: str | None = None,
-                 model: Path | None = None) -> ArtControls:
+                 model: Path | None = None, exchange_sides: bool = False) -> ArtControls:
     """Every excitation input probe of ``art`` as one controls storage ``output``, sampled every
     ``step_s`` (default 0.001 s); with ``model`` (an ``.osim`` or a conversion folder), only the
-    muscles it has."""
+    muscles it has; ``exchange_sides``: each probe drives the other side's muscle (``l<muscle>`` for
+    ``r<muscle>``), as the motion recorded beside a probe file whose sides were swapped
+    (:func:`sides_swap_file`) was driven."""
     from jawport.porting.artisynth.excitation_probes import art_excitations
     from jawport.porting.formats.controls import write_controls
 
@@ -133,8 +136,29 @@ def art_controls(art: Path, output: Path, step_s: float | None = None, interpola
     rule = interpolation or DEFAULT_RULE
     step = step_s or DEFAULT_STEP_S
     found = art_excitations(art, step, rule)
-    columns = _model_columns(model, found.excitations)
-    return ArtControls(found, columns, step, rule, write_controls(output, found.times_s, columns))
+    excitations = _sides_exchanged(found.excitations) if exchange_sides else found.excitations
+    columns = _model_columns(model, excitations)
+    return ArtControls(found, columns, step, rule, write_controls(output, found.times_s, columns), exchange_sides)
+
+
+def _sides_exchanged(excitations: dict) -> dict:
+    """Each column under the other side's muscle, in the order of the muscles named."""
+    from jawport.porting.artisynth.chewing import other_side
+
+    swapped = {other_side(name): values for name, values in excitations.items()}
+    order = [*excitations, *(name for name in swapped if name not in excitations)]
+    return {name: swapped[name] for name in order if name in swapped}
+
+
+# The file JawLarynxDemo's chewing folders keep beside an .art whose left and right probes were swapped
+# (the sed command that swapped them; docs/artisynth.md, "The sides of leftchew/").
+SIDES_SWAP_FILE = "switch"
+
+
+def sides_swap_file(art: Path) -> Path | None:
+    """The file beside ``art`` that says its probes' sides were swapped, or None."""
+    found = Path(art).parent / SIDES_SWAP_FILE
+    return found if found.is_file() else None
 
 
 def _model_columns(model: Path | None, excitations: dict) -> dict:

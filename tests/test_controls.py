@@ -156,3 +156,42 @@ def test_artisynth_probe_art_with_a_model_writes_only_its_muscles_and_names_the_
     assert main(["artisynth-probe", "--art", str(art), "--model", str(converted_folder), "-o", str(out)]) == 0
     assert f"left out, the model lacks them: {', '.join(JAW_ONLY_LACKS['leftchew'])}" in capsys.readouterr().out
     assert len(read_controls(out).labels) == 24
+
+
+def test_artisynth_probe_art_exchanges_the_sides_and_says_when_the_art_s_folder_swapped_them(tmp_path, capsys):
+    """leftchew/'s switch file swapped its .art's sides after the recording (docs/artisynth.md): the
+    command says so and ``--exchange-sides`` puts each probe on the other side's muscle;
+    hingeopenchew/ has no such file and no note."""
+    from jawport.porting.formats.controls import read_controls
+
+    art = RECORDINGS / "leftchew" / "leftchew.art"
+    capsys.readouterr()
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(tmp_path / "plain.sto"), "--interpolation",
+                 "pre2014"]) == 0
+    printed = capsys.readouterr().out
+    assert "switch says leftchew.art's left and right probes were swapped" in printed
+    assert "pass --exchange-sides" in printed
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(tmp_path / "exchanged.sto"), "--interpolation",
+                 "pre2014", "--exchange-sides"]) == 0
+    printed = capsys.readouterr().out
+    assert "sides exchanged" in printed and "pass --exchange-sides" not in printed
+    plain, exchanged = read_controls(tmp_path / "plain.sto"), read_controls(tmp_path / "exchanged.sto")
+    assert set(plain.labels) == set(exchanged.labels)
+    for label in plain.labels:
+        other = {"l": "r", "r": "l"}[label[0]] + label[1:]
+        assert np.array_equal(exchanged.values[:, exchanged.labels.index(other)],
+                              plain.values[:, plain.labels.index(label)])
+    assert not np.array_equal(plain.values, exchanged.values[:, [exchanged.labels.index(n) for n in plain.labels]])
+    hinge = RECORDINGS / "hingeopenchew" / CHEWING["hingeopenchew"]
+    assert main(["artisynth-probe", "--art", str(hinge), "-o", str(tmp_path / "hinge.sto"), "--interpolation",
+                 "pre2014"]) == 0
+    assert "swapped" not in capsys.readouterr().out
+
+
+def test_exchange_sides_with_a_probe_file_is_refused_in_one_line(tmp_path, capsys):
+    capsys.readouterr()
+    code = main(["artisynth-probe", str(RECORDINGS / "leftchew" / "lsm.txt"), "-o", str(tmp_path / "lsm.sto"),
+                 "--exchange-sides"])
+    assert code == 2
+    (message,) = capsys.readouterr().err.strip().splitlines()
+    assert "--exchange-sides applies to --art's excitations" in message and not (tmp_path / "lsm.sto").exists()

@@ -3,6 +3,7 @@
     jawport artisynth-probe FILE -o OUT.mot|OUT.sto [--interpolation current|pre2014] [--step S|knots]
                             [--art ART] [--quantity force|position] [--force-on MARKER [--model MODEL]]
     jawport artisynth-probe --art ART -o CONTROLS.sto [--interpolation current|pre2014] [--step S] [--model MODEL]
+                            [--exchange-sides]
 
 FILE is an ArtiSynth probe data file (an input probe's ``.txt``, an output probe's ``.raw``).
 Its timing and meaning come from the ``.art`` probe file that attaches it: ``--art``, or else
@@ -36,7 +37,10 @@ builds them from the embedded model's muscle and group tables (each muscle's net
 own plus each exciter's, clipped to [0, 1]). Columns are the muscles an active probe reaches,
 sampled every ``--step`` seconds (default 0.001) from 0 to the latest stop; muscles the jaw-only
 model lacks (the hyoid muscles) are kept and named; with ``--model MODEL`` (an ``.osim`` or a convert
-output folder) only the muscles MODEL has are written, and the others named.
+output folder) only the muscles MODEL has are written, and the others named. ``--exchange-sides``
+makes each probe drive the other side's muscle: the shipped ``leftchew/`` recording was driven so (its
+``.art``'s left and right probes were swapped after it was recorded, as the ``switch`` file beside it
+says; a line tells the user when such a file is there).
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ from typing import Literal
 from jawport.arguments import PlainDescriptionFormatter
 from jawport.ground.errors import ConversionError, ModelError
 from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, RULES
-from jawport.porting.probe_conversions import DEFAULT_STEP_S, KNOTS, check_storage_name
+from jawport.porting.probe_conversions import DEFAULT_STEP_S, KNOTS, check_storage_name, sides_swap_file
 
 
 def add_parser(subparsers) -> None:
@@ -73,6 +77,10 @@ def add_parser(subparsers) -> None:
                         help="with --force-on: the .osim or convert folder holding MARKER (default: embedded model); "
                              "with --art alone: write only the muscles this model has; with --jaw-orientation: the "
                              "convert folder (or .skel) whose two-DOF TMJ takes the motion")
+    parser.add_argument("--exchange-sides", action="store_true",
+                        help="with --art alone: each probe drives the other side's muscle (lsm's probe drives rsm), "
+                             "as ArtiSynth's leftchew/ recording was driven (its .art's sides were swapped after it "
+                             "was recorded: the switch file beside it)")
     parser.add_argument("--jaw-orientation", type=Path, metavar="ORIENTATION",
                         help="FILE is the jaw's position probe (mm) and ORIENTATION its axis-angle probe (a JAWS3D "
                              "recording, models/artisynth_recordings/sydney): write the two-DOF TMJ coordinates "
@@ -98,7 +106,7 @@ def run(args) -> int:
     _check_options(args)
     if args.probe is None:
         _print_controls(args, api.art_controls(args.art, args.output, _controls_step(args), args.interpolation,
-                                               args.model))
+                                               args.model, args.exchange_sides))
     elif args.jaw_orientation is not None:
         _print_motion(args, api.jaws3d_motion(args.probe, args.jaw_orientation, args.output, args.model))
     else:
@@ -119,6 +127,8 @@ def _check_options(args) -> None:
         for option in ("quantity", "force_on"):
             if getattr(args, option) is not None:
                 raise ModelError(f"--{option.replace('_', '-')} applies to a probe FILE, not to --art's excitations")
+    elif args.exchange_sides:
+        raise ModelError("--exchange-sides applies to --art's excitations (no probe FILE)")
 
 
 def _controls_step(args) -> float | None:
@@ -148,6 +158,12 @@ def _print_controls(args, written) -> None:
     if args.interpolation is None:
         print("  note: current ArtiSynth's rules; ArtiSynth's chewing recordings shipped with jawport were made "
               "with the pre-2014 ones: pass --interpolation pre2014 to reproduce them")
+    swap = sides_swap_file(args.art)
+    if written.sides_exchanged:
+        print("  sides exchanged: each probe drives the other side's muscle")
+    elif swap is not None:
+        print(f"  note: {swap} says {args.art.name}'s left and right probes were swapped; the motion ArtiSynth "
+              "recorded beside it was driven by them unswapped: pass --exchange-sides to reproduce it")
     print(f"wrote {written.path}")
 
 

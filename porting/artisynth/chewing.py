@@ -76,7 +76,7 @@ class ProbeExcitations:
         """The same probes driving the other side's muscles (``l<muscle>`` for ``r<muscle>`` and the
         reverse): how the chewing recordings' labels are read (docs/artisynth.md)."""
         index = {name: k for k, name in enumerate(self.names)}
-        other = [index.get(_other_side(name), k) for k, name in enumerate(self.names)]
+        other = [index.get(other_side(name), k) for k, name in enumerate(self.names)]
         probes = tuple(DrivenProbe(d.probe, tuple(other[k] for k in d.muscles), d.exciter) for d in self.probes)
         return ProbeExcitations(self.names, self.rest[other], probes, self.rule)
 
@@ -105,7 +105,8 @@ def probe_excitations(art: Path, model: JawModel, rest_excitation: float = CLOSE
     return ProbeExcitations(names, rest, tuple(driven), rule)
 
 
-def _other_side(name: str) -> str:
+def other_side(name: str) -> str:
+    """The muscle of the other side: ``l<muscle>`` for ``r<muscle>`` and the reverse."""
     return {"l": "r", "r": "l"}.get(name[:1], name[:1]) + name[1:]
 
 
