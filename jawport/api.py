@@ -248,11 +248,15 @@ def probe_storage(probe: str | Path, output: str | Path, art: str | Path | None 
 
 
 def art_controls(art: str | Path, output: str | Path, step_s: float | None = None, interpolation: str | None = None,
-                 model: str | Path | None = None, exchange_sides: bool = False) -> ArtControls:
+                 model: str | Path | None = None, exchange_sides: bool = False,
+                 rest: Mapping[str, float] | Iterable[tuple[str, float]] | None = None) -> ArtControls:
     """``jawport artisynth-probe --art ART``: every excitation input probe of an ``.art`` file as one
     OpenSim controls storage (what ``simulate --controls`` reads); with ``model``, its muscles only;
-    ``exchange_sides``: each probe drives the other side's muscle (``--exchange-sides``)."""
-    return _art_controls(Path(art), Path(output), step_s, interpolation, _path(model), exchange_sides)
+    ``exchange_sides``: each probe drives the other side's muscle (``--exchange-sides``); ``rest``: the
+    own excitation of muscles or groups (``closers``, ...) where no probe sets it (``--rest``)."""
+    pairs = list(rest.items() if isinstance(rest, Mapping) else rest or ())
+    by_muscle = excitations_by_muscle(read_model(), pairs, "--rest") if pairs else None
+    return _art_controls(Path(art), Path(output), step_s, interpolation, _path(model), exchange_sides, by_muscle)
 
 
 def jaws3d_motion(position: str | Path, orientation: str | Path, output: str | Path,

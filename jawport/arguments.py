@@ -70,3 +70,15 @@ class PlainDescriptionFormatter(argparse.RawDescriptionHelpFormatter):
 
     def _fill_text(self, text, width, indent):
         return super()._fill_text(text.replace("``", ""), width, indent)
+
+
+def excitation(text: str) -> tuple[str, float]:
+    """MUSCLE=VALUE (a muscle or muscle group) with VALUE in [0, 1]."""
+    name, equals, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = None
+    if not equals or not name or number is None or not 0 <= number <= 1:
+        raise argparse.ArgumentTypeError(f"expected MUSCLE=VALUE with VALUE in [0, 1], got {text!r}")
+    return name, number

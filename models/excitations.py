@@ -38,8 +38,9 @@ def group_aliases(model: JawModel) -> dict[str, tuple[str, ...]]:
     return names
 
 
-def muscles_named(model: JawModel, name: str) -> tuple[str, ...]:
-    """The muscles ``name`` stands for (a muscle, a group, or one side of a group)."""
+def muscles_named(model: JawModel, name: str, option: str = "--excite") -> tuple[str, ...]:
+    """The muscles ``name`` stands for (a muscle, a group, or one side of a group); ``option`` names the
+    command-line option in the refusal."""
     if name in {m.name for m in model.muscles}:
         return (name,)
     groups = group_aliases(model)
@@ -47,21 +48,23 @@ def muscles_named(model: JawModel, name: str) -> tuple[str, ...]:
         return groups[name]
     if name[:1] in SIDES and name[1:] in groups:
         return tuple(m for m in groups[name[1:]] if m.startswith(name[0]))
-    raise ModelError(f"--excite {name}: no muscle named {name} and no muscle group of that name in the model "
+    raise ModelError(f"{option} {name}: no muscle named {name} and no muscle group of that name in the model "
                      f"(groups: {', '.join(sorted(groups))}; l or r before a group takes one side)")
 
 
-def excitations_by_muscle(model: JawModel, requested: Sequence[tuple[str, float]]) -> dict[str, float]:
-    """Muscle -> excitation of ``requested`` (name, value) pairs, each muscle named once."""
+def excitations_by_muscle(model: JawModel, requested: Sequence[tuple[str, float]],
+                          option: str = "--excite") -> dict[str, float]:
+    """Muscle -> excitation of ``requested`` (name, value) pairs, each muscle named once; ``option``
+    names the command-line option in the refusals."""
     found: dict[str, tuple[str, float]] = {}
     seen: set[str] = set()
     for name, value in requested:
         if name in seen:
-            raise ModelError(f"--excite {name} is given twice; give each muscle or group once")
+            raise ModelError(f"{option} {name} is given twice; give each muscle or group once")
         seen.add(name)
-        for muscle in muscles_named(model, name):
+        for muscle in muscles_named(model, name, option):
             if muscle in found:
-                raise ModelError(f"--excite: muscle {muscle} is named by both {found[muscle][0]} and {name}; "
+                raise ModelError(f"{option}: muscle {muscle} is named by both {found[muscle][0]} and {name}; "
                                  "give each muscle one value")
             found[muscle] = (name, value)
     return {muscle: value for muscle, (_, value) in found.items()}

@@ -10,6 +10,7 @@ Each writes its file(s) and returns what it read and wrote (the command line pri
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -123,19 +124,21 @@ def _write_loads(output: Path, probe, samples, marker: str, model: Path | None) 
 
 
 def art_controls(art: Path, output: Path, step_s: float | None = None, interpolation: str | None = None,
-                 model: Path | None = None, exchange_sides: bool = False) -> ArtControls:
+                 model: Path | None = None, exchange_sides: bool = False,
+                 rest: Mapping[str, float] | None = None) -> ArtControls:
     """Every excitation input probe of ``art`` as one controls storage ``output``, sampled every
     ``step_s`` (default 0.001 s); with ``model`` (an ``.osim`` or a conversion folder), only the
     muscles it has; ``exchange_sides``: each probe drives the other side's muscle (``l<muscle>`` for
     ``r<muscle>``), as the motion recorded beside a probe file whose sides were swapped
-    (:func:`sides_swap_file`) was driven."""
+    (:func:`sides_swap_file`) was driven; ``rest`` (muscle -> excitation): a muscle's own excitation
+    where no probe sets it (the shipped chewing recordings' closers rest at 0.001)."""
     from jawport.porting.artisynth.excitation_probes import art_excitations
     from jawport.porting.formats.controls import write_controls
 
     check_storage_name(output)
     rule = interpolation or DEFAULT_RULE
     step = step_s or DEFAULT_STEP_S
-    found = art_excitations(art, step, rule)
+    found = art_excitations(art, step, rule, rest=rest)
     excitations = _sides_exchanged(found.excitations) if exchange_sides else found.excitations
     columns = _model_columns(model, excitations)
     return ArtControls(found, columns, step, rule, write_controls(output, found.times_s, columns), exchange_sides)

@@ -324,3 +324,29 @@ def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim,
                               hinge_opensim.displacements_mm["lowerincisor"])
     assert (versus.rmse_mm, versus.max_mm) == pytest.approx((0.0158, 0.1007), abs=0.005)
     assert track_difference(hinge.times_s, incisor, times, values).rmse_mm == pytest.approx(2.788, abs=0.01)
+
+
+@pytest.mark.slow
+def test_the_command_line_drives_the_whole_replica_as_the_chewing_validation_does(tmp_path, capsys):
+    """artisynth-probe --art leftchew.art --interpolation pre2014 --exchange-sides --rest closers=0.001, then
+    simulate --engine replica --controls on a jawlarynxdemo conversion and compare: the first 0.3 s at
+    3.287 mm incisor RMSE, the validation's 3.289 mm, and 0.790 mm hyoid against its 0.799 mm (it samples
+    its replica at 0.1 ms, compare the run's 1 ms samples); without --exchange-sides and --rest, 4.65 mm."""
+    import json
+
+    from jawport.cli import main
+
+    art = chewing_folder("leftchew") / CHEWING_ART["leftchew"]
+    conversion, controls, run = tmp_path / "whole", tmp_path / "leftchew.sto", tmp_path / "run"
+    assert main(["convert", "--artisynth", "jawlarynxdemo", "-o", str(conversion)]) == 0
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(controls), "--interpolation", "pre2014",
+                 "--exchange-sides", "--rest", "closers=0.001", "--model", str(conversion)]) == 0
+    assert main(["simulate", str(conversion), "--engine", "replica", "--controls", str(controls), "--duration", "0.3",
+                 "--report-step", "0.001", "-o", str(run)]) == 0
+    assert main(["compare", str(run), str(chewing_folder("leftchew")), "--json", str(tmp_path / "compare.json")]) == 0
+    markers = json.loads((tmp_path / "compare.json").read_text(encoding="utf-8"))["markers"]
+    validation = chewing_comparison(read_artisynth_model(hannam2008_folder(), artisynth="jawlarynxdemo"), "leftchew",
+                                    0.3).points
+    assert markers["lowerincisor"]["rmse_mm"] == pytest.approx(3.287, abs=0.002)
+    assert markers["lowerincisor"]["rmse_mm"] == pytest.approx(validation["lowerincisor"].rmse_mm, abs=0.005)
+    assert (markers["hyoidRef"]["rmse_mm"], validation["hyoidRef"].rmse_mm) == pytest.approx((0.790, 0.799), abs=0.002)

@@ -188,10 +188,45 @@ def test_artisynth_probe_art_exchanges_the_sides_and_says_when_the_art_s_folder_
     assert "swapped" not in capsys.readouterr().out
 
 
-def test_exchange_sides_with_a_probe_file_is_refused_in_one_line(tmp_path, capsys):
+@pytest.mark.parametrize("option", [["--exchange-sides"], ["--rest", "closers=0.001"]])
+def test_exchange_sides_or_rest_with_a_probe_file_is_refused_in_one_line(option, tmp_path, capsys):
     capsys.readouterr()
     code = main(["artisynth-probe", str(RECORDINGS / "leftchew" / "lsm.txt"), "-o", str(tmp_path / "lsm.sto"),
-                 "--exchange-sides"])
+                 *option])
     assert code == 2
     (message,) = capsys.readouterr().err.strip().splitlines()
-    assert "--exchange-sides applies to --art's excitations" in message and not (tmp_path / "lsm.sto").exists()
+    assert f"{option[0]} applies to --art's excitations" in message and not (tmp_path / "lsm.sto").exists()
+
+
+def test_exchanged_sides_and_the_closers_rest_give_the_excitations_the_chewing_validation_drives(tmp_path):
+    """``--exchange-sides --rest closers=0.001``: the controls equal the excitations the report's chewing
+    section gives the replica (jawport.porting.artisynth.chewing.probe_excitations, sides exchanged) at
+    every millisecond, to the file's printed precision."""
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.chewing import probe_excitations
+    from jawport.porting.artisynth.model import read_artisynth_model
+
+    art = RECORDINGS / "leftchew" / "leftchew.art"
+    out = tmp_path / "leftchew.sto"
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(out), "--interpolation", "pre2014",
+                 "--exchange-sides", "--rest", "closers=0.001"]) == 0
+    whole = read_artisynth_model(hannam2008_folder(), artisynth="jawlarynxdemo")
+    names = [m.name for m in whole.muscles]
+    at = read_controls(out).schedule(names)
+    times = np.arange(0.0, 1.25, 0.001)
+    validation = probe_excitations(art, whole).with_sides_exchanged().at(times)
+    assert np.abs(np.array([at(t) for t in times]) - validation).max() < 1e-9
+
+
+@pytest.mark.parametrize(("arguments", "message"), [
+    (["--rest", "closer=0.001"], "--rest closer: no muscle named closer and no muscle group of that name"),
+    (["--rest", "closers=0.001", "--rest", "lclose=0.002"], "--rest: muscle "),
+])
+def test_a_rest_naming_no_muscle_or_a_muscle_twice_is_refused_in_one_line(arguments, message, tmp_path, capsys):
+    capsys.readouterr()
+    out = tmp_path / "controls.sto"
+    code = main(["artisynth-probe", "--art", str(RECORDINGS / "leftchew" / "leftchew.art"), "-o", str(out),
+                 *arguments])
+    assert code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert message in line and not out.exists()

@@ -3,7 +3,7 @@
     jawport artisynth-probe FILE -o OUT.mot|OUT.sto [--interpolation current|pre2014] [--step S|knots]
                             [--art ART] [--quantity force|position] [--force-on MARKER [--model MODEL]]
     jawport artisynth-probe --art ART -o CONTROLS.sto [--interpolation current|pre2014] [--step S] [--model MODEL]
-                            [--exchange-sides]
+                            [--exchange-sides] [--rest MUSCLE=VALUE ...]
 
 FILE is an ArtiSynth probe data file (an input probe's ``.txt``, an output probe's ``.raw``).
 Its timing and meaning come from the ``.art`` probe file that attaches it: ``--art``, or else
@@ -40,7 +40,9 @@ model lacks (the hyoid muscles) are kept and named; with ``--model MODEL`` (an `
 output folder) only the muscles MODEL has are written, and the others named. ``--exchange-sides``
 makes each probe drive the other side's muscle: the shipped ``leftchew/`` recording was driven so (its
 ``.art``'s left and right probes were swapped after it was recorded, as the ``switch`` file beside it
-says; a line tells the user when such a file is there).
+says; a line tells the user when such a file is there). ``--rest MUSCLE=VALUE`` (a muscle or a
+group, as ``simulate --excite`` names them) gives a muscle's own excitation where no probe sets it:
+the recordings' closers rest at ``closers=0.001`` (their recorded force at rest, docs/artisynth.md).
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ import argparse
 from pathlib import Path
 from typing import Literal
 
-from jawport.arguments import PlainDescriptionFormatter
+from jawport.arguments import PlainDescriptionFormatter, excitation
 from jawport.ground.errors import ConversionError, ModelError
 from jawport.porting.artisynth.probe_interpolation import DEFAULT_RULE, RULES
 from jawport.porting.probe_conversions import DEFAULT_STEP_S, KNOTS, check_storage_name, sides_swap_file
@@ -81,6 +83,9 @@ def add_parser(subparsers) -> None:
                         help="with --art alone: each probe drives the other side's muscle (lsm's probe drives rsm), "
                              "as ArtiSynth's leftchew/ recording was driven (its .art's sides were swapped after it "
                              "was recorded: the switch file beside it)")
+    parser.add_argument("--rest", action="append", default=[], type=excitation, metavar="MUSCLE=VALUE",
+                        help="with --art alone: a muscle's or muscle group's own excitation where no probe sets it "
+                             "(default 0; the closers of ArtiSynth's chewing recordings rest at closers=0.001)")
     parser.add_argument("--jaw-orientation", type=Path, metavar="ORIENTATION",
                         help="FILE is the jaw's position probe (mm) and ORIENTATION its axis-angle probe (a JAWS3D "
                              "recording, models/artisynth_recordings/sydney): write the two-DOF TMJ coordinates "
@@ -106,7 +111,7 @@ def run(args) -> int:
     _check_options(args)
     if args.probe is None:
         _print_controls(args, api.art_controls(args.art, args.output, _controls_step(args), args.interpolation,
-                                               args.model, args.exchange_sides))
+                                               args.model, args.exchange_sides, args.rest))
     elif args.jaw_orientation is not None:
         _print_motion(args, api.jaws3d_motion(args.probe, args.jaw_orientation, args.output, args.model))
     else:
@@ -127,8 +132,10 @@ def _check_options(args) -> None:
         for option in ("quantity", "force_on"):
             if getattr(args, option) is not None:
                 raise ModelError(f"--{option.replace('_', '-')} applies to a probe FILE, not to --art's excitations")
-    elif args.exchange_sides:
-        raise ModelError("--exchange-sides applies to --art's excitations (no probe FILE)")
+    else:
+        for option in ("exchange_sides", "rest"):
+            if getattr(args, option):
+                raise ModelError(f"--{option.replace('_', '-')} applies to --art's excitations (no probe FILE)")
 
 
 def _controls_step(args) -> float | None:

@@ -53,10 +53,9 @@ OUT (a folder, written whole or not at all) receives
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from jawport.arguments import PlainDescriptionFormatter, positive_number
+from jawport.arguments import PlainDescriptionFormatter, excitation, positive_number
 from jawport.engines import engine_names
 from jawport.ground.limits import check_count
 from jawport.ground.staging import staged_directory
@@ -95,17 +94,6 @@ def add_parser(subparsers) -> None:
                              "muscle; what artisynth-probe --art writes); not with --excite")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT", help="output folder")
     parser.set_defaults(handler=run, output_kind="folder")
-
-
-def excitation(text: str) -> tuple[str, float]:
-    name, equals, value = text.partition("=")
-    try:
-        number = float(value)
-    except ValueError:
-        number = None
-    if not equals or not name or number is None or not 0 <= number <= 1:
-        raise argparse.ArgumentTypeError(f"expected MUSCLE=VALUE with VALUE in [0, 1], got {text!r}")
-    return name, number
 
 
 def write_run(folder: Path, run) -> None:

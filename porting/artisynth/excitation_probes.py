@@ -21,6 +21,7 @@ in the ``.art``, as ArtiSynth would fail to load it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,10 +56,11 @@ class ArtExcitations:
 
 
 def art_excitations(art: Path, step_s: float = 0.001, rule: str = DEFAULT_RULE,
-                    model_folder: Path | None = None) -> ArtExcitations:
+                    model_folder: Path | None = None, rest: Mapping[str, float] | None = None) -> ArtExcitations:
     """Every active excitation input probe of ``art`` applied as ArtiSynth applies it, every ``step_s``
     from 0 to the latest stop, expanded to net muscle excitations by the exciters of ``model_folder``'s
-    tables (default: the embedded model's)."""
+    tables (default: the embedded model's); ``rest``: a muscle's own excitation where no probe sets it
+    (default 0)."""
     art = Path(art)
     exciters = jaw_model_exciters(model_folder or hannam2008_folder())
     chosen, skipped = _excitation_probes(art, read_probe_bindings(art), exciters)
@@ -72,7 +74,7 @@ def art_excitations(art: Path, step_s: float = 0.001, rule: str = DEFAULT_RULE,
                               f"a step of {step_s:g} s, over the limit of {max_rows():g} (${MAX_ROWS_VARIABLE})",
                               art, latest.line)
     times = np.arange(int(np.floor(stop_s / step_s + TIME_TOLERANCE_S)) + 1) * step_s
-    own = _applied_values(chosen, times, rule)
+    own = _applied_values(chosen, times, rule, rest or {})
     return ArtExcitations(art, times, net_excitations(exciters, own), tuple(b for b, _, _ in chosen),
                           tuple(skipped), exciters)
 
@@ -125,10 +127,11 @@ def _probe_data(binding: ProbeBinding, properties: int) -> ProbeData:
     return probe
 
 
-def _applied_values(chosen, times: np.ndarray, rule: str) -> dict[str, np.ndarray]:
+def _applied_values(chosen, times: np.ndarray, rule: str, rest: Mapping[str, float]) -> dict[str, np.ndarray]:
     """Each driven muscle's or exciter's own excitation at ``times``: the value the probe that set it
-    last (at the latest step time not after t; the later probe of the file at equal times) gave it."""
-    values: dict[str, np.ndarray] = {}
+    last (at the latest step time not after t; the later probe of the file at equal times) gave it, its
+    ``rest`` value where none does (every muscle of ``rest`` included)."""
+    values: dict[str, np.ndarray] = {name: np.full(len(times), float(value)) for name, value in rest.items()}
     set_at: dict[str, np.ndarray] = {}
     for binding, probe, targets in chosen:
         within = times >= binding.start_s - TIME_TOLERANCE_S
