@@ -295,9 +295,11 @@ def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim,
     mm RMSE) and of hingeopenchew (incisor 0.016 mm RMSE, 0.10 mm at most), so it falls short of the
     goals as the OpenSim port does (the Millard muscles and the two-DOF TMJ; test above). Its bolus
     peaks at 36.3 N, 13 % above the recorded 32.1 N."""
+    from jawport import load_dart_model
     from jawport.validation.chewing_recordings import RECORDED_POINTS, dart_chewing, opensim_chewing, track_difference
 
-    run = dart_chewing(whole_osim.parent, whole, "leftchew", 1.252)
+    port = load_dart_model(whole_osim.parent)
+    run = dart_chewing(port, whole, "leftchew", 1.252)
     opensim = opensim_chewing(whole_osim, whole, "leftchew", 1.252)
     replica = leftchew_runs["sources"].run
     figures = {}
@@ -316,7 +318,7 @@ def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim,
     recorded_peak = float(forces[times <= 1.252, 0].max())
     peak = float(run.forces["bolus_rightbolus_force"].max())
     assert (recorded_peak, peak) == pytest.approx((32.1, 36.27), abs=0.05)
-    hinge = dart_chewing(whole_osim.parent, whole, "hingeopenchew", 1.0)
+    hinge = dart_chewing(port, whole, "hingeopenchew", 1.0)
     hinge_opensim = opensim_chewing(whole_osim, whole, "hingeopenchew", 1.0)
     times, values = recorded["hingeopenchew"].series("incisorDisp")
     incisor = hinge.displacements_mm["lowerincisor"]

@@ -17,6 +17,8 @@ Quick reports run the first 0.02 s.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from jawport.report.context import ReportContext
@@ -96,12 +98,13 @@ def _port_entries(context: ReportContext, model, runs: dict, duration: float | N
     replica."""
     from jawport.porting.artisynth.chewing import read_chewing_recording
     from jawport.porting.conversion import convert_whole_model
+    from jawport.porting.simulation import whole_dart_port
     from jawport.validation.chewing_recordings import SIDES_EXCHANGED, chewing_folder, dart_chewing, opensim_chewing
 
     conversion = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {})
+    dart = functools.cache(lambda: whole_dart_port(conversion.folder))  # built once, for the first run that needs it
     ports = {"opensim": ("OpenSim port of the whole model", lambda n, t: opensim_chewing(conversion.osim, model, n, t)),
-             "dart": ("DART port of the whole model",
-                      lambda n, t: dart_chewing(conversion.folder, model, n, t))}
+             "dart": ("DART port of the whole model", lambda n, t: dart_chewing(dart(), model, n, t))}
     entries = {}
     for name in SIDES_EXCHANGED:
         recording = read_chewing_recording(chewing_folder(name))

@@ -173,16 +173,14 @@ def recording_controls(model: JawModel, name: str, duration_s: float, step_s: fl
     return Controls(chewing_folder(name) / CHEWING_ART[name], times, tuple(excitations.names), excitations.at(times), 1)
 
 
-def dart_chewing(conversion: Path, model: JawModel, name: str, duration_s: float,
-                 step_s: float | None = None) -> PortChewing:
-    """Run a whole-model conversion's DART port (:mod:`~jawport.porting.engines.dart_whole`) under
-    recording ``name``'s excitations, sampled every 1 ms."""
+def dart_chewing(port, model: JawModel, name: str, duration_s: float, step_s: float | None = None) -> PortChewing:
+    """Run a whole-model conversion's DART port (a
+    :class:`~jawport.porting.engines.dart_whole.WholeDartPort`, ``jawport.load_dart_model`` of the
+    conversion) under recording ``name``'s excitations, sampled every 1 ms."""
     from jawport.porting.engines.dart_whole import DEFAULT_STEP_S, simulate_whole_dart
-    from jawport.porting.simulation import whole_dart_port
 
-    run = simulate_whole_dart(whole_dart_port(conversion), {}, duration_s, step_s or DEFAULT_STEP_S,
-                              report_step_s=1e-3, markers=tuple(RECORDED_POINTS),
-                              controls=recording_controls(model, name, duration_s))
+    run = simulate_whole_dart(port, {}, duration_s, step_s or DEFAULT_STEP_S, report_step_s=1e-3,
+                              markers=tuple(RECORDED_POINTS), controls=recording_controls(model, name, duration_s))
     return PortChewing(run.times_s[1:], {m: frames.point_from_si(track[1:]) - frames.point_from_si(track[0])
                                          for m, track in run.markers_m.items()}, dict(run.forces))
 
