@@ -39,21 +39,14 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from timing import fastest
+
 from jawport.models.excitations import THESIS_OPENERS
 
 OPENERS = dict.fromkeys(THESIS_OPENERS, 1.0)
 STEP_S = 1e-3
 GOALS = {"native C host": 1000.0, "fmpy FMU2Slave loop": 100.0, "fmpy.simulate_fmu": 100.0}
 LONG_STEP_S = 10.0
-
-
-def _fastest(function, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def _references(build, names) -> str:
@@ -119,7 +112,7 @@ def _simulate_fmu_seconds(build, duration: float, repeats: int) -> float:
     import fmpy
 
     outputs = [f"lowerincisor_{axis}" for axis in "xyz"]
-    return _fastest(lambda: fmpy.simulate_fmu(str(build.path), stop_time=duration, step_size=STEP_S,
+    return fastest(lambda: fmpy.simulate_fmu(str(build.path), stop_time=duration, step_size=STEP_S,
                                               output_interval=STEP_S, start_values=OPENERS, output=outputs),
                     repeats)
 
@@ -133,8 +126,8 @@ def _exchange_seconds(build, duration: float, repeats: int) -> tuple[float, floa
     def run(interface: str, **options):
         return fmpy.simulate_fmu(str(build.path), fmi_type=interface, stop_time=duration, output_interval=STEP_S,
                                  start_values=OPENERS, output=outputs, **options)
-    exchange = _fastest(lambda: run("ModelExchange", solver="CVode", relative_tolerance=1e-6), repeats)
-    return exchange, _fastest(lambda: run("CoSimulation", step_size=STEP_S), repeats)
+    exchange = fastest(lambda: run("ModelExchange", solver="CVode", relative_tolerance=1e-6), repeats)
+    return exchange, fastest(lambda: run("CoSimulation", step_size=STEP_S), repeats)
 
 
 def _one_long_step(builds: dict, scratch: Path, repeats: int) -> None:
@@ -181,7 +174,7 @@ def _opensim_seconds(ported, scratch: Path, duration: float, repeats: int) -> fl
 
     osim = write_opensim_model(ported, scratch / "opensim").osim
     opensim.Logger.setLevelString("warn")
-    return _fastest(lambda: simulate_constant_excitations(osim, OPENERS, duration), repeats)
+    return fastest(lambda: simulate_constant_excitations(osim, OPENERS, duration), repeats)
 
 
 def main(argv=None) -> int:

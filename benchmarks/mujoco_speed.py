@@ -22,8 +22,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import fastest
 
 GOAL_REAL_TIME = 1000.0
 ORIGINAL = "replica"  # every engine of the registry but the original model's
@@ -33,15 +34,6 @@ def _engines() -> tuple[str, ...]:
     from jawport.engines import engine_names
 
     return tuple(name for name in engine_names() if name != ORIGINAL)
-
-
-def _fastest(function, repeats: int) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def _model_of(engine: str, folder: Path) -> Path:
@@ -63,7 +55,7 @@ def _process_s(engine: str, folder: Path, duration_s: float, scratch: Path, repe
         subprocess.run(command, check=True, capture_output=True)
         shutil.rmtree(scratch / f"run_{engine}")
 
-    return _fastest(once, repeats)
+    return fastest(once, repeats)
 
 
 def _stepping_only(folder: Path, duration_s: float, repeats: int) -> tuple[float, float]:
@@ -72,7 +64,7 @@ def _stepping_only(folder: Path, duration_s: float, repeats: int) -> tuple[float
     from jawport.porting.engines.mujoco import MujocoPort, simulate_mujoco
 
     port = MujocoPort.from_mjcf(read_conversion(folder).mjcf)
-    wall = _fastest(lambda: simulate_mujoco(port, {}, duration_s, 0.01), repeats)
+    wall = fastest(lambda: simulate_mujoco(port, {}, duration_s, 0.01), repeats)
     return wall, wall / (duration_s / port.timestep_s) * 1e6
 
 
@@ -95,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = {}
         for engine in _engines():
             model = _model_of(engine, folder)
-            simulate_s = _fastest(lambda: _simulate(engine, model, args.duration), args.repeats)
+            simulate_s = fastest(lambda: _simulate(engine, model, args.duration), args.repeats)
             rows[engine] = (simulate_s, _process_s(engine, folder, args.duration, scratch, args.repeats))
         stepping_s, per_step_us = _stepping_only(folder, args.duration, args.repeats)
 

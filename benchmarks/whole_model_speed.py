@@ -14,20 +14,12 @@ from __future__ import annotations
 
 import argparse
 import tempfile
-import time
 from pathlib import Path
+
+from timing import fastest
 
 GOAL_REAL_TIME = 10.0
 RECORDING = "leftchew"
-
-
-def _fastest(function, repeats: int) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def _conversion(folder: Path | None, scratch: Path) -> Path:
@@ -56,7 +48,7 @@ def _stepping_only(folder: Path, controls, duration_s: float, step_s: float, rep
     from jawport.porting.engines.dart_whole import simulate_whole_dart
 
     port = jawport.load_dart_model(folder)
-    return _fastest(lambda: simulate_whole_dart(port, {}, duration_s, step_s, controls=controls), repeats)
+    return fastest(lambda: simulate_whole_dart(port, {}, duration_s, step_s, controls=controls), repeats)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="jawport-whole-bench-") as scratch:
         folder = _conversion(args.folder, Path(scratch))
         path, controls = _controls_file(folder, args.duration, Path(scratch))
-        walls = {engine: _fastest(lambda e=engine: jawport.simulate(folder, engine=e, duration_s=args.duration,
+        walls = {engine: fastest(lambda e=engine: jawport.simulate(folder, engine=e, duration_s=args.duration,
                                                                     controls=path, step_s=args.step if e == "dart"
                                                                     else None), args.repeats)
                  for engine in ("dart", "opensim")}

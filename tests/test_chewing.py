@@ -261,6 +261,20 @@ def whole_osim(tmp_path_factory):
     return out / "hannam2008.osim"
 
 
+def _port_figures(run, others: dict, recording) -> dict[str, float]:
+    """The incisor's and the hyoid's RMSE (mm) of a port's run against other runs and the recording."""
+    from jawport.validation.chewing_recordings import RECORDED_POINTS, track_difference
+
+    figures = {}
+    for marker in ("lowerincisor", "hyoidRef"):
+        tracks = {name: (other.times_s, other.displacements_mm[marker]) for name, other in others.items()}
+        tracks["recording"] = recording.series(RECORDED_POINTS[marker])
+        for name, (times, values) in tracks.items():
+            figures[f"{marker} vs {name}"] = track_difference(run.times_s, run.displacements_mm[marker], times,
+                                                              values).rmse_mm
+    return figures
+
+
 @pytest.mark.slow
 def test_the_whole_models_opensim_port_on_the_chewing_recordings(whole, whole_osim, leftchew_runs, recorded):
     """Shortfall (goal 0.5 mm from the replica, 1.0 mm from the recording): the .osim (two-DOF TMJ, its
@@ -269,17 +283,10 @@ def test_the_whole_models_opensim_port_on_the_chewing_recordings(whole, whole_os
     leftchew, 4.1 mm from the recording; hingeopenchew 2.8 mm. From the rest lengths and without the
     bite planes it was 10.7, 8.6 and 3.0 mm (the closers held the jaw from opening, and drove the incisor
     9.6 mm up through the upper teeth)."""
-    from jawport.validation.chewing_recordings import RECORDED_POINTS, opensim_chewing, track_difference
+    from jawport.validation.chewing_recordings import opensim_chewing, track_difference
 
     run = opensim_chewing(whole_osim, whole, "leftchew", 1.0)
-    replica = leftchew_runs["sources"].run
-    figures = {}
-    for marker in ("lowerincisor", "hyoidRef"):
-        figures[f"{marker} vs replica"] = track_difference(run.times_s, run.displacements_mm[marker],
-                                                           replica.times_s, replica.displacements_mm[marker]).rmse_mm
-        times, values = recorded["leftchew"].series(RECORDED_POINTS[marker])
-        figures[f"{marker} vs recording"] = track_difference(run.times_s, run.displacements_mm[marker],
-                                                             times, values).rmse_mm
+    figures = _port_figures(run, {"replica": leftchew_runs["sources"].run}, recorded["leftchew"])
     assert figures == pytest.approx({"lowerincisor vs replica": 5.718, "lowerincisor vs recording": 4.136,
                                      "hyoidRef vs replica": 2.705, "hyoidRef vs recording": 2.346}, abs=0.05)
     hinge = opensim_chewing(whole_osim, whole, "hingeopenchew", 1.0)
@@ -296,21 +303,12 @@ def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim,
     goals as the OpenSim port does (the Millard muscles and the two-DOF TMJ; test above). Its bolus
     peaks at 36.3 N, 13 % above the recorded 32.1 N."""
     from jawport import load_dart_model
-    from jawport.validation.chewing_recordings import RECORDED_POINTS, dart_chewing, opensim_chewing, track_difference
+    from jawport.validation.chewing_recordings import dart_chewing, opensim_chewing, track_difference
 
     port = load_dart_model(whole_osim.parent)
     run = dart_chewing(port, whole, "leftchew", 1.252)
     opensim = opensim_chewing(whole_osim, whole, "leftchew", 1.252)
-    replica = leftchew_runs["sources"].run
-    figures = {}
-    for marker in ("lowerincisor", "hyoidRef"):
-        figures[f"{marker} vs opensim"] = track_difference(run.times_s, run.displacements_mm[marker],
-                                                           opensim.times_s, opensim.displacements_mm[marker]).rmse_mm
-        figures[f"{marker} vs replica"] = track_difference(run.times_s, run.displacements_mm[marker],
-                                                           replica.times_s, replica.displacements_mm[marker]).rmse_mm
-        times, values = recorded["leftchew"].series(RECORDED_POINTS[marker])
-        figures[f"{marker} vs recording"] = track_difference(run.times_s, run.displacements_mm[marker],
-                                                             times, values).rmse_mm
+    figures = _port_figures(run, {"opensim": opensim, "replica": leftchew_runs["sources"].run}, recorded["leftchew"])
     assert figures == pytest.approx({"lowerincisor vs opensim": 0.0155, "hyoidRef vs opensim": 0.0108,
                                      "lowerincisor vs replica": 5.724, "lowerincisor vs recording": 4.139,
                                      "hyoidRef vs replica": 2.705, "hyoidRef vs recording": 2.346}, abs=0.005)
