@@ -130,45 +130,78 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
     return WholeConversion(output, output / written.osim.name, output / skel.name, output / MANIFEST, model)
 
 
-def whole_ported_model(model: JawModel, model_folder: Path) -> tuple[PortedModel, dict[str, float]]:
+def whole_ported_model(model: JawModel, model_folder: Path,
+                       lengths_mm: dict[str, float] | None = None) -> tuple[PortedModel, dict[str, float]]:
     """The whole model ported as its conversion ports it (the thesis workflow: the jaw muscles from the
-    passive opening of :data:`WHOLE_MODEL_JAW`, the others from their rest lengths), and those lengths (mm)."""
+    passive opening of :data:`WHOLE_MODEL_JAW`, the others from their rest lengths; or from
+    ``lengths_mm``, a conversion's record of them), and those lengths (mm)."""
     from jawport.porting.methods.passive_opening import whole_model_lengths_mm
     from jawport.porting.methods.thesis import port_thesis_workflow
     from jawport.porting.ported.tmj import two_dof_tmj_of
 
-    lengths = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
-    return port_thesis_workflow(model, lengths, tmj=two_dof_tmj_of(model)), lengths
+    if lengths_mm is None:
+        lengths_mm = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
+    return port_thesis_workflow(model, lengths_mm, tmj=two_dof_tmj_of(model)), lengths_mm
+
+
+def recorded_porting_lengths(folder: Path) -> dict[str, float] | None:
+    """The porting lengths (mm) a whole-model conversion's manifest records, or None where it records
+    none that is a muscle -> number table."""
+    document = _whole_model_manifest(folder) or {}
+    lengths = document.get("porting_lengths_mm")
+    if not isinstance(lengths, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                for v in lengths.values()):
+        return None
+    return {str(name): float(value) for name, value in lengths.items()}
 
 
 def read_whole_conversion(folder: Path) -> tuple[WholeConversion, Path]:
     """A whole-model conversion folder (its ``.osim`` and ``.skel`` as its manifest names them, its model
     read again) and the ArtiSynth model folder it was converted from; a ConversionError otherwise."""
     folder = Path(folder)
+    osim, skel = whole_conversion_files(folder)
     model = whole_model_of(folder)
-    if model is None:
+    assert model is not None  # whole_conversion_files refuses any other folder
+    document = _whole_model_manifest(folder) or {}
+    options = document.get("options") if isinstance(document.get("options"), dict) else {}
+    model_folder = Path(options.get("model_dir") or hannam2008_folder())
+    return WholeConversion(folder, osim, skel, folder / MANIFEST, model), model_folder
+
+
+def whole_conversion_files(folder: Path) -> tuple[Path, Path]:
+    """The ``.osim`` and the ``.skel`` a whole-model conversion's manifest names (the model is not read)."""
+    folder = Path(folder)
+    document = _whole_model_manifest(folder)
+    if document is None:
         raise ConversionError("not a whole-model conversion (convert --artisynth jawlarynxdemo)", folder)
-    document = json.loads(read_text(folder / MANIFEST))
     files = [entry.get("path", "") for entry in document.get("outputs", []) if isinstance(entry, dict)]
     found = {suffix: [f for f in files if isinstance(f, str) and f.endswith(suffix) and "/" not in f]
              for suffix in (".osim", ".skel")}
     if len(found[".osim"]) != 1 or len(found[".skel"]) != 1:
         raise ConversionError("the manifest's outputs do not name one .osim and one .skel", folder / MANIFEST)
-    options = document.get("options") if isinstance(document.get("options"), dict) else {}
-    model_folder = Path(options.get("model_dir") or hannam2008_folder())
-    return (WholeConversion(folder, folder / found[".osim"][0], folder / found[".skel"][0], folder / MANIFEST, model),
-            model_folder)
+    return folder / found[".osim"][0], folder / found[".skel"][0]
 
 
-def whole_model_of(folder: Path) -> JawModel | None:
-    """The whole model a conversion folder holds (read again from its model folder, in its
-    configuration), or None for a jaw-only conversion."""
+def _whole_model_manifest(folder: Path) -> dict | None:
+    """The manifest of a whole-model conversion folder, or None (no manifest, not JSON, jaw-only)."""
     path = Path(folder) / MANIFEST
     try:
         document = json.loads(read_text(path)) if path.is_file() else {}
     except (json.JSONDecodeError, RecursionError):
         return None  # read_conversion names what is wrong with it
-    if not isinstance(document, dict) or document.get("kind") != WHOLE_MODEL_KIND:
+    return document if isinstance(document, dict) and document.get("kind") == WHOLE_MODEL_KIND else None
+
+
+def is_whole_model_conversion(folder: Path) -> bool:
+    """Whether ``folder`` holds a whole-model conversion (its manifest says so; nothing else is read)."""
+    return _whole_model_manifest(folder) is not None
+
+
+def whole_model_of(folder: Path) -> JawModel | None:
+    """The whole model a conversion folder holds (read again from its model folder, in its
+    configuration), or None for a jaw-only conversion."""
+    document = _whole_model_manifest(folder)
+    if document is None:
         return None
     options = cast(dict, document.get("options")) if isinstance(document.get("options"), dict) else {}
     model_dir = options.get("model_dir") or hannam2008_folder()

@@ -30,7 +30,7 @@ from jawport.joints.kinds import visit
 from jawport.joints.saloon import LATERAL
 from jawport.joints.two_dof import OPENING, PROTRUSION
 from jawport.models.types import INCISOR, JAW_BODY, TRACKED_MARKERS
-from jawport.porting.conversion import is_conversion, read_conversion, whole_model_of
+from jawport.porting.conversion import is_conversion, is_whole_model_conversion, read_conversion, whole_model_of
 from jawport.porting.formats.external_loads import ExternalLoads, read_external_loads
 
 MODEL_SUFFIX = {"opensim": ".osim", "dart": ".skel", "mujoco": ".xml"}
@@ -58,7 +58,7 @@ def model_file(path: Path, engine: str) -> Path:
     """The model file for ``engine``: ``path`` itself, the conversion's, or the one such file in ``path``."""
     suffix = MODEL_SUFFIX[engine]
     path = Path(path)
-    if path.is_dir() and is_conversion(path) and whole_model_of(path) is not None:
+    if path.is_dir() and is_whole_model_conversion(path):
         return _whole_model_file(path, engine)
     if path.is_dir():
         if is_conversion(path):
@@ -77,12 +77,12 @@ def model_file(path: Path, engine: str) -> Path:
 def _whole_model_file(folder: Path, engine: str) -> Path:
     """The whole-model conversion's ``.osim`` or ``.skel``; the other engines are refused, naming what
     they lack (:func:`~jawport.porting.conversion.read_conversion`'s refusal)."""
-    from jawport.porting.conversion import read_whole_conversion
+    from jawport.porting.conversion import whole_conversion_files
 
     if engine not in WHOLE_MODEL_ENGINES:
         read_conversion(folder)
-    conversion, _ = read_whole_conversion(folder)
-    return conversion.osim if engine == "opensim" else conversion.skel
+    osim, skel = whole_conversion_files(folder)
+    return osim if engine == "opensim" else skel
 
 
 def _conversion_model(conversion, engine: str) -> Path:
@@ -354,19 +354,19 @@ def simulate_dart_file(path: Path, excitations, duration_s: float, report_step_s
 def _whole_skel_conversion(skel: Path) -> Path | None:
     """The whole-model conversion folder whose ``.skel`` this is, or None."""
     folder = Path(skel).resolve().parent
-    if is_conversion(folder) and whole_model_of(folder) is not None:
-        return folder
-    return None
+    return folder if is_whole_model_conversion(folder) else None
 
 
 def whole_dart_port(folder: Path):
     """The whole model's DART port (:class:`~jawport.porting.engines.dart_whole.WholeDartPort`) of a
-    whole-model conversion folder: its ``.skel`` and its model, ported again as the conversion ported it."""
-    from jawport.porting.conversion import read_whole_conversion, whole_ported_model
+    whole-model conversion folder: its ``.skel`` and its model, ported again as the conversion ported it
+    (from the porting lengths its manifest records)."""
+    from jawport.porting.conversion import read_whole_conversion, recorded_porting_lengths, whole_ported_model
     from jawport.porting.engines.dart_whole import WholeDartPort
 
     conversion, model_folder = read_whole_conversion(folder)
-    return WholeDartPort.of(whole_ported_model(conversion.model, model_folder)[0], conversion.skel)
+    ported, _ = whole_ported_model(conversion.model, model_folder, recorded_porting_lengths(folder))
+    return WholeDartPort.of(ported, conversion.skel)
 
 
 def _simulate_whole_dart(folder: Path, excitations, duration_s: float, report_step_s: float, loads, controls,

@@ -439,3 +439,16 @@ def test_a_whole_skel_whose_joints_are_not_the_whole_models_is_refused_in_one_li
     (message,) = capsys.readouterr().err.strip().splitlines()
     assert "hannam2008.skel" in message and "cricoid on a RevoluteJoint" in message
     assert not (tmp_path / "run").exists()
+
+
+def test_the_dart_port_takes_the_porting_lengths_the_manifest_records_and_they_port_the_model_as_convert_did(
+        whole_conversion):
+    from jawport.porting.conversion import read_whole_conversion, recorded_porting_lengths, whole_ported_model
+
+    conversion, model_folder = read_whole_conversion(whole_conversion)
+    recorded = recorded_porting_lengths(whole_conversion)
+    assert recorded is not None and len(recorded) == 40
+    again, lengths = whole_ported_model(conversion.model, model_folder)
+    assert lengths == recorded
+    from_record, _ = whole_ported_model(conversion.model, model_folder, recorded)
+    assert [m.millard for m in from_record.muscles] == [m.millard for m in again.muscles]
