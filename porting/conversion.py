@@ -162,10 +162,9 @@ def read_whole_conversion(folder: Path) -> tuple[WholeConversion, Path]:
     osim, skel = whole_conversion_files(folder)
     model = whole_model_of(folder)
     assert model is not None  # whole_conversion_files refuses any other folder
-    document = _whole_model_manifest(folder) or {}
-    options = document.get("options") if isinstance(document.get("options"), dict) else {}
-    model_folder = Path(options.get("model_dir") or hannam2008_folder())
-    return WholeConversion(folder, osim, skel, folder / MANIFEST, model), model_folder
+    options = (_whole_model_manifest(folder) or {}).get("options")
+    model_dir = options.get("model_dir") if isinstance(options, dict) else None
+    return WholeConversion(folder, osim, skel, folder / MANIFEST, model), Path(model_dir or hannam2008_folder())
 
 
 def whole_conversion_files(folder: Path) -> tuple[Path, Path]:
