@@ -162,9 +162,8 @@ def read_whole_conversion(folder: Path) -> tuple[WholeConversion, Path]:
     osim, skel = whole_conversion_files(folder)
     model = whole_model_of(folder)
     assert model is not None  # whole_conversion_files refuses any other folder
-    options = (_whole_model_manifest(folder) or {}).get("options")
-    model_dir = options.get("model_dir") if isinstance(options, dict) else None
-    return WholeConversion(folder, osim, skel, folder / MANIFEST, model), Path(model_dir or hannam2008_folder())
+    conversion = WholeConversion(folder, osim, skel, folder / MANIFEST, model)
+    return conversion, _model_folder(_whole_model_manifest(folder) or {})
 
 
 def whole_conversion_files(folder: Path) -> tuple[Path, Path]:
@@ -202,10 +201,19 @@ def whole_model_of(folder: Path) -> JawModel | None:
     document = _whole_model_manifest(folder)
     if document is None:
         return None
-    options = cast(dict, document.get("options")) if isinstance(document.get("options"), dict) else {}
-    model_dir = options.get("model_dir") or hannam2008_folder()
-    return read_artisynth_model(Path(model_dir), options.get("body_list") or None,
+    return read_artisynth_model(_model_folder(document), _options(document).get("body_list") or None,
                                 artisynth=str(document.get("artisynth")))
+
+
+def _options(document: dict) -> dict:
+    """A whole-model manifest's conversion options ({} where it has none)."""
+    options = document.get("options")
+    return cast(dict, options) if isinstance(options, dict) else {}
+
+
+def _model_folder(document: dict) -> Path:
+    """The ArtiSynth model folder a whole-model manifest was converted from (default: the embedded one)."""
+    return Path(_options(document).get("model_dir") or hannam2008_folder())
 
 
 def whole_model_refusal(document: dict) -> str:
