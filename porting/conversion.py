@@ -14,7 +14,6 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import cast
 
 from jawport.ground.errors import ConversionError
 from jawport.ground.staging import staged_directory, write_bytes_atomically
@@ -208,7 +207,7 @@ def whole_model_of(folder: Path) -> JawModel | None:
 def _options(document: dict) -> dict:
     """A whole-model manifest's conversion options ({} where it has none)."""
     options = document.get("options")
-    return cast(dict, options) if isinstance(options, dict) else {}
+    return options if isinstance(options, dict) else {}
 
 
 def _model_folder(document: dict) -> Path:
