@@ -746,6 +746,11 @@ def test_the_chewing_section_runs_the_whole_models_opensim_and_dart_ports_agains
     for label in ("OpenSim port of the whole model", "DART port of the whole model"):
         goals = [g for g in document["goals"] if label in g["figure"]]
         assert len(goals) == 8 and all(g["met"] in (True, False) for g in goals)
+    from jawport.report.chewing import tables
+
+    (port_table,) = [t for t in tables(document["sections"]["chewing"]) if t.table_id == "chewing-ports"]
+    largest = port_table.columns.index("incisor max vs recording [mm]")
+    assert [row[largest] for row in port_table.rows] == [entry["max_mm"]["lowerincisor"] for entry in ports.values()]
 
 
 def test_the_readme_tables_chewing_rows_give_the_replica_and_each_port_or_why_not():

@@ -163,15 +163,15 @@ def _port_tables(data: dict) -> list:
     rows = []
     for key, entry in ports.items():
         if is_missing(entry):
-            rows.append((key, None, None, None, None, None, None, entry["missing"]))
+            rows.append((key, None, None, None, None, None, None, None, None, entry["missing"]))
             continue
-        rmse, versus = entry["rmse_mm"], entry["versus_replica_rmse_mm"]
+        rmse, largest, versus = entry["rmse_mm"], entry["max_mm"], entry["versus_replica_rmse_mm"]
         rows.append((f"{entry['recording']}/, {entry['label']} ({entry['duration_s']:.3f} s)", rmse["lowerincisor"],
-                     versus.get("lowerincisor"), rmse["hyoidRef"], versus.get("hyoidRef"), rmse["ltmj"], rmse["rtmj"],
-                     ""))
-    columns = ("recording and port", "incisor RMSE vs recording [mm]", "incisor RMSE vs replica [mm]",
-               "hyoid RMSE vs recording [mm]", "hyoid RMSE vs replica [mm]", "left condyle RMSE [mm]",
-               "right condyle RMSE [mm]", "note")
+                     largest["lowerincisor"], versus.get("lowerincisor"), rmse["hyoidRef"], largest["hyoidRef"],
+                     versus.get("hyoidRef"), rmse["ltmj"], rmse["rtmj"], ""))
+    columns = ("recording and port", "incisor RMSE vs recording [mm]", "incisor max vs recording [mm]",
+               "incisor RMSE vs replica [mm]", "hyoid RMSE vs recording [mm]", "hyoid max vs recording [mm]",
+               "hyoid RMSE vs replica [mm]", "left condyle RMSE [mm]", "right condyle RMSE [mm]", "note")
     goals = (number_text(data["target_port_rmse_to_recording_mm"]), number_text(data["target_rmse_mm"]))
     return [table("chewing-ports", "The OpenSim and DART ports of the whole model (jawport convert --artisynth "
                   "jawlarynxdemo) "
