@@ -106,6 +106,14 @@ def rotation_vector_rate(r: np.ndarray, w: np.ndarray) -> np.ndarray:
     return w - 0.5 * rw + factor[..., None] * _cross(r, rw)
 
 
+def _lines(at_a: np.ndarray, at_b: np.ndarray, speed_a: np.ndarray, speed_b: np.ndarray):
+    """Unit lines from points a to points b (..., 3), their lengths and their lengthening speeds."""
+    span = at_b - at_a
+    lengths = np.sqrt(np.einsum("...i,...i->...", span, span))
+    units = span / lengths[..., None]
+    return units, lengths, np.einsum("...i,...i->...", units, speed_b - speed_a)
+
+
 def _scatter(indices: np.ndarray, count: int) -> np.ndarray:
     """(count, len(indices)): 1 where an element belongs to a body, to sum the elements body by body."""
     matrix = np.zeros((count, len(indices)))
@@ -116,15 +124,12 @@ def _scatter(indices: np.ndarray, count: int) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class LineElements:
     """Point-to-point elements: each end's body (an index into the port's bodies; the last one is the
-    ground), its point in that body's frame (m; body frames are the world frame at ICP) and the
-    matrices that sum the ends' forces body by body."""
+    ground) and its point in that body's frame (m; body frames are the world frame at ICP)."""
 
     body_a: np.ndarray
     point_a_m: np.ndarray
     body_b: np.ndarray
     point_b_m: np.ndarray
-    scatter_a: np.ndarray
-    scatter_b: np.ndarray
 
     @classmethod
     def of(cls, bodies: tuple[str, ...], ends) -> "LineElements":
@@ -134,11 +139,33 @@ class LineElements:
 
         def index(name: str) -> int:
             return bodies.index(name) if name in bodies else ground
-        body_a = np.array([index(e[0]) for e in ends], dtype=int)
-        body_b = np.array([index(e[2]) for e in ends], dtype=int)
-        return cls(body_a, np.array([frames.point_to_si(e[1]) for e in ends]).reshape(-1, 3),
-                   body_b, np.array([frames.point_to_si(e[3]) for e in ends]).reshape(-1, 3),
-                   _scatter(body_a, ground + 1), _scatter(body_b, ground + 1))
+        return cls(np.array([index(e[0]) for e in ends], dtype=int),
+                   np.array([frames.point_to_si(e[1]) for e in ends]).reshape(-1, 3),
+                   np.array([index(e[2]) for e in ends], dtype=int),
+                   np.array([frames.point_to_si(e[3]) for e in ends]).reshape(-1, 3))
+
+
+@dataclass(frozen=True, eq=False)
+class ForcePoints:
+    """Every point a force element pushes at, in one array (muscle ends a then b, spring ends a then b,
+    dampers, bite points, bolus points): their bodies, their points in the bodies' frames, the slice of
+    each group and the matrix that sums the points' forces body by body."""
+
+    bodies: np.ndarray
+    points_m: np.ndarray
+    groups: dict  # group -> slice
+    scatter: np.ndarray  # (bodies + 1, points)
+
+    @classmethod
+    def of(cls, body_count: int, groups: dict[str, tuple[Any, Any]]) -> "ForcePoints":
+        """From group -> (bodies, points): the groups in their order, ``body_count`` moving bodies."""
+        slices, start = {}, 0
+        for name, (bodies, _) in groups.items():
+            slices[name] = slice(start, start + len(bodies))
+            start += len(bodies)
+        bodies = np.concatenate([np.asarray(b, dtype=int) for b, _ in groups.values()])
+        points = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 3) for _, p in groups.values()])
+        return cls(bodies, points, slices, _scatter(bodies, body_count + 1))
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,6 +210,7 @@ class WholeDartPort:
     damping_n_m_s_per_rad: np.ndarray
     boluses: tuple  # (name, FoodBolus, jaw point m, ground point m)
     markers: dict  # name -> (body index, point m)
+    force_points: ForcePoints
 
     @classmethod
     def of(cls, ported: PortedModel, skel: Path) -> "WholeDartPort":
@@ -201,33 +229,37 @@ class WholeDartPort:
         dampers += [(k, np.zeros(3), larynx.damping_translational_n_s_per_m, larynx.damping_rotational_n_m_s_per_rad)
                     for k in range(1, len(bodies))]
         ground = len(bodies)
+        lines = LineElements.of(bodies, ((m.muscle.origin_body, m.muscle.origin_mm, m.muscle.insertion_body,
+                                          m.muscle.insertion_mm) for m in ported.muscles))
+        springs = LineElements.of(bodies, ((s.body_a, s.point_a_mm, s.body_b, s.point_b_mm) for s in source.springs))
+        boluses = tuple(_bolus_points(source, bolus) for bolus in source.boluses if bolus.active)
+        bite = () if tmj.bite_contact is None else tmj.bite_contact.names
+        markers = {m.name: (bodies.index(m.body) if m.body in bodies else ground, frames.point_to_si(m.position_mm))
+                   for m in source.markers}
+        force_points = ForcePoints.of(len(bodies), {
+            "muscle_a": (lines.body_a, lines.point_a_m), "muscle_b": (lines.body_b, lines.point_b_m),
+            "spring_a": (springs.body_a, springs.point_a_m), "spring_b": (springs.body_b, springs.point_b_m),
+            "damper": ([d[0] for d in dampers], [d[1] for d in dampers]),
+            "bite": ([markers[n][0] for n in bite], [markers[n][1] for n in bite]),
+            "bolus": ([0] * len(boluses), [b[2] for b in boluses])})
         return cls(
             skeleton=skeleton, bodies=bodies, nodes=nodes, dof_indices=tuple(_dof_indices(node) for node in nodes),
             tmj=tmj, planar=PlanarMap.of(tmj.path), centre_m=frames.point_to_si(tmj.centre_mm),
             muscle_names=tuple(m.name for m in ported.muscles), muscles=TabulatedMillard.of(millard_muscles(millard)),
             millard=millard,
-            muscle_lines=LineElements.of(bodies, ((m.muscle.origin_body, m.muscle.origin_mm, m.muscle.insertion_body,
-                                                   m.muscle.insertion_mm) for m in ported.muscles)),
-            activation_constants=activation_constants(ported),
-            springs=LineElements.of(bodies, ((s.body_a, s.point_a_mm, s.body_b, s.point_b_mm) for s in source.springs)),
+            muscle_lines=lines, activation_constants=activation_constants(ported), springs=springs,
             spring_stiffness_n_per_m=np.array([s.stiffness_n_per_m for s in source.springs]),
             spring_rest_m=np.array([s.rest_length_mm for s in source.springs]) * frames.MM_TO_M,
             damping_bodies=np.array([d[0] for d in dampers]), damping_points_m=np.array([d[1] for d in dampers]),
             damping_n_s_per_m=np.array([d[2] for d in dampers]),
             damping_n_m_s_per_rad=np.array([d[3] for d in dampers]),
-            boluses=tuple(_bolus_points(source, bolus) for bolus in source.boluses if bolus.active),
-            markers={m.name: (bodies.index(m.body) if m.body in bodies else ground, frames.point_to_si(m.position_mm))
-                     for m in source.markers})
+            boluses=boluses, markers=markers, force_points=force_points)
 
     # ------------------------------------------------------------ state and motion
 
     @property
     def coordinate_count(self) -> int:
         return 2 + self.skeleton.getNumDofs() - 6
-
-    @property
-    def damping_scatter(self) -> np.ndarray:
-        return _scatter(self.damping_bodies, len(self.nodes) + 1)
 
     def dart_state(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """DART's positions and velocities at reduced positions q and speeds u (batch, coordinates), the
@@ -296,71 +328,61 @@ class WholeDartPort:
 
     # ------------------------------------------------------------ forces
 
-    def muscle_state(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Each muscle's unit line from end a to end b, length and lengthening speed (SI), and both ends' arms."""
+    def muscle_state(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each muscle's unit line from end a to end b, length and lengthening speed (SI)."""
         lines = self.muscle_lines
-        at_a, arm_a, speed_a = motion.points(lines.body_a, lines.point_a_m)
-        at_b, arm_b, speed_b = motion.points(lines.body_b, lines.point_b_m)
-        span = at_b - at_a
-        lengths = np.sqrt(np.einsum("bij,bij->bi", span, span))
-        units = span / lengths[..., None]
-        return units, lengths, np.einsum("bij,bij->bi", units, speed_b - speed_a), arm_a, arm_b
+        at_a, _, speed_a = motion.points(lines.body_a, lines.point_a_m)
+        at_b, _, speed_b = motion.points(lines.body_b, lines.point_b_m)
+        return _lines(at_a, at_b, speed_a, speed_b)
 
     def muscle_tensions_n(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
-        _, lengths, speeds, _, _ = self.muscle_state(motion)
+        _, lengths, speeds = self.muscle_state(motion)
         return self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
-
-    def _bolus_lines(self, motion: BodyMotion, jaw_point: np.ndarray, ground_point: np.ndarray):
-        """The bite point's arm (batch, 1, 3), its unit line to the ground point, the distance and its rate."""
-        at, arm, velocity = motion.points(np.array([0]), jaw_point[None, :])
-        line = ground_point - at[:, 0]
-        distance = np.sqrt(np.einsum("bi,bi->b", line, line))
-        units = line / distance[:, None]
-        return arm, units, distance, -np.einsum("bi,bi->b", units, velocity[:, 0])
 
     def bolus_forces_n(self, motion: BodyMotion) -> np.ndarray:
         """Each active bolus's tension (batch, boluses; N, positive pushes the bite point along its
         plane's normal)."""
-        found = [bolus_tension_n(bolus, *self._bolus_lines(motion, jaw_point, ground_point)[2:])
-                 for _name, bolus, jaw_point, ground_point in self.boluses]
-        return np.array(found).reshape(len(self.boluses), -1).T
+        if not self.boluses:
+            return np.zeros((len(motion.origins), 0))
+        at, _, velocity = motion.points(np.zeros(len(self.boluses), dtype=int), np.array([b[2] for b in self.boluses]))
+        return self._bolus_pulls(at, velocity)[0]
+
+    def _bolus_pulls(self, at: np.ndarray, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The boluses' tensions (batch, boluses) and forces on their bite points (batch, boluses, 3), of the
+        bite points' positions and velocities."""
+        grounds = np.array([b[3] for b in self.boluses]).reshape(-1, 3)
+        units, distances, rates = _lines(at, np.broadcast_to(grounds, at.shape), velocity, np.zeros_like(velocity))
+        tensions = np.stack([bolus_tension_n(b[1], distances[:, k], rates[:, k])
+                             for k, b in enumerate(self.boluses)], axis=1)
+        return tensions, units * tensions[..., None]
 
     def generalized_forces(self, motion: BodyMotion, activations: np.ndarray) -> np.ndarray:
-        """tau (batch, dofs): DART's generalised forces of every force element at ``motion``."""
-        batch, count = len(motion.origins), len(self.nodes) + 1
-        forces, torques = np.zeros((batch, count, 3)), np.zeros((batch, count, 3))
-
-        def add(scatter, arms, pulls):
-            forces[:] += np.einsum("kn,bni->bki", scatter, pulls)
-            torques[:] += np.einsum("kn,bni->bki", scatter, _cross(arms, pulls))
-
-        lines = self.muscle_lines
-        units, lengths, speeds, arm_a, arm_b = self.muscle_state(motion)
+        """tau (batch, dofs): DART's generalised forces of every force element at ``motion`` (every point
+        they push at taken, and their forces summed body by body, at once)."""
+        points, groups = self.force_points, self.force_points.groups
+        at, arms, velocity = motion.points(points.bodies, points.points_m)
+        pulls = np.zeros_like(at)
+        a, b = groups["muscle_a"], groups["muscle_b"]
+        units, lengths, speeds = _lines(at[:, a], at[:, b], velocity[:, a], velocity[:, b])
         tensions = self.muscles.tendon_force_n(lengths * M_TO_MM, speeds * M_TO_MM, activations)
-        add(lines.scatter_a, arm_a, units * tensions[..., None])
-        add(lines.scatter_b, arm_b, -units * tensions[..., None])
-        springs = self.springs
-        at_a, arm_a, _ = motion.points(springs.body_a, springs.point_a_m)
-        at_b, arm_b, _ = motion.points(springs.body_b, springs.point_b_m)
-        span = at_b - at_a
-        spring_lengths = np.sqrt(np.einsum("bij,bij->bi", span, span))
-        tensions = self.spring_stiffness_n_per_m * (spring_lengths - self.spring_rest_m)
-        pulls = span * (tensions / spring_lengths)[..., None]
-        add(springs.scatter_a, arm_a, pulls)
-        add(springs.scatter_b, arm_b, -pulls)
-        scatter, damped = self.damping_scatter, self.damping_bodies
-        _, arms, velocities = motion.points(damped, self.damping_points_m)
-        add(scatter, arms, -self.damping_n_s_per_m[:, None] * velocities)
-        rotary = -self.damping_n_m_s_per_rad[:, None] * motion.angular[:, damped]
-        torques[:] += np.einsum("kn,bni->bki", scatter, rotary)
-        jaw = _scatter(np.array([0]), count)
+        pulls[:, a], pulls[:, b] = units * tensions[..., None], -units * tensions[..., None]
+        a, b = groups["spring_a"], groups["spring_b"]
+        units, lengths, _ = _lines(at[:, a], at[:, b], velocity[:, a], velocity[:, b])
+        tensions = self.spring_stiffness_n_per_m * (lengths - self.spring_rest_m)
+        pulls[:, a], pulls[:, b] = units * tensions[..., None], -units * tensions[..., None]
+        damper = groups["damper"]
+        pulls[:, damper] = -self.damping_n_s_per_m[:, None] * velocity[:, damper]
         if self.tmj.bite_contact is not None:
-            points, bite = self.bite_contact_forces_n(motion)
-            add(_scatter(np.zeros(points.shape[1], dtype=int), count), points - motion.origins[:, :1], bite)
-        for _name, bolus, jaw_point, ground_point in self.boluses:
-            arm, units, distance, rate = self._bolus_lines(motion, jaw_point, ground_point)
-            add(jaw, arm, (bolus_tension_n(bolus, distance, rate)[:, None] * units)[:, None, :])
-        tau = np.zeros((batch, self.skeleton.getNumDofs()))
+            pulls[:, groups["bite"]] = frames.vector_to_si(
+                self.tmj.bite_contact.forces_n(frames.point_from_si(at[:, groups["bite"]])))
+        if self.boluses:
+            bolus = groups["bolus"]
+            pulls[:, bolus] = self._bolus_pulls(at[:, bolus], velocity[:, bolus])[1]
+        forces = np.einsum("kn,bni->bki", points.scatter, pulls)
+        rotary = -self.damping_n_m_s_per_rad[:, None] * motion.angular[:, self.damping_bodies]
+        torques = np.einsum("kn,bni->bki", points.scatter, _cross(arms, pulls)) \
+            + np.einsum("kn,bni->bki", points.scatter[:, damper], rotary)
+        tau = np.zeros((len(at), self.skeleton.getNumDofs()))
         for k, (jacobian, indices) in enumerate(zip(motion.jacobians, self.dof_indices)):
             tau[:, indices] += np.einsum("bji,bj->bi", jacobian, np.concatenate([torques[:, k], forces[:, k]], axis=1))
         return tau
@@ -373,13 +395,6 @@ class WholeDartPort:
             found[b] = (law_force(self.tmj.opening_law, float(q[b, 0]), float(u[b, 0])),
                         law_force(self.tmj.protrusion_law, float(q[b, 1]) * M_TO_MM, float(u[b, 1]) * M_TO_MM))
         return found
-
-    def bite_contact_forces_n(self, motion: BodyMotion) -> tuple[np.ndarray, np.ndarray]:
-        """The bite points (batch, points, 3; m) and the bite contact's forces on the jaw there (N, SI axes)."""
-        contact = self.tmj.bite_contact
-        assert contact is not None
-        points = np.stack([self.marker_at(motion, name) for name in contact.names], axis=1)
-        return points, frames.vector_to_si(contact.forces_n(frames.point_from_si(points)))
 
     def accelerations(self, q: np.ndarray, u: np.ndarray, activations: np.ndarray) -> np.ndarray:
         """du/dt (batch, coordinates) of the reduced dynamics (module docstring)."""
@@ -586,7 +601,7 @@ def _whole_run(port: WholeDartPort, times, states: np.ndarray, markers, step_s: 
     _, _, _, _, _, motion = port.state_dynamics(states[:, :n], states[:, n:2 * n])
     names = [name for name in {*markers, *port.tmj_reaction_markers} if name in port.markers]
     found = {name: port.marker_at(motion, name) for name in names}
-    _, lengths, _, _, _ = port.muscle_state(motion)
+    _, lengths, _ = port.muscle_state(motion)
     tensions, boluses = port.muscle_tensions_n(motion, states[:, 2 * n:]), port.bolus_forces_n(motion)
     sides = [port.tmj_reaction(state) for state in states]
     forces = muscle_columns(list(port.muscle_names), tensions, states[:, 2 * n:],
