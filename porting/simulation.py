@@ -352,9 +352,13 @@ def simulate_dart_file(path: Path, excitations, duration_s: float, report_step_s
 
 
 def _whole_skel_conversion(skel: Path) -> Path | None:
-    """The whole-model conversion folder whose ``.skel`` this is, or None."""
+    """The whole-model conversion folder whose ``.skel`` this is (the one its manifest names), or None."""
+    from jawport.porting.conversion import whole_conversion_files
+
     folder = Path(skel).resolve().parent
-    return folder if is_whole_model_conversion(folder) else None
+    if not is_whole_model_conversion(folder):
+        return None
+    return folder if whole_conversion_files(folder)[1].resolve() == Path(skel).resolve() else None
 
 
 def whole_dart_port(folder: Path):

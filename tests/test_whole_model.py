@@ -452,3 +452,14 @@ def test_the_dart_port_takes_the_porting_lengths_the_manifest_records_and_they_p
     assert lengths == recorded
     from_record, _ = whole_ported_model(conversion.model, model_folder, recorded)
     assert [m.millard for m in from_record.muscles] == [m.millard for m in again.muscles]
+
+
+def test_another_skel_in_a_whole_models_folder_runs_as_its_own_port(whole_conversion, converted_folder, tmp_path):
+    import shutil
+
+    folder = tmp_path / "whole"
+    shutil.copytree(whole_conversion, folder)
+    shutil.copy(converted_folder / "hannam2008.skel", folder / "jaw.skel")
+    assert main(["simulate", str(folder / "jaw.skel"), "--engine", "dart", "--duration", "0.01", "-o",
+                 str(tmp_path / "run")]) == 0
+    assert "hyoidRef" not in (tmp_path / "run" / "markers.sto").read_text(encoding="utf-8")
