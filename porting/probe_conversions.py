@@ -138,6 +138,10 @@ def art_controls(art: Path, output: Path, step_s: float | None = None, interpola
     check_storage_name(output)
     rule = interpolation or DEFAULT_RULE
     step = step_s or DEFAULT_STEP_S
+    if exchange_sides and rest:  # the rest of the muscles named, after the exchange
+        from jawport.porting.artisynth.chewing import other_side
+
+        rest = {other_side(name): value for name, value in rest.items()}
     found = art_excitations(art, step, rule, rest=rest)
     excitations = _sides_exchanged(found.excitations) if exchange_sides else found.excitations
     columns = _model_columns(model, excitations)

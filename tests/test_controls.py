@@ -230,3 +230,12 @@ def test_a_rest_naming_no_muscle_or_a_muscle_twice_is_refused_in_one_line(argume
     assert code == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert message in line and not out.exists()
+
+
+def test_a_one_sided_rest_stays_on_the_muscles_it_names_when_the_sides_are_exchanged(tmp_path):
+    art = RECORDINGS / "leftchew" / "leftchew.art"
+    out = tmp_path / "controls.sto"
+    assert main(["artisynth-probe", "--art", str(art), "-o", str(out), "--exchange-sides", "--rest", "lpt=0.3"]) == 0
+    controls = read_controls(out)
+    first = dict(zip(controls.labels, controls.values[0]))
+    assert (first["lpt"], first["rpt"]) == (pytest.approx(0.3), 0.0)  # before any probe sets them
