@@ -8,7 +8,9 @@ manifest names), or with ``--engine opensim`` an ``.osim`` file, with ``--engine
 ``.skel`` file (jawport's, which carries muscles and TMJ beside DART's skeleton), with
 ``--engine mujoco`` the MJCF ``.xml`` (stock MuJoCo runs it: ``pip install jawport[mujoco]``), with
 ``--engine fmu`` an ``.fmu`` of ``jawport fmu build`` (or a folder holding one). DART
-realises the TMJ the conversion chose (two-DOF or saloon door). ``--engine replica`` runs the
+realises the TMJ the conversion chose (two-DOF or saloon door). The whole jaw-and-hyoid model's
+conversion (``convert --artisynth jawlarynxdemo``) runs on OpenSim, DART (its ``.skel``'s bodies with
+the ``.osim``'s force elements) and the replica. ``--engine replica`` runs the
 original model instead: the replica of the ArtiSynth configuration the conversion recorded
 (``--artisynth``; MODEL may also be an ArtiSynth model folder, run as ``jawmodel``), stepped as
 ArtiSynth's BackwardEuler steps ``jawdemo`` by default, or step-converged with ``--stepping
@@ -37,8 +39,9 @@ middle. Its data must cover 0 s to the duration.
 OUT (a folder, written whole or not at all) receives
 
 - ``markers.sto``: time and the positions (m, x anterior, y up, z right) of ``lowerincisor``,
-  ``ltmj`` and ``rtmj`` (the FMU: ``lowerincisor`` only) as columns ``<marker>_tx``,
-  ``<marker>_ty``, ``<marker>_tz``;
+  ``ltmj`` and ``rtmj`` (the FMU: ``lowerincisor`` only; the whole jaw-and-hyoid model, on the
+  replica, OpenSim and DART, also ``hyoidRef``) as columns ``<marker>_tx``, ``<marker>_ty``,
+  ``<marker>_tz``;
 - ``coordinates.sto``: ``tmj_opening`` (rad), ``tmj_protrusion`` (m) and, with a saloon-door
   TMJ, ``tmj_lateral`` (rad); not for the replica, whose jaw moves on ArtiSynth's surfaces
   rather than on TMJ coordinates;
@@ -48,7 +51,8 @@ OUT (a folder, written whole or not at all) receives
   and ``tmj_right_...`` (N: the joint's constraint and limit forces split between the condyles;
   the replica's: its surfaces' constraint forces at each condyle, jawmodel only); the bite
   contact's force per bite point, ``bite_lbite_force_...`` (every two-DOF TMJ; the replica's: its
-  bite planes' constraint forces); and the external load's force, ``external_force_x|y|z``.
+  bite planes' constraint forces); the external load's force, ``external_force_x|y|z``; and each
+  active food bolus's push on the jaw, ``bolus_<name>_force`` (N; the whole model).
 """
 
 from __future__ import annotations
