@@ -73,7 +73,6 @@ from jawport.porting.engines.dart_port import (
     ROS2_GAMMA,
     STOP_GROWTH,
     STOP_SUBSTEPS,
-    PlanarMap,
     activation_constants,
     activation_time_constant,
     law_force,
@@ -194,18 +193,15 @@ class WholeDartPort:
     nodes: tuple
     dof_indices: tuple  # per body, the DOFs its world Jacobian's columns belong to
     tmj: TwoDofTmj
-    planar: PlanarMap
     centre_m: np.ndarray
     muscle_names: tuple[str, ...]
     muscles: TabulatedMillard
     millard: tuple
     muscle_lines: LineElements
     activation_constants: tuple  # activation and deactivation time constants (s), minimum activation
-    springs: LineElements
     spring_stiffness_n_per_m: np.ndarray
     spring_rest_m: np.ndarray
     damping_bodies: np.ndarray  # body index per damper
-    damping_points_m: np.ndarray
     damping_n_s_per_m: np.ndarray
     damping_n_m_s_per_rad: np.ndarray
     boluses: tuple  # (name, FoodBolus, jaw point m, ground point m)
@@ -244,13 +240,13 @@ class WholeDartPort:
             "bolus": ([0] * len(boluses), [b[2] for b in boluses])})
         return cls(
             skeleton=skeleton, bodies=bodies, nodes=nodes, dof_indices=tuple(_dof_indices(node) for node in nodes),
-            tmj=tmj, planar=PlanarMap.of(tmj.path), centre_m=frames.point_to_si(tmj.centre_mm),
+            tmj=tmj, centre_m=frames.point_to_si(tmj.centre_mm),
             muscle_names=tuple(m.name for m in ported.muscles), muscles=TabulatedMillard.of(millard_muscles(millard)),
             millard=millard,
-            muscle_lines=lines, activation_constants=activation_constants(ported), springs=springs,
+            muscle_lines=lines, activation_constants=activation_constants(ported),
             spring_stiffness_n_per_m=np.array([s.stiffness_n_per_m for s in source.springs]),
             spring_rest_m=np.array([s.rest_length_mm for s in source.springs]) * frames.MM_TO_M,
-            damping_bodies=np.array([d[0] for d in dampers]), damping_points_m=np.array([d[1] for d in dampers]),
+            damping_bodies=np.array([d[0] for d in dampers]),
             damping_n_s_per_m=np.array([d[2] for d in dampers]),
             damping_n_m_s_per_rad=np.array([d[3] for d in dampers]),
             boluses=boluses, markers=markers, force_points=force_points)
@@ -265,7 +261,8 @@ class WholeDartPort:
         """DART's positions and velocities at reduced positions q and speeds u (batch, coordinates), the
         map's Jacobian (batch, dofs, coordinates) and its bias acceleration (batch, dofs)."""
         theta, travel, theta_dot, travel_dot = q[:, 0], q[:, 1], u[:, 0], u[:, 1]
-        height_mm, slope, curvature_per_mm = _path_height_slope_curvature(self.planar, travel * M_TO_MM)
+        path, travel_mm = self.tmj.path, travel * M_TO_MM
+        height_mm, slope, curvature_per_mm = path.height_mm(travel_mm), path.slope(travel_mm), path.curvature(travel_mm)
         cos, sin = np.cos(theta), np.sin(theta)
         c = self.centre_m
         a_x, a_y = cos * c[0] + sin * c[1], -sin * c[0] + cos * c[1]  # Rz(-theta) c
@@ -398,12 +395,18 @@ class WholeDartPort:
 
     def accelerations(self, q: np.ndarray, u: np.ndarray, activations: np.ndarray) -> np.ndarray:
         """du/dt (batch, coordinates) of the reduced dynamics (module docstring)."""
-        _, jacobian, bias, mass, coriolis_gravity, motion = self.state_dynamics(q, u)
-        rhs = self.generalized_forces(motion, activations) - coriolis_gravity - np.einsum("bij,bj->bi", mass, bias)
+        return self._accelerations_at(q, u, activations, self.state_dynamics(q, u))[0]
+
+    def _accelerations_at(self, q: np.ndarray, u: np.ndarray, activations: np.ndarray,
+                          dynamics) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`accelerations` at the states' :meth:`state_dynamics`, and the force elements' tau there."""
+        _, jacobian, bias, mass, coriolis_gravity, motion = dynamics
+        applied = self.generalized_forces(motion, activations)
+        rhs = applied - coriolis_gravity - np.einsum("bij,bj->bi", mass, bias)
         reduced = np.einsum("bji,bj->bi", jacobian, rhs)
         reduced[:, :2] += self.law_forces(q, u)
         reduced_mass = jacobian.transpose(0, 2, 1) @ mass @ jacobian
-        return np.linalg.solve(reduced_mass, reduced[..., None])[..., 0]
+        return np.linalg.solve(reduced_mass, reduced[..., None])[..., 0], applied
 
     def derivatives(self, states: np.ndarray, excitation: np.ndarray) -> np.ndarray:
         """dy/dt of a batch of states (batch, 2 coordinates + muscles) at one excitation."""
@@ -440,30 +443,24 @@ class WholeDartPort:
         bite = () if self.tmj.bite_contact is None else self.tmj.bite_contact.names
         return ("ltmj", "rtmj", *bite)
 
-    def tmj_reaction(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The TMJ's force on the jaw at each condyle (N, ground), as
-        :func:`~jawport.porting.ported.forces.split_between_condyles` splits its wrench: what holds the
-        jaw on the joint beside the applied forces (M xddot + b less the force elements, the bite contact
-        included, on the jaw's free joint: a torque about its origin and a force; the coordinate laws
-        are the joint's)."""
+    def tmj_reactions(self, states: np.ndarray, dynamics) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The TMJ's force on the jaw at each condyle (N, ground) of each state, at the states'
+        :meth:`state_dynamics`, as :func:`~jawport.porting.ported.forces.split_between_condyles` splits its
+        wrench: what holds the jaw on the joint beside the applied forces (M xddot + b less the force
+        elements, the bite contact included, on the jaw's free joint: a torque about its origin and a
+        force; the coordinate laws are the joint's)."""
         from jawport.porting.ported.forces import split_between_condyles
 
         n = self.coordinate_count
-        q, u, activations = state[None, :n], state[None, n:2 * n], state[None, 2 * n:]
-        accelerations = self.accelerations(q, u, activations)
-        _, jacobian, bias, mass, coriolis_gravity, motion = self.state_dynamics(q, u)
+        q, u, activations = states[:, :n], states[:, n:2 * n], states[:, 2 * n:]
+        accelerations, applied = self._accelerations_at(q, u, activations, dynamics)
+        _, jacobian, bias, mass, coriolis_gravity, motion = dynamics
         total = np.einsum("bij,bj->bi", mass, np.einsum("bij,bj->bi", jacobian, accelerations) + bias) \
             + coriolis_gravity
-        wrench = (total - self.generalized_forces(motion, activations))[0, :6]
-        left, right = self.marker_at(motion, "ltmj")[0], self.marker_at(motion, "rtmj")[0]
-        moment = wrench[:3] - np.cross(0.5 * (left + right) - motion.origins[0, 0], wrench[3:])
-        return split_between_condyles(wrench[3:], moment, left, right)
-
-
-def _path_height_slope_curvature(planar: PlanarMap, travel_mm: np.ndarray):
-    """:meth:`PlanarMap.height_slope_curvature` of an array of travels (mm)."""
-    found = np.array([planar.height_slope_curvature(float(s)) for s in travel_mm]).reshape(-1, 3)
-    return found[:, 0], found[:, 1], found[:, 2]
+        wrenches = (total - applied)[:, :6]
+        left, right = self.marker_at(motion, "ltmj"), self.marker_at(motion, "rtmj")
+        moments = wrenches[:, :3] - np.cross(0.5 * (left + right) - motion.origins[:, 0], wrenches[:, 3:])
+        return [split_between_condyles(w[3:], m, lc, rc) for w, m, lc, rc in zip(wrenches, moments, left, right)]
 
 
 # The skeleton's joints, in DART's DOF order: what the reduced coordinates take for granted.
@@ -598,12 +595,13 @@ def _whole_run(port: WholeDartPort, times, states: np.ndarray, markers, step_s: 
     )
 
     n = port.coordinate_count
-    _, _, _, _, _, motion = port.state_dynamics(states[:, :n], states[:, n:2 * n])
+    dynamics = port.state_dynamics(states[:, :n], states[:, n:2 * n])
+    motion = dynamics[-1]
     names = [name for name in {*markers, *port.tmj_reaction_markers} if name in port.markers]
     found = {name: port.marker_at(motion, name) for name in names}
     _, lengths, _ = port.muscle_state(motion)
     tensions, boluses = port.muscle_tensions_n(motion, states[:, 2 * n:]), port.bolus_forces_n(motion)
-    sides = [port.tmj_reaction(state) for state in states]
+    sides = port.tmj_reactions(states, dynamics)
     forces = muscle_columns(list(port.muscle_names), tensions, states[:, 2 * n:],
                             millard_fiber_lengths_m(port.millard, lengths))
     forces.update(tmj_columns(sides))
