@@ -34,9 +34,11 @@ from jawport.ground.staging import claimed_output, staged_directory, work_folder
 
 JAWPORT = [str(Path(sys.executable).with_name("jawport"))]  # the console script, as a user starts it
 ENDING_CODES = {signal.SIGTERM: 143, signal.SIGINT: 130, signal.SIGHUP: 129}
-# Python's own line (exit 1) for a Ctrl-C while it imports its site module at start-up, before any
-# code of jawport's runs (the editable install's path finder is imported there)
-INTERPRETER_NOT_STARTED = "Fatal Python error: init_import_site: Failed to import the site module"
+# Python's own first lines (exit 1) for a Ctrl-C during its start-up, before any code of jawport's
+# runs: while it imports io for the standard streams, or its site module (the editable install's
+# path finder is imported there). Both measured by signalling `python -c pass` at 0-8 ms.
+INTERPRETER_NOT_STARTED = ("Fatal Python error: init_sys_streams: can't initialize sys standard streams",
+                           "Fatal Python error: init_import_site: Failed to import the site module")
 
 
 def tree(folder: Path) -> dict[str, bytes | None]:
