@@ -26,7 +26,9 @@ Then, in the same run:
   door's substep goes (``benchmarks/c/saloon_costs.c``: the evaluation at the state, its Jacobian by
   forward differences, the integrator);
 - model exchange: ``fmpy.simulate_fmu`` with CVode (relative tolerance 1e-6) against the
-  co-simulation's 1 ms steps, seconds per simulated second and their ratio.
+  co-simulation's 1 ms steps, seconds per simulated second and their ratio; and the same in
+  fmusim (``--fmusim PATH``, default fmusim on PATH; ``benchmarks/fmusim_runs.py`` for its
+  accuracy), its CVode against its co-simulation.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from fmusim_runs import Experiment, find_fmusim, fmusim_incisor
 from timing import fastest
 
 from jawport.models.excitations import THESIS_OPENERS
@@ -130,6 +133,13 @@ def _exchange_seconds(build, duration: float, repeats: int) -> tuple[float, floa
     return exchange, fastest(lambda: run("CoSimulation", step_size=STEP_S), repeats)
 
 
+def _fmusim_seconds(fmusim: Path, build, scratch: Path, duration: float, repeats: int) -> tuple[float, float]:
+    """Seconds of fmusim: model exchange under its CVode, co-simulation at 1 ms (process start included)."""
+    experiment = Experiment(duration, OPENERS)
+    return tuple(fastest(lambda: fmusim_incisor(fmusim, build.path, interface, experiment, scratch), repeats)
+                 for interface in ("me", "cs"))
+
+
 def _one_long_step(builds: dict, scratch: Path, repeats: int) -> None:
     """One doStep(0, LONG_STEP_S) of each FMU in the C host (1 ms substeps): CPU time."""
     cpu = {name: _native_seconds(build, scratch, LONG_STEP_S, repeats, LONG_STEP_S).mean_cpu_s
@@ -181,7 +191,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="runs per engine; the fastest counts")
     parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds")
+    parser.add_argument("--fmusim", default=None, help="the fmusim program (default: fmusim on PATH)")
     args = parser.parse_args(argv)
+    fmusim = find_fmusim(args.fmusim)
     from jawport.fmu.build import build_fmu
     from jawport.models.shipped import hannam2008_folder
     from jawport.porting.artisynth.model import read_artisynth_model
@@ -204,6 +216,7 @@ def main(argv=None) -> int:
         }
         builds = {"two-DOF FMU": build, "saloon-path FMU": build_fmu(saloon, scratch / "saloon_path.fmu", 2)}
         exchange, co_simulation = _exchange_seconds(build, args.duration, args.repeats)
+        in_fmusim = None if fmusim is None else _fmusim_seconds(fmusim, build, scratch, args.duration, args.repeats)
         _one_long_step(builds, scratch, max(args.repeats, 5))
         _saloon_costs(builds["saloon-path FMU"], scratch)
     opensim = seconds["OpenSim port"]
@@ -219,6 +232,12 @@ def main(argv=None) -> int:
           f"{args.duration / native.mean_cpu_s:.1f}x); machine load affects the wall-clock figures")
     print(f"model exchange, fmpy.simulate_fmu with CVode: {exchange / args.duration:.3f} s per simulated second, "
           f"co-simulation at 1 ms {co_simulation / args.duration:.3f} s (ME/CS {exchange / co_simulation:.2f})")
+    if in_fmusim is None:
+        print("model exchange in fmusim: not run (fmusim not found; --fmusim PATH)")
+    else:
+        me, cs = in_fmusim
+        print(f"model exchange, fmusim with its CVode: {me / args.duration:.3f} s per simulated second, its "
+              f"co-simulation at 1 ms {cs / args.duration:.3f} s (ME/CS {me / cs:.2f}; process start included)")
     return 0
 
 

@@ -8,7 +8,8 @@ FMI layers of ``c/``, which hold the FMI state machines), :mod:`jawport.fmu.mode
 the XML, :mod:`jawport.fmu.build` compiles (a library per platform of
 :mod:`jawport.fmu.platforms`: Linux, and Windows with mingw-w64) and zips;
 :mod:`jawport.fmu.simulation` runs a built FMU with FMPy; :mod:`jawport.fmu.crosscheck` writes the
-FMI cross-check package and :mod:`jawport.fmu.ssp` the SSP package of parameter sets.
+FMI cross-check package (:mod:`jawport.fmu.compliance` runs the FMI Compliance Checker on it) and
+:mod:`jawport.fmu.ssp` the SSP package of parameter sets.
 ``jawport fmu build``, ``crosscheck`` and ``ssp`` are :mod:`jawport.commands.fmu`. The FMU holds the ported
 model's TMJ: the two-DOF joint (model ``c/jaw_model.c``) or the saloon door, variants ``saloon``
 and ``saloon-path`` (``c/jaw_saloon.c``, with the lateral coordinate ``tmj_lateral``), each kind's

@@ -28,6 +28,7 @@ from jawport.engines import Request, Run
 from jawport.engines import engine as engine_of
 from jawport.fmu.build import FmuBuild, check_fmu_name
 from jawport.fmu.build import build_fmu as _build_fmu
+from jawport.fmu.compliance import find_checker
 from jawport.fmu.constants import DEFAULT_INTERNAL_STEP_S, DEFAULT_MAX_SUBSTEPS
 from jawport.fmu.crosscheck import write_crosscheck
 from jawport.fmu.platforms import HOST_PLATFORM
@@ -175,10 +176,12 @@ def build_fmu(model: PortedModel | str | Path | None, output: str | Path, fmi_ve
     return _build_fmu(source, Path(output), fmi_version, internal_step_s, max_substeps, platforms)
 
 
-def write_fmu_crosscheck(output: str | Path) -> list[Path]:
+def write_fmu_crosscheck(output: str | Path, checker: str | Path | None = None) -> list[Path]:
     """The FMI cross-check package of the embedded model's FMUs (two-DOF and saloon-door TMJ, FMI 2
-    and 3) in the folder ``output``; returns each variant's folder."""
-    return write_crosscheck(Path(output))
+    and 3, co-simulation and model exchange) in the folder ``output``, each FMI 2 variant checked by
+    the FMI Compliance Checker ``checker`` (default: ``fmuCheck`` on PATH, if there); returns each
+    variant's folder."""
+    return write_crosscheck(Path(output), checker=find_checker(None if checker is None else Path(checker)))
 
 
 def write_fmu_ssp(output: str | Path, artisynth: tuple[str, ...] = ("jawmodel", "jawdemo"),

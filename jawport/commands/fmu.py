@@ -65,11 +65,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     build.set_defaults(handler=run, output_kind="file")
     crosscheck = actions.add_parser(
         "crosscheck", help="write the FMI cross-check package of the jaw FMUs",
-        description="Write, for each FMU variant (two-DOF and saloon-door TMJ, FMI 2 and 3, co-simulation), the files "
-                    "the FMI cross-check rules ask of an exporting tool: the .fmu, _in.csv (the maximal opening), "
-                    "_ref.csv (incisor and condyle forces), _ref.opt and a README, under fmus/<version>/<type>/"
-                    "linux64/jawport/<jawport version>/<model>/.")
+        description="Write, for each FMU variant (two-DOF and saloon-door TMJ, FMI 2 and 3, co-simulation and model "
+                    "exchange), the files the FMI cross-check rules ask of an exporting tool: the .fmu, _in.csv (the "
+                    "maximal opening), _ref.csv (incisor and condyle forces), _ref.opt, a README and, for FMI 2 with "
+                    "the FMI Compliance Checker, _cc.log, under fmus/<version>/<type>/linux64/jawport/<jawport "
+                    "version>/<model>/.")
     crosscheck.add_argument("output", type=Path, metavar="OUT", help="folder to write the package into")
+    crosscheck.add_argument("--checker", type=Path, default=None, metavar="PATH",
+                            help="the FMI Compliance Checker (fmuCheck) to run on the FMI 2 variants (default: "
+                                 "fmuCheck or fmuCheck.linux64 on PATH; without one, no _cc.log)")
     crosscheck.set_defaults(handler=run_crosscheck, output_kind="folder")
     ssp = actions.add_parser(
         "ssp", help="write the FMU and a parameter set per configuration as an SSP package",
@@ -137,12 +141,13 @@ def run_crosscheck(args: argparse.Namespace) -> int:
     from jawport.ground.terminal import progress_bar
 
     with progress_bar("passive opening of the ArtiSynth replica (DART), the FMUs and their reference runs"):
-        folders = api.write_fmu_crosscheck(args.output)
+        folders = api.write_fmu_crosscheck(args.output, args.checker)
     for variant, folder in zip(VARIANTS, folders):
-        name = variant.model_name
+        files = ", ".join(sorted(p.name for p in folder.iterdir()))
         print(f"{folder}: FMI {variant.fmi_version}.0 {INTERFACE_TYPES[variant.interface]} cross-check entry: "
-              f"{name}.fmu, {name}_in.csv, {name}_ref.csv, {name}_ref.opt, README.md "
-              "(python -m fmpy.cross_check.validate_vendor_repo)")
+              f"{files} (python -m fmpy.cross_check.validate_vendor_repo)")
+    if not any((folder / f"{v.model_name}_cc.log").is_file() for v, folder in zip(VARIANTS, folders)):
+        print("no _cc.log: the FMI Compliance Checker (fmuCheck) was not found; give it with --checker PATH")
     return 0
 
 
