@@ -139,6 +139,26 @@ def test_obj_meshes(data, tally, fuzz_folder):
     read_or_refuse("obj", tally, readers.read_obj, fuzz_folder / "mesh.obj", data)
 
 
+OBJ_FIELD = st.one_of(st.sampled_from(["1", "-1", "0", "+2", "1_0", "3/1/2", "1e3", "nan", "inf", "-0.0", "1e400",
+                                        "٣", "4294967297", " "]),
+                      st.text(alphabet="0123456789+-.eE_/na", min_size=1, max_size=8))
+
+
+@FUZZ
+@given(kind=st.sampled_from(["v", "f"]), fields=st.lists(OBJ_FIELD, max_size=6), vertex_count=st.integers(0, 12))
+def test_the_quick_obj_line_reader_agrees_with_the_careful_one_wherever_it_answers(kind, fields, vertex_count):
+    """read_obj reads each line the quick way first, the careful way where the quick way gives None."""
+    from jawport.ground.text_lines import SourceLine
+
+    line = SourceLine(Path("mesh.obj"), 1, (kind, *fields))
+    quick = readers._plain_vertex(list(line.fields)) if kind == "v" else \
+        readers._plain_triangles(list(line.fields), vertex_count)
+    if quick is None:
+        return
+    careful = readers._vertex(line) if kind == "v" else readers._triangles(line, vertex_count)
+    assert quick == careful
+
+
 @FUZZ
 @given(data=mutated(_seeds(MODEL / "peck_muscles.csv")))
 def test_peck_tables(data, tally, fuzz_folder):

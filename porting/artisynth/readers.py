@@ -7,6 +7,7 @@ body, a duplicate muscle) can point at the offending line. Landmarks are returne
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -186,18 +187,49 @@ def read_obj(path: Path) -> Mesh:
         fields = raw.split()
         if not fields:
             continue
-        line = SourceLine(path, number, tuple(fields))
         if fields[0] == "v":
-            if len(fields) < 4:
-                raise line.error("expected 'v x y z'")
-            x, y, z = (parse_float(f, line, "a vertex coordinate") for f in fields[1:4])
-            vertices.append((x, y, z))
+            vertices.append(_plain_vertex(fields) or _vertex(SourceLine(path, number, tuple(fields))))
         elif fields[0] == "f":
-            faces.extend(_triangles(line, len(vertices)))
+            faces.extend(_plain_triangles(fields, len(vertices))
+                         or _triangles(SourceLine(path, number, tuple(fields)), len(vertices)))
     if not vertices or not faces:
         raise ConversionError(f"expected vertices ('v x y z') and faces ('f i j k'), found {len(vertices)} "
                               f"vertices and {len(faces)} faces by the end of the file", path, max(len(lines), 1))
     return Mesh(path, tuple(vertices), tuple(faces))
+
+
+# A mesh has hundreds of thousands of lines: each line is first read the quick way, which takes
+# the common spelling only (a vertex of three finite numbers, a face of positive in-range indices)
+# and gives None for anything else; that line is then read again by the careful reader, which
+# takes every other valid spelling and names the line of a bad one.
+
+def _plain_vertex(fields: list[str]) -> Vec3 | None:
+    if len(fields) < 4:
+        return None
+    try:
+        x, y, z = float(fields[1]), float(fields[2]), float(fields[3])
+    except ValueError:
+        return None
+    return (x, y, z) if math.isfinite(x + y + z) else None
+
+
+def _vertex(line: SourceLine) -> Vec3:
+    if len(line.fields) < 4:
+        raise line.error("expected 'v x y z'")
+    x, y, z = (parse_float(f, line, "a vertex coordinate") for f in line.fields[1:4])
+    return (x, y, z)
+
+
+def _plain_triangles(fields: list[str], vertex_count: int) -> list[tuple[int, int, int]] | None:
+    if len(fields) < 4:
+        return None
+    try:
+        indices = [int(field) - 1 for field in fields[1:]]
+    except ValueError:
+        return None
+    if not all(0 <= index < vertex_count for index in indices):
+        return None
+    return [(indices[0], indices[k], indices[k + 1]) for k in range(1, len(indices) - 1)]
 
 
 def _triangles(line: SourceLine, vertex_count: int) -> list[tuple[int, int, int]]:
