@@ -250,3 +250,30 @@ def test_simulation_driver_refuses_unknown_muscles_and_bad_excitations(osim_path
         simulate_constant_excitations(osim_path, {"lxx": 1.0}, 0.1)
     with pytest.raises(ModelError, match="must be in \\[0, 1\\]"):
         simulate_constant_excitations(osim_path, {"lat": 1.5}, 0.1)
+
+
+def _run_in_parts(osim_path, parts: int) -> np.ndarray:
+    """The incisor of a maximal opening whose report intervals are each integrated in ``parts`` calls."""
+    from unittest import mock
+
+    from jawport.models.excitations import THESIS_OPENERS
+    from jawport.porting.engines import opensim as engine
+
+    class FixedPace(engine.IntegrationPace):
+        FIRST_PARTS = parts
+
+        def took(self, seconds: float) -> None:
+            self.parts = parts
+    with mock.patch.object(engine, "IntegrationPace", FixedPace):
+        run = simulate_constant_excitations(osim_path, dict.fromkeys(THESIS_OPENERS, 1.0), 0.2)
+    return run.marker_displacement_m("lowerincisor")
+
+
+def test_the_calls_an_interval_is_integrated_in_move_the_run_by_under_1e_9_m(osim_path):
+    """IntegrationPace sets the calls by wall time (so a loaded machine splits a run differently):
+    one call or ten an interval, the incisor 3.1e-11 m apart over 0.2 s (1.7e-10 m over 0.5 s),
+    within the pace's bound. Two runs of one model in OpenSim agree to this bound, not to the last
+    bit (PACE_BOUND_MM in tests/test_report.py)."""
+    apart_m = float(np.max(np.abs(_run_in_parts(osim_path, 1) - _run_in_parts(osim_path, 10))))
+    print(f"one call against ten an interval: {apart_m:.3g} m")
+    assert 1e-13 < apart_m < 1e-9

@@ -26,6 +26,9 @@ from jawport.report.builder import section_names
 from jawport.report.context import ReportSettings
 
 QUICK = ReportSettings.quick()
+# How far two OpenSim runs of one model may be apart: IntegrationPace splits a run into integrate calls by
+# wall time, which moves it by under 1e-9 m (tests/test_opensim_port.py); 2.8e-8 mm seen on a loaded machine.
+PACE_BOUND_MM = 1e-6
 ARTIFACTS = Path(os.environ.get("JAWPORT_TEST_ARTIFACTS", Path(__file__).resolve().parents[1] / "out" / "test-report"))
 
 
@@ -273,7 +276,8 @@ def test_fit_port_runs_are_the_fitted_models_own(sections, model, fit_port, tmp_
     reported = _present(forward, "runs", "opensim_fit_port")
     osim = write_opensim_model(fit_port, tmp_path).osim
     run = simulate_constant_excitations(osim, {}, QUICK.passive_duration_s, report_step_s=QUICK.report_step_s)
-    np.testing.assert_allclose(reported["incisor_mm"], 1e3 * run.marker_displacement_m("lowerincisor"), atol=1e-9)
+    np.testing.assert_allclose(reported["incisor_mm"], 1e3 * run.marker_displacement_m("lowerincisor"),
+                               atol=PACE_BOUND_MM)
     replica = simulate(model, {}, QUICK.passive_duration_s).trajectories_mm["lowerincisor"]
     replica_mm = frames.vector_to_si(replica - replica[0])
     times = np.asarray(forward["runs"]["dart_replica"]["times_s"])
@@ -302,11 +306,12 @@ def test_port_comparison_is_compare_opensim_and_dart_s(sections, ported, tmp_pat
     assert reported["incisor_rmse_mm"] == pytest.approx(from_the_reported_paths, rel=1e-9)
     osim = write_opensim_model(ported, tmp_path).osim
     expected = compare_opensim_and_dart(osim, DartPort.from_ported(ported), {}, QUICK.passive_duration_s, "passive")
-    # a second process's run of the same ports: CI measured 2.2e-9 mm between the two (the engines' last bits
-    # depend on the process), on paths 0.04 um apart; the final gape difference, a difference of two 3.0 mm
-    # gapes, 2.5e-8 mm apart with the machine loaded by a second test run (8e-9 of the gapes)
-    assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, abs=1e-8)
-    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm, abs=1e-7)
+    # a second run of the same ports: OpenSim's run is split into integrate calls by wall time, so the two
+    # agree to PACE_BOUND_MM (CI measured 2.2e-9 mm, and 2.5e-8 mm on the final gape difference with the
+    # machine loaded by a second test run)
+    assert reported["incisor_rmse_mm"] == pytest.approx(expected.incisor_rmse_mm, abs=PACE_BOUND_MM)
+    assert reported["final_gape_difference_mm"] == pytest.approx(expected.final_gape_difference_mm,
+                                                                 abs=PACE_BOUND_MM)
 
 
 def test_replica_run_is_dart_replica_simulate(sections, model):
