@@ -23,6 +23,7 @@ from jawport.fmu.model_description import build_description_fmi3, model_descript
 from jawport.fmu.platforms import HOST_PLATFORM, PLATFORMS, Platform, buildable_platforms
 from jawport.fmu.tmj_models import FMU_TMJ_MODELS
 from jawport.fmu.variables import fmu_variables
+from jawport.ground.compiler import cached_library
 from jawport.ground.compiler import compile_library as build_shared_library
 from jawport.ground.errors import ConversionError, MissingExtraError, ModelError
 from jawport.ground.staging import write_bytes_atomically
@@ -91,9 +92,10 @@ def library_path(platform: Platform, fmi_version: int, identifier: str) -> str:
 
 
 def _compile_platforms(root: Path, files, platforms: Sequence[Platform], fmi_version: int, identifier: str) -> None:
+    """Each platform's library, through the library cache (the same sources built again are copied)."""
     for platform in platforms:
-        build_shared_library(root / "sources", files, root / library_path(platform, fmi_version, identifier),
-                             platform.flags, platform.compiler())
+        cached_library(root / "sources", files, root / library_path(platform, fmi_version, identifier),
+                       platform.flags, platform.compiler())
 
 
 def _zip_folder(folder: Path) -> bytes:

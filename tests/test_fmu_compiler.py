@@ -69,3 +69,45 @@ def test_sigterm_during_compilation_leaves_no_compiler_running(converted_folder,
     assert process.returncode == 143 and "terminated (SIGTERM)" in stderr
     time.sleep(0.2)
     assert not _running(marker) and not (tmp_path / "jaw.fmu").exists()
+
+
+def _logging_compiler(folder):
+    log = folder / "calls.txt"
+    wrapper = folder / "logging-cc"
+    wrapper.write_text(f'#!/bin/sh\necho "$@" >> {log}\nexec gcc "$@"\n')
+    wrapper.chmod(0o755)
+    return wrapper, log
+
+
+def _library(fmu) -> bytes:
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as archive:
+        return archive.read(next(n for n in archive.namelist() if n.startswith("binaries/") and n.endswith(".so")))
+
+
+def test_the_same_sources_are_compiled_once_and_copied_from_the_library_cache(thesis_port, fit_port, tmp_path,
+                                                                              monkeypatch):
+    from jawport.fmu.build import build_fmu
+
+    wrapper, log = _logging_compiler(tmp_path)
+    monkeypatch.setenv("CC", str(wrapper))
+    monkeypatch.setenv("JAWPORT_CACHE_DIR", str(tmp_path / "cache"))
+    first, again = build_fmu(thesis_port, tmp_path / "a.fmu").path, build_fmu(thesis_port, tmp_path / "b.fmu").path
+    assert len(log.read_text().splitlines()) == 1
+    assert _library(first) == _library(again)
+    build_fmu(fit_port, tmp_path / "fit.fmu")  # other constants, other sources: compiled
+    build_fmu(thesis_port, tmp_path / "c.fmu", 3)  # FMI 3: other sources
+    assert len(log.read_text().splitlines()) == 3
+    assert len(list((tmp_path / "cache").glob("hannam2008-*.so"))) == 3
+    assert not [p for p in (tmp_path / "cache").iterdir() if p.name.startswith(".")]  # no temporary file left
+
+
+def test_a_cache_that_cannot_be_written_compiles_in_place(thesis_port, tmp_path, monkeypatch):
+    from jawport.fmu.build import build_fmu
+
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder\n")
+    monkeypatch.setenv("JAWPORT_CACHE_DIR", str(blocked / "cache"))
+    fmu = build_fmu(thesis_port, tmp_path / "jaw.fmu").path
+    assert _library(fmu)[:4] == b"\x7fELF"

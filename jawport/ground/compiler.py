@@ -1,16 +1,23 @@
 """The system C compiler: which command it is (``$CC``, else ``cc``) and how a shared library is built.
 
-Both compiled parts of jawport use it: the FMU's model library (:mod:`jawport.fmu.build`) and the
-DART port's step kernel (:mod:`jawport.porting.engines.dart_kernel`).
+Both compiled parts of jawport use it: the FMU's model libraries (:mod:`jawport.fmu.build`) and the
+DART port's step kernel (:mod:`jawport.porting.engines.dart_kernel`). Both go through the library
+cache (:func:`cached_library`): a library is compiled once for each set of sources (the files' bytes
+and every header beside them), flags and compiler command, into :func:`cache_folder`, and copied
+from there when the same sources are built again, so a changed source, flag or compiler builds
+anew. The folder may be deleted at any time; where it cannot be written, the library is compiled
+in place.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shlex
 import shutil
 import signal
 import subprocess
+import tempfile
 from pathlib import Path
 
 from jawport.ground.errors import SolverError
@@ -46,6 +53,48 @@ def compile_library(sources: Path, files, output: Path, flags, compiler: list[st
         raise SolverError(f"C compilation failed ({' '.join(compiler)}): {errors[0] if errors else 'no message'}")
     if not output.is_file() or output.stat().st_size == 0:
         raise SolverError(f"the C compiler ({' '.join(compiler)}) reported success but wrote no library {output.name}")
+
+
+def cache_folder() -> Path:
+    """``$JAWPORT_CACHE_DIR``, else ``$XDG_CACHE_HOME/jawport``, else ``~/.cache/jawport``."""
+    chosen = os.environ.get("JAWPORT_CACHE_DIR", "").strip()
+    if chosen:
+        return Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME", "").strip() or Path.home() / ".cache"
+    return Path(base) / "jawport"
+
+
+def cached_library_path(sources: Path, files, flags, compiler: list[str], stem: str, suffix: str) -> Path:
+    """Where the cache keeps the library of ``files`` (and the headers of ``sources``) built with
+    ``flags`` by ``compiler``: ``<stem>-<hash>.<suffix>`` in :func:`cache_folder`."""
+    digest = hashlib.sha256("\0".join([*compiler, *flags]).encode())
+    headers = sorted(path.name for path in sources.glob("*.h"))
+    for name in [*files, *headers]:
+        digest.update(f"\0{name}\0".encode())
+        digest.update((sources / name).read_bytes())
+    return cache_folder() / f"{stem}-{digest.hexdigest()[:20]}{suffix}"
+
+
+def cached_library(sources: Path, files, output: Path, flags, compiler: list[str] | None = None) -> None:
+    """:func:`compile_library` through the library cache: ``output`` a copy of the cached library,
+    which is compiled first if the cache lacks it (written whole or not at all)."""
+    compiler = compiler or c_compiler()
+    cached = cached_library_path(sources, files, flags, compiler, output.stem, output.suffix)
+    if not cached.is_file():
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            handle, temporary = tempfile.mkstemp(prefix=f".{cached.name}.", suffix=output.suffix, dir=cached.parent)
+        except OSError:  # a cache that cannot be written: compile in place
+            compile_library(sources, files, output, flags, compiler)
+            return
+        os.close(handle)
+        try:
+            compile_library(sources, files, Path(temporary), flags, compiler)
+            os.replace(temporary, cached)
+        finally:
+            Path(temporary).unlink(missing_ok=True)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(cached, output)
 
 
 def _run_compiler(command: list[str], compiler: list[str]) -> tuple[int, str]:

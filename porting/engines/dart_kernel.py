@@ -17,20 +17,18 @@ and the bite contact's generalised forces when the port has them) back: the phys
 stays DART's. The results equal the numpy path's to round-off.
 
 The library is compiled at first use with the system C compiler (:func:`jawport.ground.compiler.c_compiler`,
-``$CC`` else ``cc``) into the cache folder :func:`kernel_cache_folder`, named by a hash of the source,
-compiler and flags, so a changed source or compiler builds anew (the folder may be deleted at any
-time; it must be writable: ``$JAWPORT_CACHE_DIR`` chooses another); without a compiler the port
-uses the numpy path (:func:`kernel_available`). The library takes the arrays and the callback in a
-``jaw_kernel`` structure (:class:`_Kernel` mirrors it field by field) and is loaded with
-``ctypes.PyDLL``: it keeps the interpreter lock, so the callbacks need not take it again.
+``$CC`` else ``cc``) into the library cache (:func:`jawport.ground.compiler.cached_library`), named by a
+hash of the source, compiler and flags, so a changed source or compiler builds anew, and loaded from
+there; without a compiler the port uses the numpy path (:func:`kernel_available`). The library
+takes the arrays and the callback in a ``jaw_kernel`` structure (:class:`_Kernel` mirrors it field
+by field) and is loaded with ``ctypes.PyDLL``: it keeps the interpreter lock, so the callbacks need
+not take it again.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
-import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from jawport.ground.compiler import c_compiler, compile_library, compiler_available
+from jawport.ground.compiler import c_compiler, cached_library, cached_library_path, compiler_available
 from jawport.ground.deferred_signals import Deferral, signals_deferred
 from jawport.ground.errors import SolverError
 
@@ -85,38 +83,23 @@ class _Stepper(ctypes.Structure):
 # ---------------------------------------------------------------- building and loading the library
 
 
-def kernel_cache_folder() -> Path:
-    """``$JAWPORT_CACHE_DIR``, else ``$XDG_CACHE_HOME/jawport``, else ``~/.cache/jawport``."""
-    chosen = os.environ.get("JAWPORT_CACHE_DIR", "").strip()
-    if chosen:
-        return Path(chosen)
-    base = os.environ.get("XDG_CACHE_HOME", "").strip() or Path.home() / ".cache"
-    return Path(base) / "jawport"
-
-
 def kernel_available() -> bool:
     """Whether the kernel can be built here: a C compiler is on PATH (or the library is cached)."""
     return compiler_available() or _library_path().is_file()
 
 
 def _library_path() -> Path:
-    key = hashlib.sha256("\0".join([SOURCE.read_text(), *c_compiler(), *FLAGS]).encode()).hexdigest()[:16]
-    return kernel_cache_folder() / f"dart_kernel-{key}.so"
+    return cached_library_path(SOURCE.parent, [SOURCE.name], FLAGS, c_compiler(), "dart_kernel", ".so")
 
 
 def load_kernel() -> ctypes.PyDLL:
-    """The kernel library, compiled into the cache folder first if it is not there."""
+    """The kernel library, compiled into the library cache first if it is not there."""
     path = _library_path()
-    if not path.is_file():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".so", dir=path.parent)
-        os.close(handle)
-        try:
-            compile_library(SOURCE.parent, [SOURCE.name], Path(temporary), FLAGS)
-            os.replace(temporary, path)
-        finally:
-            Path(temporary).unlink(missing_ok=True)
-    library = ctypes.PyDLL(str(path))
+    with tempfile.TemporaryDirectory(prefix="jawport-kernel-") as scratch:
+        if not path.is_file():  # compiled into the cache, and loaded from a copy (the cache may be read-only)
+            path = Path(scratch) / "dart_kernel.so"
+            cached_library(SOURCE.parent, [SOURCE.name], path, FLAGS)
+        library = ctypes.PyDLL(str(path))
     library.jaw_ros2_steps.argtypes = (ctypes.POINTER(_Kernel), ctypes.POINTER(_Stepper), _DOUBLES, ctypes.c_int,
                                        ctypes.c_double)
     library.jaw_max_muscles.argtypes = ()
