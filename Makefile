@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 JAWPORT := $(VENV)/bin/jawport
 OUT ?= out
 
-.PHONY: run test test-slow lint faults fuzz sweep results-table clean
+.PHONY: run test test-slow lint faults fuzz sweep fmi-tools results-table clean
 
 # The editable install's informational notice from setuptools is no warning: it is kept off the terminal.
 $(VENV)/.installed: pyproject.toml setup.py
@@ -52,6 +52,13 @@ fuzz: $(VENV)/.installed
 sweep: $(VENV)/.installed
 	$(JAWPORT) sweep --example gape -o $(OUT)/sweep --workers 2 --batch 10
 	$(JAWPORT) report --only sweep --sweep $(OUT)/sweep -o $(OUT)/sweep/report --no-progress --force
+
+# The FMUs in the FMI tools that are on neither PyPI nor Debian (build them from their sources):
+# the cross-check package with the FMI Compliance Checker's logs, and the runs in fmusim.
+# make fmi-tools FMUCHECK=/path/to/fmuCheck FMUSIM=/path/to/fmusim
+fmi-tools: $(VENV)/.installed
+	$(JAWPORT) fmu crosscheck $(OUT)/crosscheck --checker $(FMUCHECK) --force
+	$(PY) benchmarks/fmusim_runs.py --fmusim $(FMUSIM)
 
 # The README's table and pictures: from make run's report and conversion.
 results-table: $(VENV)/.installed

@@ -196,3 +196,12 @@ def test_a_checker_that_is_not_a_program_is_refused_before_any_output(tmp_path, 
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "not an executable FMI Compliance Checker" in lines[0]
     assert not out.exists()
+
+
+def test_without_checker_the_first_checker_name_on_path_is_used(tmp_path, monkeypatch):
+    from jawport.fmu.compliance import find_checker
+
+    monkeypatch.setenv("PATH", str(tmp_path))
+    assert find_checker() is None
+    named = _checker(tmp_path).rename(tmp_path / "fmuCheck.linux64")
+    assert find_checker() == named

@@ -137,16 +137,19 @@ def run(args: argparse.Namespace) -> int:
 
 def run_crosscheck(args: argparse.Namespace) -> int:
     from jawport import api
+    from jawport.fmu.compliance import read_summary
     from jawport.fmu.crosscheck import INTERFACE_TYPES, VARIANTS
     from jawport.ground.terminal import progress_bar
 
     with progress_bar("passive opening of the ArtiSynth replica (DART), the FMUs and their reference runs"):
         folders = api.write_fmu_crosscheck(args.output, args.checker)
-    for variant, folder in zip(VARIANTS, folders):
+    logs = [folder / f"{variant.model_name}_cc.log" for variant, folder in zip(VARIANTS, folders)]
+    for variant, folder, log in zip(VARIANTS, folders, logs):
         files = ", ".join(sorted(p.name for p in folder.iterdir()))
+        checked = f"; the FMI Compliance Checker: {read_summary(log)}" if log.is_file() else ""
         print(f"{folder}: FMI {variant.fmi_version}.0 {INTERFACE_TYPES[variant.interface]} cross-check entry: "
-              f"{files} (python -m fmpy.cross_check.validate_vendor_repo)")
-    if not any((folder / f"{v.model_name}_cc.log").is_file() for v, folder in zip(VARIANTS, folders)):
+              f"{files} (python -m fmpy.cross_check.validate_vendor_repo){checked}")
+    if not any(log.is_file() for log in logs):
         print("no _cc.log: the FMI Compliance Checker (fmuCheck) was not found; give it with --checker PATH")
     return 0
 
