@@ -132,6 +132,14 @@ def test_the_kernel_library_is_built_once_into_the_cache_folder(tmp_path, monkey
     assert (tmp_path / built[0]).stat().st_mtime_ns == stamp
 
 
+def test_with_a_cache_that_cannot_be_written_the_kernel_is_compiled_and_loaded_all_the_same(tmp_path, monkeypatch):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder\n")
+    monkeypatch.setenv("JAWPORT_CACHE_DIR", str(blocked / "cache"))
+    assert kernel.load_kernel().jaw_max_muscles() > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+
+
 def test_a_missing_compiler_is_named(tmp_path, monkeypatch):
     monkeypatch.setenv("JAWPORT_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("CC", "no-such-compiler-jawport")

@@ -95,11 +95,17 @@ def _library_path() -> Path:
 def load_kernel() -> ctypes.PyDLL:
     """The kernel library, compiled into the library cache first if it is not there."""
     path = _library_path()
+    if path.is_file():
+        return _declared(ctypes.PyDLL(str(path)))
+    # compiled into the cache and loaded from a copy, so that a cache that cannot be written still serves
     with tempfile.TemporaryDirectory(prefix="jawport-kernel-") as scratch:
-        if not path.is_file():  # compiled into the cache, and loaded from a copy (the cache may be read-only)
-            path = Path(scratch) / "dart_kernel.so"
-            cached_library(SOURCE.parent, [SOURCE.name], path, FLAGS)
-        library = ctypes.PyDLL(str(path))
+        copy = Path(scratch) / "dart_kernel.so"
+        cached_library(SOURCE.parent, [SOURCE.name], copy, FLAGS)
+        return _declared(ctypes.PyDLL(str(copy)))
+
+
+def _declared(library: ctypes.PyDLL) -> ctypes.PyDLL:
+    """``library`` with the kernel functions' argument and result types."""
     library.jaw_ros2_steps.argtypes = (ctypes.POINTER(_Kernel), ctypes.POINTER(_Stepper), _DOUBLES, ctypes.c_int,
                                        ctypes.c_double)
     library.jaw_max_muscles.argtypes = ()
