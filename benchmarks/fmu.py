@@ -116,8 +116,8 @@ def _simulate_fmu_seconds(build, duration: float, repeats: int) -> float:
 
     outputs = [f"lowerincisor_{axis}" for axis in "xyz"]
     return fastest(lambda: fmpy.simulate_fmu(str(build.path), stop_time=duration, step_size=STEP_S,
-                                              output_interval=STEP_S, start_values=OPENERS, output=outputs),
-                    repeats)
+                                             output_interval=STEP_S, start_values=OPENERS, output=outputs),
+                   repeats)
 
 
 def _exchange_seconds(build, duration: float, repeats: int) -> tuple[float, float]:

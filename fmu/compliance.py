@@ -64,7 +64,7 @@ def find_checker(given: Path | None = None) -> Path | None:
         if not (given.is_file() and shutil.which(str(given))):
             raise ModelError(f"{given}: not an executable FMI Compliance Checker")
         return given
-    found = next((shutil.which(name) for name in CHECKER_NAMES if shutil.which(name)), None)
+    found = next(filter(None, map(shutil.which, CHECKER_NAMES)), None)
     return None if found is None else Path(found)
 
 

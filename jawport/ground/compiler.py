@@ -64,22 +64,23 @@ def cache_folder() -> Path:
     return Path(base) / "jawport"
 
 
-def cached_library_path(sources: Path, files, flags, compiler: list[str], stem: str, suffix: str) -> Path:
-    """Where the cache keeps the library of ``files`` (and the headers of ``sources``) built with
-    ``flags`` by ``compiler``: ``<stem>-<hash>.<suffix>`` in :func:`cache_folder`."""
+def cached_library_path(sources: Path, files, flags, compiler: list[str], name: str) -> Path:
+    """Where the cache keeps the library ``name`` (e.g. ``jaw.so``) of ``files`` (and the headers of
+    ``sources``) built with ``flags`` by ``compiler``: ``<stem>-<hash><suffix>`` in :func:`cache_folder`."""
     digest = hashlib.sha256("\0".join([*compiler, *flags]).encode())
     headers = sorted(path.name for path in sources.glob("*.h"))
-    for name in [*files, *headers]:
-        digest.update(f"\0{name}\0".encode())
-        digest.update((sources / name).read_bytes())
-    return cache_folder() / f"{stem}-{digest.hexdigest()[:20]}{suffix}"
+    for part in [*files, *headers]:
+        digest.update(f"\0{part}\0".encode())
+        digest.update((sources / part).read_bytes())
+    named = Path(name)
+    return cache_folder() / f"{named.stem}-{digest.hexdigest()[:20]}{named.suffix}"
 
 
 def cached_library(sources: Path, files, output: Path, flags, compiler: list[str] | None = None) -> None:
     """:func:`compile_library` through the library cache: ``output`` a copy of the cached library,
     which is compiled first if the cache lacks it (written whole or not at all)."""
     compiler = compiler or c_compiler()
-    cached = cached_library_path(sources, files, flags, compiler, output.stem, output.suffix)
+    cached = cached_library_path(sources, files, flags, compiler, output.name)
     if not cached.is_file():
         try:
             cached.parent.mkdir(parents=True, exist_ok=True)

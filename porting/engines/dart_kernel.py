@@ -42,6 +42,7 @@ from jawport.ground.errors import SolverError
 
 SOURCE = Path(__file__).with_name("dart_kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
+LIBRARY_NAME = "dart_kernel.so"  # in the library cache as dart_kernel-<hash>.so
 MECHANICAL = 4
 _DOUBLES = ctypes.POINTER(ctypes.c_double)
 _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int)
@@ -89,7 +90,7 @@ def kernel_available() -> bool:
 
 
 def _library_path() -> Path:
-    return cached_library_path(SOURCE.parent, [SOURCE.name], FLAGS, c_compiler(), "dart_kernel", ".so")
+    return cached_library_path(SOURCE.parent, [SOURCE.name], FLAGS, c_compiler(), LIBRARY_NAME)
 
 
 def load_kernel() -> ctypes.PyDLL:
@@ -99,7 +100,7 @@ def load_kernel() -> ctypes.PyDLL:
         return _declared(ctypes.PyDLL(str(path)))
     # compiled into the cache and loaded from a copy, so that a cache that cannot be written still serves
     with tempfile.TemporaryDirectory(prefix="jawport-kernel-") as scratch:
-        copy = Path(scratch) / "dart_kernel.so"
+        copy = Path(scratch) / LIBRARY_NAME
         cached_library(SOURCE.parent, [SOURCE.name], copy, FLAGS)
         return _declared(ctypes.PyDLL(str(copy)))
 
