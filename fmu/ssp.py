@@ -13,9 +13,9 @@ The package (a ZIP archive, ``.ssp``) holds, as SSP 1.0 lays it out:
   variants) or by binding another ``.ssv``.
 
 A configuration is the model as ``jawport convert`` ports it under one ArtiSynth configuration
-(``jawmodel``, ``jawdemo``) and one porting method (``passive-opening``, ``fit``), with the two-DOF
+(``jawmodel``, ``jawdemo``) and one porting method (``passive-opening``, ``fit``, ``peck-law``), with the two-DOF
 TMJ. Only what is an FMU parameter can change between sets: a configuration whose fixed data
-differ from the FMU's (the fit's passive force-length curves, tabulated into the FMU when it is
+differ from the FMU's (the fitting methods' passive force-length curves, tabulated into the FMU when it is
 built) is refused, naming what differs.
 """
 

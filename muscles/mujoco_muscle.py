@@ -38,8 +38,14 @@ from jawport.muscles.millard import millard_muscle, tendon_force_n
 
 # MuJoCo's normalised operating range of a muscle (its default ``range``).
 NORMALISED_RANGE = (0.75, 1.05)
-# Fitted speeds: |V| up to this fraction of the muscle's maximal contraction speed.
+# Fitted speeds: |V| up to this fraction of the muscle's maximal contraction speed, and at most
+# that fraction of FITTED_VELOCITY_CAP optimal lengths a second (OpenSim's default maximal
+# contraction velocity), the speeds of a jaw run: a muscle whose force-velocity is flat over them
+# (porting method peck-law, 10,000 optimal lengths a second) is fitted where the jaw moves.
 FITTED_SPEED_FRACTION = 0.15
+FITTED_VELOCITY_CAP = 10.0
+# MuJoCo's vmax (optimal lengths a second) fitted in [1, this, or three times the Millard one].
+FITTED_VMAX_LIMIT = 30.0
 LENGTH_SAMPLES = 41
 SPEED_SAMPLES = 13
 MIN_DENOMINATOR = 1e-15  # MuJoCo's mjMINVAL
@@ -155,7 +161,8 @@ def _grid(parameters: MillardParameters, length_span_m: tuple[float, float]):
     low, high = length_span_m
     margin = 0.05 * (high - low)
     lengths = np.linspace(low - margin, high + margin, LENGTH_SAMPLES)
-    top_speed = FITTED_SPEED_FRACTION * parameters.max_contraction_velocity * parameters.optimal_fiber_length_mm
+    velocity = min(parameters.max_contraction_velocity, FITTED_VELOCITY_CAP)
+    top_speed = FITTED_SPEED_FRACTION * velocity * parameters.optimal_fiber_length_mm
     speeds = np.linspace(-top_speed, top_speed, SPEED_SAMPLES) * MM_TO_M
     return lengths, speeds
 
@@ -212,7 +219,8 @@ def fit_active(parameters: MillardParameters, lengths_m: np.ndarray, speeds_m_s:
 
     start = (scale, optimal, slack, 0.5, 1.6, parameters.max_contraction_velocity, 1.4)
     lower = (0.5 * scale, 0.5 * optimal, 0.0, 0.05, 1.05, 1.0, 1.01)
-    upper = (2.0 * scale, 2.0 * optimal, slack + optimal, 0.95, 3.0, 30.0, 2.0)
+    upper = (2.0 * scale, 2.0 * optimal, slack + optimal, 0.95, 3.0,
+             max(FITTED_VMAX_LIMIT, 3.0 * parameters.max_contraction_velocity), 2.0)
     solution = least_squares(residuals, start, bounds=(lower, upper), x_scale="jac")
     return curves(solution.x), residuals(solution.x)
 

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 from jawport.porting.methods.thesis import DEFAULT_SLACK_FRACTION
 
-THESIS_ONLY = "applies to the thesis workflow only (porting = \"passive-opening\"); the fit finds it by fitting"
+THESIS_ONLY = ("applies to the thesis workflow only (porting = \"passive-opening\"); the fitting methods find it by "
+               "fitting")
 PECK = "the {engine} engine runs Peck muscles: the Millard porting parameters do not apply"
 NO_CUBIC = "the {engine} engine has ArtiSynth's TMJ surfaces, not the port's articular cubic"
 FORWARD_ONLY = "applies to the inverse engine only"

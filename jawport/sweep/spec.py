@@ -60,6 +60,7 @@ from typing import Any
 from jawport.ground.errors import ConversionError
 from jawport.models.types import JawModel
 from jawport.porting.methods.catalogue import PORTING_METHODS
+from jawport.porting.methods.peck_law import FITTING_METHODS
 from jawport.sweep.design_spec import DesignSpec, design_spec
 from jawport.sweep.distributions import Distribution
 from jawport.sweep.engines import DEFAULT_GROUPS, ENGINE_NAMES, FORMER_NAMES, EngineInfo, engines
@@ -255,7 +256,7 @@ def _check_parameter(check: SpecChecker, engine: EngineInfo, porting: str | None
     support = engine.support[name]
     if support.how == "refused":
         raise check.fail(f"engine '{engine.name}' cannot vary '{name}': {support.note}", *key)
-    if porting == "fit" and name in THESIS_PARAMETERS:
+    if porting in FITTING_METHODS and name in THESIS_PARAMETERS:
         raise check.fail(f"'{name}' {THESIS_ONLY}", *key)
 
 

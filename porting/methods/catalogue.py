@@ -3,7 +3,9 @@
 ``passive-opening`` is the thesis workflow (ch. 6): tendon slack 10 % of the rest length,
 optimal fibre length from the muscle's length after a passive opening of the original model
 (the DART replica). ``fit`` fits the Millard parameters to the Peck force-length curves over
-the TMJ's range of motion. Both record the passive-opening lengths.
+the TMJ's range of motion. ``peck-law`` fits them without pennation and gives the muscles
+Peck's instant force-velocity and activation (:mod:`jawport.porting.methods.peck_law`). All
+three record the passive-opening lengths.
 """
 
 from __future__ import annotations
@@ -15,10 +17,11 @@ from jawport.models.ported import PortedModel
 from jawport.models.types import JawModel
 from jawport.porting.methods.fit import port_fit
 from jawport.porting.methods.passive_opening import passive_opening_lengths
+from jawport.porting.methods.peck_law import FITTING_METHODS, port_peck_law
 from jawport.porting.methods.thesis import port_thesis_workflow
 from jawport.porting.ported.tmj import tmj_of
 
-PORTING_METHODS = ("passive-opening", "fit")
+PORTING_METHODS = ("passive-opening", *FITTING_METHODS)
 DEFAULT_METHOD = "passive-opening"
 MUSCLE_MODELS = ("millard", "degroote")
 DEFAULT_MUSCLE = "millard"
@@ -36,6 +39,8 @@ def port(model: JawModel, method: str = DEFAULT_METHOD, tmj: str = "two-dof",
     lengths = passive_opening_lengths(model) if passive_lengths_mm is None else passive_lengths_mm
     if method == "fit":
         return port_fit(model, lengths, tmj=joint)
+    if method == "peck-law":
+        return port_peck_law(model, lengths, tmj=joint)
     return port_thesis_workflow(model, lengths, tmj=joint)
 
 

@@ -16,10 +16,11 @@ import numpy as np
 
 from jawport.models.ported import DeGrooteParameters, MillardParameters, PortedModel
 from jawport.porting.methods.fit import fit_degroote_muscle, muscle_lengths_mm
+from jawport.porting.methods.peck_law import FITTING_METHODS
 
 
 def port_degroote(ported: PortedModel) -> PortedModel:
-    if ported.porting_method == "fit":
+    if ported.porting_method in FITTING_METHODS:
         lengths = muscle_lengths_mm(ported.source, ported.tmj.two_dof)
         fits: dict[tuple, DeGrooteParameters] = {}
         muscles = []

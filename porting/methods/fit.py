@@ -38,6 +38,7 @@ from jawport.muscles import millard
 from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 from jawport.porting.ported.tmj import Tmj, two_dof_tmj_of
 
+METHOD = "fit"
 OPENING_SAMPLES = 9
 PROTRUSION_SAMPLES = 5
 PASSIVE_WEIGHT = 0.3
@@ -216,7 +217,7 @@ def port_fit(model: JawModel, passive_lengths_mm: Mapping[str, float] | None = N
     notes = (f"Millard optimal fibre length, tendon slack and {fitted_curve} fitted to the Peck "
              f"force-length curves over a {OPENING_SAMPLES} x {PROTRUSION_SAMPLES} opening x "
              f"protrusion grid of the two-DOF TMJ range; rigid tendon",)
-    return PortedModel(model, muscles, porting_method="fit", tmj=tmj, notes=notes)
+    return PortedModel(model, muscles, porting_method=METHOD, tmj=tmj, notes=notes)
 
 
 def fit_muscles(model: JawModel, lengths_mm: Mapping[str, np.ndarray],
