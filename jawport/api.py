@@ -52,7 +52,7 @@ from jawport.models.ported import PortedModel
 from jawport.models.shipped import hannam2008_folder
 from jawport.models.types import JawModel
 from jawport.porting.artisynth.model import read_artisynth_model
-from jawport.porting.conversion import Conversion, WholeConversion, port_spec_from
+from jawport.porting.conversion import WHOLE_MODEL_METHODS, Conversion, WholeConversion, port_spec_from
 from jawport.porting.conversion import convert as _convert
 from jawport.porting.conversion import convert_whole_model as _convert_whole_model
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, port, with_muscle_model
@@ -104,17 +104,21 @@ def convert_artisynth(output: str | Path, model_folder: str | Path | None = None
 
 
 def convert_whole_model(output: str | Path, model_folder: str | Path | None = None,
-                        body_list: str | Path | None = None, artisynth: str = "jawlarynxdemo") -> WholeConversion:
+                        body_list: str | Path | None = None, artisynth: str = "jawlarynxdemo",
+                        porting: str = DEFAULT_METHOD) -> WholeConversion:
     """``jawport convert --artisynth jawlarynxdemo``: the whole jaw-and-hyoid model (bodyListAll.txt,
     muscleListAll.txt, membranes, springs, food boluses) as an ``.osim``, a ``.skel`` and the manifest
-    the replica runs; two-DOF TMJ and the thesis workflow (the jaw muscles from the jaw-only
-    configuration's passive opening, the others from their rest lengths)."""
+    the replica runs; two-DOF TMJ, ported by the thesis workflow (the jaw muscles from the jaw-only
+    configuration's passive opening, the others from their rest lengths) or ``porting="peck-law"``."""
     folder = Path(model_folder) if model_folder else hannam2008_folder()
     _check_model_folder(folder)
     if configuration_named(artisynth).fixed_laryngeal:
         raise ModelError(f"{artisynth} is a jaw-only configuration: jawport.convert_artisynth converts it")
     model = read_artisynth_model(folder, body_list, artisynth=artisynth)
-    options = _conversion_options(folder, body_list, DEFAULT_METHOD, DEFAULT_MUSCLE, "two-dof", artisynth)
+    if porting not in WHOLE_MODEL_METHODS:
+        raise ModelError(f"the whole model ({artisynth}) is ported by {' or '.join(WHOLE_MODEL_METHODS)}, "
+                         f"not {porting}")
+    options = _conversion_options(folder, body_list, porting, DEFAULT_MUSCLE, "two-dof", artisynth)
     return _convert_whole_model(model, folder, Path(output), options)
 
 

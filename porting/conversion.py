@@ -94,6 +94,8 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
 # The jaw-only configuration whose passive opening gives the whole model's jaw muscles their lengths:
 # JawLarynxDemo's jaw is JawModel's (the same muscles, attachments and TMJ surfaces; the hyoid fixed).
 WHOLE_MODEL_JAW = "jawmodel"
+# How the whole model's muscles can be ported: the thesis workflow (the default) or peck-law.
+WHOLE_MODEL_METHODS = ("passive-opening", "peck-law")
 
 
 @dataclass(frozen=True)
@@ -116,12 +118,13 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
     from jawport.porting.formats.opensim_whole import write_whole_opensim_model
     from jawport.porting.formats.skel_whole import write_whole_skel
 
-    ported, lengths = whole_ported_model(model, model_folder)
+    ported, lengths = whole_ported_model(model, model_folder, method=options.get("porting", WHOLE_MODEL_METHODS[0]))
     with staged_directory(output) as stage:
         written = write_whole_opensim_model(ported, stage)
         skel = write_whole_skel(model, stage / f"{written.osim.stem}.skel")
         document = whole_model_manifest(model, model_folder, options)
         document["porting_lengths_mm"] = lengths
+        document["porting_notes"] = list(ported.notes)
         document["outputs"] = [{"path": shown_path(p, stage), "sha256": sha256_of(p)}
                                for p in (written.osim, skel, *written.meshes)]
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
@@ -129,18 +132,34 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
     return WholeConversion(output, output / written.osim.name, output / skel.name, output / MANIFEST, model)
 
 
-def whole_ported_model(model: JawModel, model_folder: Path,
-                       lengths_mm: dict[str, float] | None = None) -> tuple[PortedModel, dict[str, float]]:
-    """The whole model ported as its conversion ports it (the thesis workflow: the jaw muscles from the
-    passive opening of :data:`WHOLE_MODEL_JAW`, the others from their rest lengths; or from
-    ``lengths_mm``, a conversion's record of them), and those lengths (mm)."""
+def whole_ported_model(model: JawModel, model_folder: Path, lengths_mm: dict[str, float] | None = None,
+                       method: str = WHOLE_MODEL_METHODS[0]) -> tuple[PortedModel, dict[str, float]]:
+    """The whole model ported as its conversion ports it, by ``method`` (:data:`WHOLE_MODEL_METHODS`):
+    the thesis workflow (the jaw muscles from the passive opening of :data:`WHOLE_MODEL_JAW`, the
+    others from their rest lengths; or from ``lengths_mm``, a conversion's record of them) or
+    ``peck-law`` (:func:`~jawport.porting.methods.peck_law.port_whole_peck_law`), and those lengths (mm)."""
     from jawport.porting.methods.passive_opening import whole_model_lengths_mm
+    from jawport.porting.methods.peck_law import port_whole_peck_law
     from jawport.porting.methods.thesis import port_thesis_workflow
     from jawport.porting.ported.tmj import two_dof_tmj_of
 
+    if method not in WHOLE_MODEL_METHODS:
+        raise ConversionError(f"the whole model is ported by {' or '.join(WHOLE_MODEL_METHODS)}, not {method!r}")
+    jaw = read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW)
     if lengths_mm is None:
-        lengths_mm = whole_model_lengths_mm(model, read_artisynth_model(model_folder, artisynth=WHOLE_MODEL_JAW))
-    return port_thesis_workflow(model, lengths_mm, tmj=two_dof_tmj_of(model)), lengths_mm
+        lengths_mm = whole_model_lengths_mm(model, jaw)
+    tmj = two_dof_tmj_of(model)
+    if method == "peck-law":
+        return port_whole_peck_law(model, jaw, lengths_mm, tmj), lengths_mm
+    return port_thesis_workflow(model, lengths_mm, tmj=tmj), lengths_mm
+
+
+def recorded_porting_method(folder: Path) -> str:
+    """The porting method a whole-model conversion's manifest records (its options' ``porting``; the
+    thesis workflow where it records none)."""
+    options = (_whole_model_manifest(folder) or {}).get("options")
+    method = options.get("porting") if isinstance(options, dict) else None
+    return method if method in WHOLE_MODEL_METHODS else WHOLE_MODEL_METHODS[0]
 
 
 def recorded_porting_lengths(folder: Path) -> dict[str, float] | None:

@@ -326,6 +326,70 @@ def test_the_whole_models_dart_port_on_the_chewing_recordings(whole, whole_osim,
     assert track_difference(hinge.times_s, incisor, times, values).rmse_mm == pytest.approx(2.788, abs=0.01)
 
 
+@pytest.fixture(scope="module")
+def whole_peck_law_osim(tmp_path_factory):
+    """``convert --artisynth jawlarynxdemo --porting peck-law``'s .osim."""
+    from jawport.cli import main
+
+    out = tmp_path_factory.mktemp("whole-peck-law") / "out"
+    assert main(["convert", "--artisynth", "jawlarynxdemo", "--porting", "peck-law", "-o", str(out)]) == 0
+    return out / "hannam2008.osim"
+
+
+@pytest.mark.slow
+def test_the_whole_model_ported_by_peck_law_takes_the_jaw_only_ports_jaw_muscles(whole_peck_law_osim):
+    """The DART port ports the whole model again by the method the manifest records: its jaw muscles
+    are the jaw-only (jawmodel) peck-law port's, its hyoid and laryngeal muscles unpennated."""
+    from jawport.porting.conversion import (
+        read_whole_conversion,
+        recorded_porting_lengths,
+        recorded_porting_method,
+        whole_ported_model,
+    )
+    from jawport.porting.methods.catalogue import port
+    from jawport.porting.methods.peck_law import MAX_CONTRACTION_VELOCITY
+
+    folder = whole_peck_law_osim.parent
+    conversion, model_folder = read_whole_conversion(folder)
+    assert recorded_porting_method(folder) == "peck-law"
+    ported, _ = whole_ported_model(conversion.model, model_folder, recorded_porting_lengths(folder), "peck-law")
+    jaw_only = port(read_artisynth_model(model_folder, artisynth="jawmodel"), "peck-law")
+    jaw_names = {m.name for m in jaw_only.muscles}
+    assert len(jaw_names) == 24 and len(ported.muscles) == 40
+    for item in ported.muscles:
+        if item.name in jaw_names:
+            assert item.millard == jaw_only.muscle(item.name).millard
+        assert (item.millard.pennation_deg, item.millard.max_contraction_velocity) == (0.0, MAX_CONTRACTION_VELOCITY)
+
+
+@pytest.mark.slow
+def test_the_whole_model_ported_by_peck_law_on_the_chewing_recordings(whole, whole_peck_law_osim, leftchew_runs,
+                                                                       recorded):
+    """Shortfall (goal 0.5 mm from the replica, 1.0 mm from the recording): with Peck's law carried
+    whole the OpenSim port follows the replica at 3.46 mm incisor RMSE on leftchew (the thesis workflow's
+    5.72 mm), 3.24 mm of it sideways, where the two-DOF TMJ cannot go (vertically 1.05 mm, the thesis
+    workflow's 4.48 mm: it opens 28.2 mm, the replica 26.0, the thesis workflow 18.1), and at 0.53 mm on hingeopenchew
+    (2.49 mm); the hyoid at 1.33 and 0.73 mm (2.71, 1.87 mm). From the recording it is as far as the
+    replica is, or farther (4.48 and 1.48 mm). The DART port follows OpenSim within 0.05 mm."""
+    from jawport import load_dart_model
+    from jawport.validation.chewing_recordings import dart_chewing, opensim_chewing
+
+    replicas = {"leftchew": leftchew_runs["sources"].run,
+                "hingeopenchew": chewing_comparison(whole, "hingeopenchew").run}
+    expected = {"leftchew": {"lowerincisor vs replica": 3.463, "lowerincisor vs recording": 4.476,
+                             "hyoidRef vs replica": 1.325, "hyoidRef vs recording": 1.705},
+                "hingeopenchew": {"lowerincisor vs replica": 0.527, "lowerincisor vs recording": 1.475,
+                                  "hyoidRef vs replica": 0.728, "hyoidRef vs recording": 1.290}}
+    port = load_dart_model(whole_peck_law_osim.parent)
+    for name, figures in expected.items():
+        run = opensim_chewing(whole_peck_law_osim, whole, name, 1.0)
+        found = _port_figures(run, {"replica": replicas[name]}, recorded[name])
+        print(f"peck-law whole model, {name}: " + ", ".join(f"{k} {v:.3f} mm" for k, v in found.items()))
+        assert found == pytest.approx(figures, abs=0.02)
+        dart = _port_figures(dart_chewing(port, whole, name, 1.0), {"opensim": run}, recorded[name])
+        assert dart["lowerincisor vs opensim"] < 0.05 and dart["hyoidRef vs opensim"] < 0.02
+
+
 @pytest.mark.slow
 def test_the_command_line_drives_the_whole_replica_as_the_chewing_validation_does(tmp_path, capsys):
     """artisynth-probe --art leftchew.art --interpolation pre2014 --exchange-sides --rest closers=0.001, then

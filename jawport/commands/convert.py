@@ -15,7 +15,7 @@ from pathlib import Path
 from jawport.ground.errors import ModelError
 from jawport.ground.terminal import progress_bar
 from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION, configuration_named
-from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE
+from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE, WHOLE_MODEL_METHODS
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, MUSCLE_MODELS, PORTING_METHODS
 from jawport.porting.ported.tmj import DEFAULT_TMJ, TMJ_KINDS, is_default_tmj
 
@@ -64,11 +64,11 @@ def run(args: argparse.Namespace) -> int:
     from jawport import api
 
     if not configuration_named(args.artisynth).fixed_laryngeal:
-        if not is_default_tmj(args.tmj) or args.porting != DEFAULT_METHOD:
+        if not is_default_tmj(args.tmj) or args.porting not in WHOLE_MODEL_METHODS:
             raise ModelError(f"the whole model ({args.artisynth}) is ported with the two-DOF TMJ and the thesis "
-                             f"workflow (its jaw muscles from jawmodel's passive opening); --tmj {args.tmj} "
-                             f"--porting {args.porting} is not available for it")
-        whole = api.convert_whole_model(args.output, args.model_dir, args.body_list, args.artisynth)
+                             f"workflow (its jaw muscles from jawmodel's passive opening) or peck-law; --tmj "
+                             f"{args.tmj} --porting {args.porting} is not available for it")
+        whole = api.convert_whole_model(args.output, args.model_dir, args.body_list, args.artisynth, args.porting)
         for line in whole_model_lines(whole):
             print(line)
         return 0

@@ -93,13 +93,19 @@ def whole_model_lengths_mm(model: JawModel, jaw: JawModel) -> dict[str, float]:
     of ``jaw`` (its jaw-only configuration, the hyoid fixed) for the muscles the two share, with the
     same attachments, and the rest lengths of the others (on the hyoid and the larynx, whose own
     passive opening no configuration makes)."""
+    shared = shared_muscles(model, jaw)
+    opening = passive_opening_lengths(jaw)
+    return {m.name: opening[m.name] if m.name in shared else m.rest_length_mm for m in model.muscles}
+
+
+def shared_muscles(model: JawModel, jaw: JawModel) -> frozenset[str]:
+    """The muscles of the whole model ``model`` that its jaw-only configuration ``jaw`` has too, with
+    the same attachments (the jaw's muscles: cranium or hyoid to jaw)."""
     def attachments(muscle) -> tuple:
         return muscle.origin_body, muscle.origin_mm, muscle.insertion_body, muscle.insertion_mm
 
     twins = {m.name: attachments(m) for m in jaw.muscles}
-    opening = passive_opening_lengths(jaw)
-    return {m.name: opening[m.name] if twins.get(m.name) == attachments(m) else m.rest_length_mm
-            for m in model.muscles}
+    return frozenset(m.name for m in model.muscles if twins.get(m.name) == attachments(m))
 
 
 @dataclass(frozen=True)

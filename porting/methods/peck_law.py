@@ -21,6 +21,12 @@ ratio of 1 to 4). The activation stays a state: OpenSim's ``ignore_activation_dy
 excitation as activation, but OpenSim 4.6 then holds every unexcited muscle at 0.01, which the
 replica's muscles are not. A time constant of 2 ms keeps MuJoCo's explicit activation update
 stable at its 1 ms step (its activation time constant scales down to half at zero activation).
+
+The whole jaw-and-hyoid model (:func:`port_whole_peck_law`) takes, for the jaw's muscles, the
+parameters of its jaw-only configuration ported by this method (the fit needs a fixed end, which
+the jaw-only model gives them: the hyoid is fixed there); its other muscles (hyoid, larynx) keep
+the thesis workflow's lengths from their rest lengths, without pennation and with the same
+force-velocity and activation.
 """
 
 from __future__ import annotations
@@ -29,9 +35,11 @@ import dataclasses
 from collections.abc import Mapping
 
 from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
-from jawport.models.types import JawModel
+from jawport.models.types import JawModel, Muscle
 from jawport.porting.methods import fit
 from jawport.porting.methods.fit import OPENING_SAMPLES, PROTRUSION_SAMPLES, fit_muscles, muscle_lengths_mm
+from jawport.porting.methods.passive_opening import shared_muscles
+from jawport.porting.methods.thesis import port_muscle_thesis
 from jawport.porting.ported.tmj import Tmj, two_dof_tmj_of
 
 METHOD = "peck-law"
@@ -69,3 +77,23 @@ def port_peck_law(model: JawModel, passive_lengths_mm: Mapping[str, float], tmj:
              f"time constants {ACTIVATION_TIME_CONSTANT_S * 1e3:g} ms and {DEACTIVATION_TIME_CONSTANT_S * 1e3:g} ms "
              "(Peck's force has no speed dependence and its excitation is its activation)",)
     return PortedModel(model, muscles, porting_method=METHOD, tmj=tmj, notes=notes)
+
+
+def port_whole_peck_law(model: JawModel, jaw: JawModel, lengths_mm: Mapping[str, float], tmj: Tmj) -> PortedModel:
+    """Port the whole model ``model`` by :data:`METHOD`: its muscles shared with its jaw-only
+    configuration ``jaw`` as :func:`port_peck_law` ports them there, the others by the thesis
+    workflow from ``lengths_mm`` without pennation, all with Peck's force-velocity and activation."""
+    shared = shared_muscles(model, jaw)
+    jaw_port = port_peck_law(jaw, {m.name: lengths_mm.get(m.name, m.rest_length_mm) for m in jaw.muscles})
+    muscles = tuple(PortedMuscle(m, jaw_port.muscle(m.name).millard, lengths_mm[m.name]) if m.name in shared
+                    else _unpennated_thesis_muscle(m, lengths_mm[m.name]) for m in model.muscles)
+    notes = (*jaw_port.notes, f"the {len(shared)} jaw muscles ported as in {jaw.artisynth.name} (the hyoid fixed); "
+             f"the other {len(muscles) - len(shared)} by the thesis workflow from their rest lengths without "
+             "pennation, with the same force-velocity and activation")
+    return PortedModel(model, muscles, porting_method=METHOD, tmj=tmj, notes=notes)
+
+
+def _unpennated_thesis_muscle(muscle: Muscle, length_mm: float) -> PortedMuscle:
+    """The thesis workflow's port of ``muscle`` from ``length_mm`` as if unpennated, with Peck's dynamics."""
+    thesis = port_muscle_thesis(dataclasses.replace(muscle, pennation_deg=0.0), length_mm).millard
+    return PortedMuscle(muscle, with_peck_dynamics(thesis), length_mm)
