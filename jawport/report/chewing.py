@@ -6,8 +6,9 @@ driven by each recording's own excitation probes, as the sources give the model 
 recordings show it differed (the lateral pterygoid strengths of ``leftchew/``'s force probe, the
 pharyngeal springs at rest at ICP, the boluses crushed at 0.9 of their maximal resistance). Figures: RMSE and maximum
 of the incisor, hyoid and condyles against the recording (mm), the bolus-force peak beside the
-recorded one, the OpenSim port of the whole model (its ``.osim`` as ``jawport convert --artisynth
-jawlarynxdemo`` writes it, run in OpenSim) against the recording and the sources' replica, and the
+recorded one, the OpenSim and DART ports of the whole model (as ``jawport convert --artisynth
+jawlarynxdemo`` writes it, and in a full report with ``--porting peck-law`` too) against the recording
+and the sources' replica, and the
 chewing-cycle plots (the incisor envelope in the frontal and sagittal planes,
 the hyoid path, the bolus force against time), each beside ArtiSynth's recording. Pictures of the
 model itself in the first run there is of :data:`PICTURED_RUNS` (:mod:`jawport.report.model_pictures`):
@@ -93,16 +94,30 @@ def compute(context: ReportContext) -> dict:
 
 
 def _port_entries(context: ReportContext, model, runs: dict, duration: float | None) -> dict:
-    """The whole model converted as ``jawport convert --artisynth jawlarynxdemo`` converts it, its ``.osim``
-    run in OpenSim and its ``.skel`` in DART on each recording, against the recording and the sources'
-    replica."""
+    """The whole model converted as ``jawport convert --artisynth jawlarynxdemo`` converts it (and, in a
+    full report, with ``--porting peck-law`` too), its ``.osim`` run in OpenSim and its ``.skel`` in DART
+    on each recording, against the recording and the sources' replica."""
+    from jawport.porting.conversion import WHOLE_MODEL_METHODS
+
+    entries = {}
+    for method in WHOLE_MODEL_METHODS if duration is None else WHOLE_MODEL_METHODS[:1]:
+        entries.update(_method_port_entries(context, model, runs, duration, method,
+                                            method != WHOLE_MODEL_METHODS[0]))
+    return entries
+
+
+def _method_port_entries(context: ReportContext, model, runs: dict, duration: float | None, method: str,
+                         named: bool) -> dict:
+    """:func:`_port_entries` of one porting method (``named``: its name in the keys and labels)."""
     from jawport.porting.artisynth.chewing import read_chewing_recording
     from jawport.porting.conversion import convert_whole_model
     from jawport.porting.simulation import whole_dart_port
     from jawport.validation.chewing_recordings import SIDES_EXCHANGED, chewing_folder, dart_chewing, opensim_chewing
 
-    conversion = convert_whole_model(model, context.model_folder, context.workdir / "whole-model", {})
+    conversion = convert_whole_model(model, context.model_folder, context.workdir / f"whole-model-{method}",
+                                     {"porting": method})
     dart = functools.cache(lambda: whole_dart_port(conversion.folder))  # built once, for the first run that needs it
+    suffix, label_suffix = (f"_{method.replace('-', '_')}", f" ({method})") if named else ("", "")
     ports = {"opensim": ("OpenSim port of the whole model", lambda n, t: opensim_chewing(conversion.osim, model, n, t)),
              "dart": ("DART port of the whole model", lambda n, t: dart_chewing(dart(), model, n, t))}
     entries = {}
@@ -111,10 +126,11 @@ def _port_entries(context: ReportContext, model, runs: dict, duration: float | N
         replica = runs.get(f"{name}_sources", {"missing": "no replica run"})
         seconds = duration if duration is not None else float(recording.series("incisorDisp")[0][-1])
         for engine, (label, run) in ports.items():
-            context.note(f"the {label} on {name}/")
-            entries[f"{name}_{engine}"] = guarded(
-                lambda n=name, c=recording, r=replica, t=seconds, go=run, text=label: _port_entry(go(n, t), text, n, t,
-                                                                                                 c, r))
+            text = label + label_suffix
+            context.note(f"the {text} on {name}/")
+            entries[f"{name}_{engine}{suffix}"] = guarded(
+                lambda n=name, c=recording, r=replica, t=seconds, go=run, shown=text: _port_entry(go(n, t), shown, n,
+                                                                                                 t, c, r))
     return entries
 
 
