@@ -22,6 +22,9 @@ class MillardParameters:
     (its default 0.7); the time constants are those of OpenSim's first-order activation model.
     The three ``passive_stiffness_*`` / ``passive_curviness`` fields are that curve's optional
     properties: all None (OpenSim then derives them from the strains) or all set.
+    The four ``active_*`` fields are the ``ActiveForceLengthCurve``'s properties (its minimum value
+    is 0 with a rigid tendon): all None (OpenSim's default curve) or all set (fitted by the porting
+    method ``peck-law``).
     ``fiber_damping`` is OpenSim's normalised fibre damping (its default 0.1); jawport writes 0
     because the Peck muscles of the original model have no damping (``damping`` 0 in every row
     of ArtiSynth's muscle table): the jaw's only damping is ArtiSynth's frame damping.
@@ -41,6 +44,10 @@ class MillardParameters:
     passive_stiffness_at_one_norm_force: float | None = None
     passive_curviness: float | None = None
     fiber_damping: float = 0.0
+    active_min_norm_fiber_length: float | None = None
+    active_transition_norm_fiber_length: float | None = None
+    active_max_norm_fiber_length: float | None = None
+    active_shallow_ascending_slope: float | None = None
 
 
 @dataclass(frozen=True)

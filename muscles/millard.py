@@ -370,13 +370,19 @@ class MillardCurveParameters:
 
 
 def curve_parameters_for(parameters: MillardParameters) -> MillardCurveParameters:
-    """OpenSim's default curves with the passive curve properties of ``parameters``."""
+    """OpenSim's default curves with the passive (and, where set, the active) curve properties of
+    ``parameters``."""
     passive = FiberForceLengthParameters(parameters.passive_strain_at_zero_force,
                                          parameters.passive_strain_at_one_norm_force,
                                          parameters.passive_stiffness_at_low_force,
                                          parameters.passive_stiffness_at_one_norm_force,
                                          parameters.passive_curviness)
-    return MillardCurveParameters(passive=passive)
+    if parameters.active_min_norm_fiber_length is None:
+        return MillardCurveParameters(passive=passive)
+    active = ActiveForceLengthParameters(
+        parameters.active_min_norm_fiber_length, cast(float, parameters.active_transition_norm_fiber_length),
+        cast(float, parameters.active_max_norm_fiber_length), cast(float, parameters.active_shallow_ascending_slope))
+    return MillardCurveParameters(active=active, passive=passive)
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,6 +10,7 @@ folder, a ``.skel`` file or an ArtiSynth model folder stands for.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -96,6 +97,8 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
 WHOLE_MODEL_JAW = "jawmodel"
 # How the whole model's muscles can be ported: the thesis workflow (the default) or peck-law.
 WHOLE_MODEL_METHODS = ("passive-opening", "peck-law")
+# The whole-model manifest's record of each muscle's Millard parameters, which the DART port runs.
+PORTED_MUSCLES_KEY = "porting_millard"
 
 
 @dataclass(frozen=True)
@@ -125,6 +128,7 @@ def convert_whole_model(model: JawModel, model_folder: Path, output: Path, optio
         document = whole_model_manifest(model, model_folder, options)
         document["porting_lengths_mm"] = lengths
         document["porting_notes"] = list(ported.notes)
+        document[PORTED_MUSCLES_KEY] = {m.name: dataclasses.asdict(m.millard) for m in ported.muscles}
         document["outputs"] = [{"path": shown_path(p, stage), "sha256": sha256_of(p)}
                                for p in (written.osim, skel, *written.meshes)]
         write_bytes_atomically(stage / MANIFEST, manifest_bytes(document))
@@ -154,6 +158,35 @@ def whole_ported_model(model: JawModel, model_folder: Path, lengths_mm: dict[str
     return port_thesis_workflow(model, lengths_mm, tmj=tmj), lengths_mm
 
 
+def recorded_whole_port(folder: Path) -> PortedModel:
+    """The whole model of a whole-model conversion folder as its conversion ported it: its muscles'
+    Millard parameters as the manifest records them (ported again, by the recorded method from the
+    recorded lengths, for a manifest that records none)."""
+    from jawport.models.ported import MillardParameters, PortedMuscle
+    from jawport.porting.ported.tmj import two_dof_tmj_of
+
+    conversion, model_folder = read_whole_conversion(folder)
+    method, lengths = recorded_porting_method(folder), recorded_porting_lengths(folder)
+    recorded = (_whole_model_manifest(folder) or {}).get(PORTED_MUSCLES_KEY)
+    if recorded is None or lengths is None:
+        return whole_ported_model(conversion.model, model_folder, lengths, method)[0]
+    path = folder / MANIFEST
+    names = {f.name for f in dataclasses.fields(MillardParameters)}
+    muscles = []
+    for muscle in conversion.model.muscles:
+        entry = recorded.get(muscle.name) if isinstance(recorded, dict) else None
+        if not (isinstance(entry, dict) and set(entry) <= names and muscle.name in lengths
+                and all(v is None or _is_number(v) for v in entry.values())):
+            raise ConversionError(f"'{PORTED_MUSCLES_KEY}' has no Millard parameters of muscle {muscle.name!r}", path,
+                                  _key_line(read_text(path), PORTED_MUSCLES_KEY))
+        muscles.append(PortedMuscle(muscle, MillardParameters(**entry), lengths[muscle.name]))
+    return PortedModel(conversion.model, tuple(muscles), porting_method=method, tmj=two_dof_tmj_of(conversion.model))
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def recorded_porting_method(folder: Path) -> str:
     """The porting method a whole-model conversion's manifest records (its options' ``porting``; the
     thesis workflow where it records none)."""
@@ -167,8 +200,7 @@ def recorded_porting_lengths(folder: Path) -> dict[str, float] | None:
     none that is a muscle -> number table."""
     document = _whole_model_manifest(folder) or {}
     lengths = document.get("porting_lengths_mm")
-    if not isinstance(lengths, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                for v in lengths.values()):
+    if not isinstance(lengths, dict) or not all(_is_number(v) for v in lengths.values()):
         return None
     return {str(name): float(value) for name, value in lengths.items()}
 

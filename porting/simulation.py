@@ -363,20 +363,13 @@ def _whole_skel_conversion(skel: Path) -> Path | None:
 
 def whole_dart_port(folder: Path):
     """The whole model's DART port (:class:`~jawport.porting.engines.dart_whole.WholeDartPort`) of a
-    whole-model conversion folder: its ``.skel`` and its model, ported again as the conversion ported it
-    (by the porting method and from the porting lengths its manifest records)."""
-    from jawport.porting.conversion import (
-        read_whole_conversion,
-        recorded_porting_lengths,
-        recorded_porting_method,
-        whole_ported_model,
-    )
+    whole-model conversion folder: its ``.skel`` and its model's muscles as the conversion ported them
+    (:func:`~jawport.porting.conversion.recorded_whole_port`)."""
+    from jawport.porting.conversion import read_whole_conversion, recorded_whole_port
     from jawport.porting.engines.dart_whole import WholeDartPort
 
-    conversion, model_folder = read_whole_conversion(folder)
-    ported, _ = whole_ported_model(conversion.model, model_folder, recorded_porting_lengths(folder),
-                                   recorded_porting_method(folder))
-    return WholeDartPort.of(ported, conversion.skel)
+    conversion, _ = read_whole_conversion(folder)
+    return WholeDartPort.of(recorded_whole_port(folder), conversion.skel)
 
 
 def _simulate_whole_dart(folder: Path, excitations, duration_s: float, report_step_s: float, loads, controls,

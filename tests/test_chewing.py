@@ -338,12 +338,14 @@ def whole_peck_law_osim(tmp_path_factory):
 
 @pytest.mark.slow
 def test_the_whole_model_ported_by_peck_law_takes_the_jaw_only_ports_jaw_muscles(whole_peck_law_osim):
-    """The DART port ports the whole model again by the method the manifest records: its jaw muscles
-    are the jaw-only (jawmodel) peck-law port's, its hyoid and laryngeal muscles unpennated."""
+    """The manifest records the muscles as the conversion ported them, and the DART port runs those: the
+    jaw muscles as the jaw-only (jawmodel) peck-law port has them, the hyoid and laryngeal muscles
+    unpennated; porting again by the recorded method gives the same parameters."""
     from jawport.porting.conversion import (
         read_whole_conversion,
         recorded_porting_lengths,
         recorded_porting_method,
+        recorded_whole_port,
         whole_ported_model,
     )
     from jawport.porting.methods.catalogue import port
@@ -352,11 +354,13 @@ def test_the_whole_model_ported_by_peck_law_takes_the_jaw_only_ports_jaw_muscles
     folder = whole_peck_law_osim.parent
     conversion, model_folder = read_whole_conversion(folder)
     assert recorded_porting_method(folder) == "peck-law"
-    ported, _ = whole_ported_model(conversion.model, model_folder, recorded_porting_lengths(folder), "peck-law")
+    recorded = recorded_whole_port(folder)
+    again, _ = whole_ported_model(conversion.model, model_folder, recorded_porting_lengths(folder), "peck-law")
+    assert [m.millard for m in recorded.muscles] == [m.millard for m in again.muscles]
     jaw_only = port(read_artisynth_model(model_folder, artisynth="jawmodel"), "peck-law")
     jaw_names = {m.name for m in jaw_only.muscles}
-    assert len(jaw_names) == 24 and len(ported.muscles) == 40
-    for item in ported.muscles:
+    assert len(jaw_names) == 24 and len(recorded.muscles) == 40
+    for item in recorded.muscles:
         if item.name in jaw_names:
             assert item.millard == jaw_only.muscle(item.name).millard
         assert (item.millard.pennation_deg, item.millard.max_contraction_velocity) == (0.0, MAX_CONTRACTION_VELOCITY)
@@ -366,20 +370,20 @@ def test_the_whole_model_ported_by_peck_law_takes_the_jaw_only_ports_jaw_muscles
 def test_the_whole_model_ported_by_peck_law_on_the_chewing_recordings(whole, whole_peck_law_osim, leftchew_runs,
                                                                        recorded):
     """Shortfall (goal 0.5 mm from the replica, 1.0 mm from the recording): with Peck's law carried
-    whole the OpenSim port follows the replica at 3.46 mm incisor RMSE on leftchew (the thesis workflow's
-    5.72 mm), 3.24 mm of it sideways, where the two-DOF TMJ cannot go (vertically 1.05 mm, the thesis
-    workflow's 4.48 mm: it opens 28.2 mm, the replica 26.0, the thesis workflow 18.1), and at 0.53 mm on hingeopenchew
-    (2.49 mm); the hyoid at 1.33 and 0.73 mm (2.71, 1.87 mm). From the recording it is as far as the
-    replica is, or farther (4.48 and 1.48 mm). The DART port follows OpenSim within 0.05 mm."""
+    whole the OpenSim port follows the replica at 3.44 mm incisor RMSE on leftchew (the thesis workflow's
+    5.72 mm), 3.24 mm of it sideways, where the two-DOF TMJ cannot go (vertically 1.01 mm, the thesis
+    workflow's 4.48 mm: it opens 27.9 mm, the replica 26.0, the thesis workflow 18.1), and at 0.48 mm on
+    hingeopenchew (2.49 mm); the hyoid at 1.63 and 0.64 mm (2.71, 1.87 mm). From the recording it is as
+    far as the replica is, or farther (4.41 and 1.54 mm). The DART port follows OpenSim within 0.05 mm."""
     from jawport import load_dart_model
     from jawport.validation.chewing_recordings import dart_chewing, opensim_chewing
 
     replicas = {"leftchew": leftchew_runs["sources"].run,
                 "hingeopenchew": chewing_comparison(whole, "hingeopenchew").run}
-    expected = {"leftchew": {"lowerincisor vs replica": 3.463, "lowerincisor vs recording": 4.476,
-                             "hyoidRef vs replica": 1.325, "hyoidRef vs recording": 1.705},
-                "hingeopenchew": {"lowerincisor vs replica": 0.527, "lowerincisor vs recording": 1.475,
-                                  "hyoidRef vs replica": 0.728, "hyoidRef vs recording": 1.290}}
+    expected = {"leftchew": {"lowerincisor vs replica": 3.441, "lowerincisor vs recording": 4.412,
+                             "hyoidRef vs replica": 1.625, "hyoidRef vs recording": 1.956},
+                "hingeopenchew": {"lowerincisor vs replica": 0.482, "lowerincisor vs recording": 1.542,
+                                  "hyoidRef vs replica": 0.637, "hyoidRef vs recording": 1.330}}
     port = load_dart_model(whole_peck_law_osim.parent)
     for name, figures in expected.items():
         run = opensim_chewing(whole_peck_law_osim, whole, name, 1.0)

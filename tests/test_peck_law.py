@@ -36,7 +36,7 @@ JAW_SPEED_MM_S = 100.0
 def test_peck_law_muscles_have_no_pennation_and_instant_dynamics(model):
     muscle = model.muscle("lsm")
     fitted = with_peck_dynamics(fit_muscle(without_pennation(model).muscle("lsm"),
-                                           muscle_lengths_mm(model)["lsm"]))
+                                           muscle_lengths_mm(model)["lsm"], fit_active_curve=True))
     assert (fitted.pennation_deg, fitted.max_contraction_velocity) == (0.0, MAX_CONTRACTION_VELOCITY)
     assert (fitted.activation_time_constant_s, fitted.deactivation_time_constant_s) == (
         ACTIVATION_TIME_CONSTANT_S, DEACTIVATION_TIME_CONSTANT_S)
@@ -51,16 +51,22 @@ def test_peck_law_muscles_have_no_pennation_and_instant_dynamics(model):
     assert moving == pytest.approx([isometric, isometric], rel=0.005)
 
 
-def test_without_pennation_the_fit_follows_peck_closer(model, fit_port):
-    lengths = muscle_lengths_mm(model)["lsm"]
-    plain = without_pennation(model).muscle("lsm")
-    errors = {"fit": force_length_error(model.muscle("lsm"), fit_port.muscle("lsm").millard, lengths),
-              "peck-law": force_length_error(plain, fit_muscle(plain, lengths), lengths)}
-    print({method: f"{100 * e.active_rms_fraction:.2f} % active, {100 * e.passive_rms_fraction:.3f} % passive"
-           for method, e in errors.items()})
-    # Pennation, varying with the fibre's length, bends the fit's curve away from Peck's.
-    assert errors["fit"].active_rms_fraction == pytest.approx(0.0375, abs=5e-4)
-    assert errors["peck-law"].active_rms_fraction == pytest.approx(0.0222, abs=5e-4)
+# muscle -> today's active force-length RMS error / max force of (fit, peck-law) over the TMJ's range.
+ACTIVE_FIT_ERROR = {"lsm": (0.0375, 0.0106), "lgh": (0.0799, 0.0111)}
+
+
+@pytest.mark.parametrize("name", sorted(ACTIVE_FIT_ERROR))
+def test_without_pennation_and_with_its_own_active_curve_the_fit_follows_peck_closer(model, fit_port, name):
+    lengths = muscle_lengths_mm(model)[name]
+    plain = without_pennation(model).muscle(name)
+    errors = {"fit": force_length_error(model.muscle(name), fit_port.muscle(name).millard, lengths),
+              "peck-law": force_length_error(plain, fit_muscle(plain, lengths, fit_active_curve=True), lengths)}
+    print(name, {method: f"{100 * e.active_rms_fraction:.2f} % active, {100 * e.passive_rms_fraction:.3f} % passive"
+                 for method, e in errors.items()})
+    # Pennation, varying with the fibre's length, bends the fit's curve away from Peck's, and OpenSim's
+    # default active curve is wider than Peck's cosine at short fibres.
+    expected = dict(zip(("fit", "peck-law"), ACTIVE_FIT_ERROR[name]))
+    assert {k: e.active_rms_fraction for k, e in errors.items()} == pytest.approx(expected, abs=5e-4)
 
 
 @pytest.fixture(scope="module")
@@ -82,8 +88,8 @@ def _distance_from_replica_mm(runs, engine) -> np.ndarray:
 
 # engine -> today's (clench: largest 3D distance of the incisor from the replica's, maximal opening: RMSE), mm.
 # The default conversion's: 0.956 / 5.28 mm (OpenSim). The clench's goal is 0.1 mm (README).
-INCISOR_FROM_REPLICA_MM = {"opensim": (0.119, 0.460), "dart": (0.117, 0.478), "fmu": (0.133, 0.479),
-                           "mujoco": (0.091, 1.665)}
+INCISOR_FROM_REPLICA_MM = {"opensim": (0.120, 0.238), "dart": (0.118, 0.290), "fmu": (0.134, 0.290),
+                           "mujoco": (0.093, 1.644)}
 
 
 @pytest.mark.slow
@@ -101,8 +107,8 @@ def test_peck_law_ports_follow_the_replica_in_the_clench_and_the_maximal_opening
 
 # engine -> today's settled (bite force, TMJ load) per side, N; the default conversion's ports:
 # 318.6 and 315.5 N.
-MAXIMAL_BITE_N = {"replica": (333.8, 324.6), "opensim": (332.3, 321.8), "dart": (332.3, 321.8),
-                  "fmu": (332.3, 321.8), "mujoco": (326.3, 316.8)}
+MAXIMAL_BITE_N = {"replica": (333.8, 324.6), "opensim": (334.2, 323.8), "dart": (334.2, 323.8),
+                  "fmu": (334.2, 323.8), "mujoco": (335.7, 326.9)}
 
 
 @pytest.mark.slow
@@ -115,7 +121,7 @@ def test_peck_law_maximal_bite_is_the_replicas_within_1_percent(peck_law_runs):
         assert found.tmj_n == pytest.approx((tmj_n, tmj_n), abs=0.5)
     exact = ("opensim", "dart", "fmu")
     assert bite.port_spread("bite", exact) < 1e-5 and bite.port_spread("tmj", exact) < 1e-5
-    assert all(abs(bite.versus_replica(engine)) < 0.005 for engine in exact)
+    assert all(abs(bite.versus_replica(engine)) < 0.002 for engine in exact)
 
 
 def _tension_gap_percent(runs, engine, after_s: float = 0.02) -> float:
@@ -128,15 +134,27 @@ def _tension_gap_percent(runs, engine, after_s: float = 0.02) -> float:
     return float(100 * np.abs(ours - theirs).max() / np.abs(theirs).max())
 
 
-# engine -> today's tension gap (%) from the replica's in (clench, maximal opening, maximal bite);
-# the default conversion's ports are 5.3 % apart in the clench's bite.
-TENSION_GAP_PERCENT = {"opensim": (0.36, 8.63, 1.13), "dart": (0.66, 8.63, 1.37), "fmu": (0.39, 8.63, 1.15)}
+def _settled_tmj_gap_n(runs, engine) -> float:
+    """The left TMJ load's difference from the replica's at the run's end, N."""
+    column = "tmj_left_force_magnitude"
+    return abs(float(np.asarray(runs[engine].forces[column])[-1] - np.asarray(runs["replica"].forces[column])[-1]))
+
+
+# engine -> today's tension gap (%) from the replica's in (clench, maximal opening, maximal bite),
+# after the first 20 ms; the default conversion's ports are 5.3 % apart in the maximal bite.
+TENSION_GAP_PERCENT = {"opensim": (0.32, 1.17, 0.34), "dart": (0.62, 1.42, 0.62), "fmu": (0.35, 1.46, 0.36)}
+# The settled TMJ load's gap (N) in the same runs, on every exact port (the default conversion's: 9.1 N
+# in the maximal bite).
+SETTLED_TMJ_GAP_N = (0.12, 0.83, 0.85)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("engine", sorted(TENSION_GAP_PERCENT))
-def test_peck_law_tensions_follow_the_replicas(peck_law_runs, engine):
+def test_peck_law_tensions_and_tmj_loads_follow_the_replicas(peck_law_runs, engine):
     gaps = [_tension_gap_percent(runs, engine) for runs in peck_law_runs]
+    tmj = [_settled_tmj_gap_n(runs, engine) for runs in peck_law_runs]
     print(f"peck-law, {engine}: tensions within {', '.join(f'{g:.2f} %' for g in gaps)} of the largest from the "
-          "replica's (clench, maximal opening, maximal bite)")
+          f"replica's (clench, maximal opening, maximal bite); settled TMJ loads {', '.join(f'{g:.2f}' for g in tmj)} "
+          "N from its")
     assert gaps == pytest.approx(TENSION_GAP_PERCENT[engine], abs=0.1)
+    assert tmj == pytest.approx(SETTLED_TMJ_GAP_N, abs=0.05)

@@ -441,6 +441,26 @@ def test_a_whole_skel_whose_joints_are_not_the_whole_models_is_refused_in_one_li
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.parametrize("broken", [{"bogus": 1.0}, {"max_isometric_force_n": "strong"}, None])
+def test_a_manifest_whose_recorded_muscles_are_broken_is_refused_in_one_line(whole_conversion, tmp_path, capsys,
+                                                                             broken):
+    import shutil
+
+    folder = tmp_path / "edited"
+    shutil.copytree(whole_conversion, folder)
+    manifest = folder / "manifest.json"
+    document = json.loads(manifest.read_text(encoding="utf-8"))
+    document["porting_millard"]["lat"] = broken
+    manifest.write_text(json.dumps(document, indent=2), encoding="utf-8")
+    line = next(k for k, text in enumerate(manifest.read_text().splitlines(), 1) if '"porting_millard"' in text)
+    capsys.readouterr()
+    code = main(["simulate", str(folder), "--engine", "dart", "--duration", "0.01", "-o", str(tmp_path / "run")])
+    assert code == 2
+    (message,) = capsys.readouterr().err.strip().splitlines()
+    assert f"manifest.json:{line}" in message and "no Millard parameters of muscle 'lat'" in message
+    assert not (tmp_path / "run").exists()
+
+
 def test_the_dart_port_takes_the_porting_lengths_the_manifest_records_and_they_port_the_model_as_convert_did(
         whole_conversion):
     from jawport.porting.conversion import read_whole_conversion, recorded_porting_lengths, whole_ported_model
@@ -452,6 +472,9 @@ def test_the_dart_port_takes_the_porting_lengths_the_manifest_records_and_they_p
     assert lengths == recorded
     from_record, _ = whole_ported_model(conversion.model, model_folder, recorded)
     assert [m.millard for m in from_record.muscles] == [m.millard for m in again.muscles]
+    from jawport.porting.conversion import recorded_whole_port
+
+    assert [m.millard for m in recorded_whole_port(whole_conversion).muscles] == [m.millard for m in again.muscles]
 
 
 def test_another_skel_in_a_whole_models_folder_runs_as_its_own_port(whole_conversion, converted_folder, tmp_path):

@@ -40,8 +40,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--porting", choices=PORTING_METHODS, default=DEFAULT_METHOD,
                         help="how Millard muscle parameters are found: passive-opening (default, the "
                              "thesis workflow), fit (the force-length curves fitted to ArtiSynth's Peck "
-                             "curves) or peck-law (fitted without pennation, with Peck's instant "
-                             "force-velocity and activation)")
+                             "curves) or peck-law (fitted without pennation and with their own active "
+                             "curve, with Peck's instant force-velocity and activation; also for "
+                             "jawlarynxdemo)")
     parser.add_argument("--muscle", choices=MUSCLE_MODELS, default=DEFAULT_MUSCLE,
                         help="the OpenSim port's muscles: millard (Millard2012EquilibriumMuscle, default) or "
                              "degroote (DeGrooteFregly2016Muscle, for OpenSim Moco), parameters by the same "

@@ -56,9 +56,9 @@ from jawport.joints.kinds import Tmj, visit
 from jawport.joints.saloon import SaloonTmj
 from jawport.joints.two_dof import JOINT_NAME, OPENING, PROTRUSION, BiteContact, JawDamping, TwoDofTmj
 from jawport.models import frames
-from jawport.models.ported import PortedModel, PortedMuscle
+from jawport.models.ported import MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import Body, JawModel, Mesh
-from jawport.muscles.millard import MillardCurveParameters
+from jawport.muscles.millard import curve_parameters_for
 from jawport.porting.formats.opensim_saloon import refuse_coupler_functions, saloon_elements
 from jawport.porting.formats.opensim_xml import (
     TmjElements,
@@ -439,7 +439,7 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
     sub_element(element, "deactivation_time_constant", format_number(millard.deactivation_time_constant_s))
     sub_element(element, "minimum_activation", format_number(millard.minimum_activation))
     sub_element(element, "fiber_damping", format_number(millard.fiber_damping))
-    _active_force_length_curve(element, muscle.name)
+    _active_force_length_curve(element, muscle.name, millard)
     curve = sub_element(element, "FiberForceLengthCurve", name=f"{muscle.name}_FiberForceLengthCurve")
     sub_element(curve, "strain_at_zero_force", format_number(millard.passive_strain_at_zero_force))
     sub_element(curve, "strain_at_one_norm_force", format_number(millard.passive_strain_at_one_norm_force))
@@ -452,10 +452,10 @@ def _millard_muscle(model: JawModel, item: PortedMuscle) -> etree._Element:
     return element
 
 
-def _active_force_length_curve(element: etree._Element, name: str) -> None:
-    """OpenSim's default active curve as a rigid tendon uses it (minimum value 0), written out so that
-    OpenSim does not change, and announce, it at every load."""
-    active = MillardCurveParameters().as_rigid_tendon().active
+def _active_force_length_curve(element: etree._Element, name: str, millard: MillardParameters) -> None:
+    """The muscle's active curve (OpenSim's default unless fitted) as a rigid tendon uses it (minimum
+    value 0), written out so that OpenSim does not change, and announce, it at every load."""
+    active = curve_parameters_for(millard).as_rigid_tendon().active
     curve = sub_element(element, "ActiveForceLengthCurve", name=f"{name}_ActiveForceLengthCurve")
     for tag in ("min_norm_active_fiber_length", "transition_norm_fiber_length", "max_norm_active_fiber_length",
                 "shallow_ascending_slope", "minimum_value"):

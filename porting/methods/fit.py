@@ -35,6 +35,7 @@ from jawport.ground.errors import ModelError
 from jawport.models.ported import DeGrooteParameters, MillardParameters, PortedModel, PortedMuscle
 from jawport.models.types import JawModel, Muscle
 from jawport.muscles import millard
+from jawport.muscles.millard import ActiveForceLengthParameters
 from jawport.muscles.peck import peck_active_factor, peck_passive_factor
 from jawport.porting.ported.tmj import Tmj, two_dof_tmj_of
 
@@ -60,6 +61,13 @@ START_SPANS = (0.7, 1.5)
 # 1 / (e1 - e0) (OpenSim needs them below and above 1 / (e1 - e0)), then curviness.
 LOW_STIFFNESS_BOUNDS = (0.01, 0.95)
 ISO_STIFFNESS_BOUNDS = (1.1, 100.0)
+# A fitted ActiveForceLengthCurve (rigid tendon, minimum value 0): the transition length x1, the
+# minimum length as a fraction of it, the maximum length x3 and the shallow slope as a fraction of
+# the steepest (_steepest_slope). OpenSim needs 0 <= x0 < x1 < 1 < x3 and 0 <= slope < 1 / (1 - x1);
+# x1 stays below the plateau's start, 0.95.
+# The tension (N) a parameter set stands for whose active curve OpenSim cannot draw.
+INVALID_CURVE_TENSION = 1e6
+ACTIVE_BOUNDS = ((0.5, 0.93), (0.3, 0.95), (1.1, 2.5), (0.0, 0.95))
 
 
 @dataclass(frozen=True)
@@ -137,15 +145,23 @@ def force_length_error(muscle: Muscle, parameters: MillardParameters, lengths_mm
         passive_rms_n=float(np.sqrt(np.mean((passive - peck_passive) ** 2))))
 
 
-def _parameters_from(x: np.ndarray, muscle: Muscle) -> MillardParameters:
+def _parameters_from(x: np.ndarray, muscle: Muscle, fit_active_curve: bool = False) -> MillardParameters:
     """x = (optimal fibre length mm, tendon slack mm, strain at one norm force e1, span e1 - e0
-    [, stiffness at low force * span, stiffness at one norm force * span, curviness])."""
+    [, stiffness at low force * span, stiffness at one norm force * span, curviness]
+    [, active curve: transition x1, min x0 / x1, max x3, shallow slope * (1 - x1)])."""
+    passive, active = (x[:-len(ACTIVE_BOUNDS)], x[-len(ACTIVE_BOUNDS):]) if fit_active_curve else (x, None)
     stiffness = {}
-    if len(x) == 7:
-        span = float(x[3])
-        stiffness = dict(passive_stiffness_at_low_force=float(x[4]) / span,
-                         passive_stiffness_at_one_norm_force=float(x[5]) / span,
-                         passive_curviness=float(x[6]))
+    if len(passive) == 7:
+        span = float(passive[3])
+        stiffness = dict(passive_stiffness_at_low_force=float(passive[4]) / span,
+                         passive_stiffness_at_one_norm_force=float(passive[5]) / span,
+                         passive_curviness=float(passive[6]))
+    if active is not None:
+        transition = float(active[0])
+        shortest = float(active[1]) * transition
+        stiffness.update(active_min_norm_fiber_length=shortest, active_transition_norm_fiber_length=transition,
+                         active_max_norm_fiber_length=float(active[2]),
+                         active_shallow_ascending_slope=float(active[3]) * _steepest_slope(shortest, transition))
     return MillardParameters(
         max_isometric_force_n=muscle.peck.max_force_n, optimal_fiber_length_mm=float(x[0]),
         tendon_slack_length_mm=float(x[1]), pennation_deg=muscle.pennation_deg,
@@ -153,16 +169,28 @@ def _parameters_from(x: np.ndarray, muscle: Muscle) -> MillardParameters:
         passive_strain_at_one_norm_force=float(x[2]), **stiffness)
 
 
+def _steepest_slope(shortest: float, transition: float) -> float:
+    """The steepest shallow ascending slope of an active curve from ``shortest`` to ``transition``:
+    OpenSim's bound 1 / (1 - x1), and the slope of the curve's rise, 1.25 y1 / (x1 - x0) with
+    y1 = 1 - slope (0.95 - x1), which its corners need to be steeper."""
+    plateau = 0.95  # where OpenSim's curve reaches its plateau, 1 - 0.05
+    return min(1.0 / (1.0 - transition), 1.25 / (transition - shortest + 1.25 * (plateau - transition)))
+
+
 def _residuals(x: np.ndarray, muscle: Muscle, lengths_mm: np.ndarray,
-               peck: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    active, passive = millard_tension_n(_parameters_from(x, muscle), lengths_mm)
+               peck: tuple[np.ndarray, np.ndarray], fit_active_curve: bool = False) -> np.ndarray:
+    try:
+        active, passive = millard_tension_n(_parameters_from(x, muscle, fit_active_curve), lengths_mm)
+    except ValueError:  # an active curve whose corners OpenSim cannot draw: far from any fit
+        active, passive = np.full_like(peck[0], INVALID_CURVE_TENSION), np.full_like(peck[1], INVALID_CURVE_TENSION)
     force = muscle.peck.max_force_n
     passive_scale = force * max(muscle.peck.passive_fraction, 1e-6) / PASSIVE_WEIGHT
     ramp = lengths_mm <= muscle.peck.max_length_mm
     return np.concatenate([(active - peck[0]) / force, (passive[ramp] - peck[1][ramp]) / passive_scale])
 
 
-def _bounds(muscle: Muscle, fit_passive_stiffness: bool) -> tuple[np.ndarray, np.ndarray]:
+def _bounds(muscle: Muscle, fit_passive_stiffness: bool, fit_active_curve: bool = False
+            ) -> tuple[np.ndarray, np.ndarray]:
     rest = muscle.rest_length_mm
     strain, span = STRAIN_AT_ONE_BOUNDS[fit_passive_stiffness], STRAIN_SPAN_BOUNDS[fit_passive_stiffness]
     lower = [FIBER_BOUNDS[0] * rest, SLACK_BOUNDS[0] * rest, strain[0], span[0]]
@@ -170,34 +198,45 @@ def _bounds(muscle: Muscle, fit_passive_stiffness: bool) -> tuple[np.ndarray, np
     if fit_passive_stiffness:
         lower += [LOW_STIFFNESS_BOUNDS[0], ISO_STIFFNESS_BOUNDS[0], 0.0]
         upper += [LOW_STIFFNESS_BOUNDS[1], ISO_STIFFNESS_BOUNDS[1], 1.0]
+    if fit_active_curve:
+        lower += [low for low, _ in ACTIVE_BOUNDS]
+        upper += [high for _, high in ACTIVE_BOUNDS]
     return np.array(lower), np.array(upper)
 
 
-def _starts(muscle: Muscle, fit_passive_stiffness: bool) -> list[np.ndarray]:
-    """Peck's own split of the rest length into tendon and fibre; passive from the rest length."""
+def _starts(muscle: Muscle, fit_passive_stiffness: bool, fit_active_curve: bool = False) -> list[np.ndarray]:
+    """Peck's own split of the rest length into tendon and fibre; passive from the rest length; the
+    active curve from OpenSim's default."""
     rest, ratio = muscle.rest_length_mm, muscle.peck.tendon_ratio
     slack = min(max(ratio, 0.1), 0.8) * rest
     fiber = (rest - slack) / math.cos(math.radians(muscle.pennation_deg))
     extra = [0.5, 10.0, 0.5] if fit_passive_stiffness else []
-    return [np.array([fiber, slack, span, span] + extra) for span in START_SPANS]
+    default = ActiveForceLengthParameters()
+    transition = default.transition_norm_fiber_length
+    shortest = default.min_norm_active_fiber_length
+    active = [transition, shortest / transition, default.max_norm_active_fiber_length,
+              default.shallow_ascending_slope / _steepest_slope(shortest, transition)] if fit_active_curve else []
+    return [np.array([fiber, slack, span, span] + extra + active) for span in START_SPANS]
 
 
-def fit_muscle(muscle: Muscle, lengths_mm, fit_passive_stiffness: bool = True) -> MillardParameters:
-    """Millard parameters whose force-length behaviour best matches ``muscle`` over the lengths."""
+def fit_muscle(muscle: Muscle, lengths_mm, fit_passive_stiffness: bool = True,
+               fit_active_curve: bool = False) -> MillardParameters:
+    """Millard parameters whose force-length behaviour best matches ``muscle`` over the lengths
+    (``fit_active_curve``: the ``ActiveForceLengthCurve``'s properties too)."""
     from scipy.optimize import least_squares
 
     lengths = np.asarray(lengths_mm, dtype=float)
     peck = peck_tension_n(muscle, lengths)
-    lower, upper = _bounds(muscle, fit_passive_stiffness)
+    lower, upper = _bounds(muscle, fit_passive_stiffness, fit_active_curve)
     best = None
-    for start in _starts(muscle, fit_passive_stiffness):
+    for start in _starts(muscle, fit_passive_stiffness, fit_active_curve):
         result = least_squares(_residuals, np.clip(start, lower, upper), bounds=(lower, upper),
-                               args=(muscle, lengths, peck), x_scale=np.maximum(np.abs(start), 0.1),
-                               method="trf")
+                               args=(muscle, lengths, peck, fit_active_curve),
+                               x_scale=np.maximum(np.abs(start), 0.1), method="trf")
         if best is None or result.cost < best.cost:
             best = result
     assert best is not None
-    return _parameters_from(best.x, muscle)
+    return _parameters_from(best.x, muscle, fit_active_curve)
 
 
 def port_fit(model: JawModel, passive_lengths_mm: Mapping[str, float] | None = None,
@@ -220,15 +259,15 @@ def port_fit(model: JawModel, passive_lengths_mm: Mapping[str, float] | None = N
     return PortedModel(model, muscles, porting_method=METHOD, tmj=tmj, notes=notes)
 
 
-def fit_muscles(model: JawModel, lengths_mm: Mapping[str, np.ndarray],
-                fit_passive_stiffness: bool = True) -> dict[str, MillardParameters]:
+def fit_muscles(model: JawModel, lengths_mm: Mapping[str, np.ndarray], fit_passive_stiffness: bool = True,
+                fit_active_curve: bool = False) -> dict[str, MillardParameters]:
     """:func:`fit_muscle` for every muscle; a mirrored twin with the same lengths shares its fit."""
     by_key: dict[tuple, MillardParameters] = {}
     fits = {}
     for m in model.muscles:
         key = (m.peck, m.pennation_deg, np.asarray(lengths_mm[m.name], dtype=float).tobytes())
         if key not in by_key:
-            by_key[key] = fit_muscle(m, lengths_mm[m.name], fit_passive_stiffness)
+            by_key[key] = fit_muscle(m, lengths_mm[m.name], fit_passive_stiffness, fit_active_curve)
         fits[m.name] = by_key[key]
     return fits
 

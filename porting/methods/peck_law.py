@@ -13,8 +13,10 @@ three things of Millard's that Peck's law lacks, and they set the ports apart fr
   maximal opening's 4.9 mm RMSE;
 - OpenSim's activation time constants (10 ms, 40 ms), which lag the masseters' clench.
 
-This method fits the same curves with no pennation and writes a Millard muscle whose
-force-velocity and activation dynamics are too fast to act on the jaw's movements:
+This method fits the same curves with no pennation, and the active force-length curve's four
+properties too (OpenSim's default curve is far wider than Peck's cosine at short fibres: the
+geniohyoid's active fit error falls from 8.0 % to 1.1 % of its maximal force), and writes a Millard
+muscle whose force-velocity and activation dynamics are too fast to act on the jaw's movements:
 :data:`MAX_CONTRACTION_VELOCITY` optimal lengths a second, and activation and deactivation time
 constants of :data:`ACTIVATION_TIME_CONSTANT_S` and :data:`DEACTIVATION_TIME_CONSTANT_S` (OpenSim's
 ratio of 1 to 4). The activation stays a state: OpenSim's ``ignore_activation_dynamics`` would take the
@@ -67,11 +69,12 @@ def port_peck_law(model: JawModel, passive_lengths_mm: Mapping[str, float], tmj:
     without pennation (over ``tmj``'s two-DOF range, default the two-DOF TMJ of ``model``), with
     Peck's instant force-velocity and activation. The passive-opening lengths are only recorded."""
     tmj = tmj or two_dof_tmj_of(model)
-    fits = fit_muscles(without_pennation(model), muscle_lengths_mm(model, tmj))
+    fits = fit_muscles(without_pennation(model), muscle_lengths_mm(model, tmj), fit_active_curve=True)
     muscles = tuple(PortedMuscle(m, with_peck_dynamics(fits[m.name]), passive_lengths_mm[m.name])
                     for m in model.muscles)
     notes = ("ArtiSynth's Peck law carried whole: no pennation (the Peck muscles have none); Millard optimal "
-             f"fibre length, tendon slack and all passive-curve properties fitted to the Peck force-length curves "
+             "fibre length, tendon slack, all passive-curve and active-curve properties fitted to the Peck "
+             "force-length curves "
              f"over a {OPENING_SAMPLES} x {PROTRUSION_SAMPLES} opening x protrusion grid of the two-DOF TMJ range; "
              f"rigid tendon; max contraction velocity {MAX_CONTRACTION_VELOCITY:g} optimal lengths/s, activation "
              f"time constants {ACTIVATION_TIME_CONSTANT_S * 1e3:g} ms and {DEACTIVATION_TIME_CONSTANT_S * 1e3:g} ms "
