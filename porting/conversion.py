@@ -30,7 +30,9 @@ from jawport.porting.formats.muscle_table import muscle_properties_csv
 from jawport.porting.formats.opensim import mesh_files_of, write_opensim_model
 from jawport.porting.formats.skel import read_port_spec, write_skel
 from jawport.porting.formats.whole_model_manifest import WHOLE_MODEL_KIND, whole_model_manifest
-from jawport.porting.methods.catalogue import port
+from jawport.porting.methods.catalogue import DEFAULT_METHOD, port
+from jawport.porting.methods.peck_law import METHOD as PECK_LAW
+from jawport.porting.methods.peck_law import port_whole_peck_law
 from jawport.porting.ported.port_spec import PortSpec, port_spec
 
 MUSCLE_TABLE = "muscle_properties.csv"
@@ -96,7 +98,7 @@ def convert(ported: PortedModel, model_folder: Path, output: Path, options: dict
 # JawLarynxDemo's jaw is JawModel's (the same muscles, attachments and TMJ surfaces; the hyoid fixed).
 WHOLE_MODEL_JAW = "jawmodel"
 # How the whole model's muscles can be ported: the thesis workflow (the default) or peck-law.
-WHOLE_MODEL_METHODS = ("passive-opening", "peck-law")
+WHOLE_MODEL_METHODS = (DEFAULT_METHOD, PECK_LAW)
 # The whole-model manifest's record of each muscle's Millard parameters, which the DART port runs.
 PORTED_MUSCLES_KEY = "porting_millard"
 
@@ -143,7 +145,6 @@ def whole_ported_model(model: JawModel, model_folder: Path, lengths_mm: dict[str
     others from their rest lengths; or from ``lengths_mm``, a conversion's record of them) or
     ``peck-law`` (:func:`~jawport.porting.methods.peck_law.port_whole_peck_law`), and those lengths (mm)."""
     from jawport.porting.methods.passive_opening import whole_model_lengths_mm
-    from jawport.porting.methods.peck_law import port_whole_peck_law
     from jawport.porting.methods.thesis import port_thesis_workflow
     from jawport.porting.ported.tmj import two_dof_tmj_of
 
@@ -153,7 +154,7 @@ def whole_ported_model(model: JawModel, model_folder: Path, lengths_mm: dict[str
     if lengths_mm is None:
         lengths_mm = whole_model_lengths_mm(model, jaw)
     tmj = two_dof_tmj_of(model)
-    if method == "peck-law":
+    if method == PECK_LAW:
         return port_whole_peck_law(model, jaw, lengths_mm, tmj), lengths_mm
     return port_thesis_workflow(model, lengths_mm, tmj=tmj), lengths_mm
 

@@ -158,3 +158,34 @@ def test_peck_law_tensions_and_tmj_loads_follow_the_replicas(peck_law_runs, engi
           "N from its")
     assert gaps == pytest.approx(TENSION_GAP_PERCENT[engine], abs=0.1)
     assert tmj == pytest.approx(SETTLED_TMJ_GAP_N, abs=0.05)
+
+
+@pytest.mark.slow
+def test_peck_law_jawdemo_port_follows_the_replica_under_artisynths_recorded_load(tmp_path):
+    """jawdemo under ArtiSynth's stiffness recording (20 s): the OpenSim port by peck-law follows the
+    step-converged replica at 0.073 mm RMSE, the fit's at 0.125 mm; both are 1.9 mm from the recording,
+    as the replica is."""
+    from jawport.models.shipped import hannam2008_folder
+    from jawport.porting.artisynth.model import read_artisynth_model
+    from jawport.porting.methods.catalogue import port
+    from jawport.porting.methods.passive_opening import passive_opening_lengths
+    from jawport.validation.artisynth_recordings import (
+        compare_tracks,
+        opensim_track,
+        recording_track,
+        replica_track,
+        stiffness_recording,
+    )
+
+    jawdemo = read_artisynth_model(hannam2008_folder(), artisynth="jawdemo")
+    recording = stiffness_recording()
+    replica = replica_track(jawdemo, recording, "converged")
+    recorded = recording_track(recording, recording.duration_s)
+    lengths = passive_opening_lengths(jawdemo)
+    found = {}
+    for method in ("fit", "peck-law"):
+        track = opensim_track(port(jawdemo, method, "two-dof", lengths), recording, tmp_path / method)
+        found[method] = (compare_tracks(track, replica).rmse_mm, compare_tracks(track, recorded).rmse_mm)
+    print({method: f"{a:.3f} mm from the replica, {b:.3f} mm from the recording" for method, (a, b) in found.items()})
+    assert found == {"fit": pytest.approx((0.1247, 1.9296), abs=0.002),
+                     "peck-law": pytest.approx((0.0733, 1.9125), abs=0.002)}

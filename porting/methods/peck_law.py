@@ -66,8 +66,9 @@ def with_peck_dynamics(fitted: MillardParameters) -> MillardParameters:
 
 def port_peck_law(model: JawModel, passive_lengths_mm: Mapping[str, float], tmj: Tmj | None = None) -> PortedModel:
     """Port every muscle of ``model`` by :data:`METHOD`: the force-length fit of the ``fit`` method
-    without pennation (over ``tmj``'s two-DOF range, default the two-DOF TMJ of ``model``), with
-    Peck's instant force-velocity and activation. The passive-opening lengths are only recorded."""
+    without pennation and with the active curve's properties (over ``tmj``'s two-DOF range, default
+    the two-DOF TMJ of ``model``), with Peck's instant force-velocity and activation. The
+    passive-opening lengths are only recorded."""
     tmj = tmj or two_dof_tmj_of(model)
     fits = fit_muscles(without_pennation(model), muscle_lengths_mm(model, tmj), fit_active_curve=True)
     muscles = tuple(PortedMuscle(m, with_peck_dynamics(fits[m.name]), passive_lengths_mm[m.name])
