@@ -758,6 +758,25 @@ def test_the_chewing_section_runs_the_whole_models_opensim_and_dart_ports_agains
     assert [row[largest] for row in port_table.rows] == [entry["max_mm"]["lowerincisor"] for entry in ports.values()]
 
 
+def test_the_readme_tables_bite_rows_give_each_porting_method_the_report_ran():
+    from jawport.report.readme_table import bite_rows
+
+    def found(opensim_n: float) -> dict:
+        return {"engines": {"opensim": {"bite_n": [opensim_n, opensim_n], "tmj_n": [315.5, 315.5]},
+                            "replica": {"bite_n": [333.8, 333.8], "tmj_n": [324.6, 324.6]}},
+                "bite_spread": 0.0, "spread_engines": ["opensim"]}
+
+    sections = {"maximal_bite": {**found(318.6), "ported_by": {"peck-law": found(334.2)}}}
+    rows = bite_rows(sections)
+    assert [cells[0] for cells in rows] == [
+        "maximal bite force per side (all closers at 1)", "TMJ load per side in the maximal bite",
+        "maximal bite force per side (all closers at 1), ported by peck-law",
+        "TMJ load per side in the maximal bite, ported by peck-law"]
+    assert rows[2][1] == "opensim 334.2 N; replica 333.8 N (spread of opensim 0.00 %)"
+    del sections["maximal_bite"]["ported_by"]  # a report of an earlier version, or --quick
+    assert len(bite_rows(sections)) == 2
+
+
 def test_the_readme_tables_chewing_rows_give_the_replica_and_each_port_or_why_not():
     from jawport.report.readme_table import chewing_rows
 

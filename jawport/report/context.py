@@ -38,6 +38,7 @@ class ReportSettings:
     timing_duration_s: float = 1.0
     stiffness_duration_s: float = 10.0
     bite_duration_s: float = 0.3
+    bite_porting_methods: tuple[str, ...] = ("peck-law",)  # the maximal bite of these ports too (not in --quick)
     recording_duration_s: float = 20.0
     recording_porting_methods: tuple[str, ...] = ("fit", "passive-opening")
     report_step_s: float = 0.005
@@ -52,7 +53,7 @@ class ReportSettings:
     def quick(cls) -> "ReportSettings":
         return cls(opening_samples=11, force_length_samples=41, passive_duration_s=0.3,
                    maximal_duration_s=0.3, lateral_duration_s=0.2, timing_duration_s=0.2,
-                   stiffness_duration_s=1.0, bite_duration_s=0.2, recording_duration_s=1.0,
+                   stiffness_duration_s=1.0, bite_duration_s=0.2, bite_porting_methods=(), recording_duration_s=1.0,
                    recording_porting_methods=("passive-opening",),
                    inverse_step_s=0.05, cmc_end_s=0.1, closed_loop_plants=(), moco_beside_qp=False)
 

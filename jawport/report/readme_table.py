@@ -150,13 +150,20 @@ def bite_rows(sections: dict) -> list[tuple[str, str, str]]:
     engines, reason = _get(sections, "maximal_bite", "engines")
     if reason is not None:
         return [("maximal bite force per side (all closers at 1)", _cell(None, reason), "-")]
+    rows = _bite_rows(sections["maximal_bite"], "")
+    for method, found in sections["maximal_bite"].get("ported_by", {}).items():
+        rows += _bite_rows(found, f", ported by {method}")
+    return rows
+
+
+def _bite_rows(found: dict, how: str) -> list[tuple[str, str, str]]:
+    engines = found["engines"]
     bite = "; ".join(f"{name} {e['bite_n'][0]:.1f} N" for name, e in engines.items() if e["bite_n"] is not None)
     tmj = "; ".join(f"{name} {e['tmj_n'][0]:.1f} N" for name, e in engines.items())
-    spread = sections["maximal_bite"]["bite_spread"]
-    ports = ", ".join(sections["maximal_bite"]["spread_engines"])
-    return [("maximal bite force per side (all closers at 1)", f"{bite} (spread of {ports} {100 * spread:.2f} %)",
+    spread, ports = found["bite_spread"], ", ".join(found["spread_engines"])
+    return [(f"maximal bite force per side (all closers at 1){how}", f"{bite} (spread of {ports} {100 * spread:.2f} %)",
              "spread within 2 %; none in Hannam et al. 2008 or the thesis"),
-            ("TMJ load per side in the maximal bite", tmj, "-")]
+            (f"TMJ load per side in the maximal bite{how}", tmj, "-")]
 
 
 def chewing_rows(sections: dict) -> list[tuple[str, str, str]]:

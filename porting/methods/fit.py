@@ -65,9 +65,9 @@ ISO_STIFFNESS_BOUNDS = (1.1, 100.0)
 # minimum length as a fraction of it, the maximum length x3 and the shallow slope as a fraction of
 # the steepest (_steepest_slope). OpenSim needs 0 <= x0 < x1 < 1 < x3 and 0 <= slope < 1 / (1 - x1);
 # x1 stays below the plateau's start, 0.95.
+ACTIVE_BOUNDS = ((0.5, 0.93), (0.3, 0.95), (1.1, 2.5), (0.0, 0.95))
 # The tension (N) a parameter set stands for whose active curve OpenSim cannot draw.
 INVALID_CURVE_TENSION = 1e6
-ACTIVE_BOUNDS = ((0.5, 0.93), (0.3, 0.95), (1.1, 2.5), (0.0, 0.95))
 
 
 @dataclass(frozen=True)
@@ -148,7 +148,7 @@ def force_length_error(muscle: Muscle, parameters: MillardParameters, lengths_mm
 def _parameters_from(x: np.ndarray, muscle: Muscle, fit_active_curve: bool = False) -> MillardParameters:
     """x = (optimal fibre length mm, tendon slack mm, strain at one norm force e1, span e1 - e0
     [, stiffness at low force * span, stiffness at one norm force * span, curviness]
-    [, active curve: transition x1, min x0 / x1, max x3, shallow slope * (1 - x1)])."""
+    [, active curve: transition x1, min x0 / x1, max x3, shallow slope / the steepest])."""
     passive, active = (x[:-len(ACTIVE_BOUNDS)], x[-len(ACTIVE_BOUNDS):]) if fit_active_curve else (x, None)
     stiffness = {}
     if len(passive) == 7:
