@@ -163,25 +163,37 @@ def recorded_whole_port(folder: Path) -> PortedModel:
     """The whole model of a whole-model conversion folder as its conversion ported it: its muscles'
     Millard parameters as the manifest records them (ported again, by the recorded method from the
     recorded lengths, for a manifest that records none)."""
-    from jawport.models.ported import MillardParameters, PortedMuscle
-    from jawport.porting.ported.tmj import two_dof_tmj_of
-
     conversion, model_folder = read_whole_conversion(folder)
     method, lengths = recorded_porting_method(folder), recorded_porting_lengths(folder)
     recorded = (_whole_model_manifest(folder) or {}).get(PORTED_MUSCLES_KEY)
     if recorded is None or lengths is None:
         return whole_ported_model(conversion.model, model_folder, lengths, method)[0]
-    path = folder / MANIFEST
-    names = {f.name for f in dataclasses.fields(MillardParameters)}
+    return ported_from_record(conversion.model, method, lengths, recorded, folder / MANIFEST)
+
+
+def ported_from_record(model: JawModel, method: str, lengths_mm: dict[str, float], recorded,
+                       manifest: Path) -> PortedModel:
+    """``model`` ported with the Millard parameters ``recorded`` (muscle name -> field -> number or
+    None, a manifest's :data:`PORTED_MUSCLES_KEY`); a ConversionError at that key's line of
+    ``manifest`` where a muscle's entry is missing or not such a table."""
+    from jawport.models.ported import MillardParameters, PortedMuscle
+    from jawport.porting.ported.tmj import two_dof_tmj_of
+
+    fields = {f.name: f for f in dataclasses.fields(MillardParameters)}
+    required = {name for name, f in fields.items() if f.default is dataclasses.MISSING}
+
+    def is_value(name: str, value) -> bool:  # a number, or None where the field may be None
+        return _is_number(value) or (value is None and fields[name].default is None)
+
     muscles = []
-    for muscle in conversion.model.muscles:
+    for muscle in model.muscles:
         entry = recorded.get(muscle.name) if isinstance(recorded, dict) else None
-        if not (isinstance(entry, dict) and set(entry) <= names and muscle.name in lengths
-                and all(v is None or _is_number(v) for v in entry.values())):
-            raise ConversionError(f"'{PORTED_MUSCLES_KEY}' has no Millard parameters of muscle {muscle.name!r}", path,
-                                  _key_line(read_text(path), PORTED_MUSCLES_KEY))
-        muscles.append(PortedMuscle(muscle, MillardParameters(**entry), lengths[muscle.name]))
-    return PortedModel(conversion.model, tuple(muscles), porting_method=method, tmj=two_dof_tmj_of(conversion.model))
+        if not (isinstance(entry, dict) and required <= set(entry) <= set(fields) and muscle.name in lengths_mm
+                and all(is_value(name, value) for name, value in entry.items())):
+            raise ConversionError(f"'{PORTED_MUSCLES_KEY}' has no Millard parameters of muscle {muscle.name!r}",
+                                  manifest, _key_line(read_text(manifest), PORTED_MUSCLES_KEY))
+        muscles.append(PortedMuscle(muscle, MillardParameters(**entry), lengths_mm[muscle.name]))
+    return PortedModel(model, tuple(muscles), porting_method=method, tmj=two_dof_tmj_of(model))
 
 
 def _is_number(value) -> bool:

@@ -12,6 +12,8 @@ from unittest import mock
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from conftest import model_folder_with
 
 from jawport.cli import main
@@ -459,6 +461,43 @@ def test_a_manifest_whose_recorded_muscles_are_broken_is_refused_in_one_line(who
     (message,) = capsys.readouterr().err.strip().splitlines()
     assert f"manifest.json:{line}" in message and "no Millard parameters of muscle 'lat'" in message
     assert not (tmp_path / "run").exists()
+
+
+@pytest.fixture(scope="module")
+def recorded_port(whole_conversion):
+    """(model, lengths, record, manifest) of the whole conversion's recorded muscles."""
+    from jawport.porting.conversion import read_whole_conversion, recorded_porting_lengths
+
+    document = json.loads((whole_conversion / "manifest.json").read_text(encoding="utf-8"))
+    return (read_whole_conversion(whole_conversion)[0].model, recorded_porting_lengths(whole_conversion),
+            document["porting_millard"], whole_conversion / "manifest.json")
+
+
+RECORD_VALUES = st.one_of(st.none(), st.booleans(), st.floats(allow_nan=False), st.integers(), st.text(max_size=3),
+                          st.lists(st.floats(), max_size=2))
+
+
+@settings(max_examples=200, deadline=None, database=None, derandomize=True)
+@given(edits=st.dictionaries(st.sampled_from(["max_isometric_force_n", "pennation_deg", "passive_curviness",
+                                               "active_max_norm_fiber_length", "fiber_damping", "bogus"]),
+                             st.one_of(RECORD_VALUES, st.just("drop")), max_size=3),
+       whole_entry=st.one_of(st.none(), RECORD_VALUES))
+def test_a_recorded_muscle_is_read_or_refused_with_a_conversion_error(recorded_port, edits, whole_entry):
+    from jawport.ground.errors import ConversionError
+    from jawport.porting.conversion import ported_from_record
+
+    model, lengths, record, manifest = recorded_port
+    entry = {k: v for k, v in record["lat"].items() if edits.get(k) != "drop"}
+    entry.update({k: v for k, v in edits.items() if v != "drop"})
+    edited = {**record, "lat": entry if whole_entry is None else whole_entry}
+    try:
+        ported = ported_from_record(model, "passive-opening", lengths, edited, manifest)
+    except ConversionError as error:
+        assert "'porting_millard' has no Millard parameters of muscle 'lat'" in str(error)
+        return
+    millard = ported.muscle("lat").millard
+    assert all(isinstance(getattr(millard, name), (int, float)) for name in ("max_isometric_force_n", "pennation_deg",
+                                                                            "fiber_damping"))
 
 
 def test_the_dart_port_takes_the_porting_lengths_the_manifest_records_and_they_port_the_model_as_convert_did(
