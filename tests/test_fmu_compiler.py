@@ -25,6 +25,22 @@ def _hanging_compiler(folder, marker: str):
     return script
 
 
+def _gone(marker: str, within_s: float = 5.0) -> bool:
+    """Whether every process with ``marker`` in its command line has ended (killed processes can
+    take a moment to be scheduled and die on a loaded machine; one that was never killed lives on)."""
+    import time
+
+    import psutil
+
+    deadline = time.monotonic() + within_s
+    while time.monotonic() < deadline:
+        alive = [p for p in _running(marker) if p.status() != psutil.STATUS_ZOMBIE]
+        if not alive:
+            return True
+        time.sleep(0.05)
+    return False
+
+
 def _running(marker: str) -> list:
     import psutil
 
@@ -48,7 +64,7 @@ def test_a_hanging_compiler_is_ended_whole_at_its_time_limit(converted_folder, t
     monkeypatch.setenv("JAWPORT_COMPILER_TIMEOUT_S", "1")
     assert main(["fmu", "build", str(converted_folder), "-o", str(tmp_path / "jaw.fmu")]) == 3
     assert "took over 1 s and was ended" in capsys.readouterr().err
-    assert not _running(marker) and not (tmp_path / "jaw.fmu").exists()
+    assert _gone(marker) and not (tmp_path / "jaw.fmu").exists()
 
 
 def test_sigterm_during_compilation_leaves_no_compiler_running(converted_folder, tmp_path):
@@ -67,8 +83,7 @@ def test_sigterm_during_compilation_leaves_no_compiler_running(converted_folder,
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 143 and "terminated (SIGTERM)" in stderr
-    time.sleep(0.2)
-    assert not _running(marker) and not (tmp_path / "jaw.fmu").exists()
+    assert _gone(marker) and not (tmp_path / "jaw.fmu").exists()
 
 
 def _logging_compiler(folder):
@@ -111,3 +126,41 @@ def test_a_cache_that_cannot_be_written_compiles_in_place(thesis_port, tmp_path,
     monkeypatch.setenv("JAWPORT_CACHE_DIR", str(blocked / "cache"))
     fmu = build_fmu(thesis_port, tmp_path / "jaw.fmu").path
     assert _library(fmu)[:4] == b"\x7fELF"
+
+
+def test_a_stop_that_arrives_while_the_compiler_starts_still_ends_its_group(tmp_path, monkeypatch):
+    """SIGTERM between the compiler's start and jawport's hold on it (a loaded machine's race): the
+    signal is held until the group is known, and then ends it whole."""
+    import signal
+    import subprocess
+    import time
+
+    import pytest
+
+    from jawport.ground import compiler
+
+    class Stopped(Exception):
+        pass
+
+    def stop(signum, _frame):
+        raise Stopped()
+
+    marker = f"jawport-test-marker-start-{tmp_path.name}-{time.monotonic_ns()}"
+    real_popen = subprocess.Popen
+
+    def popen_then_sigterm(*args, **kwargs):
+        started = real_popen(*args, **kwargs)
+        deadline = time.monotonic() + 30
+        while not _running(marker) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        signal.raise_signal(signal.SIGTERM)  # the handler would run here, before the caller holds the process
+        return started
+
+    monkeypatch.setattr(compiler.subprocess, "Popen", popen_then_sigterm)
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        with pytest.raises(Stopped):
+            compiler._run_compiler([str(_hanging_compiler(tmp_path, marker))], ["hanging-cc"])
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert _gone(marker)

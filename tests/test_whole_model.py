@@ -12,9 +12,9 @@ from unittest import mock
 
 import numpy as np
 import pytest
+from conftest import model_folder_with
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from conftest import model_folder_with
 
 from jawport.cli import main
 from jawport.ground.errors import ConversionError, ModelError

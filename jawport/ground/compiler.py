@@ -20,6 +20,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from jawport.ground.deferred_signals import signals_deferred
 from jawport.ground.errors import SolverError
 
 DEFAULT_COMPILER = "cc"
@@ -102,16 +103,23 @@ def _run_compiler(command: list[str], compiler: list[str]) -> tuple[int, str]:
     """Run the compiler in a process group of its own, which is ended whole (no orphaned compiler or
     linker) when it overruns :func:`compiler_timeout_s` or when jawport itself is stopped."""
     timeout = compiler_timeout_s()
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
+    process: subprocess.Popen | None = None
     try:
+        # A stop that arrives while the group starts is held until the group is known, so that it
+        # ends the group too (on a loaded machine one came between the two and left it running).
+        with signals_deferred() as deferral:
+            process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                       start_new_session=True)
+            deferral.raise_pending()
         _, stderr = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
+        assert process is not None
         _end_group(process)
         raise SolverError(f"C compilation ({' '.join(compiler)}) took over {timeout:g} s and was ended "
                           f"(${TIMEOUT_VARIABLE} changes the limit)") from None
     except BaseException:
-        _end_group(process)
+        if process is not None:
+            _end_group(process)
         raise
     return process.returncode, stderr
 
