@@ -56,6 +56,7 @@ from jawport.porting.conversion import WHOLE_MODEL_METHODS, Conversion, WholeCon
 from jawport.porting.conversion import convert as _convert
 from jawport.porting.conversion import convert_whole_model as _convert_whole_model
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, port, with_muscle_model
+from jawport.porting.ported.tmj import DEFAULT_TMJ, is_default_tmj
 from jawport.porting.probe_conversions import ArtControls, Jaws3dMotion, ProbeStorage
 from jawport.porting.probe_conversions import art_controls as _art_controls
 from jawport.porting.probe_conversions import jaws3d_motion as _jaws3d_motion
@@ -105,19 +106,21 @@ def convert_artisynth(output: str | Path, model_folder: str | Path | None = None
 
 def convert_whole_model(output: str | Path, model_folder: str | Path | None = None,
                         body_list: str | Path | None = None, artisynth: str = "jawlarynxdemo",
-                        porting: str = DEFAULT_METHOD) -> WholeConversion:
+                        porting: str = DEFAULT_METHOD, tmj: str = DEFAULT_TMJ) -> WholeConversion:
     """``jawport convert --artisynth jawlarynxdemo``: the whole jaw-and-hyoid model (bodyListAll.txt,
     muscleListAll.txt, membranes, springs, food boluses) as an ``.osim``, a ``.skel`` and the manifest
     the replica runs; two-DOF TMJ, ported by the thesis workflow (the jaw muscles from the jaw-only
-    configuration's passive opening, the others from their rest lengths) or ``porting="peck-law"``."""
+    configuration's passive opening, the others from their rest lengths) or ``porting="peck-law"``;
+    any other ``porting`` or ``tmj`` is refused."""
     folder = Path(model_folder) if model_folder else hannam2008_folder()
     _check_model_folder(folder)
     if configuration_named(artisynth).fixed_laryngeal:
         raise ModelError(f"{artisynth} is a jaw-only configuration: jawport.convert_artisynth converts it")
+    if not is_default_tmj(tmj) or porting not in WHOLE_MODEL_METHODS:
+        raise ModelError(f"the whole model ({artisynth}) is ported with the two-DOF TMJ and the thesis workflow "
+                         f"(its jaw muscles from jawmodel's passive opening) or peck-law; TMJ {tmj} with porting "
+                         f"{porting} is not available for it")
     model = read_artisynth_model(folder, body_list, artisynth=artisynth)
-    if porting not in WHOLE_MODEL_METHODS:
-        raise ModelError(f"the whole model ({artisynth}) is ported by {' or '.join(WHOLE_MODEL_METHODS)}, "
-                         f"not {porting}")
     options = _conversion_options(folder, body_list, porting, DEFAULT_MUSCLE, "two-dof", artisynth)
     return _convert_whole_model(model, folder, Path(output), options)
 

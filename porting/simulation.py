@@ -365,11 +365,10 @@ def whole_dart_port(folder: Path):
     """The whole model's DART port (:class:`~jawport.porting.engines.dart_whole.WholeDartPort`) of a
     whole-model conversion folder: its ``.skel`` and its model's muscles as the conversion ported them
     (:func:`~jawport.porting.conversion.recorded_whole_port`)."""
-    from jawport.porting.conversion import read_whole_conversion, recorded_whole_port
+    from jawport.porting.conversion import recorded_whole_port, whole_conversion_files
     from jawport.porting.engines.dart_whole import WholeDartPort
 
-    conversion, _ = read_whole_conversion(folder)
-    return WholeDartPort.of(recorded_whole_port(folder), conversion.skel)
+    return WholeDartPort.of(recorded_whole_port(folder), whole_conversion_files(folder)[1])
 
 
 def _simulate_whole_dart(folder: Path, excitations, duration_s: float, report_step_s: float, loads, controls,

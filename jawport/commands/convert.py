@@ -12,12 +12,11 @@ import argparse
 import csv
 from pathlib import Path
 
-from jawport.ground.errors import ModelError
 from jawport.ground.terminal import progress_bar
 from jawport.models.configuration import CONFIGURATIONS, DEFAULT_CONFIGURATION, configuration_named
-from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE, WHOLE_MODEL_METHODS
+from jawport.porting.conversion import MANIFEST, MUSCLE_TABLE
 from jawport.porting.methods.catalogue import DEFAULT_METHOD, DEFAULT_MUSCLE, MUSCLE_MODELS, PORTING_METHODS
-from jawport.porting.ported.tmj import DEFAULT_TMJ, TMJ_KINDS, is_default_tmj
+from jawport.porting.ported.tmj import DEFAULT_TMJ, TMJ_KINDS
 
 DEFAULT_OUTPUT = Path("out")
 
@@ -65,11 +64,8 @@ def run(args: argparse.Namespace) -> int:
     from jawport import api
 
     if not configuration_named(args.artisynth).fixed_laryngeal:
-        if not is_default_tmj(args.tmj) or args.porting not in WHOLE_MODEL_METHODS:
-            raise ModelError(f"the whole model ({args.artisynth}) is ported with the two-DOF TMJ and the thesis "
-                             f"workflow (its jaw muscles from jawmodel's passive opening) or peck-law; --tmj "
-                             f"{args.tmj} --porting {args.porting} is not available for it")
-        whole = api.convert_whole_model(args.output, args.model_dir, args.body_list, args.artisynth, args.porting)
+        whole = api.convert_whole_model(args.output, args.model_dir, args.body_list, args.artisynth, args.porting,
+                                        args.tmj)
         for line in whole_model_lines(whole):
             print(line)
         return 0
